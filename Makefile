@@ -1,0 +1,33 @@
+# Thin wrapper over scripts/install-deps.sh, CMake presets and the quatcheck
+# CLI (as neovim's Makefile wraps CMake). Every target installs what is missing.
+PRESET ?= default
+BUILD := build/$(PRESET)
+QUATCHECK := $(BUILD)/tools/quatcheck
+FUZZ_SECONDS ?= 30
+FUZZ_WORKERS ?= 1
+
+.PHONY: all deps build test report fuzz bench clean
+
+all: build
+
+deps:
+	@bash scripts/install-deps.sh
+
+build: deps
+	cmake --preset $(PRESET)
+	cmake --build --preset $(PRESET)
+
+test: build
+	ctest --preset $(PRESET)
+
+report: build
+	$(QUATCHECK) report --out reports
+
+fuzz: deps
+	bash fuzz/campaign.sh --seconds $(FUZZ_SECONDS) --workers $(FUZZ_WORKERS)
+
+bench: build
+	$(QUATCHECK) bench
+
+clean:
+	rm -rf build

@@ -1,0 +1,59 @@
+// The interface every implementation under test presents: a named library at
+// one precision, with one entry per op (or per variant of an op) it supports.
+// Unsupported ops are declared with a reason, never faked.
+#pragma once
+
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "harness/ops.hpp"
+#include "harness/values.hpp"
+
+namespace qc::harness {
+
+// Evaluates one call; the inputs are exact values of the subject's type.
+using EntryFn = Values (*)(const Call&);
+
+struct Entry {
+  Op op;
+  std::string_view variant;  // "" for the main entry; e.g. "mix" for glm::mix as slerp
+  std::string_view calls;    // what it calls, e.g. "glm::slerp(x, y, a)"
+  EntryFn fn;
+  // Entry id as used on the command line and in reports: "slerp" or "slerp:mix".
+  std::string id() const {
+    std::string s(spec(op).name);
+    if (!variant.empty()) (s += ':') += variant;
+    return s;
+  }
+};
+
+struct Unsupported {
+  Op op;
+  std::string_view reason;
+};
+
+struct Subject {
+  std::string_view library;  // "qc", "eigen", "glm", "naive", ...
+  Precision precision;
+  std::string version;  // library version string, for run metadata
+  std::vector<Entry> entries;
+  std::vector<Unsupported> unsupported;
+  // When false, this subject's findings are reported, never fail a run
+  // (peers such as Eigen and GLM); our own subjects set true.
+  bool gating = false;
+
+  std::string name() const { return std::string(library) + "<" + std::string(type_name(precision)) + ">"; }
+  const Entry* find(std::string_view entry_id) const {
+    for (const auto& e : entries)
+      if (e.id() == entry_id) return &e;
+    return nullptr;
+  }
+};
+
+// Every registered subject (generated registry, see subjects/CMakeLists.txt).
+const std::vector<Subject>& all_subjects();
+const Subject* find_subject(std::string_view name);
+
+}  // namespace qc::harness
