@@ -1,0 +1,6 @@
+# qc_harness: op table, values, metrics, reference dispatch, checks, budgets.
+add_library(qc_harness STATIC
+  reference.cpp
+)
+target_include_directories(qc_harness PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(qc_harness PUBLIC qc qc_reference)

@@ -1,0 +1,50 @@
+// The reference dispatcher: evaluates any op of the table with qc::ref (MPFR,
+// reference/) on exact inputs and returns the exact result as double-double
+// pairs (hi + lo carries ~106 bits, far below half an ulp of double), which
+// is all the metrics need. Thread-safe: MPFR state is per thread.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "harness/values.hpp"
+
+namespace qc::harness {
+
+enum class Status : std::uint8_t {
+  ok,         // hi/lo hold the exact result
+  nan,        // an input is NaN/Inf: the contract expects NaN in every component
+  ambiguous,  // the op has no unique answer here (e.g. from_two_vectors of exactly
+              // antiparallel vectors); only contract properties apply
+  undefined,  // outside the domain (e.g. inverse of the zero quaternion)
+};
+
+constexpr std::string_view status_name(Status s) {
+  switch (s) {
+    case Status::ok: return "ok";
+    case Status::nan: return "nan";
+    case Status::ambiguous: return "ambiguous";
+    case Status::undefined: return "undefined";
+  }
+  return "?";
+}
+
+struct RefResult {
+  Values hi, lo;
+  Status status = Status::ok;
+};
+
+// Working precision in bits (proved sufficient by tests/reference/test_precision).
+inline constexpr int working_bits = 256;
+
+RefResult reference(const Call& call, int bits = working_bits);
+
+// The exact result printed to `digits` significant decimal digits, one string
+// per component (for `quatcheck eval`).
+std::vector<std::string> reference_text(const Call& call, int digits = 40);
+
+// x rounded to nearest in the target format, subnormals included.
+double round_to(double hi, double lo, Precision p);
+
+}  // namespace qc::harness
