@@ -3,7 +3,7 @@
 // Unsupported ops are declared with a reason, never faked.
 #pragma once
 
-#include <span>
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -21,6 +21,11 @@ struct Entry {
   std::string_view variant;  // "" for the main entry; e.g. "mix" for glm::mix as slerp
   std::string_view calls;    // what it calls, e.g. "glm::slerp(x, y, a)"
   EntryFn fn;
+  // Euler ops: bit i set when qc::euler_order(i) is supported (GLM's quat(vec3)
+  // constructor, for one, supports only extrinsic "xyz").
+  std::uint32_t orders = all_orders;
+  static constexpr std::uint32_t all_orders = (1u << euler_order_count) - 1u;
+  bool supports(EulerOrder o) const { return !spec(op).takes_order || ((orders >> index_of(o)) & 1u) != 0; }
   // Entry id as used on the command line and in reports: "slerp" or "slerp:mix".
   std::string id() const {
     std::string s(spec(op).name);
