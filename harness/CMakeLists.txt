@@ -1,6 +1,9 @@
 # qc_harness: op table, values, metrics, reference dispatch, checks, budgets.
 add_library(qc_harness STATIC
   reference.cpp
+  check.cpp
+  budgets.cpp
 )
 target_include_directories(qc_harness PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(qc_harness PRIVATE QC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(qc_harness PUBLIC qc qc_reference)

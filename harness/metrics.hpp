@@ -1,0 +1,129 @@
+// Error metrics, shared by properties, fuzzers and reports.
+//
+// Exact values arrive as double-double pairs (hi + lo, ~106 bits) from the
+// reference dispatcher, so every metric here is plain double arithmetic.
+//
+//   ulp(x)            glibc's definition, in the TARGET format: 2^(e - p + 1) for
+//                     normal x with exponent e and precision p; the smallest
+//                     subnormal for zero and subnormals. x is first rounded to
+//                     the target, so an exact 1 - 2^-300 has the ulp of 1.
+//   ulp_error         componentwise |r - e| / ulp(e); 0.5 = correctly rounded.
+//   normwise_error    max_i |r_i - e_i| / ulp(||e||) over a quaternion or vector,
+//                     per column for matrices (the gate's metric: componentwise
+//                     error is unbounded under cancellation, normwise is not).
+//   angular_error     angle of the rotation r^-1 e, radians.
+//   bits_of_error     log2(1 + n) for results n floats apart (Herbie).
+//   Special values    NaN vs NaN is 0; NaN vs a number is +inf; equal infinities
+//                     are 0; +0 and -0 are equal.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <span>
+
+#include "harness/values.hpp"
+
+namespace qc::harness {
+
+struct Exact {
+  double hi = 0, lo = 0;
+};
+
+constexpr int mantissa_bits(Precision p) { return p == Precision::f32 ? 24 : 53; }
+constexpr int min_exponent(Precision p) { return p == Precision::f32 ? -126 : -1022; }
+
+inline double round_to_target(double x, Precision p) {
+  return p == Precision::f32 ? static_cast<double>(static_cast<float>(x)) : x;
+}
+
+// ulp of x (taken in the target format); NaN for NaN or Inf.
+inline double ulp(double x, Precision p) {
+  if (!std::isfinite(x)) return std::numeric_limits<double>::quiet_NaN();
+  const double r = std::fabs(round_to_target(x, p));
+  if (std::isinf(r)) return std::ldexp(1.0, (p == Precision::f32 ? 128 : 1024) - mantissa_bits(p));
+  const int emin = min_exponent(p);
+  const double smallest = std::ldexp(1.0, emin - mantissa_bits(p) + 1);
+  if (r == 0.0) return smallest;
+  const int e = std::ilogb(r);
+  if (e < emin) return smallest;
+  return std::ldexp(1.0, e - mantissa_bits(p) + 1);
+}
+
+// |r - e| in double, with e = hi + lo: (r - hi) is exact when r is close to hi
+// (Sterbenz) and accurate to a relative 2^-53 otherwise — ample for an error.
+inline double abs_diff(double r, Exact e) { return std::fabs((r - e.hi) - e.lo); }
+
+inline double special_error(double r, Exact e, bool& handled) {
+  handled = true;
+  const bool rn = std::isnan(r), en = std::isnan(e.hi);
+  if (rn || en) return (rn && en) ? 0.0 : std::numeric_limits<double>::infinity();
+  if (std::isinf(r) || std::isinf(e.hi)) return r == e.hi ? 0.0 : std::numeric_limits<double>::infinity();
+  handled = false;
+  return 0.0;
+}
+
+inline double ulp_error(double r, Exact e, Precision p) {
+  bool handled = false;
+  const double s = special_error(r, e, handled);
+  if (handled) return s;
+  return abs_diff(r, e) / ulp(e.hi + e.lo, p);
+}
+
+// Normwise error of one group (vector, quaternion, matrix column).
+inline double normwise_error(std::span<const double> r, std::span<const Exact> e, Precision p) {
+  double worst = 0.0, max_diff = 0.0;
+  double scale = 0.0;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    bool handled = false;
+    const double s = special_error(r[i], e[i], handled);
+    if (handled) {
+      worst = std::max(worst, s);
+      continue;
+    }
+    max_diff = std::max(max_diff, abs_diff(r[i], e[i]));
+    scale = std::max(scale, std::fabs(e[i].hi));
+  }
+  if (max_diff == 0.0) return worst;
+  // ||e|| by a scaled sum of squares (no overflow for huge e), hi parts only:
+  // their relative error 2^-53 cannot move ||e|| across a binade except within
+  // 2^-53 of a power of two, where rounding to the target decides anyway.
+  double ss = 0.0;
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    const double t = e[i].hi / scale;
+    ss += t * t;
+  }
+  const double n = scale * std::sqrt(ss);
+  return std::max(worst, max_diff / ulp(n, p));
+}
+
+inline double bits_of_error(double ulps) {
+  if (std::isnan(ulps)) return std::numeric_limits<double>::quiet_NaN();
+  if (std::isinf(ulps)) return 64.0;
+  return std::log2(1.0 + ulps);
+}
+
+// Angle (radians) of the rotation taking unit quaternion r to unit quaternion
+// e, sign-insensitive: 4 atan2(|r - s e|, |r + s e|) with s = sign(r.e), which
+// stays accurate for tiny angles where 2 acos|r.e| loses half the digits.
+inline double angular_error(std::span<const double> r, std::span<const Exact> e) {
+  double d = 0.0, nr = 0.0, ne = 0.0;
+  for (std::size_t i = 0; i < 4; ++i) {
+    d += r[i] * e[i].hi;
+    nr += r[i] * r[i];
+    ne += e[i].hi * e[i].hi;
+  }
+  if (!(nr > 0.0) || !(ne > 0.0) || !std::isfinite(nr)) return std::numeric_limits<double>::infinity();
+  const double s = d < 0 ? -1.0 : 1.0;
+  const double inv_nr = 1.0 / std::sqrt(nr), inv_ne = 1.0 / std::sqrt(ne);
+  double minus = 0.0, plus = 0.0;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const double a = r[i] * inv_nr;
+    const double b = s * (e[i].hi + e[i].lo) * inv_ne;
+    minus += (a - b) * (a - b);
+    plus += (a + b) * (a + b);
+  }
+  return 4.0 * std::atan2(std::sqrt(minus), std::sqrt(plus));
+}
+
+}  // namespace qc::harness

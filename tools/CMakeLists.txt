@@ -1,0 +1,26 @@
+# quatcheck: the command line. One source file per command.
+set(QC_COMMANDS eval.cpp list.cpp)
+foreach(cmd gate report merge sweep)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${cmd}.cpp)
+    list(APPEND QC_COMMANDS ${cmd}.cpp)
+  else()
+    list(APPEND QC_MISSING ${cmd})
+  endif()
+endforeach()
+# Commands not yet built report so, and exit 2, instead of being faked.
+set(QC_MISSING_CPP ${CMAKE_CURRENT_BINARY_DIR}/missing_commands.cpp)
+set(body "#include \"tools/cli.hpp\"\nnamespace qc::cli {\n")
+foreach(cmd ${QC_MISSING})
+  string(APPEND body "void add_${cmd}(CLI::App& app, int&) {\n  app.add_subcommand(\"${cmd}\", \"(not built in this tree)\")->callback([] { throw UsageError(\"'${cmd}' is not available in this build\"); });\n}\n")
+endforeach()
+string(APPEND body "}\n")
+file(WRITE ${QC_MISSING_CPP}.in "${body}")
+configure_file(${QC_MISSING_CPP}.in ${QC_MISSING_CPP} COPYONLY)
+
+add_library(qc_cli STATIC args.cpp ${QC_COMMANDS} ${QC_MISSING_CPP})
+target_include_directories(qc_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(qc_cli PUBLIC qc_subjects qc_harness CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+target_compile_definitions(qc_cli PRIVATE QC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(quatcheck main.cpp)
+target_link_libraries(quatcheck PRIVATE qc_cli)
