@@ -1,0 +1,167 @@
+// Internal helpers shared by the qc op headers: the wide working type, the
+// finiteness check of the bad-input contract, and accurate kernels.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "qc/types.hpp"
+
+namespace qc::detail {
+
+// Working precision. Every op computes in wide_t<T> and rounds to T once at the
+// end, so the result carries (almost) only the final rounding:
+//   * float  -> double: products of two floats are exact in double (24+24 <= 53
+//     bits), so sums of products carry a relative error of a few 2^-53, far
+//     below float's 2^-24.
+//   * double -> long double (x86-64: 80-bit, 64-bit mantissa): 11 extra bits, so
+//     the accumulated rounding of a short sum of products or of a libm call stays
+//     well below half an ulp of double.
+// The exponent range of the wide type also covers the squares of T's extreme
+// values (float: 2^±298 inside double; double: 2^±2148 inside long double),
+// which is why norm/normalize/inverse need no explicit rescaling on x86-64.
+template <class T>
+struct wide;
+template <>
+struct wide<float> {
+  using type = double;
+};
+template <>
+struct wide<double> {
+  using type = long double;
+};
+template <class T>
+using wide_t = typename wide<T>::type;
+
+// True when the squares of every finite T (down to the smallest subnormal) and
+// sums of four of them are finite and nonzero in wide_t<T>. When false (e.g. a
+// platform where long double == double), the ops rescale by a power of two.
+template <class T>
+inline constexpr bool wide_covers_squares =
+    std::numeric_limits<wide_t<T>>::max_exponent >= 2 * std::numeric_limits<T>::max_exponent + 2 &&
+    std::numeric_limits<wide_t<T>>::min_exponent - std::numeric_limits<wide_t<T>>::digits <=
+        2 * (std::numeric_limits<T>::min_exponent - std::numeric_limits<T>::digits) - 2;
+
+template <class T>
+constexpr T nan() {
+  return std::numeric_limits<T>::quiet_NaN();
+}
+template <class T>
+constexpr Quat<T> nan_quat() {
+  return {nan<T>(), nan<T>(), nan<T>(), nan<T>()};
+}
+template <class T>
+constexpr Vec3<T> nan_vec() {
+  return {nan<T>(), nan<T>(), nan<T>()};
+}
+
+// One branch for "is every input finite?": x - x is 0 for finite x and NaN for
+// +-Inf and NaN, and a sum containing a NaN is NaN. (Requires IEEE semantics:
+// do not compile with -ffinite-math-only / -ffast-math.)
+template <class... T>
+inline bool finite(T... xs) {
+  const auto s = ((xs - xs) + ...);
+  return s == s;
+}
+template <class T>
+inline bool finite(const Quat<T>& q) {
+  return finite(q.x, q.y, q.z, q.w);
+}
+template <class T>
+inline bool finite(const Vec3<T>& v) {
+  return finite(v.x, v.y, v.z);
+}
+template <class T>
+inline bool finite(const Mat3<T>& m) {
+  return finite(m(0, 0), m(0, 1), m(0, 2), m(1, 0), m(1, 1), m(1, 2), m(2, 0), m(2, 1), m(2, 2));
+}
+
+// Quaternion in a working type, with the operations the ops need.
+template <class W>
+struct QuatW {
+  W x, y, z, w;
+};
+
+template <class W, class T>
+inline QuatW<W> widen(const Quat<T>& q) {
+  return {W(q.x), W(q.y), W(q.z), W(q.w)};
+}
+template <class T, class W>
+inline Quat<T> narrow(const QuatW<W>& q) {
+  return {T(q.x), T(q.y), T(q.z), T(q.w)};
+}
+
+template <class W>
+inline QuatW<W> mul_w(const QuatW<W>& p, const QuatW<W>& q) {
+  return {p.w * q.x + q.w * p.x + (p.y * q.z - p.z * q.y), p.w * q.y + q.w * p.y + (p.z * q.x - p.x * q.z),
+          p.w * q.z + q.w * p.z + (p.x * q.y - p.y * q.x), p.w * q.w - (p.x * q.x + p.y * q.y + p.z * q.z)};
+}
+
+template <class W>
+inline W norm2_w(const QuatW<W>& q) {
+  return q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w;
+}
+
+// q / |q| in the working type; zero -> identity.
+template <class W>
+inline QuatW<W> normalize_w(const QuatW<W>& q) {
+  const W n2 = norm2_w(q);
+  if (n2 == W(0)) [[unlikely]]
+    return {W(0), W(0), W(0), W(1)};
+  const W n = std::sqrt(n2);
+  return {q.x / n, q.y / n, q.z / n, q.w / n};
+}
+
+// Scale factor exponent e such that v * 2^-e has its largest |component| in
+// [1, 2); 0 for the zero vector. Multiplying by 2^-e is exact (up to components
+// that fall into the subnormal range, which are negligible next to the largest).
+template <class T>
+inline int unit_exponent(T a, T b, T c, T d = T(0)) {
+  const T m = std::max(std::max(std::abs(a), std::abs(b)), std::max(std::abs(c), std::abs(d)));
+  return m == T(0) ? 0 : std::ilogb(m);
+}
+
+// Cross product of two T vectors, accurate to a few ulps of wide_t<T> in every
+// component, including under cancellation (nearly parallel inputs). For float,
+// the products are exact in double and each component is a single rounding of
+// an exact difference. For double, each product is split exactly with an FMA
+// (p + e == a*b) and the difference is formed in long double: the p parts
+// cancel exactly (Sterbenz) when they are close. Inputs must be scaled so the
+// products do not overflow double (see unit_exponent).
+template <class T>
+inline wide_t<T> diff_of_products(T a, T b, T c, T d) {
+  using W = wide_t<T>;
+  if constexpr (std::numeric_limits<W>::digits >= 2 * std::numeric_limits<T>::digits) {
+    return W(a) * W(b) - W(c) * W(d);
+  } else {
+    const T p1 = a * b, p2 = c * d;
+    const T e1 = std::fma(a, b, -p1), e2 = std::fma(c, d, -p2);
+    return (W(p1) - W(p2)) + (W(e1) - W(e2));
+  }
+}
+
+template <class T>
+inline Vec3<wide_t<T>> cross_accurate(const Vec3<T>& a, const Vec3<T>& b) {
+  return {diff_of_products(a.y, b.z, a.z, b.y), diff_of_products(a.z, b.x, a.x, b.z),
+          diff_of_products(a.x, b.y, a.y, b.x)};
+}
+
+template <class T>
+inline Vec3<T> scale_by_pow2(const Vec3<T>& v, int e) {
+  return {std::ldexp(v.x, e), std::ldexp(v.y, e), std::ldexp(v.z, e)};
+}
+
+template <class W>
+inline W dot3(const Vec3<W>& a, const Vec3<W>& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+template <class W>
+inline Vec3<W> cross3(const Vec3<W>& a, const Vec3<W>& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+
+template <class W>
+inline constexpr W pi = W(3.14159265358979323846264338327950288L);
+
+}  // namespace qc::detail

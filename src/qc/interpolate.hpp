@@ -1,0 +1,73 @@
+// Interpolation of rotations: nlerp, slerp (both along the shorter arc).
+//
+// Bad-input contract: NaN/Inf in q0, q1 or t -> every output component NaN.
+// t outside [0, 1] extrapolates (along the same great circle for slerp, along
+// the same chord for nlerp).
+#pragma once
+
+#include <cmath>
+
+#include "qc/detail.hpp"
+#include "qc/types.hpp"
+
+namespace qc {
+
+namespace detail {
+// q1' = -q1 if dot(q0, q1) < 0 (shorter arc), in W.
+template <class T>
+inline QuatW<wide_t<T>> shorter_arc(const QuatW<wide_t<T>>& a, const Quat<T>& q1) {
+  using W = wide_t<T>;
+  auto b = widen<W>(q1);
+  if (a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w < W(0)) b = {-b.x, -b.y, -b.z, -b.w};
+  return b;
+}
+}  // namespace detail
+
+// normalize((1-t) q0 + t q1'), q1' = -q1 if dot(q0, q1) < 0. Computed in
+// wide_t<T>, rounded once. nlerp(q0, q1, 0) == normalize(q0).
+// Contract: NaN/Inf -> all NaN; a zero blend (only for zero inputs) -> identity.
+template <class T>
+inline Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
+  if (!detail::finite(q0.x, q0.y, q0.z, q0.w, q1.x, q1.y, q1.z, q1.w, t)) [[unlikely]]
+    return detail::nan_quat<T>();
+  using W = detail::wide_t<T>;
+  const auto a = detail::widen<W>(q0);
+  const auto b = detail::shorter_arc(a, q1);
+  const W s = W(1) - W(t), u = W(t);
+  return detail::narrow<T>(
+      detail::normalize_w(detail::QuatW<W>{s * a.x + u * b.x, s * a.y + u * b.y, s * a.z + u * b.z, s * a.w + u * b.w}));
+}
+
+// Spherical linear interpolation along the shorter arc, for unit q0, q1:
+//   slerp = sin((1-t) a)/sin(a) q0 + sin(t a)/sin(a) q1'
+// with a = 2 atan2(|q0 - q1'|, |q0 + q1'|) the angle between q0 and q1' in 4-D
+// (accurate for tiny a, unlike acos(dot)), a in [0, pi/2] after the shorter-arc
+// flip, so sin(a) is never near a zero other than a == 0. For a > 0 the ratio
+// sin(t a)/sin(a) is relatively accurate however small a is (sin is relatively
+// accurate near 0); a == 0 uses the limit (1-t, t). Everything in wide_t<T>.
+// Endpoints are exact: slerp(q0,q1,0) == q0 and slerp(q0,q1,1) == q1'.
+// Exactly antipodal inputs (q1 == -q0): the shorter arc makes them equal, the
+// result is q0. t outside [0, 1] extrapolates along the same great circle.
+// Non-unit inputs: the formula is applied as is (no normalization).
+// Contract: NaN/Inf in q0, q1 or t (including NaN t) -> all NaN.
+template <class T>
+inline Quat<T> slerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
+  if (!detail::finite(q0.x, q0.y, q0.z, q0.w, q1.x, q1.y, q1.z, q1.w, t)) [[unlikely]]
+    return detail::nan_quat<T>();
+  using W = detail::wide_t<T>;
+  const auto a = detail::widen<W>(q0);
+  const auto b = detail::shorter_arc(a, q1);
+  const detail::QuatW<W> d{a.x - b.x, a.y - b.y, a.z - b.z, a.w - b.w};
+  const detail::QuatW<W> s{a.x + b.x, a.y + b.y, a.z + b.z, a.w + b.w};
+  const W ang = W(2) * std::atan2(std::sqrt(detail::norm2_w(d)), std::sqrt(detail::norm2_w(s)));
+  const W tw = W(t), sw = W(1) - tw;
+  W c0 = sw, c1 = tw;
+  if (ang != W(0)) [[likely]] {
+    const W sa = std::sin(ang);
+    c0 = std::sin(sw * ang) / sa;
+    c1 = std::sin(tw * ang) / sa;
+  }
+  return {T(c0 * a.x + c1 * b.x), T(c0 * a.y + c1 * b.y), T(c0 * a.z + c1 * b.z), T(c0 * a.w + c1 * b.w)};
+}
+
+}  // namespace qc

@@ -1,0 +1,142 @@
+// Quaternion <-> rotation matrix: to_matrix, to_matrix4, from_matrix.
+//
+// Matrices are row-major, m[r][c], acting on column vectors: to_matrix(q) * v ==
+// rotate(q, v). (The seed document prints the transpose of this matrix.)
+//
+// Bad-input contract: NaN/Inf in any input -> every output component NaN.
+#pragma once
+
+#include <cmath>
+
+#include "qc/detail.hpp"
+#include "qc/rotate.hpp"
+#include "qc/types.hpp"
+
+namespace qc {
+
+namespace detail {
+// Row-major rotation matrix of q/|q| in the working type (s = 2/|q|^2; zero q
+// gives the identity).
+template <class W>
+inline std::array<std::array<W, 3>, 3> to_matrix_w(const QuatW<W>& a) {
+  const W s = two_over_norm2(a);
+  const W xx = a.x * a.x, yy = a.y * a.y, zz = a.z * a.z;
+  const W xy = a.x * a.y, xz = a.x * a.z, yz = a.y * a.z;
+  const W xw = a.x * a.w, yw = a.y * a.w, zw = a.z * a.w;
+  return {{{W(1) - s * (yy + zz), s * (xy - zw), s * (xz + yw)},
+           {s * (xy + zw), W(1) - s * (xx + zz), s * (yz - xw)},
+           {s * (xz - yw), s * (yz + xw), W(1) - s * (xx + yy)}}};
+}
+
+// Quaternion of (the rotation nearest to) a row-major matrix, in W, unit, not
+// sign-canonicalised.
+//
+// K is Shepperd's symmetric 4x4 matrix (x, y, z, w order)
+//   K = [[1+m00-m11-m22, m01+m10,       m02+m20,       m21-m12],
+//        [m01+m10,       1-m00+m11-m22, m12+m21,       m02-m20],
+//        [m02+m20,       m12+m21,       1-m00-m11+m22, m10-m01],
+//        [m21-m12,       m02-m20,       m10-m01,       1+m00+m11+m22]]
+// For a rotation, K = 4 q q^T exactly, so every column is 4 q_i q. K = 3 B + I
+// with B Bar-Itzhack's matrix, whose dominant eigenvector is the quaternion of
+// the orthogonal-Procrustes (polar-decomposition) nearest rotation.
+//
+// Shepperd: take the column of the largest diagonal entry, i.e. the largest of
+// (tr, m00, m11, m22) (4 q_i^2 = 1 + 2 m_ii - tr, 4 w^2 = 1 + tr). That q_i^2 is
+// >= 1/4, so the column is far from zero and free of cancellation: this is what
+// keeps the method exact near and at 180 degrees, where the seed's trace
+// formula (w = sqrt(1+tr)/2, divide by 4w) divides by ~0.
+// One power-iteration step K*c then removes, to first order, the error a
+// non-orthonormal input (e.g. a rotation matrix rounded to T) puts into c, so
+// the result is the nearest rotation's quaternion to O(|M - R|^2 + eps).
+template <class W>
+inline QuatW<W> from_matrix_w(const std::array<std::array<W, 3>, 3>& m) {
+  const W m00 = m[0][0], m11 = m[1][1], m22 = m[2][2];
+  const W tr = m00 + m11 + m22;
+  const W kxx = W(1) + m00 - m11 - m22, kyy = W(1) - m00 + m11 - m22, kzz = W(1) - m00 - m11 + m22,
+          kww = W(1) + tr;
+  const W kxy = m[0][1] + m[1][0], kxz = m[0][2] + m[2][0], kyz = m[1][2] + m[2][1];
+  const W kxw = m[2][1] - m[1][2], kyw = m[0][2] - m[2][0], kzw = m[1][0] - m[0][1];
+  QuatW<W> c;
+  if (tr >= m00 && tr >= m11 && tr >= m22)
+    c = {kxw, kyw, kzw, kww};
+  else if (m00 >= m11 && m00 >= m22)
+    c = {kxx, kxy, kxz, kxw};
+  else if (m11 >= m22)
+    c = {kxy, kyy, kyz, kyw};
+  else
+    c = {kxz, kyz, kzz, kzw};
+  const QuatW<W> p{kxx * c.x + kxy * c.y + kxz * c.z + kxw * c.w, kxy * c.x + kyy * c.y + kyz * c.z + kyw * c.w,
+                   kxz * c.x + kyz * c.y + kzz * c.z + kzw * c.w, kxw * c.x + kyw * c.y + kzw * c.z + kww * c.w};
+  // p == 0 only for grossly non-orthonormal input; fall back to the column.
+  return normalize_w(norm2_w(p) == W(0) ? c : p);
+}
+
+// Output sign convention: w >= 0; when w == 0, the first nonzero of x, y, z is
+// positive. Applied to the rounded T values.
+template <class T>
+inline Quat<T> canonical_sign(Quat<T> q) {
+  const bool neg =
+      q.w < T(0) || (q.w == T(0) && (q.x < T(0) || (q.x == T(0) && (q.y < T(0) || (q.y == T(0) && q.z < T(0))))));
+  if (neg) q = {-q.x, -q.y, -q.z, -q.w};
+  return {q.x + T(0), q.y + T(0), q.z + T(0), q.w + T(0)};  // -0 -> +0
+}
+}  // namespace detail
+
+// M with M v == rotate(q, v), row-major. Non-unit q: the matrix of q/|q|
+// (entries computed as 1 - s(..) and s(..) with s = 2/|q|^2 in wide_t<T>).
+// Contract: NaN/Inf -> all NaN; zero quaternion -> identity.
+template <class T>
+inline Mat3<T> to_matrix(const Quat<T>& q) {
+  Mat3<T> r;
+  if (!detail::finite(q)) [[unlikely]] {
+    for (auto& row : r.m) row.fill(detail::nan<T>());
+    return r;
+  }
+  using W = detail::wide_t<T>;
+  const auto mw = detail::to_matrix_w(detail::widen<W>(q));
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r(i, j) = T(mw[i][j]);
+  return r;
+}
+
+// Affine 4x4 form: to_matrix(q) in the upper 3x3 block, last row and column
+// (0, 0, 0, 1). Contract: NaN/Inf -> all 16 entries NaN; zero q -> identity.
+template <class T>
+inline Mat4<T> to_matrix4(const Quat<T>& q) {
+  Mat4<T> r;
+  if (!detail::finite(q)) [[unlikely]] {
+    for (auto& row : r.m) row.fill(detail::nan<T>());
+    return r;
+  }
+  const Mat3<T> m = to_matrix(q);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r(i, j) = m(i, j);
+  r(3, 3) = T(1);
+  return r;
+}
+
+// Unit quaternion of the rotation matrix m (Shepperd's method plus one power-
+// iteration step, see detail::from_matrix_w), computed in wide_t<T>.
+//
+// Output sign: w >= 0, and when w == 0 the first nonzero of x, y, z is
+// positive. Exact half-turns about coordinate axes give exact results (e.g.
+// diag(1,-1,-1) -> (1,0,0,0)); no NaN and no accuracy loss near 180 degrees.
+// Contract:
+//   * NaN/Inf in m -> all NaN.
+//   * Non-orthonormal m: the result is always unit; for m within d of a rotation
+//     R (d small), it is within O(d^2 + eps) of the quaternion of the nearest
+//     rotation (orthogonal Procrustes / polar factor), i.e. O(eps) for a
+//     rotation matrix rounded to T. For grossly non-orthonormal m (or det < 0)
+//     it is a deterministic unit quaternion with no further guarantee.
+template <class T>
+inline Quat<T> from_matrix(const Mat3<T>& m) {
+  if (!detail::finite(m)) [[unlikely]]
+    return detail::nan_quat<T>();
+  using W = detail::wide_t<T>;
+  std::array<std::array<W, 3>, 3> mw;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) mw[i][j] = W(m(i, j));
+  return detail::canonical_sign(detail::narrow<T>(detail::from_matrix_w(mw)));
+}
+
+}  // namespace qc
