@@ -1,0 +1,125 @@
+#include "test_common.hpp"
+
+using namespace qct;
+
+template <class T>
+class Algebra : public ::testing::Test {};
+TYPED_TEST_SUITE(Algebra, Types);
+
+TYPED_TEST(Algebra, BasisProducts) {
+  using T = TypeParam;
+  const qc::Quat<T> i{1, 0, 0, 0}, j{0, 1, 0, 0}, k{0, 0, 1, 0}, one = qc::Quat<T>::identity();
+  EXPECT_EQ(qc::mul(i, j), k);
+  EXPECT_EQ(qc::mul(j, k), i);
+  EXPECT_EQ(qc::mul(k, i), j);
+  EXPECT_EQ(qc::mul(j, i), (qc::Quat<T>{0, 0, -1, 0}));
+  EXPECT_EQ(qc::mul(i, i), (qc::Quat<T>{0, 0, 0, -1}));
+  EXPECT_EQ(qc::mul(one, i), i);
+  EXPECT_EQ(qc::mul(i, one), i);
+}
+
+TYPED_TEST(Algebra, MulMatchesWideReference) {
+  using T = TypeParam;
+  Rng rng;
+  for (int n = 0; n < 2000; ++n) {
+    const auto p = rng.quat<T>(), q = rng.quat<T>();
+    EXPECT_LE(qerr(qc::mul(p, q), qmul(ld(p), ld(q))), 1.0L);
+  }
+}
+
+TYPED_TEST(Algebra, MulComposesRotations) {
+  using T = TypeParam;
+  Rng rng;
+  for (int n = 0; n < 200; ++n) {
+    const auto p = rng.quat<T>(), q = rng.quat<T>();
+    const auto v = rng.vec<T>();
+    // rotate(p*q, v) == rotate(p, rotate(q, v)): "q, then p".
+    const auto a = qc::rotate(qc::mul(p, q), v), b = qc::rotate(p, qc::rotate(q, v));
+    const T tol = 8 * std::numeric_limits<T>::epsilon();
+    EXPECT_NEAR(a.x, b.x, tol);
+    EXPECT_NEAR(a.y, b.y, tol);
+    EXPECT_NEAR(a.z, b.z, tol);
+  }
+}
+
+TYPED_TEST(Algebra, ConjugateInverseDot) {
+  using T = TypeParam;
+  const qc::Quat<T> q{1, 2, 3, 4};
+  EXPECT_EQ(qc::conjugate(q), (qc::Quat<T>{-1, -2, -3, 4}));
+  EXPECT_EQ(qc::dot(q, q), T(30));
+  const qc::Quat<T> two{0, 2, 0, 0};
+  EXPECT_EQ(qc::inverse(two), (qc::Quat<T>{0, T(-0.5), 0, 0}));
+  Rng rng;
+  for (int n = 0; n < 500; ++n) {
+    qc::Quat<T> r = rng.quat<T>();
+    r = {r.x * T(3), r.y * T(3), r.z * T(3), r.w * T(3)};
+    const QL e = ld(r);
+    const LD n2 = e.x * e.x + e.y * e.y + e.z * e.z + e.w * e.w;
+    EXPECT_LE(qerr(qc::inverse(r), QL{-e.x / n2, -e.y / n2, -e.z / n2, e.w / n2}), 1.0L);
+    const auto one = qc::mul(qc::inverse(r), r);
+    EXPECT_NEAR(one.w, T(1), 4 * std::numeric_limits<T>::epsilon());
+    EXPECT_NEAR(one.x, T(0), 4 * std::numeric_limits<T>::epsilon());
+  }
+}
+
+TYPED_TEST(Algebra, NormNormalizeAccurate) {
+  using T = TypeParam;
+  Rng rng;
+  for (int n = 0; n < 1000; ++n) {
+    const auto q = rng.quat<T>();
+    const qc::Quat<T> s{q.x * T(7), q.y * T(7), q.z * T(7), q.w * T(7)};
+    const QL e = ld(s);
+    const LD nn = std::sqrt(e.x * e.x + e.y * e.y + e.z * e.z + e.w * e.w);
+    EXPECT_LE(std::abs(LD(qc::norm(s)) - nn) / ulp_of<T>(nn), 0.51L);
+    EXPECT_LE(qerr(qc::normalize(s), QL{e.x / nn, e.y / nn, e.z / nn, e.w / nn}), 1.0L);
+  }
+}
+
+template <class T>
+void check_extreme(T c) {
+  // All four components c: |q| = 2c exactly, normalize = 0.5 each.
+  const qc::Quat<T> q{c, c, c, c};
+  if (LD(c) <= LD(std::numeric_limits<T>::max()) / 2) {  // else |q| = 2c overflows T
+    const T n = qc::norm(q);
+    ASSERT_TRUE(std::isfinite(n));
+    EXPECT_LE(std::abs(LD(n) - 2 * LD(c)) / ulp_of<T>(2 * LD(c)), 1.0L) << c;
+  }
+  EXPECT_EQ(qc::normalize(q), (qc::Quat<T>{T(0.5), T(0.5), T(0.5), T(0.5)})) << c;
+  // Mixed magnitudes: (c, -c/2, 0, c/4) -> |q| = c * sqrt(21)/4.
+  const qc::Quat<T> m{c, -c / 2, 0, c / 4};
+  const LD e = LD(c) * std::sqrt(21.0L) / 4;
+  EXPECT_LE(std::abs(LD(qc::norm(m)) - e) / ulp_of<T>(e), c < 1 ? 2.0L : 1.0L) << c;  // c/2, c/4 may round when subnormal
+  const auto u = qc::normalize(m);
+  // Subnormal inputs are themselves inexact (c/2, c/4 may round), so measure
+  // against the exact values of the actual inputs.
+  const QL e4 = ld(m);
+  const LD en = std::sqrt(e4.x * e4.x + e4.y * e4.y + e4.z * e4.z + e4.w * e4.w);
+  EXPECT_LE(qerr(u, QL{e4.x / en, e4.y / en, e4.z / en, e4.w / en}), 1.0L) << c;
+}
+
+TYPED_TEST(Algebra, NormNoOverflowUnderflow) {
+  using T = TypeParam;
+  if constexpr (std::is_same_v<T, float>) {
+    check_extreme<T>(1e38f);
+    check_extreme<T>(std::numeric_limits<T>::max() / 2);
+    check_extreme<T>(1e-44f);
+    check_extreme<T>(1e-30f);
+  } else {
+    check_extreme<T>(1e308);
+    check_extreme<T>(std::numeric_limits<T>::max() / 2);
+    check_extreme<T>(1e-320);
+    check_extreme<T>(1e-300);
+  }
+  // The inverse of a huge quaternion is tiny but finite and correct.
+  const T big = std::is_same_v<T, float> ? T(1e38f) : T(1e308);
+  const auto inv = qc::inverse(qc::Quat<T>{0, 0, 0, big});
+  EXPECT_LE(std::abs(LD(inv.w) - 1 / LD(big)) / ulp_of<T>(1 / LD(big)), 1.0L);
+}
+
+TYPED_TEST(Algebra, ZeroQuaternion) {
+  using T = TypeParam;
+  const qc::Quat<T> z{};
+  EXPECT_EQ(qc::norm(z), T(0));
+  EXPECT_EQ(qc::normalize(z), qc::Quat<T>::identity());
+  EXPECT_TRUE(all_nan(qc::inverse(z)));
+}

@@ -1,0 +1,165 @@
+#include "test_common.hpp"
+
+using namespace qct;
+
+template <class T>
+class Matrix : public ::testing::Test {};
+TYPED_TEST_SUITE(Matrix, Types);
+
+namespace {
+const VL kAxes[] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0.70710678118654752440084436210484903L, 0.70710678118654752440084436210484903L, 0},
+                    {0.70710678118654752440084436210484903L, 0, 0.70710678118654752440084436210484903L},
+                    {0, 0.70710678118654752440084436210484903L, 0.70710678118654752440084436210484903L},
+                    {0.57735026918962576450914878050195746L, 0.57735026918962576450914878050195746L,
+                     0.57735026918962576450914878050195746L}};
+
+QL axis_quat_l(VL a, LD ang) {
+  const LD s = std::sin(ang / 2);
+  return {a.x * s, a.y * s, a.z * s, std::cos(ang / 2)};
+}
+}  // namespace
+
+TYPED_TEST(Matrix, Identity) {
+  using T = TypeParam;
+  EXPECT_EQ(qc::to_matrix(qc::Quat<T>::identity()), qc::Mat3<T>::identity());
+  EXPECT_EQ(qc::from_matrix(qc::Mat3<T>::identity()), qc::Quat<T>::identity());
+}
+
+TYPED_TEST(Matrix, QuarterAndHalfTurnsAgainstRodrigues) {
+  using T = TypeParam;
+  for (const VL& a : kAxes) {
+    for (LD ang : {pi_l() / 2, pi_l(), -pi_l() / 2, pi_l() / 3}) {
+      const QL e = axis_quat_l(a, ang);
+      const qc::Quat<T> q{T(e.x), T(e.y), T(e.z), T(e.w)};
+      // to_matrix of the rounded q against the exact matrix of the rounded q,
+      // and against Rodrigues (independent formula) within the input rounding.
+      EXPECT_LE(merr(qc::to_matrix(q), quat_matrix(ld(q))), 1.0L);
+      EXPECT_LE(merr(qc::to_matrix(q), rodrigues(a, ang)), 4.0L);
+      // Matrix -> quaternion from the exact matrix rounded to T.
+      const auto m = round_m<T>(rodrigues(a, ang));
+      EXPECT_LE(qerr_sf(qc::from_matrix(m), e), 2.0L) << a.x << a.y << a.z << " " << double(ang);
+    }
+  }
+}
+
+TYPED_TEST(Matrix, ExactHalfTurns) {
+  using T = TypeParam;
+  // Coordinate axes: exact.
+  EXPECT_EQ(qc::from_matrix(qc::Mat3<T>{{{{1, 0, 0}, {0, -1, 0}, {0, 0, -1}}}}), (qc::Quat<T>{1, 0, 0, 0}));
+  EXPECT_EQ(qc::from_matrix(qc::Mat3<T>{{{{-1, 0, 0}, {0, 1, 0}, {0, 0, -1}}}}), (qc::Quat<T>{0, 1, 0, 0}));
+  EXPECT_EQ(qc::from_matrix(qc::Mat3<T>{{{{-1, 0, 0}, {0, -1, 0}, {0, 0, 1}}}}), (qc::Quat<T>{0, 0, 1, 0}));
+  EXPECT_EQ(qc::to_matrix(qc::Quat<T>{1, 0, 0, 0}), (qc::Mat3<T>{{{{1, 0, 0}, {0, -1, 0}, {0, 0, -1}}}}));
+  EXPECT_EQ(qc::to_matrix(qc::Quat<T>{0, 0, 1, 0}), (qc::Mat3<T>{{{{-1, 0, 0}, {0, -1, 0}, {0, 0, 1}}}}));
+  // Face diagonal (1,1,0)/sqrt2: the matrix 2aa^T - I is exact.
+  const T r = T(0.70710678118654752440084436210484903L);
+  EXPECT_LE(qerr(qc::from_matrix(qc::Mat3<T>{{{{0, 1, 0}, {1, 0, 0}, {0, 0, -1}}}}), QL{LD(r), LD(r), 0, 0}), 1.0L);
+  EXPECT_LE(qerr(qc::from_matrix(qc::Mat3<T>{{{{0, 0, 1}, {0, -1, 0}, {1, 0, 0}}}}), QL{LD(r), 0, LD(r), 0}), 1.0L);
+  EXPECT_LE(qerr(qc::from_matrix(qc::Mat3<T>{{{{-1, 0, 0}, {0, 0, 1}, {0, 1, 0}}}}), QL{0, LD(r), LD(r), 0}), 1.0L);
+  const T s = T(0.57735026918962576450914878050195746L);
+  const T t1 = T(-1.0L / 3), t2 = T(2.0L / 3);
+  const auto q = qc::from_matrix(qc::Mat3<T>{{{{t1, t2, t2}, {t2, t1, t2}, {t2, t2, t1}}}});
+  EXPECT_LE(qerr(q, QL{LD(s), LD(s), LD(s), 0}), 2.0L);
+  EXPECT_GE(q.w, T(0));
+}
+
+TYPED_TEST(Matrix, SignConvention) {
+  using T = TypeParam;
+  Rng rng;
+  for (int n = 0; n < 500; ++n) {
+    const auto q = qc::from_matrix(qc::to_matrix(rng.quat<T>()));
+    EXPECT_GE(q.w, T(0));
+  }
+  // w == 0: first nonzero of x, y, z positive.
+  const auto h = qc::from_matrix(qc::to_matrix(qc::Quat<T>{0, -1, 0, 0}));
+  EXPECT_EQ(h, (qc::Quat<T>{0, 1, 0, 0}));
+}
+
+TYPED_TEST(Matrix, RoundTrip) {
+  using T = TypeParam;
+  Rng rng;
+  for (int n = 0; n < 3000; ++n) {
+    const auto q = rng.quat<T>();
+    EXPECT_LE(qerr_sf(qc::from_matrix(qc::to_matrix(q)), ld(q)), 2.0L);
+  }
+}
+
+TYPED_TEST(Matrix, ToMatrixAccurate) {
+  using T = TypeParam;
+  Rng rng;
+  for (int n = 0; n < 2000; ++n) {
+    const auto q = rng.quat<T>();
+    EXPECT_LE(merr(qc::to_matrix(q), quat_matrix(ld(q))), 1.0L);
+  }
+}
+
+TYPED_TEST(Matrix, Near180) {
+  using T = TypeParam;
+  Rng rng;
+  for (LD d : {1e-6L, 1e-4L, 1e-9L, 0.0L}) {
+    for (int n = 0; n < 300; ++n) {
+      const VL a = rng.unit_l();
+      const LD ang = pi_l() - d;
+      const QL e = axis_quat_l(a, ang);
+      const auto q = qc::from_matrix(round_m<T>(rodrigues(a, ang)));
+      EXPECT_LE(qerr_sf(q, e), 3.0L) << double(d);
+      EXPECT_FALSE(std::isnan(q.x));
+    }
+  }
+}
+
+TYPED_TEST(Matrix, NonOrthonormalInput) {
+  using T = TypeParam;
+  Rng rng;
+  for (int n = 0; n < 200; ++n) {
+    const QL e = rng.quat_l();
+    ML m = quat_matrix(e);
+    // Scale and add a small symmetric stretch: the nearest rotation is unchanged.
+    const LD d = 1e-4L;
+    ML s{{{1 + d, d / 2, 0}, {d / 2, 1 - d, d / 3}, {0, d / 3, 1 + d / 4}}};
+    m = mmul(m, s);
+    const auto q = qc::from_matrix(round_m<T>(m));
+    EXPECT_NEAR(LD(qc::norm(q)), 1.0L, 2 * std::numeric_limits<T>::epsilon());
+    const LD tol = std::is_same_v<T, float> ? 4.0L : 1e-8L / LD(std::numeric_limits<T>::epsilon());  // O(d^2)
+    EXPECT_LE(qerr_sf(q, e), tol);
+  }
+}
+
+TYPED_TEST(Matrix, Matrix4Layout) {
+  using T = TypeParam;
+  Rng rng;
+  const auto q = rng.quat<T>();
+  const auto m3 = qc::to_matrix(q);
+  const auto m4 = qc::to_matrix4(q);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) EXPECT_EQ(m4(i, j), m3(i, j));
+    EXPECT_EQ(m4(i, 3), T(0));
+    EXPECT_EQ(m4(3, i), T(0));
+  }
+  EXPECT_EQ(m4(3, 3), T(1));
+}
+
+TYPED_TEST(Matrix, RotateAndBasisDirections) {
+  using T = TypeParam;
+  Rng rng;
+  for (int n = 0; n < 2000; ++n) {
+    const auto q = rng.quat<T>();
+    const auto v = rng.vec<T>(3);
+    const ML m = quat_matrix(ld(q));  // exact rotation of q/|q|
+    EXPECT_LE(verr(qc::rotate(q, v), mv(m, ld(v))), 1.0L);
+    const auto M = qc::to_matrix(q);
+    const auto f = qc::forward(q), u = qc::up(q), r = qc::right(q);
+    EXPECT_EQ(f, (qc::Vec3<T>{M(0, 2), M(1, 2), M(2, 2)}));
+    EXPECT_EQ(u, (qc::Vec3<T>{M(0, 1), M(1, 1), M(2, 1)}));
+    EXPECT_EQ(r, (qc::Vec3<T>{M(0, 0), M(1, 0), M(2, 0)}));
+    EXPECT_LE(verr(f, mv(m, VL{0, 0, 1})), 1.0L);
+  }
+  // 90 degrees about z takes +x to +y.
+  const T h = T(0.70710678118654752440084436210484903L);
+  const auto r = qc::rotate(qc::Quat<T>{0, 0, h, h}, qc::Vec3<T>{1, 0, 0});
+  EXPECT_NEAR(r.x, T(0), 2 * std::numeric_limits<T>::epsilon());
+  EXPECT_NEAR(r.y, T(1), 2 * std::numeric_limits<T>::epsilon());
+  // Non-unit q rotates without scaling.
+  const auto s = qc::rotate(qc::Quat<T>{0, 0, 2, 2}, qc::Vec3<T>{1, 0, 0});
+  EXPECT_NEAR(s.y, T(1), 2 * std::numeric_limits<T>::epsilon());
+  EXPECT_EQ(qc::rotate(qc::Quat<T>{}, qc::Vec3<T>{1, 2, 3}), (qc::Vec3<T>{1, 2, 3}));
+}
