@@ -24,6 +24,9 @@ struct Entry {
   // Euler ops: bit i set when qc::euler_order(i) is supported (GLM's quat(vec3)
   // constructor, for one, supports only extrinsic "xyz").
   std::uint32_t orders = all_orders;
+  // What a reader of the report must know about this entry (e.g. GLM's lerp:
+  // "no shorter-arc selection"); empty for most entries.
+  std::string_view notes{};
   static constexpr std::uint32_t all_orders = (1u << euler_order_count) - 1u;
   bool supports(EulerOrder o) const { return !spec(op).takes_order || ((orders >> index_of(o)) & 1u) != 0; }
   // Entry id as used on the command line and in reports: "slerp" or "slerp:mix".
