@@ -4,6 +4,8 @@
 // is all the metrics need. Thread-safe: MPFR state is per thread.
 #pragma once
 
+#include <mpfr.h>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -43,6 +45,12 @@ RefResult reference(const Call& call, int bits = working_bits);
 // The exact result printed to `digits` significant decimal digits, one string
 // per component (for `quatcheck eval`).
 std::vector<std::string> reference_text(const Call& call, int digits = 40);
+
+// The result before rounding to double-double: component i (i < width of the
+// op's result kind) is written into out[i], rounded to out[i]'s own precision
+// (give it >= bits to keep every bit). Same status as reference(); out[i] is
+// NaN unless ok. Used by the two-precision self-check.
+Status reference_mpfr(const Call& call, int bits, mpfr_ptr const* out);
 
 // x rounded to nearest in the target format, subnormals included.
 double round_to(double hi, double lo, Precision p);

@@ -1,0 +1,203 @@
+// The reference dispatcher (harness/reference.hpp) over qc::ref (reference/).
+#include "harness/reference.hpp"
+
+#include <mpfr.h>
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+
+#include "qc/ref/ref.hpp"
+
+namespace qc::harness {
+
+namespace {
+
+namespace R = qc::ref;
+
+// Per-thread argument and result storage, re-sized to the precision of each call.
+struct Work {
+  R::RQuat q0, q1, rq;
+  R::RVec3 v0, v1, rv;
+  R::RMat3 m, rm;
+  R::RMat4 rm4;
+  R::real s, rs;
+  std::array<mpfr_srcptr, 16> out{};
+  int n = 0;
+};
+
+Work& work() {
+  static thread_local Work w;
+  return w;
+}
+
+void load(R::real& r, double x) {
+  R::fit(r);
+  R::set(r, x);
+}
+
+// Unpack call.in per the op's argument kinds into the per-thread slots:
+// quats into q0, q1; vec3 into v0, v1; mat3 into m; scalar into s; angles into v0.
+void unpack(const Call& call, Work& w) {
+  const OpSpec& sp = spec(call.op);
+  int at = 0, nq = 0, nv = 0;
+  for (int a = 0; a < sp.nargs; ++a) {
+    switch (sp.args[static_cast<std::size_t>(a)]) {
+      case Kind::quat: {
+        R::RQuat& q = nq++ == 0 ? w.q0 : w.q1;
+        load(q.x, call.in[at]), load(q.y, call.in[at + 1]), load(q.z, call.in[at + 2]), load(q.w, call.in[at + 3]);
+        at += 4;
+        break;
+      }
+      case Kind::vec3:
+      case Kind::angles: {
+        R::RVec3& v = nv++ == 0 ? w.v0 : w.v1;
+        load(v.x, call.in[at]), load(v.y, call.in[at + 1]), load(v.z, call.in[at + 2]);
+        at += 3;
+        break;
+      }
+      case Kind::mat3:
+        for (int i = 0; i < 9; ++i) load(w.m(i / 3, i % 3), call.in[at + i]);
+        at += 9;
+        break;
+      case Kind::scalar:
+        load(w.s, call.in[at]);
+        at += 1;
+        break;
+      case Kind::mat4:
+      case Kind::axis_angle:
+        at += width(sp.args[static_cast<std::size_t>(a)]);  // not an argument kind of any op
+        break;
+    }
+  }
+}
+
+// Flat view of the result per the op's result kind.
+void flatten(Kind k, Work& w) {
+  w.n = width(k);
+  auto p = [](const R::real& x) { return R::m(x); };
+  switch (k) {
+    case Kind::scalar: w.out[0] = p(w.rs); break;
+    case Kind::vec3:
+    case Kind::angles: w.out[0] = p(w.rv.x), w.out[1] = p(w.rv.y), w.out[2] = p(w.rv.z); break;
+    case Kind::quat: w.out[0] = p(w.rq.x), w.out[1] = p(w.rq.y), w.out[2] = p(w.rq.z), w.out[3] = p(w.rq.w); break;
+    case Kind::mat3:
+      for (int i = 0; i < 9; ++i) w.out[static_cast<std::size_t>(i)] = p(w.rm(i / 3, i % 3));
+      break;
+    case Kind::mat4:
+      for (int i = 0; i < 16; ++i) w.out[static_cast<std::size_t>(i)] = p(w.rm4(i / 4, i % 4));
+      break;
+    case Kind::axis_angle: w.out[0] = p(w.rv.x), w.out[1] = p(w.rv.y), w.out[2] = p(w.rv.z), w.out[3] = p(w.rs); break;
+  }
+}
+
+Status convert(R::Status s) {
+  switch (s) {
+    case R::Status::ok: return Status::ok;
+    case R::Status::nan: return Status::nan;
+    case R::Status::ambiguous: return Status::ambiguous;
+    case R::Status::undefined: return Status::undefined;
+  }
+  return Status::undefined;
+}
+
+// Evaluate call at `bits`; the result is left in work().out[0..n).
+Status evaluate(const Call& call, int bits) {
+  Work& w = work();
+  const OpSpec& sp = spec(call.op);
+  const R::Precision guard(bits);
+  const int nin = input_width(sp);
+  bool finite = true;
+  for (int i = 0; i < nin; ++i) finite = finite && std::isfinite(call.in[i]);
+  flatten(sp.result, w);
+  if (!finite) return Status::nan;
+  unpack(call, w);
+  R::Status st = R::Status::ok;
+  switch (call.op) {
+    case Op::mul: st = R::mul(w.rq, w.q0, w.q1); break;
+    case Op::conjugate: st = R::conjugate(w.rq, w.q0); break;
+    case Op::inverse: st = R::inverse(w.rq, w.q0); break;
+    case Op::norm: st = R::norm(w.rs, w.q0); break;
+    case Op::normalize: st = R::normalize(w.rq, w.q0); break;
+    case Op::dot: st = R::dot(w.rs, w.q0, w.q1); break;
+    case Op::rotate: st = R::rotate(w.rv, w.q0, w.v0); break;
+    case Op::to_matrix: st = R::to_matrix(w.rm, w.q0); break;
+    case Op::to_matrix4: st = R::to_matrix4(w.rm4, w.q0); break;
+    case Op::from_matrix: st = R::from_matrix(w.rq, w.m); break;
+    case Op::from_axis_angle: st = R::from_axis_angle(w.rq, w.v0, w.s); break;
+    case Op::to_axis_angle: st = R::to_axis_angle(w.rv, w.rs, w.q0); break;
+    case Op::from_euler: st = R::from_euler(w.rq, w.v0, call.order); break;
+    case Op::to_euler: st = R::to_euler(w.rv, w.q0, call.order); break;
+    case Op::euler_to_matrix: st = R::euler_to_matrix(w.rm, w.v0, call.order); break;
+    case Op::nlerp: st = R::nlerp(w.rq, w.q0, w.q1, w.s); break;
+    case Op::slerp: st = R::slerp(w.rq, w.q0, w.q1, w.s); break;
+    case Op::from_two_vectors: st = R::from_two_vectors(w.rq, w.v0, w.v1); break;
+    case Op::look_rotation: st = R::look_rotation(w.rq, w.v0, w.v1); break;
+    case Op::forward: st = R::forward(w.rv, w.q0); break;
+    case Op::up: st = R::up(w.rv, w.q0); break;
+    case Op::right: st = R::right(w.rv, w.q0); break;
+  }
+  return convert(st);
+}
+
+}  // namespace
+
+RefResult reference(const Call& call, int bits) {
+  RefResult r;
+  r.status = evaluate(call, bits);
+  const Work& w = work();
+  r.hi.n = r.lo.n = w.n;
+  for (int i = 0; i < w.n; ++i) {
+    if (r.status == Status::ok) {
+      R::to_double_double(w.out[static_cast<std::size_t>(i)], r.hi[i], r.lo[i]);
+    } else {
+      r.hi[i] = r.lo[i] = std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+  return r;
+}
+
+Status reference_mpfr(const Call& call, int bits, mpfr_ptr const* out) {
+  const Status s = evaluate(call, bits);
+  const Work& w = work();
+  for (int i = 0; i < w.n; ++i) {
+    if (s == Status::ok)
+      mpfr_set(out[i], w.out[static_cast<std::size_t>(i)], MPFR_RNDN);
+    else
+      mpfr_set_nan(out[i]);
+  }
+  return s;
+}
+
+std::vector<std::string> reference_text(const Call& call, int digits) {
+  const Status s = evaluate(call, working_bits);
+  const Work& w = work();
+  std::vector<std::string> text;
+  text.reserve(static_cast<std::size_t>(w.n));
+  for (int i = 0; i < w.n; ++i) {
+    if (s != Status::ok) {
+      text.emplace_back(status_name(s));
+      continue;
+    }
+    char* str = nullptr;
+    if (mpfr_asprintf(&str, "%.*Re", digits > 1 ? digits - 1 : 0, w.out[static_cast<std::size_t>(i)]) < 0 || !str) {
+      text.emplace_back("?");
+      continue;
+    }
+    text.emplace_back(str);
+    mpfr_free_str(str);
+  }
+  return text;
+}
+
+double round_to(double hi, double lo, Precision p) {
+  // hi + lo exactly: both are multiples of 2^-1074 and below 2^1024.
+  static thread_local R::real sum;
+  mpfr_set_prec(R::m(sum), 2200);
+  mpfr_set_d(R::m(sum), hi, MPFR_RNDN);
+  mpfr_add_d(R::m(sum), R::m(sum), lo, MPFR_RNDN);
+  return R::round_to_format(R::m(sum), p == Precision::f32 ? R::Format::f32 : R::Format::f64);
+}
+
+}  // namespace qc::harness
