@@ -87,10 +87,11 @@ inline Mat3<T> euler_to_matrix(const Vec3<T>& angles, EulerOrder order) {
 // 2 atan2(|(c,d)|, |(a,b)|), accurate everywhere including near gimbal lock.
 // Gimbal lock (SciPy's convention): when the middle angle is at its singular
 // value (0 or pi proper; -+pi/2 Tait-Bryan) or numerically indistinguishable
-// from it (its T value rounds to the singular value's T value, or the dropped
-// coupling is below eps(T)/64 relative), the THIRD angle is set to 0 and the
-// first is solved from q and the rounded middle angle, so the angles still
-// reproduce the rotation.
+// from it (the vanishing pair (a,b) or (c,d) of the paper is below eps(T)
+// relative to the other, i.e. within the rounding of q to T), the middle angle
+// is set to its singular value (rounded to T), the THIRD angle to 0, and the
+// first is solved from q and that middle angle (residual rotation about the
+// first axis), so the angles still reproduce the rotation.
 // Contract: NaN/Inf -> all NaN; zero quaternion -> (0, 0, 0) (the identity, as
 // normalize(0)).
 template <class T>
@@ -123,17 +124,19 @@ inline Vec3<T> to_euler(const Quat<T>& q, EulerOrder order) {
   const W hab = std::sqrt(a * a + b * b), hcd = std::sqrt(c * c + d * d);
   const W lambda = proper ? W(0) : detail::pi<W> / W(2);
   const W mid = W(2) * std::atan2(hcd, hab) - lambda;
-  const T mid_t = T(mid);
-  constexpr W tol = W(std::numeric_limits<T>::epsilon()) / W(64);
-  const bool lock_low = hcd <= tol * hab || mid_t == T(-lambda);
-  const bool lock_high = hab <= tol * hcd || mid_t == T(detail::pi<W> - lambda);
+  // Gimbal lock: (a, b) resp. (c, d) vanishes. "Numerically indistinguishable"
+  // = below eps(T) relative, i.e. within the rounding of q to T; then the
+  // middle angle is snapped to its singular value.
+  constexpr W tol = W(std::numeric_limits<T>::epsilon());
+  const bool lock_low = hcd <= tol * hab, lock_high = hab <= tol * hcd;
+  const T mid_t = lock_low ? T(-lambda) : lock_high ? T(detail::pi<W> - lambda) : T(mid);
   W out[3];
   out[1] = mid;
   if (!lock_low && !lock_high) [[likely]] {
     const W half_sum = std::atan2(b, a), half_diff = std::atan2(d, c);
     const int first = extrinsic ? 0 : 2, third = extrinsic ? 2 : 0;
-    out[first] = half_sum + half_diff;
-    out[third] = half_sum - half_diff;
+    out[first] = half_sum - half_diff;
+    out[third] = half_sum + half_diff;
     if (!proper) out[third] *= W(sign);
     out[0] = detail::wrap_pi(out[0]);
     out[2] = detail::wrap_pi(out[2]);

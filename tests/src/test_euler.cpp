@@ -1,0 +1,188 @@
+#include <glm/ext/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/mat4x4.hpp>
+
+#include "test_common.hpp"
+
+using namespace qct;
+
+template <class T>
+class Euler : public ::testing::Test {};
+TYPED_TEST_SUITE(Euler, Types);
+
+namespace {
+// Axis matrices written independently of the library.
+ML Rx(LD a) { return {{{1, 0, 0}, {0, std::cos(a), -std::sin(a)}, {0, std::sin(a), std::cos(a)}}}; }
+ML Ry(LD a) { return {{{std::cos(a), 0, std::sin(a)}, {0, 1, 0}, {-std::sin(a), 0, std::cos(a)}}}; }
+ML Rz(LD a) { return {{{std::cos(a), -std::sin(a), 0}, {std::sin(a), std::cos(a), 0}, {0, 0, 1}}}; }
+ML Raxis(qc::Axis ax, LD a) { return ax == qc::Axis::X ? Rx(a) : ax == qc::Axis::Y ? Ry(a) : Rz(a); }
+
+template <class T>
+ML expected_matrix(const qc::Vec3<T>& ang, qc::EulerOrder o) {
+  const ML m0 = Raxis(o.a0, LD(ang.x)), m1 = Raxis(o.a1, LD(ang.y)), m2 = Raxis(o.a2, LD(ang.z));
+  return o.frame == qc::Frame::intrinsic ? mmul(mmul(m0, m1), m2) : mmul(mmul(m2, m1), m0);
+}
+
+// Quaternion of angles, in long double, via the exact matrices (independent of
+// the library's from_euler): used to measure how well angles reproduce q.
+QL quat_of_matrix_l(const ML& m) {
+  // Shepperd, in long double (the test's own copy).
+  const LD tr = m[0][0] + m[1][1] + m[2][2];
+  QL q;
+  if (tr >= m[0][0] && tr >= m[1][1] && tr >= m[2][2]) {
+    const LD s = 2 * std::sqrt(1 + tr);
+    q = {(m[2][1] - m[1][2]) / s, (m[0][2] - m[2][0]) / s, (m[1][0] - m[0][1]) / s, s / 4};
+  } else if (m[0][0] >= m[1][1] && m[0][0] >= m[2][2]) {
+    const LD s = 2 * std::sqrt(1 + 2 * m[0][0] - tr);
+    q = {s / 4, (m[0][1] + m[1][0]) / s, (m[0][2] + m[2][0]) / s, (m[2][1] - m[1][2]) / s};
+  } else if (m[1][1] >= m[2][2]) {
+    const LD s = 2 * std::sqrt(1 + 2 * m[1][1] - tr);
+    q = {(m[0][1] + m[1][0]) / s, s / 4, (m[1][2] + m[2][1]) / s, (m[0][2] - m[2][0]) / s};
+  } else {
+    const LD s = 2 * std::sqrt(1 + 2 * m[2][2] - tr);
+    q = {(m[0][2] + m[2][0]) / s, (m[1][2] + m[2][1]) / s, s / 4, (m[1][0] - m[0][1]) / s};
+  }
+  return qnormalize(q);
+}
+
+template <class T>
+void check_angles(const qc::Vec3<T>& a, qc::EulerOrder o, const qc::Quat<T>& q, LD tol) {
+  const LD p = LD(T(pi_l()));
+  EXPECT_LE(std::abs(LD(a.x)), p);
+  EXPECT_LE(std::abs(LD(a.z)), p);
+  if (o.proper()) {
+    EXPECT_GE(LD(a.y), 0.0L);
+    EXPECT_LE(LD(a.y), p);
+  } else {
+    EXPECT_LE(std::abs(LD(a.y)), LD(T(pi_l() / 2)));
+  }
+  // The angles reproduce the rotation.
+  const QL r = quat_of_matrix_l(expected_matrix(a, o));
+  EXPECT_LE(qerr_sf(q, r), tol) << qc::name_chars(o).data() << " " << a.x << " " << a.y << " " << a.z;
+}
+}  // namespace
+
+TYPED_TEST(Euler, AllOrdersAgainstAxisMatrixProducts) {
+  using T = TypeParam;
+  const qc::Vec3<T> angs[] = {{T(0.3), T(-0.7), T(1.1)}, {T(-2.5), T(0.2), T(3.0)}, {T(1.5707963), T(1.0), T(-0.4)}};
+  for (int i = 0; i < qc::euler_order_count; ++i) {
+    const auto o = qc::euler_order(i);
+    for (const auto& a : angs) {
+      const ML e = expected_matrix(a, o);
+      EXPECT_LE(merr(qc::euler_to_matrix(a, o), e), 2.0L) << qc::name_chars(o).data();
+      EXPECT_LE(qerr_sf(qc::from_euler(a, o), quat_of_matrix_l(e)), 2.0L) << qc::name_chars(o).data();
+    }
+  }
+}
+
+TYPED_TEST(Euler, KnownSingleAxis) {
+  using T = TypeParam;
+  // Intrinsic XYZ (0.5, 0, 0) is Rx(0.5); extrinsic zyx (0, 0, 0.5) is Rx(0.5) too.
+  const auto q1 = qc::from_euler(qc::Vec3<T>{T(0.5), 0, 0}, qc::euler_order(0));
+  const auto q2 = qc::from_euler(qc::Vec3<T>{0, 0, T(0.5)}, qc::EulerOrder{qc::Axis::Z, qc::Axis::Y, qc::Axis::X, qc::Frame::extrinsic});
+  EXPECT_LE(qerr(q1, QL{std::sin(LD(T(0.5)) / 2), 0, 0, std::cos(LD(T(0.5)) / 2)}), 1.0L);
+  EXPECT_LE(qerr(q2, QL{std::sin(LD(T(0.5)) / 2), 0, 0, std::cos(LD(T(0.5)) / 2)}), 1.0L);
+}
+
+TYPED_TEST(Euler, SeedForwardUpRightExample) {
+  using T = TypeParam;
+  // The seed: rotMat = I * Rz(ez) * Ry(ey) * Rx(ex), i.e. extrinsic "xyz"(ex, ey, ez)
+  // == intrinsic "ZYX"(ez, ey, ex); fwd = rotMat * (0,0,1,0) etc.
+  const T ex = T(0.4), ey = T(-1.1), ez = T(2.3);
+  glm::mat<4, 4, T> rot(T(1));
+  rot = glm::rotate(rot, ez, glm::vec<3, T>(0, 0, 1));
+  rot = glm::rotate(rot, ey, glm::vec<3, T>(0, 1, 0));
+  rot = glm::rotate(rot, ex, glm::vec<3, T>(1, 0, 0));
+  const glm::vec<3, T> gf(rot * glm::vec<4, T>(0, 0, 1, 0)), gu(rot * glm::vec<4, T>(0, 1, 0, 0)),
+      gr(rot * glm::vec<4, T>(1, 0, 0, 0));
+  const qc::EulerOrder xyz{qc::Axis::X, qc::Axis::Y, qc::Axis::Z, qc::Frame::extrinsic};
+  const qc::EulerOrder ZYX{qc::Axis::Z, qc::Axis::Y, qc::Axis::X, qc::Frame::intrinsic};
+  const auto q = qc::from_euler(qc::Vec3<T>{ex, ey, ez}, xyz);
+  const auto q2 = qc::from_euler(qc::Vec3<T>{ez, ey, ex}, ZYX);
+  EXPECT_LE(qerr_sf(q, ld(q2)), 1.0L);
+  const T tol = 16 * std::numeric_limits<T>::epsilon();
+  const auto f = qc::forward(q), u = qc::up(q), r = qc::right(q);
+  EXPECT_NEAR(f.x, gf.x, tol);
+  EXPECT_NEAR(f.y, gf.y, tol);
+  EXPECT_NEAR(f.z, gf.z, tol);
+  EXPECT_NEAR(u.x, gu.x, tol);
+  EXPECT_NEAR(u.y, gu.y, tol);
+  EXPECT_NEAR(u.z, gu.z, tol);
+  EXPECT_NEAR(r.x, gr.x, tol);
+  EXPECT_NEAR(r.y, gr.y, tol);
+  EXPECT_NEAR(r.z, gr.z, tol);
+  // The matrix chain equals euler_to_matrix, whose columns are right, up, forward.
+  const auto M = qc::euler_to_matrix(qc::Vec3<T>{ex, ey, ez}, xyz);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(M(i, j), rot[j][i], tol);
+  // GLM's quat(vec3 euler) is the same extrinsic xyz convention.
+  const glm::qua<T> gq(glm::vec<3, T>(ex, ey, ez));
+  const glm::vec<3, T> gf2 = gq * glm::vec<3, T>(0, 0, 1);  // = glm::rotate(q, v) of gtx
+  EXPECT_NEAR(f.x, gf2.x, tol);
+  EXPECT_NEAR(f.y, gf2.y, tol);
+  EXPECT_NEAR(f.z, gf2.z, tol);
+}
+
+TYPED_TEST(Euler, RoundTripAllOrders) {
+  using T = TypeParam;
+  Rng rng;
+  for (int i = 0; i < qc::euler_order_count; ++i) {
+    const auto o = qc::euler_order(i);
+    for (int n = 0; n < 400; ++n) {
+      const auto q = rng.quat<T>();
+      const auto a = qc::to_euler(q, o);
+      check_angles(a, o, q, 3.0L);
+      EXPECT_LE(qerr_sf(qc::from_euler(a, o), ld(q)), 3.0L) << qc::name_chars(o).data();
+    }
+  }
+}
+
+TYPED_TEST(Euler, GimbalLockExact) {
+  using T = TypeParam;
+  for (int i = 0; i < qc::euler_order_count; ++i) {
+    const auto o = qc::euler_order(i);
+    const LD mids[2] = {o.proper() ? 0.0L : -pi_l() / 2, o.proper() ? pi_l() : pi_l() / 2};
+    for (LD mid : mids) {
+      for (LD a0 : {0.3L, -2.0L, 3.0L}) {
+        for (LD a2 : {0.0L, 0.5L, -1.25L}) {
+          const qc::Vec3<T> in{T(a0), T(mid), T(a2)};
+          const auto q = qc::from_euler(in, o);
+          const auto a = qc::to_euler(q, o);
+          EXPECT_EQ(a.z, T(0)) << qc::name_chars(o).data() << " mid " << double(mid);
+          EXPECT_EQ(a.y, T(mid)) << qc::name_chars(o).data();
+          check_angles(a, o, q, 3.0L);
+        }
+      }
+    }
+  }
+}
+
+TYPED_TEST(Euler, NearGimbalLock) {
+  using T = TypeParam;
+  for (int i = 0; i < qc::euler_order_count; ++i) {
+    const auto o = qc::euler_order(i);
+    for (LD d : {1e-2L, 1e-4L, 1e-6L, 1e-9L, 1e-12L}) {
+      const LD mids[2] = {o.proper() ? d : -pi_l() / 2 + d, o.proper() ? pi_l() - d : pi_l() / 2 - d};
+      for (LD mid : mids) {
+        const qc::Vec3<T> in{T(0.7L), T(mid), T(-1.9L)};
+        const auto q = qc::from_euler(in, o);
+        const auto a = qc::to_euler(q, o);
+        check_angles(a, o, q, 3.0L);
+      }
+    }
+  }
+}
+
+TYPED_TEST(Euler, ZeroAndBadInput) {
+  using T = TypeParam;
+  for (int i = 0; i < qc::euler_order_count; ++i) {
+    const auto o = qc::euler_order(i);
+    EXPECT_EQ(qc::to_euler(qc::Quat<T>{}, o), (qc::Vec3<T>{0, 0, 0}));
+    EXPECT_EQ(qc::to_euler(qc::Quat<T>::identity(), o), (qc::Vec3<T>{0, 0, 0}));
+    const T nan = std::numeric_limits<T>::quiet_NaN(), inf = std::numeric_limits<T>::infinity();
+    EXPECT_TRUE(all_nan(qc::to_euler(qc::Quat<T>{0, nan, 0, 1}, o)));
+    EXPECT_TRUE(all_nan(qc::to_euler(qc::Quat<T>{0, 0, inf, 1}, o)));
+    EXPECT_TRUE(all_nan(qc::from_euler(qc::Vec3<T>{inf, 0, 0}, o)));
+    EXPECT_TRUE(all_nan(qc::euler_to_matrix(qc::Vec3<T>{0, 0, nan}, o)));
+  }
+}
