@@ -1,0 +1,100 @@
+#include "test_common.hpp"
+
+using namespace qct;
+
+template <class T>
+class Interp : public ::testing::Test {};
+TYPED_TEST_SUITE(Interp, Types);
+
+namespace {
+// Reference slerp in long double (angle by atan2, shorter arc).
+QL slerp_l(QL a, QL b, LD t) {
+  if (a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w < 0) b = {-b.x, -b.y, -b.z, -b.w};
+  const QL d{a.x - b.x, a.y - b.y, a.z - b.z, a.w - b.w}, s{a.x + b.x, a.y + b.y, a.z + b.z, a.w + b.w};
+  const LD th = 2 * std::atan2(std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z + d.w * d.w),
+                               std::sqrt(s.x * s.x + s.y * s.y + s.z * s.z + s.w * s.w));
+  LD c0 = 1 - t, c1 = t;
+  if (th != 0) {
+    c0 = std::sin((1 - t) * th) / std::sin(th);
+    c1 = std::sin(t * th) / std::sin(th);
+  }
+  return {c0 * a.x + c1 * b.x, c0 * a.y + c1 * b.y, c0 * a.z + c1 * b.z, c0 * a.w + c1 * b.w};
+}
+}  // namespace
+
+TYPED_TEST(Interp, SlerpEndpointsExact) {
+  using T = TypeParam;
+  Rng rng;
+  for (int n = 0; n < 500; ++n) {
+    const auto a = rng.quat<T>(), b = rng.quat<T>();
+    const bool flip = qc::dot(a, b) < T(0);
+    const qc::Quat<T> b1 = flip ? qc::Quat<T>{-b.x, -b.y, -b.z, -b.w} : b;
+    EXPECT_EQ(qc::slerp(a, b, T(0)), a);
+    EXPECT_EQ(qc::slerp(a, b, T(1)), b1);
+  }
+}
+
+TYPED_TEST(Interp, SlerpMidpointOf90) {
+  using T = TypeParam;
+  const T h = T(0.70710678118654752440084436210484903L);
+  const auto m = qc::slerp(qc::Quat<T>::identity(), qc::Quat<T>{0, 0, h, h}, T(0.5));
+  EXPECT_LE(qerr(m, QL{0, 0, std::sin(pi_l() / 8), std::cos(pi_l() / 8)}), 1.0L);
+  // nlerp agrees at the symmetric midpoint.
+  const auto nm = qc::nlerp(qc::Quat<T>::identity(), qc::Quat<T>{0, 0, h, h}, T(0.5));
+  EXPECT_LE(qerr(nm, QL{0, 0, std::sin(pi_l() / 8), std::cos(pi_l() / 8)}), 1.0L);
+  // Extrapolation t = 2 continues along the great circle to 180 degrees.
+  const auto e = qc::slerp(qc::Quat<T>::identity(), qc::Quat<T>{0, 0, h, h}, T(2));
+  EXPECT_LE(qerr(e, QL{0, 0, 1, 0}), 2.0L);
+  const auto e2 = qc::slerp(qc::Quat<T>::identity(), qc::Quat<T>{0, 0, h, h}, T(-1));
+  EXPECT_LE(qerr(e2, QL{0, 0, -h, h}), 2.0L);
+}
+
+TYPED_TEST(Interp, AntipodalAndShorterArc) {
+  using T = TypeParam;
+  Rng rng;
+  for (int n = 0; n < 100; ++n) {
+    const auto a = rng.quat<T>();
+    const qc::Quat<T> na{-a.x, -a.y, -a.z, -a.w};
+    EXPECT_EQ(qc::slerp(a, na, T(0.3)), a);
+    EXPECT_LE(qerr(qc::nlerp(a, na, T(0.3)), qnormalize(ld(a))), 1.0L);
+  }
+  // Shorter arc: interpolating towards -q1 equals towards q1.
+  const auto a = rng.quat<T>(), b = rng.quat<T>();
+  const qc::Quat<T> nb{-b.x, -b.y, -b.z, -b.w};
+  EXPECT_EQ(qc::slerp(a, b, T(0.25)), qc::slerp(a, nb, T(0.25)));
+  EXPECT_EQ(qc::nlerp(a, b, T(0.25)), qc::nlerp(a, nb, T(0.25)));
+}
+
+TYPED_TEST(Interp, SlerpAccurateIncludingNearParallel) {
+  using T = TypeParam;
+  Rng rng;
+  for (LD d : {1.0L, 1e-3L, 1e-6L, 1e-12L}) {
+    for (int n = 0; n < 400; ++n) {
+      const QL a = rng.quat_l();
+      const VL ax = rng.unit_l();
+      const LD th = d * rng.uni(0, 1);
+      const QL r{ax.x * std::sin(th / 2), ax.y * std::sin(th / 2), ax.z * std::sin(th / 2), std::cos(th / 2)};
+      const QL b = qmul(r, a);
+      const qc::Quat<T> qa{T(a.x), T(a.y), T(a.z), T(a.w)}, qb{T(b.x), T(b.y), T(b.z), T(b.w)};
+      for (LD t : {0.5L, 0.1L, 0.9L, 1.5L}) {
+        EXPECT_LE(qerr(qc::slerp(qa, qb, T(t)), slerp_l(ld(qa), ld(qb), LD(T(t)))), 1.0L) << double(d);
+      }
+      const auto m = qc::slerp(qa, qb, T(0.5));
+      EXPECT_FALSE(std::isnan(m.x));
+    }
+  }
+}
+
+TYPED_TEST(Interp, NlerpAccurate) {
+  using T = TypeParam;
+  Rng rng;
+  for (int n = 0; n < 1000; ++n) {
+    const auto a = rng.quat<T>(), b = rng.quat<T>();
+    const T t = T(rng.uni(-0.5, 1.5));
+    QL x = ld(a), y = ld(b);
+    if (x.x * y.x + x.y * y.y + x.z * y.z + x.w * y.w < 0) y = {-y.x, -y.y, -y.z, -y.w};
+    const LD s = 1 - LD(t);
+    const QL e = qnormalize({s * x.x + t * y.x, s * x.y + t * y.y, s * x.z + t * y.z, s * x.w + t * y.w});
+    EXPECT_LE(qerr(qc::nlerp(a, b, t), e), 1.0L);
+  }
+}
