@@ -1,0 +1,106 @@
+// Bad-input contract: any NaN or +-Inf in any input -> every output component NaN.
+#include "test_common.hpp"
+
+using namespace qct;
+
+template <class T>
+class Contract : public ::testing::Test {};
+TYPED_TEST_SUITE(Contract, Types);
+
+TYPED_TEST(Contract, NonFiniteInputsGiveAllNaN) {
+  using T = TypeParam;
+  const T bad[] = {std::numeric_limits<T>::quiet_NaN(), std::numeric_limits<T>::infinity(),
+                   -std::numeric_limits<T>::infinity()};
+  const qc::Quat<T> good{T(0.5), T(0.5), T(0.5), T(0.5)};
+  const qc::Vec3<T> gv{1, 2, 3};
+  for (T b : bad) {
+    for (int i = 0; i < 4; ++i) {
+      qc::Quat<T> q = good;
+      (i == 0 ? q.x : i == 1 ? q.y : i == 2 ? q.z : q.w) = b;
+      EXPECT_TRUE(all_nan(qc::mul(q, good)));
+      EXPECT_TRUE(all_nan(qc::mul(good, q)));
+      EXPECT_TRUE(all_nan(qc::conjugate(q)));
+      EXPECT_TRUE(all_nan(qc::inverse(q)));
+      EXPECT_TRUE(std::isnan(qc::norm(q)));
+      EXPECT_TRUE(all_nan(qc::normalize(q)));
+      EXPECT_TRUE(std::isnan(qc::dot(q, good)));
+      EXPECT_TRUE(std::isnan(qc::dot(good, q)));
+      EXPECT_TRUE(all_nan(qc::rotate(q, gv)));
+      EXPECT_TRUE(all_nan(qc::to_matrix(q)));
+      EXPECT_TRUE(all_nan(qc::to_matrix4(q)));
+      const auto aa = qc::to_axis_angle(q);
+      EXPECT_TRUE(all_nan(aa.axis));
+      EXPECT_TRUE(std::isnan(aa.angle));
+      for (int o = 0; o < qc::euler_order_count; ++o) EXPECT_TRUE(all_nan(qc::to_euler(q, qc::euler_order(o))));
+      EXPECT_TRUE(all_nan(qc::nlerp(q, good, T(0.5))));
+      EXPECT_TRUE(all_nan(qc::nlerp(good, q, T(0.5))));
+      EXPECT_TRUE(all_nan(qc::slerp(q, good, T(0.5))));
+      EXPECT_TRUE(all_nan(qc::slerp(good, q, T(0.5))));
+      EXPECT_TRUE(all_nan(qc::forward(q)));
+      EXPECT_TRUE(all_nan(qc::up(q)));
+      EXPECT_TRUE(all_nan(qc::right(q)));
+    }
+    for (int i = 0; i < 3; ++i) {
+      qc::Vec3<T> v = gv;
+      (i == 0 ? v.x : i == 1 ? v.y : v.z) = b;
+      EXPECT_TRUE(all_nan(qc::rotate(good, v)));
+      EXPECT_TRUE(all_nan(qc::from_axis_angle(v, T(1))));
+      EXPECT_TRUE(all_nan(qc::from_two_vectors(v, gv)));
+      EXPECT_TRUE(all_nan(qc::from_two_vectors(gv, v)));
+      EXPECT_TRUE(all_nan(qc::from_two_vectors(v, qc::Vec3<T>{})));  // NaN wins over zero
+      EXPECT_TRUE(all_nan(qc::look_rotation(v, gv)));
+      EXPECT_TRUE(all_nan(qc::look_rotation(gv, v)));
+      EXPECT_TRUE(all_nan(qc::look_rotation(qc::Vec3<T>{}, v)));
+      for (int o = 0; o < qc::euler_order_count; ++o) {
+        EXPECT_TRUE(all_nan(qc::from_euler(v, qc::euler_order(o))));
+        EXPECT_TRUE(all_nan(qc::euler_to_matrix(v, qc::euler_order(o))));
+      }
+    }
+    EXPECT_TRUE(all_nan(qc::from_axis_angle(gv, b)));
+    EXPECT_TRUE(all_nan(qc::from_axis_angle(qc::Vec3<T>{}, b)));
+    EXPECT_TRUE(all_nan(qc::nlerp(good, good, b)));
+    EXPECT_TRUE(all_nan(qc::slerp(good, good, b)));
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        auto m = qc::Mat3<T>::identity();
+        m(r, c) = b;
+        EXPECT_TRUE(all_nan(qc::from_matrix(m)));
+      }
+  }
+}
+
+TYPED_TEST(Contract, ZeroQuaternion) {
+  using T = TypeParam;
+  const qc::Quat<T> z{};
+  EXPECT_EQ(qc::normalize(z), qc::Quat<T>::identity());
+  EXPECT_TRUE(all_nan(qc::inverse(z)));
+  EXPECT_EQ(qc::norm(z), T(0));
+  const auto aa = qc::to_axis_angle(z);
+  EXPECT_EQ(aa.axis, (qc::Vec3<T>{1, 0, 0}));
+  EXPECT_EQ(aa.angle, T(0));
+  EXPECT_EQ(qc::to_matrix(z), qc::Mat3<T>::identity());
+  EXPECT_EQ(qc::rotate(z, qc::Vec3<T>{1, 2, 3}), (qc::Vec3<T>{1, 2, 3}));
+  EXPECT_EQ(qc::forward(z), (qc::Vec3<T>{0, 0, 1}));
+  EXPECT_EQ(qc::nlerp(z, z, T(0.5)), qc::Quat<T>::identity());
+  // Signed zeros: -0 components are still the zero quaternion.
+  EXPECT_EQ(qc::normalize(qc::Quat<T>{T(-0.0), 0, T(-0.0), 0}), qc::Quat<T>::identity());
+}
+
+TYPED_TEST(Contract, ExtremeMagnitudesStayFinite) {
+  using T = TypeParam;
+  const T big = std::is_same_v<T, float> ? T(1e38f) : T(1e308);
+  const T small = std::is_same_v<T, float> ? T(1e-44f) : T(1e-320);
+  for (T c : {big, small}) {
+    const qc::Quat<T> q{c, 0, 0, c};
+    const T n = qc::norm(q);
+    ASSERT_TRUE(std::isfinite(n) && n > T(0)) << c;
+    const LD e = LD(c) * std::sqrt(2.0L);
+    EXPECT_LE(std::abs(LD(n) - e) / ulp_of<T>(e), 1.0L) << c;
+    EXPECT_LE(qerr(qc::normalize(q), QL{std::sqrt(0.5L), 0, 0, std::sqrt(0.5L)}), 1.0L) << c;
+    const auto aa = qc::to_axis_angle(q);
+    EXPECT_EQ(aa.axis, (qc::Vec3<T>{1, 0, 0}));
+    EXPECT_LE(std::abs(LD(aa.angle) - pi_l() / 2), LD(std::numeric_limits<T>::epsilon()));
+    const auto m = qc::to_matrix(q);
+    EXPECT_NEAR(m(2, 1), T(1), 2 * std::numeric_limits<T>::epsilon());
+  }
+}
