@@ -1,0 +1,88 @@
+// Shared helpers of the RapidCheck property suites.
+//
+// Inputs come from the harness generators, not from rc::gen::arbitrary<float>
+// (which never yields NaN/Inf/subnormals and shrinks poorly): a property draws
+// a class, a 64-bit seed and a sample index with RapidCheck's integer
+// generators and calls harness::generate, so RapidCheck's shrinking moves the
+// seed and index toward 0 and every counterexample is reproducible with
+// `quatcheck gate ... --seed S --sample K` as well as with RC_PARAMS.
+// Properties never abort: they RC_ASSERT/RC_FAIL with a message that carries
+// the inputs in hexfloat, the subject's and the reference's values, the error
+// and the `quatcheck eval` command.
+#pragma once
+
+#include <rapidcheck.h>
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "harness/budgets.hpp"
+#include "harness/check.hpp"
+#include "harness/classes.hpp"
+#include "harness/generators.hpp"
+#include "harness/metrics.hpp"
+#include "harness/reference.hpp"
+#include "harness/subject.hpp"
+
+namespace qc::props {
+
+using namespace qc::harness;
+
+// The committed budgets file, loaded once (a malformed file fails every property).
+const Budgets& budgets();
+
+// Every (subject, entry) pair for an op (variants included).
+struct Target {
+  const Subject* subject;
+  const Entry* entry;
+};
+std::vector<Target> targets(Op op);
+
+// First entry of a subject for an op (main entry preferred), or nullptr.
+const Entry* main_entry(const Subject& s, Op op);
+
+// Draws a class from `classes`, a seed, a sample index and an Euler order
+// (supported by `orders`, a bit mask), and generates the input.
+struct Drawn {
+  InputClass cls;
+  std::uint64_t seed;
+  std::uint64_t k;
+  int order;
+  Call call;
+};
+Drawn draw(Op op, const std::vector<InputClass>& classes, Precision p, std::uint32_t orders = Entry::all_orders);
+// The same draw for both precisions (the rng is re-seeded per precision).
+Call regenerate(const Drawn& d, Op op, Precision p);
+
+std::string hex(double x);
+std::string hex_seed(std::uint64_t x);
+std::string values_hex(const Values& v);
+std::string ref_hex(const RefResult& r);
+
+// One failure message: inputs, subject, reference, error, reproduce info.
+std::string explain(const Subject& s, const Entry& e, const Call& call, const Values& got, const Measurement& m,
+                    const std::string& what, const Drawn* d = nullptr);
+
+// Distance between two results in ulps of the subject's precision, normwise
+// against ||b|| (b the expected); sign_free takes the nearer of b and -b.
+double distance_ulps(const Values& a, const Values& b, int first, int count, Precision p, bool sign_free = false);
+
+// Exact reference values as a Values (hi parts), for composing calls.
+Values hi_of(const RefResult& r);
+
+// Runs one entry on a call built from values.
+Values run(const Entry& e, Op op, std::initializer_list<const Values*> args, EulerOrder order = {});
+Call make_call(Op op, std::initializer_list<const Values*> args, EulerOrder order = {});
+
+// The budget for a cell, or nullopt.
+std::optional<double> budget_of(const Subject& s, const Entry& e, InputClass c);
+
+// Tolerance of composed identities (in ulps): tight for gating subjects
+// (a few roundings of <= 1 ulp ops), loose for peers (a gross-error check).
+double compose_tolerance(const Subject& s, double gating_ulps);
+
+}  // namespace qc::props
