@@ -1,0 +1,158 @@
+# fuzz/: one generic libFuzzer target (target.cpp) compiled once per fuzz
+# target, each exercising the ops of one op-table family (fuzz/select.hpp).
+#
+#   any compiler            <target>_replay    standalone replayer (standalone_main.cpp),
+#                                              ctest replays fuzz/corpus/<target> and
+#                                              fuzz/regressions/<target> with it
+#   QC_BUILD_FUZZERS=ON     <target>_fuzzer    libFuzzer binary (clang only); target
+#                                              qc_fuzzers builds them all
+#
+# With QC_BUILD_FUZZERS=ON and no QC_FUZZ_ENGINE, this file instruments the
+# libraries the fuzzers link (qc_harness, qc_subjects) with ASan + UBSan +
+# float-divide-by-zero + libFuzzer coverage. With QC_FUZZ_ENGINE set (OSS-Fuzz /
+# ClusterFuzzLite: -DQC_FUZZ_ENGINE=$LIB_FUZZING_ENGINE), the flags come from
+# $CFLAGS/$CXXFLAGS instead and the fuzzers link with QC_FUZZ_ENGINE.
+if(NOT TARGET qc_subjects OR NOT TARGET qc_harness)
+  message(WARNING "fuzz/: qc_subjects or qc_harness is not defined; fuzz targets skipped")
+  return()
+endif()
+
+set(QC_FUZZ_ENGINE "" CACHE STRING "Fuzzing engine link flags (OSS-Fuzz: $LIB_FUZZING_ENGINE); empty = our own libFuzzer + sanitizers")
+
+# target  family  selection (fuzz/select.hpp)
+set(QC_FUZZ_TARGET_TABLE
+  "algebra|algebra|-norm,-normalize"
+  "norm|algebra|norm,normalize"
+  "rotate|rotate|"
+  "matrix|matrix|"
+  "axis_angle|axis_angle|"
+  "euler|euler|"
+  "interpolate|interpolate|"
+  "vectors|vectors|"
+)
+set(QC_FUZZ_TARGETS)
+foreach(row IN LISTS QC_FUZZ_TARGET_TABLE)
+  string(REPLACE "|" ";" f "${row}")
+  list(GET f 0 name)
+  list(GET f 1 family)
+  list(LENGTH f n)
+  set(sel "")
+  if(n GREATER 2)
+    list(GET f 2 sel)
+  endif()
+  string(REPLACE ";" "," sel "${sel}")
+  list(APPEND QC_FUZZ_TARGETS ${name})
+  set(QC_FUZZ_${name}_FAMILY ${family})
+  set(QC_FUZZ_${name}_SELECT "${sel}")
+endforeach()
+set(QC_FUZZ_TARGETS ${QC_FUZZ_TARGETS} PARENT_SCOPE)
+
+# properties/budgets.txt, embedded for runs without the source tree.
+set(QC_BUDGETS_FILE ${PROJECT_SOURCE_DIR}/properties/budgets.txt)
+set(QC_BUDGETS_TEXT "")
+if(EXISTS ${QC_BUDGETS_FILE})
+  file(READ ${QC_BUDGETS_FILE} QC_BUDGETS_TEXT)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${QC_BUDGETS_FILE})
+endif()
+configure_file(budgets_embed.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/budgets_embed.cpp @ONLY)
+
+# ---- instrumentation (fuzz build) -------------------------------------------
+set(QC_FUZZ_COMPILE_FLAGS)
+set(QC_FUZZ_LINK_FLAGS)
+if(QC_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "QC_BUILD_FUZZERS=ON needs clang (libFuzzer); use the 'fuzz' preset")
+  endif()
+  if(QC_FUZZ_ENGINE STREQUAL "")
+    set(QC_SAN -fsanitize=address,undefined,float-divide-by-zero -fno-sanitize-recover=all)
+    set(QC_FUZZ_COMPILE_FLAGS ${QC_SAN} -fsanitize=fuzzer-no-link -fno-omit-frame-pointer)
+    set(QC_FUZZ_LINK_FLAGS -fsanitize=fuzzer ${QC_SAN})
+    # Everything linking the instrumented libraries links the sanitizer runtimes.
+    foreach(lib qc_harness qc_subjects)
+      set_property(TARGET ${lib} APPEND PROPERTY COMPILE_OPTIONS ${QC_FUZZ_COMPILE_FLAGS})
+      set_property(TARGET ${lib} APPEND PROPERTY INTERFACE_LINK_OPTIONS ${QC_SAN})
+    endforeach()
+  else()
+    separate_arguments(QC_FUZZ_LINK_FLAGS UNIX_COMMAND "${QC_FUZZ_ENGINE}")
+  endif()
+endif()
+
+# ---- shared core -------------------------------------------------------------
+add_library(qc_fuzz_core STATIC fuzz_core.cpp ${CMAKE_CURRENT_BINARY_DIR}/budgets_embed.cpp)
+target_include_directories(qc_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(qc_fuzz_core PUBLIC qc_subjects qc_harness)
+target_compile_options(qc_fuzz_core PRIVATE ${QC_FUZZ_COMPILE_FLAGS})
+
+function(qc_fuzz_executable exe name subjects_src)
+  target_compile_definitions(${exe} PRIVATE QC_FUZZ_FAMILY="${QC_FUZZ_${name}_FAMILY}"
+                                            QC_FUZZ_SELECT="${QC_FUZZ_${name}_SELECT}")
+  target_link_libraries(${exe} PRIVATE qc_fuzz_core)
+endfunction()
+
+set(QC_FUZZ_CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
+set(QC_FUZZ_REGRESSIONS ${CMAKE_CURRENT_SOURCE_DIR}/regressions)
+
+if(QC_BUILD_FUZZERS)
+  # ---- libFuzzer binaries ----------------------------------------------------
+  add_custom_target(qc_fuzzers)
+  foreach(t IN LISTS QC_FUZZ_TARGETS)
+    add_executable(${t}_fuzzer target.cpp subjects_all.cpp)
+    qc_fuzz_executable(${t}_fuzzer ${t} subjects_all.cpp)
+    target_compile_options(${t}_fuzzer PRIVATE ${QC_FUZZ_COMPILE_FLAGS})
+    target_link_options(${t}_fuzzer PRIVATE ${QC_FUZZ_LINK_FLAGS})
+    add_dependencies(qc_fuzzers ${t}_fuzzer)
+    add_test(NAME fuzz.${t}.libfuzzer_seeds
+             COMMAND ${t}_fuzzer -runs=0 ${QC_FUZZ_CORPUS}/${t} ${QC_FUZZ_REGRESSIONS}/${t})
+    set_tests_properties(fuzz.${t}.libfuzzer_seeds PROPERTIES LABELS fuzz)
+  endforeach()
+  return()  # the replayers and their tests belong to ordinary builds
+endif()
+
+# ---- standalone replayers (any compiler) --------------------------------------
+foreach(t IN LISTS QC_FUZZ_TARGETS)
+  add_executable(${t}_replay target.cpp subjects_all.cpp standalone_main.cpp)
+  qc_fuzz_executable(${t}_replay ${t} subjects_all.cpp)
+  add_test(NAME fuzz.${t}.replay COMMAND ${t}_replay ${QC_FUZZ_CORPUS}/${t} ${QC_FUZZ_REGRESSIONS}/${t})
+  set_tests_properties(fuzz.${t}.replay PROPERTIES LABELS fuzz FAIL_REGULAR_EXPRESSION " [1-9][0-9]* failed")
+endforeach()
+
+# ---- negative control: a planted wrong mul must be caught ----------------------
+add_executable(fuzz_planted_replay target.cpp planted_subject.cpp standalone_main.cpp)
+qc_fuzz_executable(fuzz_planted_replay algebra planted_subject.cpp)
+add_test(NAME fuzz.planted.fires
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/planted.sh fires $<TARGET_FILE:fuzz_planted_replay>
+                 ${QC_FUZZ_CORPUS}/algebra)
+add_test(NAME fuzz.planted.report_only
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/planted.sh report_only $<TARGET_FILE:fuzz_planted_replay>
+                 ${QC_FUZZ_CORPUS}/algebra)
+set_tests_properties(fuzz.planted.fires fuzz.planted.report_only PROPERTIES LABELS fuzz)
+
+# ---- seed corpus and dictionary generator ---------------------------------------
+# cmake --build --preset default --target fuzz_seeds   rewrites fuzz/corpus/*/seed-*
+# and fuzz/dict/*.dict; fuzz.seeds.committed checks the committed ones match.
+add_executable(qc_fuzz_seedgen seedgen.cpp)
+target_include_directories(qc_fuzz_seedgen PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(qc_fuzz_seedgen PRIVATE qc)
+set(QC_FUZZ_SEEDGEN_ARGS)
+foreach(t IN LISTS QC_FUZZ_TARGETS)
+  list(APPEND QC_FUZZ_SEEDGEN_ARGS "${t}:${QC_FUZZ_${t}_FAMILY}:${QC_FUZZ_${t}_SELECT}")
+endforeach()
+add_custom_target(fuzz_seeds
+  COMMAND qc_fuzz_seedgen ${CMAKE_CURRENT_SOURCE_DIR} ${QC_FUZZ_SEEDGEN_ARGS}
+  COMMENT "Regenerating fuzz/corpus/*/seed-* and fuzz/dict/*.dict")
+add_test(NAME fuzz.seeds.committed
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/seeds_committed.sh $<TARGET_FILE:qc_fuzz_seedgen>
+                 ${CMAKE_CURRENT_SOURCE_DIR} ${QC_FUZZ_SEEDGEN_ARGS})
+set_tests_properties(fuzz.seeds.committed PROPERTIES LABELS fuzz)
+
+# ---- campaign.sh argument checking (exit 2, before any build) -------------------
+add_test(NAME fuzz.campaign.bad_args COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/campaign_args.sh
+                                             ${CMAKE_CURRENT_SOURCE_DIR}/campaign.sh)
+set_tests_properties(fuzz.campaign.bad_args PROPERTIES LABELS fuzz)
+
+# ---- ClusterFuzzLite / OSS-Fuzz build.sh, run locally with clang-14 -------------
+find_program(QC_CLANGXX14 clang++-14)
+if(QC_CLANGXX14)
+  add_test(NAME fuzz.cflite_build COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cflite_build.sh ${PROJECT_SOURCE_DIR})
+  set_tests_properties(fuzz.cflite_build PROPERTIES LABELS fuzz-build TIMEOUT 900)
+endif()
