@@ -3,6 +3,7 @@
 #   ctest -L gate              the gate and its negative controls
 #   ctest -L seed              the seed-document claims
 # Deeper: RC_PARAMS="max_success=5000" QC_GATE_CASES=4096 ctest -L "properties|gate"
+include(GoogleTest)
 add_executable(qc_properties
   main.cpp
   common.cpp

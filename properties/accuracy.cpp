@@ -5,6 +5,7 @@
 // the gate has not seen) and have no findings. Peers are measured, not
 // asserted (the gate records their budgets).
 // (j) The bad-input contract on the adversarial class.
+#include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
 #include "properties/common.hpp"

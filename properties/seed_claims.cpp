@@ -2,9 +2,8 @@
 // a test. A TRUE claim is a property that must hold; a FALSE claim is a test
 // asserting that it fails, printing RapidCheck's shrunk counterexample.
 // Verdict table: properties/seed_claims.md.
-#include <rapidcheck/gtest.h>
-
 #include <gtest/gtest.h>
+#include <rapidcheck/gtest.h>
 
 #include <array>
 #include <cmath>

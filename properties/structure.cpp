@@ -8,9 +8,8 @@
 // ulp budgets of the ops composed (plus one rounding); for peers a loose
 // gross-error bound (2^14 ulp) so a wrong convention fails but ordinary
 // inaccuracy does not (the gate records peers' accuracy).
-#include <rapidcheck/gtest.h>
-
 #include <gtest/gtest.h>
+#include <rapidcheck/gtest.h>
 
 #include <array>
 #include <numbers>
