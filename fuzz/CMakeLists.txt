@@ -64,15 +64,32 @@ if(QC_BUILD_FUZZERS)
     message(FATAL_ERROR "QC_BUILD_FUZZERS=ON needs clang (libFuzzer); use the 'fuzz' preset")
   endif()
   if(QC_FUZZ_ENGINE STREQUAL "")
-    set(QC_SAN -fsanitize=address,undefined,float-divide-by-zero -fno-sanitize-recover=all)
-    set(QC_FUZZ_COMPILE_FLAGS ${QC_SAN} -fsanitize=fuzzer-no-link -fno-omit-frame-pointer)
-    set(QC_FUZZ_LINK_FLAGS -fsanitize=fuzzer ${QC_SAN})
-    # Everything linking the instrumented libraries links the sanitizer runtimes.
+    # -O1 and line tables only: the usual fuzzing trade-off, and it keeps the
+    # build of the fuzz preset quick (the peers' Eigen/GLM TUs dominate it).
+    set(QC_SAN -fsanitize=address,undefined -fno-sanitize-recover=all)
+    set(QC_FUZZ_COMPILE_FLAGS ${QC_SAN} -fsanitize=float-divide-by-zero -fsanitize=fuzzer-no-link
+                              -fno-omit-frame-pointer -O1 -gline-tables-only)
+    set(QC_FUZZ_LINK_FLAGS -fsanitize=fuzzer ${QC_SAN} -fsanitize=float-divide-by-zero)
+    # The libraries the fuzzers link are instrumented too, and whatever links
+    # them links the sanitizer runtimes.
     foreach(lib qc_harness qc_subjects)
       set_property(TARGET ${lib} APPEND PROPERTY COMPILE_OPTIONS ${QC_FUZZ_COMPILE_FLAGS})
-      set_property(TARGET ${lib} APPEND PROPERTY INTERFACE_LINK_OPTIONS ${QC_SAN})
+      set_property(TARGET ${lib} APPEND PROPERTY INTERFACE_LINK_OPTIONS ${QC_SAN} -fsanitize=float-divide-by-zero)
     endforeach()
-  else()
+  endif()
+  # float-divide-by-zero applies to our code (src/ is instantiated in
+  # subjects/qc.cpp; the harness), not to the peers (Eigen, GLM, naive,
+  # example): their IEEE divisions by zero (e.g. glm::inverse of the zero
+  # quaternion) are defined IEEE 754 behaviour, and a trap there would stop
+  # every campaign. Also under OSS-Fuzz, whose UBSan flags include it.
+  get_target_property(qc_subject_sources qc_subjects SOURCES)
+  foreach(f IN LISTS qc_subject_sources)
+    if(NOT f MATCHES "(/subjects/qc\\.cpp|registry\\.cpp)$")
+      set_property(SOURCE ${f} DIRECTORY ${PROJECT_SOURCE_DIR}/subjects
+                   APPEND PROPERTY COMPILE_OPTIONS -fno-sanitize=float-divide-by-zero)
+    endif()
+  endforeach()
+  if(NOT QC_FUZZ_ENGINE STREQUAL "")
     separate_arguments(QC_FUZZ_LINK_FLAGS UNIX_COMMAND "${QC_FUZZ_ENGINE}")
   endif()
 endif()
@@ -82,8 +99,13 @@ add_library(qc_fuzz_core STATIC fuzz_core.cpp ${CMAKE_CURRENT_BINARY_DIR}/budget
 target_include_directories(qc_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(qc_fuzz_core PUBLIC qc_subjects qc_harness)
 target_compile_options(qc_fuzz_core PRIVATE ${QC_FUZZ_COMPILE_FLAGS})
+# subjects_under_test() for the real fuzzers (objects, so the archive qc_fuzz_core
+# that calls it resolves against them); planted_subject.cpp replaces it in tests.
+add_library(qc_fuzz_subjects_all OBJECT subjects_all.cpp)
+target_link_libraries(qc_fuzz_subjects_all PRIVATE qc_fuzz_core)
+target_compile_options(qc_fuzz_subjects_all PRIVATE ${QC_FUZZ_COMPILE_FLAGS})
 
-function(qc_fuzz_executable exe name subjects_src)
+function(qc_fuzz_executable exe name)
   target_compile_definitions(${exe} PRIVATE QC_FUZZ_FAMILY="${QC_FUZZ_${name}_FAMILY}"
                                             QC_FUZZ_SELECT="${QC_FUZZ_${name}_SELECT}")
   target_link_libraries(${exe} PRIVATE qc_fuzz_core)
@@ -96,8 +118,8 @@ if(QC_BUILD_FUZZERS)
   # ---- libFuzzer binaries ----------------------------------------------------
   add_custom_target(qc_fuzzers)
   foreach(t IN LISTS QC_FUZZ_TARGETS)
-    add_executable(${t}_fuzzer target.cpp subjects_all.cpp)
-    qc_fuzz_executable(${t}_fuzzer ${t} subjects_all.cpp)
+    add_executable(${t}_fuzzer target.cpp $<TARGET_OBJECTS:qc_fuzz_subjects_all>)
+    qc_fuzz_executable(${t}_fuzzer ${t})
     target_compile_options(${t}_fuzzer PRIVATE ${QC_FUZZ_COMPILE_FLAGS})
     target_link_options(${t}_fuzzer PRIVATE ${QC_FUZZ_LINK_FLAGS})
     add_dependencies(qc_fuzzers ${t}_fuzzer)
@@ -110,15 +132,15 @@ endif()
 
 # ---- standalone replayers (any compiler) --------------------------------------
 foreach(t IN LISTS QC_FUZZ_TARGETS)
-  add_executable(${t}_replay target.cpp subjects_all.cpp standalone_main.cpp)
-  qc_fuzz_executable(${t}_replay ${t} subjects_all.cpp)
+  add_executable(${t}_replay target.cpp standalone_main.cpp $<TARGET_OBJECTS:qc_fuzz_subjects_all>)
+  qc_fuzz_executable(${t}_replay ${t})
   add_test(NAME fuzz.${t}.replay COMMAND ${t}_replay ${QC_FUZZ_CORPUS}/${t} ${QC_FUZZ_REGRESSIONS}/${t})
   set_tests_properties(fuzz.${t}.replay PROPERTIES LABELS fuzz FAIL_REGULAR_EXPRESSION " [1-9][0-9]* failed")
 endforeach()
 
 # ---- negative control: a planted wrong mul must be caught ----------------------
 add_executable(fuzz_planted_replay target.cpp planted_subject.cpp standalone_main.cpp)
-qc_fuzz_executable(fuzz_planted_replay algebra planted_subject.cpp)
+qc_fuzz_executable(fuzz_planted_replay algebra)
 add_test(NAME fuzz.planted.fires
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/planted.sh fires $<TARGET_FILE:fuzz_planted_replay>
                  ${QC_FUZZ_CORPUS}/algebra)
@@ -153,6 +175,7 @@ set_tests_properties(fuzz.campaign.bad_args PROPERTIES LABELS fuzz)
 # ---- ClusterFuzzLite / OSS-Fuzz build.sh, run locally with clang-14 -------------
 find_program(QC_CLANGXX14 clang++-14)
 if(QC_CLANGXX14)
-  add_test(NAME fuzz.cflite_build COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cflite_build.sh ${PROJECT_SOURCE_DIR})
+  add_test(NAME fuzz.cflite_build COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cflite_build.sh ${PROJECT_SOURCE_DIR}
+                                ${CMAKE_BINARY_DIR}/cflite-work)
   set_tests_properties(fuzz.cflite_build PROPERTIES LABELS fuzz-build TIMEOUT 900)
 endif()
