@@ -142,7 +142,7 @@ Measurement measure(const Call& call, const Values& got, Precision p, bool stric
     case Metric::normwise_sign_free:
       m.ulps = sign_free_error(got, e, p);
       break;
-    case Metric::axis_angle:
+    case Metric::axis_angle_pair:
       m.ulps = axis_angle_error(got, e, p);
       break;
     case Metric::euler_rotation: {
@@ -158,8 +158,9 @@ Measurement measure(const Call& call, const Values& got, Precision p, bool stric
       } else {
         Values r;
         for (int i = 0; i < 4; ++i) r.push(rep.hi[i]);
-        m.ulps = sign_free_error(r, exact_of(want), p);
-        m.angle = angular_error(std::span(r.v).first(4), std::span(exact_of(want)).first(4));
+        const auto w = exact_of(want);
+        m.ulps = sign_free_error(r, w, p);
+        m.angle = angular_error(std::span(r.v).first(4), std::span(w).first(4));
       }
       break;
     }

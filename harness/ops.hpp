@@ -54,7 +54,7 @@ constexpr std::string_view kind_name(Kind k) {
 enum class Metric : std::uint8_t {
   normwise,            // max_i |r_i - e_i| / ulp(||e||); matrices per column
   normwise_sign_free,  // as normwise, against the nearer of e and -e (q == -q)
-  axis_angle,          // max(normwise(axis), |angle error| / ulp(angle)), after
+  axis_angle_pair,     // max(normwise(axis), |angle error| / ulp(angle)), after
                        // canonicalising angle into [0, pi]
   euler_rotation,      // normwise error of the quaternion the angles reproduce
 };
@@ -81,10 +81,10 @@ struct OpSpec {
   std::string_view summary;
 };
 
+namespace rows {
 using enum Kind;
 using enum Metric;
-
-inline constexpr std::array<OpSpec, 22> op_table{{
+inline constexpr std::array<OpSpec, 22> table{{
     {Op::mul, "mul", "algebra", {quat, quat}, 2, quat, normwise, false, "Hamilton product p*q (rotation q, then p)"},
     {Op::conjugate, "conjugate", "algebra", {quat}, 1, quat, normwise, false, "q* = [-v, w]"},
     {Op::inverse, "inverse", "algebra", {quat}, 1, quat, normwise, false, "q^-1 = q* / |q|^2 (any nonzero q)"},
@@ -96,7 +96,7 @@ inline constexpr std::array<OpSpec, 22> op_table{{
     {Op::to_matrix4, "to_matrix4", "matrix", {quat}, 1, mat4, normwise, false, "affine 4x4 form of to_matrix"},
     {Op::from_matrix, "from_matrix", "matrix", {mat3}, 1, quat, normwise_sign_free, false, "quaternion of the rotation nearest to M"},
     {Op::from_axis_angle, "from_axis_angle", "axis_angle", {vec3, scalar}, 2, quat, normwise, false, "[a sin(t/2), cos(t/2)] for unit axis a"},
-    {Op::to_axis_angle, "to_axis_angle", "axis_angle", {quat}, 1, axis_angle, Metric::axis_angle, false, "unit axis and angle in [0, pi]"},
+    {Op::to_axis_angle, "to_axis_angle", "axis_angle", {quat}, 1, axis_angle, axis_angle_pair, false, "unit axis and angle in [0, pi]"},
     {Op::from_euler, "from_euler", "euler", {angles}, 1, quat, normwise_sign_free, true, "quaternion of an Euler-angle rotation"},
     {Op::to_euler, "to_euler", "euler", {quat}, 1, angles, euler_rotation, true, "Euler angles that reproduce the rotation"},
     {Op::euler_to_matrix, "euler_to_matrix", "euler", {angles}, 1, mat3, normwise, true, "product of the three axis matrices"},
@@ -108,6 +108,9 @@ inline constexpr std::array<OpSpec, 22> op_table{{
     {Op::up, "up", "rotate", {quat}, 1, vec3, normwise, false, "rotate(q, +y)"},
     {Op::right, "right", "rotate", {quat}, 1, vec3, normwise, false, "rotate(q, +x)"},
 }};
+}  // namespace rows
+
+inline constexpr const auto& op_table = rows::table;
 
 constexpr const OpSpec& spec(Op op) { return op_table[static_cast<std::size_t>(op)]; }
 

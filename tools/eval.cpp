@@ -72,7 +72,7 @@ void run_eval(const std::string& subject_name, const std::string& op_name, const
   std::printf("normwise error   %.4g ulp (%s metric)\n", m.ulps,
               s.metric == harness::Metric::normwise             ? "normwise"
               : s.metric == harness::Metric::normwise_sign_free ? "normwise, q == -q"
-              : s.metric == harness::Metric::axis_angle         ? "axis-angle"
+              : s.metric == harness::Metric::axis_angle_pair         ? "axis-angle"
                                                                 : "reproduced rotation");
   std::printf("bits of error    %.3g\n", harness::bits_of_error(m.ulps));
   if (!std::isnan(m.angle)) std::printf("angular error    %.4g rad\n", m.angle);
