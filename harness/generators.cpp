@@ -95,8 +95,11 @@ bool applies(Op op, InputClass c) {
     case IC::near_identity:
       return !interp(op) && !vec_pair(op);
     case IC::near_half_turn:
-    case IC::half_turn:
       return quat_input(op) || op == Op::from_matrix || op == Op::from_axis_angle;
+    case IC::half_turn:
+      // Not for interpolation: q0 * [a, 0] is exactly orthogonal to q0 in 4-D,
+      // where "the shorter arc" is a tie decided by rounding noise.
+      return (quat_input(op) && !interp(op)) || op == Op::from_matrix || op == Op::from_axis_angle;
     case IC::branch_tie:
       return op == Op::from_matrix;
     case IC::gimbal:

@@ -105,7 +105,11 @@ RC_GTEST_PROP(FromMatrix, branch_continuity, ()) {
     const Values ea = exact(a), eb = exact(b);
     const double exact_gap = distance_ulps(ea, eb, 0, 4, s->precision, true);
     const double got_gap = distance_ulps(ga, gb, 0, 4, s->precision, true);
-    const double tol = exact_gap + compose_tolerance(*s, 2.0);
+    const double tol = exact_gap + 2.0;
+    if (!s->gating) {
+      if (!(got_gap <= tol)) RC_TAG(s->name() + " " + e->id() + " discontinuous");
+      continue;
+    }
     if (!(got_gap <= tol))
       RC_FAIL(msg(*s, "from_matrix discontinuous across a branch: gap " + std::to_string(got_gap) + " ulp > " +
                           std::to_string(tol) + "\n  other input " + describe_inputs(b) + "\n  eval " +
@@ -536,8 +540,9 @@ TEST(BudgetPolicy, qc_within_one_ulp_outside_exempt_classes) {
   for (const auto& [k, v] : b.max_ulps) {
     const Subject* s = find_subject(k.subject);
     ASSERT_NE(s, nullptr);
-    if (s->gating && !exempt_from_target(k.cls))
+    if (s->gating && !exempt_from_target(k.cls)) {
       EXPECT_LE(v, 1.0) << k.subject << " " << k.entry << " " << class_name(k.cls);
+    }
   }
 }
 

@@ -1,0 +1,5 @@
+# Unit tests of harness/: metrics, the budgets parser, the generators.
+add_executable(qc_harness_tests test_metrics.cpp test_budgets.cpp test_generators.cpp)
+target_include_directories(qc_harness_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(qc_harness_tests PRIVATE qc_subjects qc_harness GTest::gtest_main)
+gtest_discover_tests(qc_harness_tests TEST_PREFIX "harness." PROPERTIES LABELS "harness;unit" TIMEOUT 120)
