@@ -42,23 +42,22 @@ inline std::vector<double> canonical_axis_angle(std::vector<double> a) {
 inline double error(const Call& call, const Values& r, const std::vector<double>& e) {
   const OpSpec& s = spec(call.op);
   if (r.n != width(s.result)) return INFINITY;
-  switch (s.metric) {
-    case Metric::normwise: return max_abs_diff(r, e);
-    case Metric::normwise_sign_free: return std::min(max_abs_diff(r, e), max_abs_diff(r, e, -1));
-    case Metric::axis_angle: {
-      const auto c = canonical_axis_angle({r[0], r[1], r[2], r[3]});
-      Values rc;
-      for (double x : c) rc.push(x);
-      return max_abs_diff(rc, canonical_axis_angle(e));
-    }
-    case Metric::euler_rotation: {
-      const oracle::Q q = oracle::euler({r[0], r[1], r[2]}, call.order);
-      Values rq;
-      for (double x : q) rq.push(x);
-      return std::min(max_abs_diff(rq, e), max_abs_diff(rq, e, -1));
-    }
+  // Dispatch on the result kind first (the axis_angle and euler_rotation
+  // metrics belong to exactly those kinds).
+  if (s.result == Kind::axis_angle) {
+    const auto c = canonical_axis_angle({r[0], r[1], r[2], r[3]});
+    Values rc;
+    for (double x : c) rc.push(x);
+    return max_abs_diff(rc, canonical_axis_angle(e));
   }
-  return INFINITY;
+  if (s.result == Kind::angles) {
+    const oracle::Q q = oracle::euler({r[0], r[1], r[2]}, call.order);
+    Values rq;
+    for (double x : q) rq.push(x);
+    return std::min(max_abs_diff(rq, e), max_abs_diff(rq, e, -1));
+  }
+  if (s.metric == Metric::normwise_sign_free) return std::min(max_abs_diff(r, e), max_abs_diff(r, e, -1));
+  return max_abs_diff(r, e);
 }
 
 // Inputs rounded to the subject's precision (inputs are exact values of T).

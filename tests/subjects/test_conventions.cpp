@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "compare.hpp"
+#include "harness/reference.hpp"
 #include "oracle.hpp"
 
 namespace subjects_test {
@@ -105,6 +106,31 @@ std::vector<Case> cases() {
   return c;
 }
 
+// The reference's exact result in the form error() expects (for to_euler: the
+// quaternion its angles reproduce), or empty when the reference has no
+// unique answer.
+std::vector<double> reference_expected(const Call& call) {
+  const RefResult ref = reference(call);
+  if (ref.status != Status::ok) return {};
+  std::vector<double> e;
+  for (int i = 0; i < ref.hi.n; ++i) e.push_back(ref.hi[i] + ref.lo[i]);
+  if (spec(call.op).result == Kind::angles) e = vec(oracle::euler({e[0], e[1], e[2]}, call.order));
+  return e;
+}
+
+// The hand-computed expectations themselves agree with the reference.
+TEST(ConventionCases, HandValuesAgreeWithTheReference) {
+  for (const Case& k : cases()) {
+    const Call call = make_call(k.op, k.order, k.in, Precision::f64);
+    const RefResult ref = reference(call);
+    ASSERT_EQ(ref.status, Status::ok) << k.label;
+    Values exact;
+    for (int i = 0; i < ref.hi.n; ++i) exact.push(ref.hi[i] + ref.lo[i]);
+    EXPECT_LE(error(call, exact, k.expected), 1e-12) << k.label << ": reference " << text(exact) << ", hand "
+                                                     << text(k.expected);
+  }
+}
+
 class Conventions : public ::testing::TestWithParam<std::string> {
  protected:
   const Subject& subject_() const { return *find_subject(GetParam()); }
@@ -124,6 +150,12 @@ TEST_P(Conventions, EveryEntryMatchesTheExactCases) {
       EXPECT_LE(error(call, r, k.expected), tol)
           << subject.name() << " " << e.id() << " (" << e.calls << "): " << k.label << "\n  got      " << text(r)
           << "\n  expected " << text(k.expected);
+      // And against the exact reference for the (rounded) inputs.
+      const std::vector<double> ref = reference_expected(call);
+      if (!ref.empty()) {
+        EXPECT_LE(error(call, r, ref), tol) << subject.name() << " " << e.id() << ": " << k.label << " vs reference "
+                                            << text(ref) << ", got " << text(r);
+      }
     }
   }
   EXPECT_GT(checked, 0);
