@@ -27,7 +27,9 @@ fuzz: deps
 	bash fuzz/campaign.sh --seconds $(FUZZ_SECONDS) --workers $(FUZZ_WORKERS)
 
 bench: build
-	$(QUATCHECK) bench
+	mkdir -p build/bench
+	$(BUILD)/bench/quatcheck_bench --benchmark_out=build/bench/bench.json --benchmark_out_format=json \
+	  --qc_md=reports/performance.md
 
 clean:
 	rm -rf build
