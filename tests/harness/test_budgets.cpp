@@ -21,7 +21,11 @@ TEST(Budgets, ParsesAndFormatsRoundTrip) {
   ASSERT_NE(b.find({"qc<float>", "mul", InputClass::uniform}), nullptr);
   EXPECT_EQ(*b.find({"qc<float>", "mul", InputClass::uniform}), 0.5);
   const auto again = parse_budgets(format_budgets(b), "t", all_subjects());
-  EXPECT_EQ(again.max_ulps, b.max_ulps);
+  ASSERT_EQ(again.max_ulps.size(), b.max_ulps.size());
+  for (const auto& [k, v] : b.max_ulps) {
+    ASSERT_NE(again.find(k), nullptr);
+    EXPECT_EQ(*again.find(k), v);
+  }
 }
 
 TEST(Budgets, RejectsMalformedWithLineNumbers) {

@@ -15,7 +15,9 @@ TEST(Generators, Deterministic) {
       const Call x = generate(s.op, c, Precision::f32, a, 3), y = generate(s.op, c, Precision::f32, b, 3);
       ASSERT_EQ(x.in.n, y.in.n);
       for (int i = 0; i < x.in.n; ++i)
-        if (!std::isnan(x.in[i])) EXPECT_EQ(x.in[i], y.in[i]);
+        if (!std::isnan(x.in[i])) {
+          EXPECT_EQ(x.in[i], y.in[i]);
+        }
     }
 }
 
@@ -27,9 +29,14 @@ TEST(Generators, WidthsAndExactFloats) {
         const Call call = generate(s.op, c, Precision::f32, r, static_cast<int>(k % 24));
         ASSERT_EQ(call.in.n, input_width(s)) << s.name << " " << class_name(c);
         for (int i = 0; i < call.in.n; ++i)
-          if (!std::isnan(call.in[i])) EXPECT_EQ(call.in[i], double(float(call.in[i]))) << s.name << " " << class_name(c);
-        if (c != InputClass::adversarial)
-          for (int i = 0; i < call.in.n; ++i) EXPECT_TRUE(std::isfinite(call.in[i])) << s.name << " " << class_name(c);
+          if (!std::isnan(call.in[i])) {
+            EXPECT_EQ(call.in[i], double(float(call.in[i]))) << s.name << " " << class_name(c);
+          }
+        if (c != InputClass::adversarial) {
+          for (int i = 0; i < call.in.n; ++i) {
+            EXPECT_TRUE(std::isfinite(call.in[i])) << s.name << " " << class_name(c);
+          }
+        }
       }
 }
 
