@@ -433,7 +433,7 @@ void run_gate(const Options& opt, int& rc) {
     for (const auto& c : cells) {
       if (c.accuracy == 0) continue;
       const BudgetKey key{c.subject->name(), c.entry->id(), c.cls};
-      double proposed = budget_from_observed(c.max_ulps);
+      double proposed = budget_from_observed(c.max_ulps) + 0.0;  // + 0.0: never write -0.00
       const bool gating_subject = c.subject->gating;  // the real gating set, not --gating
       const double* old = budgets.find(key);
       if (gating_subject && !exempt_from_target(c.cls)) {
