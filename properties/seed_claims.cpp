@@ -216,7 +216,7 @@ RC_GTEST_PROP(SeedClaims, composition_order_true, ()) {
   const Values lhs = ref(Op::rotate, {&pq, &v});
   const Values qv = ref(Op::rotate, {&q, &v});
   const Values rhs = ref(Op::rotate, {&p, &qv});
-  RC_ASSERT(distance_ulps(lhs, rhs, 0, 3, Precision::f64) <= 1);
+  RC_ASSERT(distance_ulps(lhs, rhs, 0, 3, Precision::f64) <= 4);  // three rounded reference steps
 }
 
 // "v' = q v q^-1 ... v' = q v q*" -- TRUE for unit q; for non-unit q the
