@@ -74,11 +74,17 @@ if(QC_BUILD_FUZZERS)
     # them links the sanitizer runtimes.
     foreach(lib qc_harness qc_subjects)
       set_property(TARGET ${lib} APPEND PROPERTY COMPILE_OPTIONS ${QC_FUZZ_COMPILE_FLAGS})
+    endforeach()
+    foreach(lib qc_harness qc_subjects)
       set_property(TARGET ${lib} APPEND PROPERTY INTERFACE_LINK_OPTIONS ${QC_SAN} -fsanitize=float-divide-by-zero)
     endforeach()
   endif()
-  # float-divide-by-zero applies to our code (src/ is instantiated in
-  # subjects/qc.cpp; the harness), not to the peers (Eigen, GLM, naive,
+  # The harness is the measuring instrument, not the code under test: its
+  # divisions by zero (metrics.hpp normwise_error for an all-zero exact
+  # result, reported separately) must not stop the fuzzing of src/.
+  set_property(TARGET qc_harness APPEND PROPERTY COMPILE_OPTIONS -fno-sanitize=float-divide-by-zero)
+  # float-divide-by-zero applies to src/ (instantiated in subjects/qc.cpp)
+  # and fuzz/, not to the peers (Eigen, GLM, naive,
   # example): their IEEE divisions by zero (e.g. glm::inverse of the zero
   # quaternion) are defined IEEE 754 behaviour, and a trap there would stop
   # every campaign. Also under OSS-Fuzz, whose UBSan flags include it.
@@ -143,10 +149,10 @@ add_executable(fuzz_planted_replay target.cpp planted_subject.cpp standalone_mai
 qc_fuzz_executable(fuzz_planted_replay algebra)
 add_test(NAME fuzz.planted.fires
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/planted.sh fires $<TARGET_FILE:fuzz_planted_replay>
-                 ${QC_FUZZ_CORPUS}/algebra)
+                 ${QC_FUZZ_CORPUS}/algebra ${PROJECT_SOURCE_DIR})
 add_test(NAME fuzz.planted.report_only
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/planted.sh report_only $<TARGET_FILE:fuzz_planted_replay>
-                 ${QC_FUZZ_CORPUS}/algebra)
+                 ${QC_FUZZ_CORPUS}/algebra ${PROJECT_SOURCE_DIR})
 set_tests_properties(fuzz.planted.fires fuzz.planted.report_only PROPERTIES LABELS fuzz)
 
 # ---- seed corpus and dictionary generator ---------------------------------------

@@ -180,17 +180,42 @@ bool near_rotation_matrix(const Values& in, int at, Precision p) {
   return det > 0;
 }
 
-// Whether every quaternion / matrix argument is (near-)unit: the largest
-// non-exempt budget applies; otherwise the drifted/scaled/non_orthonormal one.
-bool unit_input(const OpSpec& s, const Values& in, Precision p) {
+// Which budget judges an input (fuzz inputs belong to no class):
+//   unit           every quaternion argument within 8 eps of unit norm, every
+//                  matrix orthonormal to 8 eps with det > 0: the subject's
+//                  largest budget over the non-exempt classes
+//   off_unit       otherwise: its largest drifted / scaled / non_orthonormal budget
+//   contract_only  interpolation (quat, quat, t) with t outside [0, 1]: the
+//                  extrapolated result is ill-conditioned in t (|t| theta mod
+//                  2 pi), no class or budget covers it
+enum class Domain { unit, off_unit, contract_only };
+
+Domain input_domain(const OpSpec& s, const Values& in, Precision p) {
+  if (s.nargs == 3 && s.args[0] == Kind::quat && s.args[1] == Kind::quat && s.args[2] == Kind::scalar) {
+    const double t = in[8];
+    if (!(t >= 0 && t <= 1)) return Domain::contract_only;
+  }
   int at = 0;
   for (int a = 0; a < s.nargs; ++a) {
     const Kind k = s.args[static_cast<std::size_t>(a)];
-    if (k == Kind::quat && !near_unit_quat(in, at, p)) return false;
-    if (k == Kind::mat3 && !near_rotation_matrix(in, at, p)) return false;
+    if (k == Kind::quat && !near_unit_quat(in, at, p)) return Domain::off_unit;
+    if (k == Kind::mat3 && !near_rotation_matrix(in, at, p)) return Domain::off_unit;
     at += harness::width(k);
   }
-  return true;
+  return Domain::unit;
+}
+
+// A rotation-valued op (harness::is_rotation_result) whose exact result is not
+// a unit quaternion (e.g. from_axis_angle of a non-unit axis) was not given a
+// rotation: off_unit, whatever its argument kinds.
+bool exact_result_unit(const Call& call, const Measurement& m, Precision p) {
+  if (!harness::is_rotation_result(call.op) || harness::spec(call.op).result != Kind::quat) return true;
+  long double ss = 0;
+  for (int i = 0; i < 4; ++i) {
+    const long double e = static_cast<long double>(m.exact.hi[i]) + static_cast<long double>(m.exact.lo[i]);
+    ss += e * e;
+  }
+  return std::isfinite(ss) && std::fabs(std::sqrt(ss) - 1) <= 8 * eps_of(p);
 }
 
 // ---- reporting --------------------------------------------------------------
@@ -302,7 +327,7 @@ void report(const Plan& p, const Call& call, const Values& got, const Measuremen
   std::fflush(stderr);
 }
 
-void check_entry(const Plan& p, const Call& call, bool unit) {
+void check_entry(const Plan& p, const Call& call, Domain domain) {
   const Precision prec = p.subject->precision;
   const Values got = p.entry->fn(call);
   const Measurement m = harness::measure(call, got, prec, p.subject->gating);
@@ -311,16 +336,19 @@ void check_entry(const Plan& p, const Call& call, bool unit) {
   if (m.status == harness::Status::ok) {
     for (int i = 0; i < m.exact.hi.n; ++i)
       if (!std::isfinite(harness::round_to(m.exact.hi[i], m.exact.lo[i], prec))) return;
+    if (domain == Domain::unit && !exact_result_unit(call, m, prec)) domain = Domain::off_unit;
   }
-  // non_unit and wrong_rotation speak about rotations: on off-unit inputs
-  // (the zero quaternion, a scaled matrix) only the budget judges accuracy.
+  const bool unit = domain == Domain::unit;
+  // non_unit and wrong_rotation speak about rotations: on other inputs (the
+  // zero quaternion, a scaled matrix, a non-unit axis) only a budget judges
+  // accuracy, and outside every budget's domain only the contract applies.
   const bool rotation_finding =
       m.finding == harness::Finding::non_unit || m.finding == harness::Finding::wrong_rotation;
   if (m.finding != harness::Finding::none && (unit || !rotation_finding)) {
     report(p, call, got, m, {std::string(harness::finding_name(m.finding)), "-"}, unit);
     return;
   }
-  if (m.status != harness::Status::ok) return;
+  if (m.status != harness::Status::ok || domain == Domain::contract_only) return;
   const std::optional<double>& budget = unit ? p.unit_budget : p.off_budget;
   if (!budget) return;  // no applicable budget: contract-checked only
   if (m.ulps > *budget) {
@@ -397,10 +425,10 @@ int test_one(const std::uint8_t* data, std::size_t size) {
       at += harness::width(kind);
     }
   }
-  const bool unit = unit_input(s, call.in, prec);
+  const Domain domain = input_domain(s, call.in, prec);
   for (const Plan& p : ctx->plans[static_cast<std::size_t>(prec)][k]) {
     if (!p.entry->supports(call.order)) continue;
-    check_entry(p, call, unit);
+    check_entry(p, call, domain);
   }
   return 0;
 }

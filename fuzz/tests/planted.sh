@@ -1,9 +1,15 @@
 #!/usr/bin/env bash
 # Negative control for the differential check (registered by fuzz/CMakeLists.txt).
-#   planted.sh fires       REPLAYER CORPUS   planted<float> failing: must fail, with the mismatch message
-#   planted.sh report_only REPLAYER CORPUS   default failing subjects (qc): must pass, planted reported only
+#   planted.sh fires       REPLAYER CORPUS [ROOT]  planted<float> failing: must fail, with the mismatch message
+#   planted.sh report_only REPLAYER CORPUS [ROOT]  default failing subjects (qc): must pass, planted reported only
 set -uo pipefail
-mode=$1 replayer=$2 corpus=$3
+mode=$1 replayer=$2 corpus=$3 root=${4:-}
+# The project's budgets when they exist, else a fixture giving qc<float> mul 1 ulp.
+if [ -n "$root" ] && [ -f "$root/properties/budgets.txt" ]; then
+  unset QC_BUDGETS
+else
+  export QC_BUDGETS="$(dirname "$0")/planted_budgets.txt"
+fi
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 case $mode in
