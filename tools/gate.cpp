@@ -346,7 +346,8 @@ void run_gate(const Options& opt, int& rc) {
     std::vector<std::string> why;
     if (c.threw) why.push_back(std::to_string(c.threw) + " samples threw: " + c.error);
     if (c.accuracy > 0 && !c.budget) why.push_back("no budget for this cell (observed max " + std::to_string(c.max_ulps) + " ulp)");
-    if (c.budget && c.accuracy > 0 && c.max_ulps > *c.budget) {
+    // Budgets have 0.01 granularity; 1e-9 absorbs budget_from_observed's own epsilon.
+    if (c.budget && c.accuracy > 0 && c.max_ulps > *c.budget + 1e-9) {
       char b[128];
       std::snprintf(b, sizeof b, "max %.4g ulp > budget %.2f", c.max_ulps, *c.budget);
       why.push_back(b);
@@ -434,6 +435,7 @@ void run_gate(const Options& opt, int& rc) {
       if (c.accuracy == 0) continue;
       const BudgetKey key{c.subject->name(), c.entry->id(), c.cls};
       double proposed = budget_from_observed(c.max_ulps) + 0.0;  // + 0.0: never write -0.00
+      if (proposed + 1e-9 < c.max_ulps) proposed += 0.01;  // never below what was observed
       const bool gating_subject = c.subject->gating;  // the real gating set, not --gating
       const double* old = budgets.find(key);
       if (gating_subject && !exempt_from_target(c.cls)) {
