@@ -388,8 +388,9 @@ std::array<L, 3> gimbal_angles(EulerOrder o, Rng& r) {
 double special_value(Rng& r, Precision p, Op op) {
   const bool f = p == Precision::f32;
   const bool scale_free = op == Op::norm || op == Op::normalize || op == Op::inverse;
-  const double huge = scale_free ? (f ? static_cast<double>(std::numeric_limits<float>::max()) : std::numeric_limits<double>::max())
-                                 : (f ? 0x1p60 : 0x1p500);
+  // Huge, but with a representable exact result: |q| of two components of
+  // max/4 is < max (a component of max itself makes |q| overflow legitimately).
+  const double huge = scale_free ? (f ? 0x1p125 : 0x1p1021) : (f ? 0x1p60 : 0x1p500);
   const double tiny_sub = f ? static_cast<double>(std::numeric_limits<float>::denorm_min()) : std::numeric_limits<double>::denorm_min();
   const double big_sub = f ? 0x1.fffffcp-127 : 0x1.ffffffffffffep-1023;
   const double min_norm = f ? 0x1p-126 : 0x1p-1022;
