@@ -41,7 +41,7 @@ namespace {
 using namespace qc::harness;
 
 constexpr std::uint64_t default_seed = 0x5eed2024c0ffee01ULL;
-constexpr int default_cases = 256;
+constexpr int default_cases = 1024;  // ~45 s on 2 cores; budgets come from the same seed, so CI is their prefix
 
 struct Options {
   std::vector<std::string> subjects, entries, classes, gating;
@@ -481,7 +481,7 @@ void add_gate(CLI::App& app, int& rc) {
   cmd->add_option("--subjects", opt.subjects, "subjects to gate, comma separated (default: all)");
   cmd->add_option("--entries", opt.entries, "entry ids, comma separated (default: all)");
   cmd->add_option("--classes", opt.classes, "input classes, comma separated (default: all applicable)");
-  cmd->add_option("--cases", opt.cases_text, "samples per cell (default 256, or $QC_GATE_CASES)");
+  cmd->add_option("--cases", opt.cases_text, "samples per cell (default 1024, or $QC_GATE_CASES)");
   cmd->add_option("--seed", opt.seed_text, "generator seed (default fixed; always printed)");
   cmd->add_option("--sample", opt.only_sample, "run only sample index K of each cell (reproduce)");
   cmd->add_option("--budgets", opt.budgets_path, "budgets file (default properties/budgets.txt)");
