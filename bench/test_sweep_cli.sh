@@ -39,8 +39,9 @@ expect2 "unknown subject"   --op slerp --subject 'nope<float>'
 expect2 "merge missing"     --merge "$W/does-not-exist.json"
 
 run() { "$Q" sweep "$@" 2>>"$W/log" || { echo "FAIL: sweep $* exited $?"; cat "$W/log"; fail=1; }; }
-R=(--op slerp --pair near_antipodal --from 0x1p-1 --to 0x1.02p-1 --threads 2)
-run "${R[@]}" --out "$W/all.json"
+R=(--op slerp --pair near_antipodal --from 0x1p-1 --to 0x1.02p-1)
+run "${R[@]}" --threads 2 --out "$W/all.json"
+
 run "${R[@]}" --shard 0/3 --threads 1 --out "$W/s0.json"
 run "${R[@]}" --shard 1/3 --out "$W/s1.json"
 run "${R[@]}" --shard 2/3 --out "$W/s2.json"
