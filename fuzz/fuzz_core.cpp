@@ -46,8 +46,9 @@ struct Plan {
   const Entry* entry;
   std::string budget_name;
   bool failing;
-  std::optional<double> unit_budget;  // max over non-exempt classes
-  std::optional<double> off_budget;   // max over drifted / scaled / non_orthonormal
+  std::optional<double> unit_budget;     // max over the non-exempt classes
+  std::optional<double> drifted_budget;  // max over drifted / non_orthonormal / scaled
+  std::optional<double> scaled_budget;   // scaled
 };
 
 struct Context {
@@ -97,13 +98,16 @@ std::optional<harness::Budgets> load_any_budgets(std::string& origin) {
 }
 
 void fill_budgets(Plan& p, const harness::Budgets& b) {
+  using harness::InputClass;
+  auto raise = [](std::optional<double>& slot, double v) { slot = slot ? std::max(*slot, v) : v; };
   for (std::size_t c = 0; c < harness::class_names.size(); ++c) {
-    const auto cls = static_cast<harness::InputClass>(c);
+    const auto cls = static_cast<InputClass>(c);
     const double* v = b.find({p.budget_name, p.entry->id(), cls});
-    if (!v) continue;
-    if (cls == harness::InputClass::adversarial) continue;  // contract-only class
-    auto& slot = harness::exempt_from_target(cls) ? p.off_budget : p.unit_budget;
-    slot = slot ? std::max(*slot, *v) : *v;
+    if (!v || cls == InputClass::adversarial) continue;  // adversarial: contract-only class
+    if (!harness::exempt_from_target(cls)) raise(p.unit_budget, *v);
+    if (cls == InputClass::drifted || cls == InputClass::non_orthonormal || cls == InputClass::scaled)
+      raise(p.drifted_budget, *v);
+    if (cls == InputClass::scaled) raise(p.scaled_budget, *v);
   }
 }
 
@@ -158,51 +162,61 @@ long double eps_of(Precision p) {
                              : static_cast<long double>(std::numeric_limits<double>::epsilon());
 }
 
-bool near_unit_quat(const Values& in, int at, Precision p) {
+// | |q| - 1 | of a quaternion argument (inf when not finite).
+long double quat_drift(const Values& in, int at) {
   long double ss = 0;
   for (int i = 0; i < 4; ++i) ss += static_cast<long double>(in[at + i]) * static_cast<long double>(in[at + i]);
-  if (!std::isfinite(ss)) return false;
-  return std::fabs(std::sqrt(ss) - 1) <= 8 * eps_of(p);
+  if (!std::isfinite(ss)) return std::numeric_limits<long double>::infinity();
+  return std::fabs(std::sqrt(ss) - 1);
 }
 
-// Orthonormal to 8 eps (max |M^T M - I|) and a rotation (det > 0).
-bool near_rotation_matrix(const Values& in, int at, Precision p) {
+// max |M^T M - I| of a mat3 argument; inf when not finite or not a rotation
+// (det <= 0: a reflection is orthonormal but no rotation is near it).
+long double matrix_drift(const Values& in, int at) {
   auto m = [&](int r, int c) { return static_cast<long double>(in[at + 3 * r + c]); };
+  long double worst = 0;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
       long double g = 0;
       for (int k = 0; k < 3; ++k) g += m(k, i) * m(k, j);
-      if (!std::isfinite(g) || std::fabs(g - (i == j ? 1 : 0)) > 8 * eps_of(p)) return false;
+      if (!std::isfinite(g)) return std::numeric_limits<long double>::infinity();
+      worst = std::max(worst, std::fabs(g - (i == j ? 1 : 0)));
     }
   const long double det = m(0, 0) * (m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1)) -
                           m(0, 1) * (m(1, 0) * m(2, 2) - m(1, 2) * m(2, 0)) +
                           m(0, 2) * (m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0));
-  return det > 0;
+  return det > 0 ? worst : std::numeric_limits<long double>::infinity();
 }
 
-// Which budget judges an input (fuzz inputs belong to no class):
-//   unit           every quaternion argument within 8 eps of unit norm, every
-//                  matrix orthonormal to 8 eps with det > 0: the subject's
-//                  largest budget over the non-exempt classes
-//   off_unit       otherwise: its largest drifted / scaled / non_orthonormal budget
-//   contract_only  interpolation (quat, quat, t) with t outside [0, 1]: the
-//                  extrapolated result is ill-conditioned in t (|t| theta mod
-//                  2 pi), no class or budget covers it
-enum class Domain { unit, off_unit, contract_only };
+// Which budget judges an input (fuzz inputs belong to no class). The drift
+// of an input is the largest | |q| - 1 | of its quaternion arguments and
+// max |M^T M - I| of its matrix arguments (harness/classes.hpp):
+//   unit           drift <= 8 eps: the subject's largest budget for the entry
+//                  over the non-exempt classes
+//   drifted        drift <= 1e-3 (the drifted / non_orthonormal classes): the
+//                  largest of its drifted, non_orthonormal and scaled budgets
+//   far            larger drift: its scaled budget (any finite magnitude), if any
+//   contract_only  no budget's class covers the input: interpolation
+//                  (quat, quat, t) with t outside [0, 1] (the extrapolated
+//                  result is ill-conditioned in t: |t| theta mod 2 pi)
+enum class Domain { unit, drifted, far, contract_only };
 
 Domain input_domain(const OpSpec& s, const Values& in, Precision p) {
   if (s.nargs == 3 && s.args[0] == Kind::quat && s.args[1] == Kind::quat && s.args[2] == Kind::scalar) {
     const double t = in[8];
     if (!(t >= 0 && t <= 1)) return Domain::contract_only;
   }
+  long double drift = 0;
   int at = 0;
   for (int a = 0; a < s.nargs; ++a) {
     const Kind k = s.args[static_cast<std::size_t>(a)];
-    if (k == Kind::quat && !near_unit_quat(in, at, p)) return Domain::off_unit;
-    if (k == Kind::mat3 && !near_rotation_matrix(in, at, p)) return Domain::off_unit;
+    if (k == Kind::quat) drift = std::max(drift, quat_drift(in, at));
+    if (k == Kind::mat3) drift = std::max(drift, matrix_drift(in, at));
     at += harness::width(k);
   }
-  return Domain::unit;
+  if (drift <= 8 * eps_of(p)) return Domain::unit;
+  if (drift <= 1e-3L) return Domain::drifted;
+  return Domain::far;
 }
 
 // A rotation-valued op (harness::is_rotation_result) whose exact result is not
@@ -255,8 +269,18 @@ struct Verdict {
   std::string budget_text;
 };
 
+std::string_view domain_name(Domain d) {
+  switch (d) {
+    case Domain::unit: return "unit";
+    case Domain::drifted: return "drifted";
+    case Domain::far: return "far-from-unit";
+    case Domain::contract_only: return "contract-only";
+  }
+  return "?";
+}
+
 std::string message(const Plan& p, const Call& call, const Values& got, const Measurement& m, const Verdict& v,
-                    bool unit) {
+                    Domain domain) {
   const Precision prec = p.subject->precision;
   const OpSpec& s = harness::spec(call.op);
   std::ostringstream o;
@@ -283,7 +307,7 @@ std::string message(const Plan& p, const Call& call, const Values& got, const Me
     o << ", angular " << e << " rad";
   }
   o << "\n";
-  o << "budget    " << v.budget_text << " (" << (unit ? "unit input" : "off-unit input") << ", budgets of "
+  o << "budget    " << v.budget_text << " (" << domain_name(domain) << " input, budgets of "
     << p.budget_name << ", from " << ctx->budgets_origin << ")\n";
   o << "finding   " << harness::finding_name(m.finding) << "\n";
   o << "reproduce " << harness::eval_command(*p.subject, *p.entry, call) << "\n";
@@ -312,16 +336,17 @@ bool first_time(const std::string& key) {
   return seen.insert(key).second;
 }
 
-void report(const Plan& p, const Call& call, const Values& got, const Measurement& m, const Verdict& v, bool unit) {
+void report(const Plan& p, const Call& call, const Values& got, const Measurement& m, const Verdict& v,
+            Domain domain) {
   if (p.failing) {
-    const std::string msg = message(p, call, got, m, v, unit);
+    const std::string msg = message(p, call, got, m, v, domain);
     append_findings_file(p, call, m, v);
     std::fputs(msg.c_str(), stderr);
     std::fflush(stderr);
     __builtin_trap();
   }
   if (!first_time(p.subject->name() + " " + p.entry->id() + " " + v.kind)) return;
-  const std::string msg = message(p, call, got, m, v, unit);
+  const std::string msg = message(p, call, got, m, v, domain);
   append_findings_file(p, call, m, v);
   std::fputs(msg.c_str(), stderr);
   std::fflush(stderr);
@@ -336,7 +361,7 @@ void check_entry(const Plan& p, const Call& call, Domain domain) {
   if (m.status == harness::Status::ok) {
     for (int i = 0; i < m.exact.hi.n; ++i)
       if (!std::isfinite(harness::round_to(m.exact.hi[i], m.exact.lo[i], prec))) return;
-    if (domain == Domain::unit && !exact_result_unit(call, m, prec)) domain = Domain::off_unit;
+    if (domain == Domain::unit && !exact_result_unit(call, m, prec)) domain = Domain::far;
   }
   const bool unit = domain == Domain::unit;
   // non_unit and wrong_rotation speak about rotations: on other inputs (the
@@ -345,16 +370,17 @@ void check_entry(const Plan& p, const Call& call, Domain domain) {
   const bool rotation_finding =
       m.finding == harness::Finding::non_unit || m.finding == harness::Finding::wrong_rotation;
   if (m.finding != harness::Finding::none && (unit || !rotation_finding)) {
-    report(p, call, got, m, {std::string(harness::finding_name(m.finding)), "-"}, unit);
+    report(p, call, got, m, {std::string(harness::finding_name(m.finding)), "-"}, domain);
     return;
   }
   if (m.status != harness::Status::ok || domain == Domain::contract_only) return;
-  const std::optional<double>& budget = unit ? p.unit_budget : p.off_budget;
+  const std::optional<double>& budget =
+      unit ? p.unit_budget : domain == Domain::drifted ? p.drifted_budget : p.scaled_budget;
   if (!budget) return;  // no applicable budget: contract-checked only
   if (m.ulps > *budget) {
     char b[64];
     std::snprintf(b, sizeof b, "%.2f ulp", *budget);
-    report(p, call, got, m, {"budget", b}, unit);
+    report(p, call, got, m, {"budget", b}, domain);
   }
 }
 
@@ -395,7 +421,7 @@ void initialize(std::string_view family, std::string_view selection) {
       for (const auto& e : fs.subject->entries) {
         if (e.op != c->ops[k]->op) continue;
         Plan p{fs.subject, &e, fs.budget_name,
-               std::find(failing.begin(), failing.end(), fs.subject->name()) != failing.end(), {}, {}};
+               std::find(failing.begin(), failing.end(), fs.subject->name()) != failing.end(), {}, {}, {}};
         if (budgets) fill_budgets(p, *budgets);
         c->plans[static_cast<std::size_t>(fs.subject->precision)][k].push_back(std::move(p));
       }
