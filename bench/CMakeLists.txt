@@ -21,7 +21,7 @@ endif()
 
 # Smoke test: the binary runs (benchmarks are not tests: no time is checked).
 add_test(NAME bench_smoke
-  COMMAND quatcheck_bench --benchmark_min_time=0.001 --benchmark_filter=^(mul|rotate|batch_rotate_1xN)/)
+  COMMAND quatcheck_bench --benchmark_min_time=0.001 "--benchmark_filter=^(mul|rotate|batch_rotate_1xN)/")
 set_tests_properties(bench_smoke PROPERTIES LABELS bench)
 
 # The fast long double reference of `quatcheck sweep` against the MPFR reference.
