@@ -133,39 +133,45 @@ def hist_plot(plt, results, cells, title):
 
 def scatter_plot(plt, results, cells, title, tr, xlabel):
     subjects = [s for s in subjects_in_order(results) if any(c["subject"] == s for c in cells)]
-    fig, ax = plt.subplots(figsize=(9, 4))
-    markers = "o^sDv<>xP*"
-    any_pos = False
-    for i, s in enumerate(subjects):
-        xs, ys, big_x = [], [], []
+    series = []
+    for s in subjects:
+        pts = []
         for c in cells:
             if c["subject"] != s:
                 continue
             for _, f, u in c["points"]:
                 f, u = num(f), num(u)
                 x = math.pi - f if tr == "pi_minus" else f
-                if not (x > 0) or math.isnan(u):
-                    x = max(x, 1e-300) if x == x else None
-                    if x is None:
-                        continue
-                if u > CAP:
-                    big_x.append(x)
+                if math.isnan(x) or math.isnan(u):
                     continue
-                xs.append(x)
-                ys.append(max(u, ZERO_FLOOR))
-        if xs or big_x:
-            any_pos = True
+                pts.append((x, u))
+        series.append((s, pts))
+    xpos = [x for _, pts in series for x, _ in pts if x > 0]
+    # x = 0 (exactly at the singular point, or a half turn within rounding) sits
+    # at a floor a decade left of the smallest positive x.
+    xfloor = min(xpos) / 10 if xpos else 1e-12
+    fig, ax = plt.subplots(figsize=(9, 4))
+    markers = "o^sDv<>xP*"
+    any_zero = False
+    for i, (s, pts) in enumerate(series):
+        xs = [max(x, xfloor) for x, u in pts if u <= CAP]
+        ys = [max(u, ZERO_FLOOR) for x, u in pts if u <= CAP]
+        big = [max(x, xfloor) for x, u in pts if u > CAP]
+        any_zero = any_zero or any(x <= 0 for x, _ in pts)
         ax.scatter(xs, ys, s=9, alpha=0.6, marker=markers[i % len(markers)], label=s)
-        if big_x:
-            ax.scatter(big_x, [CAP * 2] * len(big_x), s=18, marker="^", color="red", label=f"{s}: > 2^20 ulps (wrong answer)")
+        if big:
+            ax.scatter(big, [CAP * 2] * len(big), s=18, marker="^", color="red", label=f"{s}: > 2^20 ulps (wrong answer)")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.axhline(0.5, color="grey", lw=0.6, ls="--")
     ax.axhline(1.0, color="grey", lw=0.6, ls=":")
+    if any_zero:
+        ax.axvline(xfloor * 1.8, color="grey", lw=0.5)
+        xlabel += f"; x = 0 drawn at {xfloor:.1e}"
     ax.set_xlabel(xlabel)
-    ax.set_ylabel(f"normwise error (ulps; 0 drawn at 2^-12)")
+    ax.set_ylabel("normwise error (ulps; 0 drawn at 2^-12)")
     ax.set_title(title, fontsize=10)
-    if any_pos:
+    if any(pts for _, pts in series):
         ax.legend(fontsize=7, ncol=2)
     ax.grid(alpha=0.3)
     return fig

@@ -63,22 +63,23 @@ bad_input)
     grep -qi -- "$want" "$T/err.$n" || fail "message for '$*' lacks '$want': $(cat "$T/err.$n")"
     echo "ok (exit 2): $* -> $(head -c 160 "$T/err.$n" | tr '\n' ' ')"
   }
-  R=(report --ops slerp --samples 10 --json-only --out "$T/prev")
+  R=(report --subjects 'qc<double>' --ops slerp --json-only --out "$T/prev")
   expect2 "unknown subject" report --subjects nosuch --out "$T/prev"
   expect2 "unknown op" report --ops nosuch --out "$T/prev"
   expect2 "unknown input class" report --classes nosuch --out "$T/prev"
   expect2 "no cells match" report --ops mul --classes gimbal --out "$T/prev"
-  expect2 "bad --shard" "${R[@]}" --shard 3/2
-  expect2 "bad --shard" "${R[@]}" --shard x/y
-  expect2 "bad --shard" "${R[@]}" --shard 0/0
-  expect2 "bad --shard" "${R[@]}" --shard 2
-  expect2 "bad --shard" "${R[@]}" --shard=-1/2
+  expect2 "bad --shard" "${R[@]}" --samples 10 --shard 3/2
+  expect2 "bad --shard" "${R[@]}" --samples 10 --shard x/y
+  expect2 "bad --shard" "${R[@]}" --samples 10 --shard 0/0
+  expect2 "bad --shard" "${R[@]}" --samples 10 --shard 2
+  expect2 "bad --shard" "${R[@]}" --samples 10 --shard=-1/2
   expect2 "--samples must be" "${R[@]}" --samples 0
   expect2 "--samples must be" "${R[@]}" --samples -5
   expect2 "--other-samples must be" "${R[@]}" --other-samples 0
   expect2 "samples" "${R[@]}" --samples lots
   expect2 "cannot be created" report --ops slerp --samples 10 --out "$T/plainfile/sub"
   expect2 "cannot be created" report --ops slerp --samples 10 --out "$T/plainfile"
+  expect2 "cannot be created" report --ops slerp --samples 10 --out /proc/qc-report-unwritable
   expect2 "not valid JSON" merge "$T/truncated.json" "$T/sh/shard-1-of-2.json" --out "$T/prev"
   expect2 "not valid JSON" merge "$T/garbage.json" --out "$T/prev"
   expect2 "not a quatcheck shard" merge "$T/incomplete.json" --out "$T/prev"

@@ -25,8 +25,8 @@ using report::json;
 
 // Default samples per cell: sized so `make report` takes about five minutes
 // on two cores (reports/README.md gives the measured numbers).
-constexpr std::uint64_t default_main_samples = 20000;
-constexpr std::uint64_t default_other_samples = 4000;
+constexpr std::uint64_t default_main_samples = 100000;
+constexpr std::uint64_t default_other_samples = 20000;
 
 struct Args {
   std::int64_t samples = -1, other_samples = -1;

@@ -175,7 +175,8 @@ inline bool point_before(const Point& a, const Point& b) {
   return ha != hb ? ha < hb : a.k < b.k;
 }
 
-// Plot coordinates keep 4 significant digits (short JSON; plots need no more).
+// Plotted errors keep 4 significant digits (short JSON; plots need no more).
+// Features stay exact: pi - angle near a half turn needs all their digits.
 inline double round4(double x) {
   if (!std::isfinite(x) || x == 0) return x;
   char b[32];
@@ -366,7 +367,7 @@ inline void run_sample(const Cell& cell, std::uint64_t seed, std::uint64_t k, Ac
     probe.ulps = m.ulps;
     if (acc.worst.size() < lim.worst || worse(probe, acc.worst.back())) keep_top(acc.worst, example(), lim.worst);
     if (std::isfinite(feat)) {
-      Point p{k, round4(feat), round4(m.ulps)};
+      Point p{k, feat, round4(m.ulps)};
       if (acc.points.size() < lim.points || point_before(p, acc.points.back())) {
         acc.points.insert(std::upper_bound(acc.points.begin(), acc.points.end(), p, point_before), p);
         if (acc.points.size() > lim.points) acc.points.pop_back();

@@ -181,11 +181,11 @@ inline std::string dump(const json& j) {
 }
 
 inline fs::path default_coverage_path() {
-  for (const char* p : {"reports/coverage.json", "build/coverage/summary.json", "build/coverage/coverage.json"}) {
+  for (const char* p : {"build/coverage/coverage.json", "reports/coverage.json"}) {
     const fs::path f = fs::path(QC_SOURCE_DIR) / p;
     if (fs::exists(f)) return f;
   }
-  return fs::path(QC_SOURCE_DIR) / "reports/coverage.json";
+  return fs::path(QC_SOURCE_DIR) / "build/coverage/coverage.json";
 }
 
 // Publishes a full report (results.json, metadata.json and, unless json_only,

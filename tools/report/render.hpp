@@ -224,7 +224,15 @@ inline std::string render_md(const std::vector<Section>& sections, const std::st
       if (!t.notes.empty()) o += "\n";
     }
     for (const auto& [cap, c] : s.code) o += md_text(cap) + "\n\n```\n" + c + "\n```\n\n";
-    if (!s.included_markdown.empty()) o += s.included_markdown + "\n\n";
+    if (!s.included_markdown.empty()) {  // headings demoted below this section's
+      std::istringstream in(s.included_markdown);
+      bool fence = false;
+      for (std::string line; std::getline(in, line);) {
+        if (line.rfind("```", 0) == 0) fence = !fence;
+        o += (!fence && !line.empty() && line[0] == '#' ? "##" : "") + line + "\n";
+      }
+      o += "\n";
+    }
   }
   return o;
 }
@@ -342,16 +350,28 @@ inline std::vector<Section> build_sections(const json& results, const json& meta
   json sweeps_doc;
   bool have_sweeps = false;
   std::string sweeps_error;
+  // reports/sweeps.json (quatcheck sweep --into): a JSON array of sweep results,
+  // {subject, op, subspace, description, complete, count, max_ulp, upper_bound_ulp, eval}.
+  // Only complete sweeps are upper bounds; the bound is upper_bound_ulp (the
+  // observed maximum plus the sweep reference's margin).
+  std::vector<json> sweep_list;
   if (!side.sweeps_path.empty() && std::filesystem::exists(side.sweeps_path)) {
     try {
       sweeps_doc = json::parse(slurp(side.sweeps_path));
-      for (const auto& s : sweeps_doc.at("sweeps"))
-        sweeps[{s.at("subject").get<std::string>(), s.at("entry").get<std::string>()}].push_back(&s);
+      const json& arr = sweeps_doc.is_array() ? sweeps_doc : sweeps_doc.at("sweeps");
+      for (const auto& sw : arr) {
+        const std::string entry = sw.contains("entry") ? sw.at("entry").get<std::string>() : sw.at("op").get<std::string>();
+        sweep_list.push_back(sw);
+        if (sw.value("complete", true)) sweeps[{sw.at("subject").get<std::string>(), entry}].push_back(&sw);
+      }
       have_sweeps = true;
     } catch (const std::exception& e) {
       sweeps_error = e.what();
     }
   }
+  auto sweep_bound = [](const json& sw) {
+    return get_num(sw.contains("upper_bound_ulp") ? sw.at("upper_bound_ulp") : sw.contains("max_ulp") ? sw.at("max_ulp") : sw.at("max_ulps"));
+  };
 
   // ---- main table ----
   {
@@ -394,7 +414,7 @@ inline std::vector<Section> build_sections(const json& results, const json& meta
         } else {
           txt = ">= " + fmt_ulps(mx);
         }
-        for (const json* sw : sweeps[{subj, e}]) txt += "; <= " + fmt_ulps(get_num(sw->at("max_ulps"))) + " (" + sw->at("subspace").get<std::string>() + ")";
+        for (const json* sw : sweeps[{subj, e}]) txt += "; <= " + fmt_ulps(sweep_bound(*sw)) + " on " + sw->at("subspace").get<std::string>() + " (exhaustive)";
         if (f) txt += fmt::format(" !{}", f);
         row.push_back(txt);
       }
@@ -411,10 +431,16 @@ inline std::vector<Section> build_sections(const json& results, const json& meta
       Table u;
       u.id = "upper-bounds";
       u.title = "Upper bounds from exhaustive sweeps (reports/sweeps.json)";
-      u.header = {"subject", "entry", "subspace", "points", "max ULP (upper bound over the subspace)"};
-      for (const auto& sw : sweeps_doc.at("sweeps"))
-        u.rows.push_back({sw.at("subject").get<std::string>(), code(sw.at("entry").get<std::string>()), sw.at("subspace").get<std::string>(),
-                          sw.contains("points") ? sw.at("points").dump() : "?", "<= " + fmt_ulps(get_num(sw.at("max_ulps")))});
+      u.intro = "Exhaustive: every float input of the named 1-D subspace was evaluated, so the bound holds over that subspace "
+                "(not over all inputs). The bound is the observed maximum plus the sweep reference's margin.";
+      u.header = {"subject", "op", "subspace", "inputs", "max ULP observed", "upper bound (ULP)", "complete"};
+      for (const auto& sw : sweep_list) {
+        const bool complete = sw.value("complete", true);
+        u.rows.push_back({sw.at("subject").get<std::string>(), code(sw.contains("entry") ? sw.at("entry").get<std::string>() : sw.at("op").get<std::string>()),
+                          sw.value("description", sw.at("subspace").get<std::string>()), sw.contains("count") ? sw.at("count").dump() : "?",
+                          sw.contains("max_ulp") ? fmt_ulps(get_num(sw.at("max_ulp"))) : "?",
+                          complete ? "<= " + fmt_ulps(sweep_bound(sw)) : "(partial: no bound)", complete ? "yes" : "no"});
+      }
       s.tables.push_back(std::move(u));
     }
     out.push_back(std::move(s));
@@ -554,8 +580,10 @@ inline std::vector<Section> build_sections(const json& results, const json& meta
       try {
         const auto b = harness::load_budgets(p, harness::all_subjects());
         s.paragraphs.push_back(
-            "Observed (sampled) maximum against properties/budgets.txt. 'within' is necessary, not sufficient: the gate "
-            "(quatcheck gate) is the authority. Listed: every budgeted cell, and every measured cell of a gating subject.");
+            "Observed (sampled) maximum of this report's samples against properties/budgets.txt, by the gate's rule "
+            "(EXCEEDS when max > budget + 1e-9). The gate (quatcheck gate) runs its own samples and is the authority: a "
+            "report with more samples than the gate's run can find larger maxima in peer and edge cells, and 'within' "
+            "is necessary, not sufficient. Listed: every budgeted cell, and every measured cell of a gating subject.");
         Table t;
         t.id = "gate-table";
         t.header = {"subject", "entry", "class", "observed max (>=)", "budget", "verdict"};
@@ -569,10 +597,11 @@ inline std::vector<Section> build_sections(const json& results, const json& meta
           if (!bud && !c.at("gating").get<bool>()) continue;
           seen.insert(k);
           CellView v{&c};
-          std::string verdict = !bud ? "no budget" : v.n() == 0 ? "no ok samples" : v.max_ulps() <= *bud ? "within" : "EXCEEDS";
+          // The gate's rule: budgets have 0.01 granularity, exceeded when max > budget + 1e-9.
+          std::string verdict = !bud ? "no budget" : v.n() == 0 ? "no ok samples" : v.max_ulps() <= *bud + 1e-9 ? "within" : "EXCEEDS";
           ++tally[verdict];
-          t.rows.push_back({k.subject, code(k.entry), c.at("class").get<std::string>(), v.n() ? fmt_ulps(v.max_ulps()) : "-",
-                            bud ? fmt_ulps(*bud) : "-", verdict});
+          t.rows.push_back({k.subject, code(k.entry), c.at("class").get<std::string>(), v.n() ? fmt::format("{:.6g}", v.max_ulps()) : "-",
+                            bud ? fmt::format("{:.2f}", *bud) : "-", verdict});
         }
         for (const auto& [k, v] : b.max_ulps)
           if (!seen.count(k)) {
@@ -594,20 +623,32 @@ inline std::vector<Section> build_sections(const json& results, const json& meta
   {
     Section s{"coverage", "Coverage", {}, {}, {}, {}};
     if (!side.coverage_path.empty() && std::filesystem::exists(side.coverage_path)) {
-      s.paragraphs.push_back("From " + side.coverage_path + " (written by scripts/coverage.sh).");
+      s.paragraphs.push_back("Source coverage of src/ by the fuzz corpora, from " + side.coverage_path + " (written by scripts/coverage.sh; its date is the file's, not this run's).");
       try {
         const json c = json::parse(slurp(side.coverage_path));
         Table t;
         t.id = "coverage-table";
-        t.header = {"item", "value"};
-        std::function<void(const std::string&, const json&, int)> walk = [&](const std::string& pre, const json& j, int depth) {
-          for (const auto& [k, v] : j.items()) {
-            const std::string name = pre.empty() ? k : pre + "." + k;
-            if (v.is_object() && depth < 2) walk(name, v, depth + 1);
-            else t.rows.push_back({name, v.is_string() ? v.get<std::string>() : v.dump()});
+        if (c.contains("data") && c.at("data").is_array() && !c.at("data").empty()) {
+          // llvm-cov export -summary-only
+          t.header = {"file", "lines", "branches", "functions"};
+          auto pct = [](const json& sum, const char* k) {
+            if (!sum.contains(k)) return std::string("-");
+            const auto& x = sum.at(k);
+            return fmt::format("{:.1f} % ({}/{})", x.value("percent", 0.0), x.value("covered", 0), x.value("count", 0));
+          };
+          const auto& d = c.at("data").at(0);
+          const std::string root = side.source_dir + "/";
+          for (const auto& f : d.value("files", json::array())) {
+            std::string name = f.at("filename").get<std::string>();
+            if (name.rfind(root, 0) == 0) name = name.substr(root.size());
+            t.rows.push_back({code(name), pct(f.at("summary"), "lines"), pct(f.at("summary"), "branches"), pct(f.at("summary"), "functions")});
           }
-        };
-        if (c.is_object()) walk("", c, 0);
+          if (d.contains("totals"))
+            t.rows.push_back({"total", pct(d.at("totals"), "lines"), pct(d.at("totals"), "branches"), pct(d.at("totals"), "functions")});
+        } else {
+          t.header = {"item", "value"};
+          for (const auto& [k, v] : c.items()) t.rows.push_back({k, v.is_string() ? v.get<std::string>() : v.dump()});
+        }
         s.tables.push_back(std::move(t));
       } catch (const std::exception& e) {
         s.paragraphs.push_back(std::string("could not read it: ") + e.what());
