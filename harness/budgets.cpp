@@ -132,7 +132,9 @@ void write_budgets_atomically(const Budgets& b, const std::string& path) {
   }
 }
 
-double budget_from_observed(double ulps) { return std::ceil(ulps * 100.0 - 1e-9) / 100.0; }
+// Rounds up to a multiple of 0.01, so a budget never sits below what was seen
+// (0 stays 0; any positive maximum gets at least 0.01).
+double budget_from_observed(double ulps) { return ulps > 0 ? std::ceil(ulps * 100.0) / 100.0 : 0.0; }
 
 std::string default_budgets_path() { return std::string(QC_SOURCE_DIR) + "/properties/budgets.txt"; }
 

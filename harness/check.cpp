@@ -47,35 +47,35 @@ double sign_free_error(const Values& got, std::array<Exact, 16> e, Precision p) 
   return std::min(plus, group_error(got, e, 0, 4, p));
 }
 
-// to_axis_angle: (a, t) == (-a, 2 pi - t) == (-a, -t). Canonicalise the
-// subject's angle into [0, pi] in double-double (2 pi - t is exact by Sterbenz
-// for t in [pi, 2 pi]) so a peer returning angles in [0, 2 pi] is not charged
-// for our convention; then max(axis normwise error, angle ulp error).
+// to_axis_angle: (a, t), (-a, 2 pi - t) and (-a, -t) are the same rotation.
+// A peer returning angles in [0, 2 pi] is not charged for our [0, pi]
+// convention, nor is an angle rounded just above pi (float(pi) > pi): the error
+// is the smaller over the representations of the subject's answer. 2 pi - t is
+// kept in double-double (exact by Sterbenz for t in [pi, 2 pi]). The error is
+// max(axis normwise error, angle ulp error); at angle 0 any axis is right.
 double axis_angle_error(const Values& got, const std::array<Exact, 16>& e, Precision p) {
   constexpr double two_pi_hi = 6.283185307179586, two_pi_lo = 2.4492935982947064e-16;
-  double a_hi = got[3], a_lo = 0;
-  double sign = 1;
-  if (a_hi > std::numbers::pi) {
-    a_hi = two_pi_hi - got[3];
-    a_lo = two_pi_lo;
-    sign = -1;
-  } else if (a_hi < 0) {
-    a_hi = -a_hi;
-    sign = -1;
-  }
   bool handled = false;
-  double angle_err = special_error(got[3], e[3], handled);
-  if (!handled) angle_err = std::fabs((a_hi - e[3].hi) + (a_lo - e[3].lo)) / ulp(e[3].hi, p);
-  if (e[3].hi == 0 && e[3].lo == 0) return angle_err;  // identity: any axis is right
-  Values axis;
-  for (int i = 0; i < 3; ++i) axis.push(sign * got[i]);
-  double axis_err = group_error(axis, e, 0, 3, p);
-  if (e[3].hi == std::numbers::pi) {  // half turn: a and -a are the same rotation
-    std::array<Exact, 16> neg = e;
-    for (int i = 0; i < 3; ++i) neg[static_cast<std::size_t>(i)] = {-e[static_cast<std::size_t>(i)].hi, -e[static_cast<std::size_t>(i)].lo};
-    axis_err = std::min(axis_err, group_error(axis, neg, 0, 3, p));
-  }
-  return std::max(angle_err, axis_err);
+  const double special = special_error(got[3], e[3], handled);
+  if (handled) return special;
+  auto one = [&](double a_hi, double a_lo, double sign) {
+    const double angle_err = std::fabs((a_hi - e[3].hi) + (a_lo - e[3].lo)) / ulp(e[3].hi, p);
+    if (e[3].hi == 0 && e[3].lo == 0) return angle_err;
+    Values axis;
+    for (int i = 0; i < 3; ++i) axis.push(sign * got[i]);
+    double axis_err = group_error(axis, e, 0, 3, p);
+    if (e[3].hi == std::numbers::pi) {  // half turn: a and -a are the same rotation
+      std::array<Exact, 16> neg = e;
+      for (std::size_t i = 0; i < 3; ++i) neg[i] = {-e[i].hi, -e[i].lo};
+      axis_err = std::min(axis_err, group_error(axis, neg, 0, 3, p));
+    }
+    return std::max(angle_err, axis_err);
+  };
+  const double t = got[3];
+  double best = one(t, 0, 1);
+  if (t > std::numbers::pi / 2) best = std::min(best, one(two_pi_hi - t, two_pi_lo, -1));
+  if (t < 0) best = std::min(best, one(-t, 0, -1));
+  return best;
 }
 
 bool all_finite(const Values& v) {
@@ -83,11 +83,56 @@ bool all_finite(const Values& v) {
     if (!std::isfinite(v[i])) return false;
   return true;
 }
+// Every non-finite output component is matched by an exact +-Inf (overflow);
+// any NaN, or an Inf where the exact value is finite, is a finding.
+bool matches_nonfinite(const Values& got, const std::array<Exact, 16>& e) {
+  for (int i = 0; i < got.n; ++i) {
+    const double r = got[i];
+    if (std::isnan(r)) return false;
+    if (std::isinf(r) && r != e[static_cast<std::size_t>(i)].hi) return false;
+  }
+  return true;
+}
+
 bool all_nan(const Values& v) {
   for (int i = 0; i < v.n; ++i)
     if (!std::isnan(v[i])) return false;
   return true;
 }
+
+// Whether every quaternion argument of the call is unit within tol.
+bool inputs_are_unit(const Call& call, double tol) {
+  const OpSpec& s = spec(call.op);
+  int k = 0;
+  for (int a = 0; a < s.nargs; ++a) {
+    const Kind kind = s.args[static_cast<std::size_t>(a)];
+    if (kind == Kind::quat) {
+      double n = 0;
+      for (int i = 0; i < 4; ++i) n += call.in[k + i] * call.in[k + i];
+      if (std::fabs(std::sqrt(n) - 1) > tol) return false;
+    }
+    k += width(kind);
+  }
+  return true;
+}
+
+// max |M^T M - I| for from_matrix's input (0 for other ops).
+double orthonormality_defect(const Call& call) {
+  if (call.op != Op::from_matrix) return 0;
+  double worst = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      double d = 0;
+      for (int k = 0; k < 3; ++k) d += call.in[k * 3 + i] * call.in[k * 3 + j];
+      worst = std::max(worst, std::fabs(d - (i == j ? 1.0 : 0.0)));
+    }
+  return worst;
+}
+
+// Inputs whose error is not bounded by any ulp claim: not-unit quaternions
+// beyond 1e-2 and grossly non-orthonormal matrices (outside every class but
+// adversarial) — large errors there are not "wrong rotations".
+bool exempt_input(const Call& call) { return !inputs_are_unit(call, 1e-2) || orthonormality_defect(call) > 0x1p-10; }
 
 double exact_norm(const std::array<Exact, 16>& e, int n) {
   double s = 0;
@@ -132,7 +177,13 @@ Measurement measure(const Call& call, const Values& got, Precision p, bool stric
   }
   if (m.status != Status::ok) return m;
 
-  const auto e = exact_of(m.exact);
+  auto e = exact_of(m.exact);
+  // An exact value beyond the target's range correctly rounds to +-Inf.
+  const double target_max = p == Precision::f32 ? 0x1.fffffep+127 : std::numeric_limits<double>::max();
+  for (int i = 0; i < m.exact.hi.n; ++i) {
+    auto& x = e[static_cast<std::size_t>(i)];
+    if (std::fabs(round_to(x.hi, x.lo, p)) > target_max) x = {std::copysign(HUGE_VAL, x.hi), 0.0};
+  }
   switch (s.metric) {
     case Metric::normwise:
       if (s.result == Kind::mat3) m.ulps = matrix_error(got, e, 3, p);
@@ -148,39 +199,51 @@ Measurement measure(const Call& call, const Values& got, Precision p, bool stric
     case Metric::euler_rotation: {
       // The angles are measured by the rotation they reproduce, computed
       // exactly from the subject's (exact) angles: near gimbal lock the angles
-      // themselves are ill-conditioned, the rotation is not.
+      // themselves are ill-conditioned, the rotation is not. The error is in
+      // units of max(ulp(1), ulp(largest returned angle)): rounding three
+      // angles in [2, pi] correctly already moves the rotation by up to 3/4 of
+      // ulp(pi) = 2 ulp(1), so ulp(1) alone would charge a perfect answer 1.5 ulp.
       Call back{Op::from_euler, call.order, {}};
       for (int i = 0; i < 3; ++i) back.in.push(got[i]);
       Call unit{Op::normalize, {}, call.in};
       const RefResult rep = reference(back), want = reference(unit);
       if (!all_finite(got)) {
         m.ulps = std::numeric_limits<double>::infinity();
+      } else if (want.status != Status::ok) {
+        m.status = want.status;
+        return m;
       } else {
         Values r;
         for (int i = 0; i < 4; ++i) r.push(rep.hi[i]);
         const auto w = exact_of(want);
-        m.ulps = sign_free_error(r, w, p);
+        const double largest = std::max({std::fabs(got[0]), std::fabs(got[1]), std::fabs(got[2])});
+        m.ulps = sign_free_error(r, w, p) * ulp(1.0, p) / std::max(ulp(1.0, p), ulp(largest, p));
         m.angle = angular_error(std::span(r.v).first(4), std::span(w).first(4));
       }
       break;
     }
   }
 
-  if (!all_finite(got)) {
+  if (!matches_nonfinite(got, e)) {
     m.finding = Finding::nan_from_finite;
   } else if (s.result == Kind::quat) {
     m.angle = angular_error(std::span(got.v).first(4), std::span(e).first(4));
-    const double en = exact_norm(e, 4);
-    double rn = 0;
-    for (int i = 0; i < 4; ++i) rn += got[i] * got[i];
-    rn = std::sqrt(rn);
     const double eps = p == Precision::f32 ? 0x1p-23 : 0x1p-52;
-    if (is_rotation_result(call.op) && std::fabs(en - 1) < 1e-12 && std::fabs(rn - 1) > 64 * eps)
-      m.finding = Finding::non_unit;
-    if (s.metric == Metric::normwise_sign_free || is_rotation_result(call.op))
+    // Rotation findings (non-unit, wrong rotation) are claims about rotations:
+    // they apply when the exact result is a unit quaternion and the inputs
+    // were rotations too (unit quaternions, or any vectors, or a matrix near
+    // orthonormal). Drifted, scaled or garbage inputs are measured in ulps
+    // and budgeted, not called wrong.
+    const bool rotation = is_rotation_result(call.op) && std::fabs(exact_norm(e, 4) - 1) < 1e-12 &&
+                          inputs_are_unit(call, 64 * eps) && orthonormality_defect(call) < 0x1p-10;
+    if (rotation) {
+      double rn = 0;
+      for (int i = 0; i < 4; ++i) rn += got[i] * got[i];
+      if (std::fabs(std::sqrt(rn) - 1) > 64 * eps) m.finding = Finding::non_unit;
       if (m.angle > 1e-3) m.finding = Finding::wrong_rotation;
+    }
   }
-  if (m.finding == Finding::none && m.ulps > ulp_cap) m.finding = Finding::wrong_rotation;
+  if (m.finding == Finding::none && m.ulps > ulp_cap && !exempt_input(call)) m.finding = Finding::wrong_rotation;
   if (m.finding == Finding::none && call.op == Op::to_euler && m.angle > 1e-3) m.finding = Finding::wrong_rotation;
   return m;
 }

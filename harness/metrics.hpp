@@ -18,6 +18,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <span>
@@ -103,25 +104,34 @@ inline double bits_of_error(double ulps) {
   return std::log2(1.0 + ulps);
 }
 
-// Angle (radians) of the rotation taking unit quaternion r to unit quaternion
-// e, sign-insensitive: 4 atan2(|r - s e|, |r + s e|) with s = sign(r.e), which
-// stays accurate for tiny angles where 2 acos|r.e| loses half the digits.
+// Angle (radians) of the rotation taking r to e, both scaled to unit length
+// first (so tiny or huge quaternions neither underflow nor overflow), sign-
+// insensitive: 4 atan2(|r - s e|, |r + s e|) with s = sign(r.e), which stays
+// accurate for tiny angles where 2 acos|r.e| loses half the digits. NaN when
+// either is zero (no rotation to compare).
 inline double angular_error(std::span<const double> r, std::span<const Exact> e) {
-  double d = 0.0, nr = 0.0, ne = 0.0;
+  double sr = 0.0, se = 0.0;
   for (std::size_t i = 0; i < 4; ++i) {
-    d += r[i] * e[i].hi;
-    nr += r[i] * r[i];
-    ne += e[i].hi * e[i].hi;
+    sr = std::max(sr, std::fabs(r[i]));
+    se = std::max(se, std::fabs(e[i].hi));
   }
-  if (!(nr > 0.0) || !(ne > 0.0) || !std::isfinite(nr)) return std::numeric_limits<double>::infinity();
+  if (!(sr > 0.0) || !(se > 0.0) || !std::isfinite(sr)) return std::numeric_limits<double>::quiet_NaN();
+  std::array<double, 4> a{}, b{};
+  double d = 0.0, na = 0.0, nb = 0.0;
+  for (std::size_t i = 0; i < 4; ++i) {
+    a[i] = r[i] / sr;
+    b[i] = (e[i].hi / se) + (e[i].lo / se);
+    d += a[i] * b[i];
+    na += a[i] * a[i];
+    nb += b[i] * b[i];
+  }
   const double s = d < 0 ? -1.0 : 1.0;
-  const double inv_nr = 1.0 / std::sqrt(nr), inv_ne = 1.0 / std::sqrt(ne);
+  const double ia = 1.0 / std::sqrt(na), ib = s / std::sqrt(nb);
   double minus = 0.0, plus = 0.0;
   for (std::size_t i = 0; i < 4; ++i) {
-    const double a = r[i] * inv_nr;
-    const double b = s * (e[i].hi + e[i].lo) * inv_ne;
-    minus += (a - b) * (a - b);
-    plus += (a + b) * (a + b);
+    const double x = a[i] * ia, y = b[i] * ib;
+    minus += (x - y) * (x - y);
+    plus += (x + y) * (x + y);
   }
   return 4.0 * std::atan2(std::sqrt(minus), std::sqrt(plus));
 }
