@@ -129,11 +129,6 @@ double orthonormality_defect(const Call& call) {
   return worst;
 }
 
-// Inputs whose error is not bounded by any ulp claim: not-unit quaternions
-// beyond 1e-2 and grossly non-orthonormal matrices (outside every class but
-// adversarial) — large errors there are not "wrong rotations".
-bool exempt_input(const Call& call) { return !inputs_are_unit(call, 1e-2) || orthonormality_defect(call) > 0x1p-10; }
-
 double exact_norm(const std::array<Exact, 16>& e, int n) {
   double s = 0;
   for (int i = 0; i < n; ++i) s += e[static_cast<std::size_t>(i)].hi * e[static_cast<std::size_t>(i)].hi;
@@ -243,7 +238,7 @@ Measurement measure(const Call& call, const Values& got, Precision p, bool stric
       if (m.angle > 1e-3) m.finding = Finding::wrong_rotation;
     }
   }
-  if (m.finding == Finding::none && m.ulps > ulp_cap && !exempt_input(call)) m.finding = Finding::wrong_rotation;
+  if (m.finding == Finding::none && m.ulps > ulp_cap) m.finding = Finding::beyond_cap;
   if (m.finding == Finding::none && call.op == Op::to_euler && m.angle > 1e-3) m.finding = Finding::wrong_rotation;
   return m;
 }

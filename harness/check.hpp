@@ -20,7 +20,8 @@ enum class Finding : std::uint8_t {
   finite_from_nonfinite,  // NaN/Inf input, every output component finite
   not_all_nan,            // NaN/Inf input, some output not NaN (qc's own contract)
   non_unit,               // a rotation quaternion result with |  |q| - 1 | > 64 eps
-  wrong_rotation,         // angular error > 1e-3 rad, or error beyond ulp_cap
+  wrong_rotation,         // a rotation from rotation inputs off by > 1e-3 rad
+  beyond_cap,             // error above ulp_cap: a wrong answer, not an inaccuracy
 };
 
 constexpr std::string_view finding_name(Finding f) {
@@ -31,6 +32,7 @@ constexpr std::string_view finding_name(Finding f) {
     case Finding::not_all_nan: return "not_all_nan";
     case Finding::non_unit: return "non_unit";
     case Finding::wrong_rotation: return "wrong_rotation";
+    case Finding::beyond_cap: return "beyond_cap";
   }
   return "?";
 }

@@ -170,13 +170,17 @@ void run_cell(Cell& c, std::uint64_t seed, long cases, long only_sample) {
       }
       ++c.status[m.status];
       Finding f = m.finding;
-      if (f == Finding::none && m.status == Status::ok && std::isnan(m.ulps)) f = Finding::wrong_rotation;
+      // The adversarial class (NaN, Inf, huge, subnormal, t = 2^60) checks the
+      // bad-input contract only: no accuracy or rotation claim is made there.
+      const bool contract_only = c.cls == InputClass::adversarial;
+      if (contract_only && (f == Finding::non_unit || f == Finding::wrong_rotation)) f = Finding::none;
+      if (f == Finding::none && !contract_only && m.status == Status::ok && std::isnan(m.ulps)) f = Finding::wrong_rotation;
       if (f != Finding::none) {
         if (c.findings[f]++ == 0)
           c.finding_example[f] = Example{call, got, m.exact, m.ulps, m.angle, static_cast<std::uint64_t>(k), true};
         continue;
       }
-      if (m.status != Status::ok) continue;
+      if (m.status != Status::ok || contract_only) continue;
       ++c.accuracy;
       if (!c.worst.set || m.ulps > c.max_ulps) {
         c.max_ulps = m.ulps;
