@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include "qc/detail.hpp"
 #include "qc/types.hpp"
@@ -20,6 +21,17 @@ inline QuatW<wide_t<T>> shorter_arc(const QuatW<wide_t<T>>& a, const Quat<T>& q1
   auto b = widen<W>(q1);
   if (a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w < W(0)) b = {-b.x, -b.y, -b.z, -b.w};
   return b;
+}
+
+// q / |q| in W, except that q already unit to rounding in T (| |q|^2 - 1 | <=
+// 4 eps_T) or zero is returned unchanged (keeps slerp's endpoints exact).
+template <class T>
+inline QuatW<wide_t<T>> unitize(const QuatW<wide_t<T>>& q) {
+  using W = wide_t<T>;
+  const W n2 = norm2_w(q);
+  if (n2 == W(0) || std::abs(n2 - W(1)) <= W(4) * W(std::numeric_limits<T>::epsilon())) return q;
+  const W n = std::sqrt(n2);
+  return {q.x / n, q.y / n, q.z / n, q.w / n};
 }
 }  // namespace detail
 
@@ -38,25 +50,29 @@ inline Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
       detail::normalize_w(detail::QuatW<W>{s * a.x + u * b.x, s * a.y + u * b.y, s * a.z + u * b.z, s * a.w + u * b.w}));
 }
 
-// Spherical linear interpolation along the shorter arc, for unit q0, q1:
+// Spherical linear interpolation along the shorter arc of q0/|q0|, q1/|q1|:
 //   slerp = sin((1-t) a)/sin(a) q0 + sin(t a)/sin(a) q1'
 // with a = 2 atan2(|q0 - q1'|, |q0 + q1'|) the angle between q0 and q1' in 4-D
 // (accurate for tiny a, unlike acos(dot)), a in [0, pi/2] after the shorter-arc
 // flip, so sin(a) is never near a zero other than a == 0. For a > 0 the ratio
 // sin(t a)/sin(a) is relatively accurate however small a is (sin is relatively
 // accurate near 0); a == 0 uses the limit (1-t, t). Everything in wide_t<T>.
-// Endpoints are exact: slerp(q0,q1,0) == q0 and slerp(q0,q1,1) == q1'.
+// Non-unit inputs are normalized first (in wide_t<T>): slerp is defined on
+// q0/|q0| and q1/|q1|, so the result is always unit. Inputs already unit to
+// rounding (| |q|^2 - 1 | <= 4 eps_T) are used as given, so for them the
+// endpoints are exact: slerp(q0,q1,0) == q0 and slerp(q0,q1,1) == q1'; for
+// other inputs the endpoints are normalize(q0) and normalize(q1').
 // Exactly antipodal inputs (q1 == -q0): the shorter arc makes them equal, the
 // result is q0. t outside [0, 1] extrapolates along the same great circle.
-// Non-unit inputs: the formula is applied as is (no normalization).
+// Zero inputs are left as is (no direction to normalize to).
 // Contract: NaN/Inf in q0, q1 or t (including NaN t) -> all NaN.
 template <class T>
 inline Quat<T> slerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
   if (!detail::finite(q0.x, q0.y, q0.z, q0.w, q1.x, q1.y, q1.z, q1.w, t)) [[unlikely]]
     return detail::nan_quat<T>();
   using W = detail::wide_t<T>;
-  const auto a = detail::widen<W>(q0);
-  const auto b = detail::shorter_arc(a, q1);
+  const auto a = detail::unitize<T>(detail::widen<W>(q0));
+  const auto b = detail::unitize<T>(detail::shorter_arc(a, q1));
   const detail::QuatW<W> d{a.x - b.x, a.y - b.y, a.z - b.z, a.w - b.w};
   const detail::QuatW<W> s{a.x + b.x, a.y + b.y, a.z + b.z, a.w + b.w};
   const W ang = W(2) * std::atan2(std::sqrt(detail::norm2_w(d)), std::sqrt(detail::norm2_w(s)));

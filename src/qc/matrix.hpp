@@ -6,7 +6,9 @@
 // Bad-input contract: NaN/Inf in any input -> every output component NaN.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "qc/detail.hpp"
 #include "qc/rotate.hpp"
@@ -45,9 +47,11 @@ inline std::array<std::array<W, 3>, 3> to_matrix_w(const QuatW<W>& a) {
 // >= 1/4, so the column is far from zero and free of cancellation: this is what
 // keeps the method exact near and at 180 degrees, where the seed's trace
 // formula (w = sqrt(1+tr)/2, divide by 4w) divides by ~0.
-// One power-iteration step K*c then removes, to first order, the error a
-// non-orthonormal input (e.g. a rotation matrix rounded to T) puts into c, so
-// the result is the nearest rotation's quaternion to O(|M - R|^2 + eps).
+// Power iteration K*c (normalized) from that column, repeated until it
+// converges, then removes the error a non-orthonormal input (e.g. a rotation
+// matrix rounded to T, or one off orthonormal by d) puts into c: each step
+// multiplies it by ~d, so the result is the nearest rotation's quaternion to
+// O(eps) for d up to ~1e-3.
 template <class W>
 inline QuatW<W> from_matrix_w(const std::array<std::array<W, 3>, 3>& m) {
   const W m00 = m[0][0], m11 = m[1][1], m22 = m[2][2];
@@ -65,10 +69,27 @@ inline QuatW<W> from_matrix_w(const std::array<std::array<W, 3>, 3>& m) {
     c = {kxy, kyy, kyz, kyw};
   else
     c = {kxz, kyz, kzz, kzw};
-  const QuatW<W> p{kxx * c.x + kxy * c.y + kxz * c.z + kxw * c.w, kxy * c.x + kyy * c.y + kyz * c.z + kyw * c.w,
-                   kxz * c.x + kyz * c.y + kzz * c.z + kzw * c.w, kxw * c.x + kyw * c.y + kzw * c.z + kww * c.w};
-  // p == 0 only for grossly non-orthonormal input; fall back to the column.
-  return normalize_w(norm2_w(p) == W(0) ? c : p);
+  // Power iteration c <- normalize(K c) until the step changes c by at most
+  // 4 eps_W (inf-norm), or stops shrinking (rounding noise), at most 12 steps.
+  // K's eigenvalue ratio is ~d for m within d of a rotation, so each step gains
+  // ~log2(1/d) bits: 1-3 steps for a rotation rounded to T, ~5-6 for d = 1e-3.
+  // NaN-safe: a NaN change ends the loop.
+  c = normalize_w(c);
+  const W tol = W(4) * std::numeric_limits<W>::epsilon();
+  W prev = std::numeric_limits<W>::infinity();
+  for (int it = 0; it < 12; ++it) {
+    const QuatW<W> p{kxx * c.x + kxy * c.y + kxz * c.z + kxw * c.w, kxy * c.x + kyy * c.y + kyz * c.z + kyw * c.w,
+                     kxz * c.x + kyz * c.y + kzz * c.z + kzw * c.w, kxw * c.x + kyw * c.y + kzw * c.z + kww * c.w};
+    // p == 0 only for grossly non-orthonormal input; keep the current c.
+    if (norm2_w(p) == W(0)) break;
+    const QuatW<W> n = normalize_w(p);
+    const W delta = std::max(std::max(std::abs(n.x - c.x), std::abs(n.y - c.y)),
+                             std::max(std::abs(n.z - c.z), std::abs(n.w - c.w)));
+    c = n;
+    if (!(delta > tol) || !(delta < prev)) break;
+    prev = delta;
+  }
+  return c;
 }
 
 // Output sign convention: w >= 0; when w == 0, the first nonzero of x, y, z is
@@ -115,8 +136,8 @@ inline Mat4<T> to_matrix4(const Quat<T>& q) {
   return r;
 }
 
-// Unit quaternion of the rotation matrix m (Shepperd's method plus one power-
-// iteration step, see detail::from_matrix_w), computed in wide_t<T>.
+// Unit quaternion of the rotation matrix m (Shepperd's method plus power
+// iteration to convergence, see detail::from_matrix_w), computed in wide_t<T>.
 //
 // Output sign: w >= 0, and when w == 0 the first nonzero of x, y, z is
 // positive. Exact half-turns about coordinate axes give exact results (e.g.
@@ -124,9 +145,9 @@ inline Mat4<T> to_matrix4(const Quat<T>& q) {
 // Contract:
 //   * NaN/Inf in m -> all NaN.
 //   * Non-orthonormal m: the result is always unit; for m within d of a rotation
-//     R (d small), it is within O(d^2 + eps) of the quaternion of the nearest
-//     rotation (orthogonal Procrustes / polar factor), i.e. O(eps) for a
-//     rotation matrix rounded to T. For grossly non-orthonormal m (or det < 0)
+//     R (d small, up to ~1e-3), it is the quaternion of the nearest rotation
+//     (orthogonal Procrustes / polar factor) to O(eps), the power iteration
+//     being run to convergence (at most 12 steps). For grossly non-orthonormal m (or det < 0)
 //     it is a deterministic unit quaternion with no further guarantee.
 template <class T>
 inline Quat<T> from_matrix(const Mat3<T>& m) {
