@@ -141,17 +141,26 @@ bool run_campaign(std::vector<report::Cell>& cells, const report::Options& o, co
   std::atomic<std::uint64_t> done{0};
   std::atomic<std::size_t> current{0};
   std::atomic<int> running{threads};
+  std::atomic<bool> failed{false};
+  std::mutex error_lock;
+  std::string error;
   auto worker = [&] {
     for (;;) {
       const std::size_t i = next.fetch_add(1);
-      if (i >= items.size() || report::g_interrupted) break;
+      if (i >= items.size() || report::g_interrupted || failed) break;
       const Item& it = items[i];
       current = it.cell;
       report::Cell& cell = cells[it.cell];
       report::Acc acc;
-      for (std::uint64_t t = it.first; t < it.last && !report::g_interrupted; ++t)
-        report::run_sample(cell, o.seed, sh.index + sh.count * t, acc, o.limits);
-      if (report::g_interrupted) break;
+      std::uint64_t t = it.first;
+      try {
+        for (; t < it.last && !report::g_interrupted && !failed; ++t) report::run_sample(cell, o.seed, sh.index + sh.count * t, acc, o.limits);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> g(error_lock);
+        if (!failed.exchange(true))
+          error = fmt::format("sample {} of cell {} threw: {}", sh.index + sh.count * t, cell.key(), e.what());
+      }
+      if (report::g_interrupted || failed) break;
       {
         std::lock_guard<std::mutex> g(locks[it.cell]);
         cell.acc.merge(acc, o.limits);
@@ -179,6 +188,7 @@ bool run_campaign(std::vector<report::Cell>& cells, const report::Options& o, co
     std::fprintf(stderr, "\r\033[K");
   }
   for (auto& t : pool) t.join();
+  if (failed) throw std::runtime_error(error + "; nothing written");
   return !report::g_interrupted;
 }
 

@@ -191,8 +191,21 @@ struct OrderStat {
 
 // ---- the accumulator ---------------------------------------------------------------------
 
-inline constexpr int finding_count = 6;  // harness::Finding values, none included
-inline constexpr int status_count = 4;
+// Number of harness::Finding values (none included) and of harness::Status
+// values, counted from their name functions so a new kind is picked up.
+constexpr int count_findings() {
+  int n = 0;
+  while (harness::finding_name(static_cast<harness::Finding>(n)) != "?") ++n;
+  return n;
+}
+constexpr int count_statuses() {
+  int n = 0;
+  while (harness::status_name(static_cast<harness::Status>(n)) != "?") ++n;
+  return n;
+}
+inline constexpr int finding_count = count_findings();
+inline constexpr int status_count = count_statuses();
+static_assert(finding_count >= 6 && finding_count < 32 && status_count >= 4 && status_count < 16);
 
 struct Limits {
   std::size_t worst = 3, examples = 3, points = 128;

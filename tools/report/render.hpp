@@ -509,7 +509,8 @@ inline std::vector<Section> build_sections(const json& results, const json& meta
         "Counts of samples per finding kind: nan_from_finite (finite in-domain input, NaN/Inf out), "
         "finite_from_nonfinite (NaN/Inf in, every output finite), not_all_nan (NaN/Inf in, some output not NaN; qc's "
         "own stricter contract, gating subjects only), non_unit (a rotation result off unit length by more than 64 eps), "
-        "wrong_rotation (angular error > 1e-3 rad, or error beyond the 2^20 ulp cap). The worst example of each is "
+        "wrong_rotation (a rotation from rotation inputs off by more than 1e-3 rad), beyond_cap (error above the 2^20 "
+        "ulp cap: a wrong answer, not an inaccuracy). Kinds are as harness/check.hpp defines them. The worst example of each is "
         "given exactly (hexfloat) with the command that reproduces it.");
     for (const auto& subj : cols) {
       Table t;
