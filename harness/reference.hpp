@@ -37,8 +37,9 @@ struct RefResult {
   Status status = Status::ok;
 };
 
-// Working precision in bits (proved sufficient by tests/reference/test_precision).
-inline constexpr int working_bits = 256;
+// Working precision in bits (proved sufficient by tests/reference/test_precision:
+// 128 vs 256 bits agree to 2^-120 relative, see reference/README.md).
+inline constexpr int working_bits = 128;
 
 RefResult reference(const Call& call, int bits = working_bits);
 

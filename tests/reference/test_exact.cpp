@@ -218,7 +218,11 @@ TEST(RefExact, SlerpMidpointOfQuarterTurnIsEighthTurn) {
 TEST(RefExact, ToAxisAngleOfTinyAngles) {
   const RefResult r = reference(make_call(Op::to_axis_angle, {1e-30, 0, 0, 1}));
   expect_hi(r, {1, 0, 0, 2e-30});
-  EXPECT_NEAR(r.lo[3], -2e-90 / 3, 1e-100);  // 2 atan(x) = 2x - 2x^3/3 + ...
+  // 2 atan(x) = 2x - 2x^3/3 + ...: the cubic term is carried by lo while it is
+  // within the working precision (x = 1e-10: 2^-68 relative)
+  const RefResult s = reference(make_call(Op::to_axis_angle, {1e-10, 0, 0, 1}));
+  expect_hi(s, {1, 0, 0, 2e-10});
+  EXPECT_NEAR(s.lo[3], -2e-30 / 3, 1e-45);
   const RefResult n = reference(make_call(Op::to_axis_angle, {0, -1e-30, 0, -1}));  // -q: axis +y
   ASSERT_EQ(n.status, Status::ok);
   EXPECT_EQ(n.hi[1], 1.0);

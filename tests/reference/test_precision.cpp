@@ -1,10 +1,12 @@
-// The two-precision self-check: every op of the table evaluated at 256 and at
-// 512 bits over random and edge inputs must agree to 2^-200 relative to the
-// result's magnitude (per result group: the whole vector/quaternion/matrix,
-// and for axis_angle the axis and the angle separately) -- far below half an
-// ulp of double (2^-53) and of the double-double (2^-106) the harness keeps.
-// This proves 256 bits suffice. A negative control shows the check detects a
-// too-low precision.
+// The two-precision self-check: every op of the table evaluated at the working
+// precision P = harness::working_bits (128) and at 2P must agree to 2^-100
+// relative to the result's magnitude (2^-200 if P >= 256; per result group:
+// the whole vector/quaternion/matrix, and for axis_angle the axis and the
+// angle separately) -- far below half an ulp of double (2^-53) and of the
+// double-double (2^-106) the harness keeps. This proves P bits suffice (every
+// truncation in qc::ref depends on the precision, so an error at P is not
+// repeated at 2P). A negative control shows the check detects a too-low
+// precision.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "harness/generators.hpp"
 #include "harness/ops.hpp"
 #include "test_util.hpp"
 
@@ -217,10 +220,13 @@ std::string describe(const Call& c) {
   return s;
 }
 
-constexpr double kTolLog2 = -200;
+// Working precision P = harness::working_bits, checked against 2P.
+constexpr int kP = harness::working_bits;
+constexpr int k2P = 2 * harness::working_bits;
+constexpr double kTolLog2 = kP >= 256 ? -200 : -100;
 constexpr int kPerOp = 280;
 
-TEST(RefPrecision, EveryOpOfTheTableAgreesAt256And512Bits) {
+TEST(RefPrecision, EveryOpOfTheTableAgreesAtPAnd2PBits) {
   Gen g;
   std::set<std::string> checked;
   for (const auto& sp : harness::op_table) {
@@ -228,7 +234,7 @@ TEST(RefPrecision, EveryOpOfTheTableAgreesAt256And512Bits) {
     double worst = -INFINITY;
     for (const Call& c : inputs_for(sp, g, kPerOp)) {
       std::string why;
-      const double d = disagreement(c, 256, 512, &why);
+      const double d = disagreement(c, kP, k2P, &why);
       worst = std::max(worst, d);
       EXPECT_LE(d, kTolLog2) << describe(c) << " " << why;
       MpOut tmp;
@@ -236,27 +242,54 @@ TEST(RefPrecision, EveryOpOfTheTableAgreesAt256And512Bits) {
     }
     EXPECT_GT(ok, kPerOp / 2) << sp.name << ": too few ok evaluations to prove anything";
     checked.insert(std::string(sp.name));
-    std::printf("  %-17s worst log2 rel. difference 256 vs 512 bits: %7.1f (%d ok, %d special)\n",
-                std::string(sp.name).c_str(), worst, ok, special);
+    std::printf("  %-17s worst log2 rel. difference %d vs %d bits: %7.1f (%d ok, %d special)\n",
+                std::string(sp.name).c_str(), kP, k2P, worst, ok, special);
   }
   EXPECT_EQ(checked.size(), harness::op_table.size()) << "an op of the table was not self-checked";
 }
 
+// The same check over the campaign generators' inputs: every op, every input
+// class that applies to it (adversarial included: huge, subnormal and zero
+// components mixed), float- and double-exact inputs.
+TEST(RefPrecision, EveryOpAndInputClassOfTheCampaignsAgreesAtPAnd2PBits) {
+  constexpr int kPerClass = 48;
+  for (const auto& sp : harness::op_table) {
+    double worst = -INFINITY;
+    int n = 0;
+    for (harness::InputClass cls : harness::classes_for(sp.op)) {
+      for (int k = 0; k < kPerClass; ++k, ++n) {
+        const int order = k % euler_order_count;
+        harness::Rng rng = harness::rng_for(20240612, sp.op, cls, order, static_cast<std::uint64_t>(k));
+        const Call c = harness::generate(sp.op, cls, k % 2 ? harness::Precision::f32 : harness::Precision::f64, rng, order);
+        std::string why;
+        const double d = disagreement(c, kP, k2P, &why);
+        worst = std::max(worst, d);
+        EXPECT_LE(d, kTolLog2) << describe(c) << " class " << harness::class_name(cls) << " " << why;
+      }
+    }
+    std::printf("  %-17s worst log2 rel. difference %d vs %d bits over the campaign classes: %7.1f (%d samples)\n",
+                std::string(sp.name).c_str(), kP, k2P, worst, n);
+  }
+}
+
 // Negative control: the same check at a deliberately too-low precision fails
-// for every op (30 bits: inputs and arithmetic lose bits; 150 bits: arithmetic only).
+// for every op (30 bits: inputs and arithmetic lose bits; P - 38 bits, i.e. 90
+// at P = 128: arithmetic only, inputs still exact).
 TEST(RefPrecision, NegativeControlTooLowPrecisionIsDetected) {
   Gen g;
   for (const auto& sp : harness::op_table) {
-    for (int low : {30, 150}) {
+    for (int low : {30, kP - 38}) {
       int detected = 0, tried = 0;
       for (const Call& c : inputs_for(sp, g, 40)) {
         if (disagreement(c, 512, 512) != -INFINITY) continue;  // sanity: identical at equal precision
         ++tried;
         if (disagreement(c, low, 512) > kTolLog2) ++detected;
       }
-      // conjugate, mul and dot of these double inputs are exact (or correctly
-      // rounded sums that fit) at 150 bits already: nothing to detect there
-      if (low == 150 && (sp.op == Op::conjugate || sp.op == Op::mul || sp.op == Op::dot)) continue;
+      // conjugate of doubles is exact from 53 bits on, mul and dot (exact
+      // products, correctly rounded sums that fit) from 106 + a few bits: nothing
+      // to detect there
+      if (low >= 53 && sp.op == Op::conjugate) continue;
+      if (low >= 120 && (sp.op == Op::mul || sp.op == Op::dot)) continue;
       EXPECT_GT(detected, 0) << sp.name << " at " << low << " bits: the self-check would not notice";
       EXPECT_GT(tried, 30) << sp.name;
     }

@@ -29,10 +29,16 @@ inline Status nlerp(RQuat& r, const RQuat& q0, const RQuat& q1, const real& t) {
 // (shorter arc, flip as nlerp):
 //   th = 2 atan2(|u - v|, |u + v|)   (angle between u and v in 4-D)
 //   slerp = sin((1 - t) th)/sin(th) u + sin(t th)/sin(th) v,  th == 0 -> u.
+// (sin(th) is evaluated algebraically from |u - v| and |u + v|, the two
+// partial angles by sin.)
 // t outside [0, 1] extrapolates along the great circle. A zero input -> undefined.
+// |t| = 2^e > 4 (extrapolation far along the circle): sin(t th) needs t th
+// to 2^-bits absolute, so the whole evaluation runs at bits + e + 8.
 inline Status slerp(RQuat& r, const RQuat& q0, const RQuat& q1, const real& t) {
   if (!finite(q0) || !finite(q1) || !finite(t)) return set_nan(r), Status::nan;
   if (is_zero(q0) || is_zero(q1)) return set_nan(r), Status::undefined;
+  const long et = is_zero(t) ? 0 : static_cast<long>(mpfr_get_exp(m(t)));
+  const Precision guard(et > 3 ? precision() + static_cast<int>(et) + 8 : precision());
   Scratch<20> s;
   real &d = s[0], &n0 = s[1], &n1 = s[2], &th = s[3], &sth = s[4], &ca = s[5], &cb = s[6], &w = s[7];
   sop(d, q0.x, q1.x, q0.y, q1.y, q0.z, q1.z, q0.w, q1.w);
@@ -55,7 +61,12 @@ inline Status slerp(RQuat& r, const RQuat& q0, const RQuat& q1, const real& t) {
   sqrt(cb, cb);  // |u + v|
   atan2(th, ca, cb);
   mul_2si(th, th, 1);
-  sin(sth, th);
+  // sin(th) = sin(2 atan2(ca, cb)) = 2 ca cb / (ca^2 + cb^2) exactly (no
+  // cancellation: a few ulps, one transcendental call fewer)
+  sop(sth, ca, ca, cb, cb);
+  mul(w, ca, cb);
+  mul_2si(w, w, 1);
+  div(sth, w, sth);
   ui_sub(w, 1, t);
   mul(w, w, th);
   sin(ca, w), div(ca, ca, sth);

@@ -16,6 +16,7 @@
 #include <mpfr.h>
 
 #include <array>
+#include <cmath>
 #include <boost/multiprecision/mpfr.hpp>
 #include <cstddef>
 #include <cstdint>
@@ -41,7 +42,7 @@ enum class Status : std::uint8_t {
   undefined,  // outside the domain (e.g. inverse of zero)
 };
 
-inline constexpr int default_bits = 256;
+inline constexpr int default_bits = 128;
 
 namespace detail {
 inline thread_local int bits = default_bits;
@@ -100,7 +101,6 @@ inline void fmms(real& r, const real& a, const real& b, const real& c, const rea
 inline void sin(real& r, const real& a) { mpfr_sin(m(r), m(a), rn); }
 inline void cos(real& r, const real& a) { mpfr_cos(m(r), m(a), rn); }
 inline void sin_cos(real& s, real& c, const real& a) { mpfr_sin_cos(m(s), m(c), m(a), rn); }
-inline void atan2(real& r, const real& y, const real& x) { mpfr_atan2(m(r), m(y), m(x), rn); }
 inline void pi(real& r) { mpfr_const_pi(m(r), rn); }
 // +0 for any zero (atan2 of a signed zero would pick +-pi).
 inline void unsign_zero(real& r) {
@@ -112,18 +112,44 @@ inline bool is_zero(const real& a) { return mpfr_zero_p(m(a)) != 0; }
 inline bool finite(const real& a) { return mpfr_number_p(m(a)) != 0; }
 inline int cmp(const real& a, const real& b) { return mpfr_cmp(m(a), m(b)); }
 
-// r = sum a_i * b_i over pairs (a0, b0, a1, b1, ...), correctly rounded (mpfr_dot).
+namespace detail {
+// Per-thread registers for the exact products of sop (never shrunk, so
+// mpfr_set_prec does not reallocate once warm).
+struct Products {
+  static constexpr std::size_t cap = 9;
+  std::array<mpfr_t, cap> p;
+  std::array<mpfr_ptr, cap> ptr{};
+  Products() {
+    for (std::size_t i = 0; i < cap; ++i) mpfr_init2(p[i], 2 * 256 + 64), ptr[i] = p[i];
+  }
+  ~Products() {
+    for (auto& x : p) mpfr_clear(x);
+  }
+  Products(const Products&) = delete;
+  Products& operator=(const Products&) = delete;
+};
+inline Products& products() {
+  static thread_local Products p;
+  return p;
+}
+}  // namespace detail
+
+// r = sum a_i * b_i over pairs (a0, b0, a1, b1, ...), correctly rounded: the
+// products are formed exactly (precision prec(a) + prec(b)) and summed with
+// one rounding by mpfr_sum -- what mpfr_dot does, without its per-call
+// allocation of the product temporaries.
 template <class... R>
 inline void sop(real& r, const R&... ab) {
   constexpr std::size_t n = sizeof...(R) / 2;
-  static_assert(sizeof...(R) % 2 == 0 && n > 0);
-  const std::array<mpfr_ptr, 2 * n> all{mp(ab)...};
-  std::array<mpfr_ptr, n> a{}, b{};
+  static_assert(sizeof...(R) % 2 == 0 && n > 0 && n <= detail::Products::cap);
+  const std::array<mpfr_srcptr, 2 * n> all{m(ab)...};
+  auto& pr = detail::products();
   for (std::size_t i = 0; i < n; ++i) {
-    a[i] = all[2 * i];
-    b[i] = all[2 * i + 1];
+    const mpfr_prec_t p = mpfr_get_prec(all[2 * i]) + mpfr_get_prec(all[2 * i + 1]);
+    if (mpfr_get_prec(pr.p[i]) != p) mpfr_set_prec(pr.p[i], p);
+    mpfr_mul(pr.p[i], all[2 * i], all[2 * i + 1], rn);  // exact
   }
-  mpfr_dot(m(r), a.data(), b.data(), n, rn);
+  mpfr_sum(m(r), pr.ptr.data(), n, rn);
 }
 
 // ---- per-thread register pool ----
@@ -162,6 +188,63 @@ class Scratch {
   std::size_t base_ = 0;
   std::array<real*, N> r_{};
 };
+
+// r = atan2(y, x) at r's precision, within a few ulps (mpfr_atan2 is the
+// reference's most expensive call; this costs one mpfr_sin_cos):
+//   theta0 = the double atan2 of y, x (scaled to a common exponent), exact
+//   theta  = theta0 + atan(d),  d = tan(theta - theta0) = (y c - x s) / (x c + y s),
+// c, s = cos, sin(theta0) at r's precision -- an identity. Numerator and
+// denominator are one rounding each (fmms/fmma); with y = h sin(theta), x =
+// h cos(theta), the rounding of c and s perturbs the numerator by <= u h
+// |sin(2 theta)| <= 2 u h |theta|, so theta0 + atan(d) is within a few ulps
+// of theta (relative), while |d| <~ 2^-50 |theta|.
+// atan(d) = d - d^3/3 + d^5/5 - ... is summed until the next term is below
+// 2^-(prec + 8) |d| (one term at 128 bits, two at 256): the truncation depends
+// on the precision, so the two-precision self-check sees it. Zeros, non-finite
+// values, and any seed that is not that close (|d| > 2^-30) go to mpfr_atan2.
+inline void atan2(real& r, const real& y, const real& x) {
+  if (!mpfr_regular_p(m(y)) || !mpfr_regular_p(m(x))) {
+    mpfr_atan2(m(r), m(y), m(x), rn);
+    return;
+  }
+  long ey = 0, ex = 0;
+  const double my = mpfr_get_d_2exp(&ey, m(y), rn), mx = mpfr_get_d_2exp(&ex, m(x), rn);
+  const long e = ey > ex ? ey : ex;
+  auto scaled = [e](double mant, long ee) { return std::ldexp(mant, static_cast<int>(ee - e < -4000 ? -4000 : ee - e)); };
+  const double t0 = std::atan2(scaled(my, ey), scaled(mx, ex));
+  Scratch<7> s;
+  real &th0 = s[0], &c = s[1], &sn = s[2], &d = s[3], &den = s[4], &d2 = s[5], &term = s[6];
+  const mpfr_prec_t p = mpfr_get_prec(m(r));
+  for (std::size_t i = 0; i < 7; ++i)
+    if (mpfr_get_prec(m(s[i])) != p) mpfr_set_prec(m(s[i]), p);
+  mpfr_set_d(m(th0), t0, rn);  // exact (p >= 53)
+  sin_cos(sn, c, th0);
+  fmms(d, y, c, x, sn);
+  fmma(den, x, c, y, sn);
+  if (sgn(den) <= 0 || p < 53) {
+    mpfr_atan2(m(r), m(y), m(x), rn);
+    return;
+  }
+  div(d, d, den);
+  if (!is_zero(d)) {
+    if (mpfr_get_exp(m(d)) > -30) {
+      mpfr_atan2(m(r), m(y), m(x), rn);
+      return;
+    }
+    sqr(d2, d);
+    set(term, d);
+    set(den, d);  // the sum
+    const mpfr_exp_t stop = mpfr_get_exp(m(d)) - static_cast<mpfr_exp_t>(p) - 8;
+    for (unsigned long k = 1;; ++k) {
+      mul(term, term, d2), neg(term, term);  // (-1)^k d^(2k+1)
+      if (is_zero(term) || mpfr_get_exp(m(term)) <= stop) break;
+      mpfr_div_ui(m(c), m(term), 2 * k + 1, rn);
+      add(den, den, c);
+    }
+    set(d, den);
+  }
+  add(r, th0, d);
+}
 
 // ---- value helpers ----
 inline void store(real& out, const real& v) {

@@ -41,6 +41,9 @@ inline double round_to_format(mpfr_srcptr x, Format f) {
   if (mpfr_zero_p(x)) return negative ? -0.0 : 0.0;
   const FormatSpec fs = format_spec(f);
   const mpfr_exp_t e = mpfr_get_exp(x);
+  // Normal range of double: mpfr_get_d is exactly this one rounding to 53 bits
+  // (round to nearest-even; a carry past the largest finite double gives Inf).
+  if (f == Format::f64 && e >= fs.emin) return mpfr_get_d(x, MPFR_RNDN);
   const mpfr_exp_t p_eff = e >= fs.emin ? fs.p : fs.p - (fs.emin - e);
   if (p_eff <= 0) {
     const mpfr_exp_t e_tiny = fs.emin - fs.p + 1;  // MPFR exponent of the smallest subnormal q
