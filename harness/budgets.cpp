@@ -101,7 +101,10 @@ std::string format_budgets(const Budgets& b) {
       "# (subject, entry, input class). Regenerate the observed maxima with\n"
       "#   quatcheck gate --update-budgets\n"
       "# and review the change as a diff. qc budgets are never raised without\n"
-      "# --allow-raise. Errors above the cap are findings, not accuracy.\n";
+      "# --allow-raise; outside the exempt classes (drifted, scaled, non_orthonormal)\n"
+      "# a qc budget is the 1-ulp target and the comment records the observed\n"
+      "# maximum. The adversarial class checks the contract only and has no budget.\n"
+      "# Errors above the cap are findings, not accuracy.\n";
   char buf[128];
   std::snprintf(buf, sizeof buf, "cap %.0f\n", b.cap);
   out += buf;
@@ -111,8 +114,13 @@ std::string format_budgets(const Budgets& b) {
       current = k.subject;
       out += "\n[" + current + "]\n";
     }
-    std::snprintf(buf, sizeof buf, "%-22s %-18s %.2f\n", k.entry.c_str(), std::string(class_name(k.cls)).c_str(), v);
+    std::snprintf(buf, sizeof buf, "%-22s %-18s %.2f", k.entry.c_str(), std::string(class_name(k.cls)).c_str(), v);
     out += buf;
+    if (auto it = b.observed.find(k); it != b.observed.end()) {
+      std::snprintf(buf, sizeof buf, "   # observed %.4g", it->second);
+      out += buf;
+    }
+    out += '\n';
   }
   return out;
 }

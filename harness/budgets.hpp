@@ -33,6 +33,10 @@ struct BudgetKey {
 struct Budgets {
   double cap = 0;
   std::map<BudgetKey, double> max_ulps;
+  // Observed maxima of the run that wrote the file, written as a comment after
+  // each budget (for qc the budget is the 1-ulp target, the comment what was
+  // seen); not read back.
+  std::map<BudgetKey, double> observed;
   const double* find(const BudgetKey& k) const {
     auto it = max_ulps.find(k);
     return it == max_ulps.end() ? nullptr : &it->second;

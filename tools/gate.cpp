@@ -173,7 +173,8 @@ void run_cell(Cell& c, std::uint64_t seed, long cases, long only_sample) {
       // The adversarial class (NaN, Inf, huge, subnormal, t = 2^60) checks the
       // bad-input contract only: no accuracy or rotation claim is made there.
       const bool contract_only = c.cls == InputClass::adversarial;
-      if (contract_only && (f == Finding::non_unit || f == Finding::wrong_rotation)) f = Finding::none;
+      if (contract_only && (f == Finding::non_unit || f == Finding::wrong_rotation || f == Finding::beyond_cap))
+        f = Finding::none;
       if (f == Finding::none && !contract_only && m.status == Status::ok && std::isnan(m.ulps)) f = Finding::wrong_rotation;
       if (f != Finding::none) {
         if (c.findings[f]++ == 0)
@@ -436,8 +437,12 @@ void run_gate(const Options& opt, int& rc) {
     if (out.cap == 0) out.cap = ulp_cap;
     std::vector<std::string> refused;
     for (const auto& c : cells) {
-      if (c.accuracy == 0) continue;
       const BudgetKey key{c.subject->name(), c.entry->id(), c.cls};
+      if (c.accuracy == 0) {  // nothing measured (e.g. contract-only adversarial): no budget
+        out.max_ulps.erase(key);
+        continue;
+      }
+      out.observed[key] = c.max_ulps;
       double proposed = budget_from_observed(c.max_ulps) + 0.0;  // + 0.0: never write -0.00
       if (proposed + 1e-9 < c.max_ulps) proposed += 0.01;  // never below what was observed
       const bool gating_subject = c.subject->gating;  // the real gating set, not --gating
