@@ -364,11 +364,13 @@ void check_entry(const Plan& p, const Call& call, Domain domain) {
     if (domain == Domain::unit && !exact_result_unit(call, m, prec)) domain = Domain::far;
   }
   const bool unit = domain == Domain::unit;
-  // non_unit and wrong_rotation speak about rotations: on other inputs (the
-  // zero quaternion, a scaled matrix, a non-unit axis) only a budget judges
-  // accuracy, and outside every budget's domain only the contract applies.
-  const bool rotation_finding =
-      m.finding == harness::Finding::non_unit || m.finding == harness::Finding::wrong_rotation;
+  // non_unit and wrong_rotation speak about rotations, and beyond_cap about
+  // accuracy: on other inputs (the zero quaternion, a scaled matrix, a
+  // non-unit axis) only a budget judges accuracy, and outside every budget's
+  // domain only the contract applies.
+  const bool rotation_finding = m.finding == harness::Finding::non_unit ||
+                                m.finding == harness::Finding::wrong_rotation ||
+                                m.finding == harness::Finding::beyond_cap;
   if (m.finding != harness::Finding::none && (unit || !rotation_finding)) {
     report(p, call, got, m, {std::string(harness::finding_name(m.finding)), "-"}, domain);
     return;
