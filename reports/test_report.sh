@@ -113,7 +113,14 @@ interrupt)
          grep -q "interrupted" "$T/err.$sig" || fail "SIG$sig: no 'interrupted' message" ;;
     esac
     # SIGKILL cannot be handled: its empty staging directory may remain, the report files may not change.
-    if [ $sig = KILL ]; then rm -rf "$T"/rep/.staging-*; fi
+    # SIGKILL cannot be handled: its staging directory remains until the next run removes it.
+    if [ $sig = KILL ]; then
+      ls -d "$T"/rep/.staging-* > /dev/null 2>&1 || fail "SIGKILL: expected a leftover staging directory"
+      "$QC" report --subjects 'qc<double>' --ops slerp --samples 10 --json-only --out "$T/rep" > /dev/null 2>&1 \
+        --shard 0/1 || fail "cleanup run"
+      ls -d "$T"/rep/.staging-* > /dev/null 2>&1 && fail "the next run did not remove the dead run's staging directory"
+      rm -f "$T"/rep/shard-0-of-1.json "$T"/rep/shard-0-of-1.metadata.json
+    fi
     after=$(snapshot "$T/rep")
     [ "$before" = "$after" ] || fail "SIG$sig changed the previous report: $(diff <(echo "$before") <(echo "$after"))"
     echo "interrupt: SIG$sig (exit $rc) left the previous report intact"

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <boost/version.hpp>
+#include <cerrno>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -106,6 +107,14 @@ inline fs::path make_staging(const fs::path& out) {
   fs::create_directories(out, ec);
   if (ec || !fs::is_directory(out))
     throw cli::UsageError("output directory '" + out.string() + "' cannot be created: " + (ec ? ec.message() : "not a directory"));
+  // Staging directories of runs that died without cleaning up (SIGKILL, a
+  // crash): removed when their process no longer exists.
+  for (const auto& d : fs::directory_iterator(out, ec)) {
+    const std::string n = d.path().filename().string();
+    if (n.rfind(".staging-", 0) != 0 || n.size() == 9 || n.find_first_not_of("0123456789", 9) != std::string::npos) continue;
+    const long pid = std::strtol(n.c_str() + 9, nullptr, 10);
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(d.path(), ec);
+  }
   const fs::path st = out / (".staging-" + std::to_string(::getpid()));
   fs::remove_all(st, ec);
   if (!fs::create_directory(st, ec) || ec)
