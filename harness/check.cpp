@@ -208,11 +208,20 @@ Measurement measure(const Call& call, const Values& got, Precision p, bool stric
         m.status = want.status;
         return m;
       } else {
+        // Both sides are exact (double-double): compare hi and lo parts, or
+        // the rounding of the reproduced quaternion to double would itself
+        // cost a double subject up to half an ulp.
         Values r;
         for (int i = 0; i < 4; ++i) r.push(rep.hi[i]);
         const auto w = exact_of(want);
+        double plus = 0, minus = 0;
+        for (int i = 0; i < 4; ++i) {
+          const auto k = static_cast<std::size_t>(i);
+          plus = std::max(plus, std::fabs((rep.hi[i] - w[k].hi) + (rep.lo[i] - w[k].lo)));
+          minus = std::max(minus, std::fabs((rep.hi[i] + w[k].hi) + (rep.lo[i] + w[k].lo)));
+        }
         const double largest = std::max({std::fabs(got[0]), std::fabs(got[1]), std::fabs(got[2])});
-        m.ulps = sign_free_error(r, w, p) * ulp(1.0, p) / std::max(ulp(1.0, p), ulp(largest, p));
+        m.ulps = std::min(plus, minus) / std::max(ulp(exact_norm(w, 4), p), ulp(largest, p));
         m.angle = angular_error(std::span(r.v).first(4), std::span(w).first(4));
       }
       break;
