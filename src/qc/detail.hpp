@@ -122,18 +122,58 @@ inline int unit_exponent(T a, T b, T c, T d = T(0)) {
   return m == T(0) ? 0 : std::ilogb(m);
 }
 
+// Exact product in W of two T values when W has room for the half-products
+// (double -> x87 long double): a*b == p + e exactly, with no FMA (std::fma is a
+// library call without -mfma). Each factor is split in W (Veltkamp) into a head
+// of digits(T)/2 bits and a tail of at most digits(T) - digits(T)/2 + 1 bits, so
+// every half-product is exact in W; Dekker's error chain is then exact too (all
+// intermediate values are multiples of lsb(a)*lsb(b) within W's precision).
+// Requires W's exponent range to hold the products (wide_covers_squares): no
+// overflow or underflow, also for subnormal factors.
+template <class T>
+inline constexpr bool wide_two_product =
+    wide_covers_squares<T> &&
+    2 * (std::numeric_limits<T>::digits - std::numeric_limits<T>::digits / 2 + 1) <=
+        std::numeric_limits<wide_t<T>>::digits;
+
+template <class T, class W = wide_t<T>>
+inline void split_w(W a, W& hi, W& lo) {
+  constexpr int sigma = std::numeric_limits<W>::digits - std::numeric_limits<T>::digits / 2;
+  constexpr W c = W(1ULL << sigma) + W(1);
+  const W t = c * a;
+  hi = t - (t - a);
+  lo = a - hi;
+}
+
+template <class T, class W = wide_t<T>>
+inline void two_product_w(T a, T b, W& p, W& e) {
+  const W aw = W(a), bw = W(b);
+  p = aw * bw;
+  W ah, al, bh, bl;
+  split_w<T>(aw, ah, al);
+  split_w<T>(bw, bh, bl);
+  e = (((ah * bh - p) + ah * bl) + al * bh) + al * bl;
+}
+
 // Cross product of two T vectors, accurate to a few ulps of wide_t<T> in every
-// component, including under cancellation (nearly parallel inputs). For float,
-// the products are exact in double and each component is a single rounding of
-// an exact difference. For double, each product is split exactly with an FMA
-// (p + e == a*b) and the difference is formed in long double: the p parts
-// cancel exactly (Sterbenz) when they are close. Inputs must be scaled so the
-// products do not overflow double (see unit_exponent).
+// component, including under cancellation (nearly parallel inputs) and for
+// subnormal inputs or products. For float, the products are exact in double and
+// each component is a single rounding of an exact difference. For double, each
+// product is split exactly in long double (p + e == a*b, two_product_w; no
+// underflow in long double's range) and the difference is formed in long
+// double: the p parts cancel exactly (Sterbenz) when they are close. Without a
+// wide long double, products are split with an FMA and inputs must be scaled
+// so the products neither overflow nor underflow double (see unit_exponent).
 template <class T>
 inline wide_t<T> diff_of_products(T a, T b, T c, T d) {
   using W = wide_t<T>;
   if constexpr (std::numeric_limits<W>::digits >= 2 * std::numeric_limits<T>::digits) {
     return W(a) * W(b) - W(c) * W(d);
+  } else if constexpr (wide_two_product<T>) {
+    W p1, e1, p2, e2;
+    two_product_w(a, b, p1, e1);
+    two_product_w(c, d, p2, e2);
+    return (p1 - p2) + (e1 - e2);
   } else {
     const T p1 = a * b, p2 = c * d;
     const T e1 = std::fma(a, b, -p1), e2 = std::fma(c, d, -p2);

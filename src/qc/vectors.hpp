@@ -13,12 +13,17 @@ namespace qc {
 
 namespace detail {
 // Rescale v so its largest |component| is in [1, 2) when the accurate cross
-// product works on T (double: FMA products must not overflow or underflow).
-// Direction-only ops are invariant under this exact power-of-two scaling.
+// product works on T (FMA fallback: products must not overflow or underflow).
+// Direction-only ops are invariant under this power-of-two scaling. Not done
+// when the products are exact in wide_t<T> (float) or split exactly there
+// (double with x87 long double): the scaling would push small components into
+// T's subnormal range and round them, which is not negligible for the cross
+// product of nearly (anti)parallel vectors.
 template <class T>
 inline Vec3<T> prescale(const Vec3<T>& v) {
-  if constexpr (std::numeric_limits<wide_t<T>>::digits >= 2 * std::numeric_limits<T>::digits) {
-    return v;  // float: products are exact in double, no range issue
+  if constexpr (std::numeric_limits<wide_t<T>>::digits >= 2 * std::numeric_limits<T>::digits ||
+                wide_two_product<T>) {
+    return v;
   } else {
     return scale_by_pow2(v, -unit_exponent(v.x, v.y, v.z));
   }

@@ -138,3 +138,24 @@ TYPED_TEST(Vectors, HugeAndTinyInputs) {
   EXPECT_FALSE(std::isnan(r.x));
   expect_maps(r, qc::Vec3<T>{big / 8, big / 8, 0}, qc::Vec3<T>{-big / 8, -big / 8, big / 8192}, 4);
 }
+
+// Nearly antiparallel with subnormal components (fuzz finding vectors/crash-c56f2d06):
+// the cross product a x b = (0, a.z b.x, -a.y b.x) has subnormal components that
+// must not be rounded to T's subnormal grid (was 1.07e9 ulp for double).
+TYPED_TEST(Vectors, SubnormalCrossProduct) {
+  using T = TypeParam;
+  const T dmin = std::numeric_limits<T>::denorm_min();
+  const qc::Vec3<T> a{T(1), dmin, dmin * T(0x3ff0)};
+  const T bx = -T(1.00390625) - T(1024) * std::numeric_limits<T>::epsilon();
+  const qc::Vec3<T> b{bx, T(0), T(0)};
+  const LD cy = LD(a.z) * LD(bx), cz = -LD(a.y) * LD(bx);  // exact in long double
+  const LD n = std::sqrt(cy * cy + cz * cz);
+  EXPECT_LE(qerr(qc::from_two_vectors(a, b), QL{0, cy / n, cz / n, 0}), 1.0L);
+  // Same with a tiny a against b near -z with subnormal x, y (vectors/crash-bd8d4726).
+  const qc::Vec3<T> a2{T(0), T(0), std::ldexp(T(1.5), std::numeric_limits<T>::min_exponent + 10)};
+  const qc::Vec3<T> b2{dmin * T(0x100), -dmin * T(0x5ff), T(-1)};
+  // a2 x b2 = (-a2.z b2.y, a2.z b2.x, 0); w ~ |c|^2 / (2|a2||b2|) is negligible.
+  const LD c2x = -LD(a2.z) * LD(b2.y), c2y = LD(a2.z) * LD(b2.x);
+  const LD n2 = std::sqrt(c2x * c2x + c2y * c2y);
+  EXPECT_LE(qerr(qc::from_two_vectors(a2, b2), QL{c2x / n2, c2y / n2, 0, 0}), 1.0L);
+}
