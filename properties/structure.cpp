@@ -437,13 +437,21 @@ void interp_props(Op op, bool slerp) {
       continue;
     }
     if (!slerp) continue;
-    // exact endpoints
-    if (t == 0.0 && distance_ulps(r, c.in, 0, 4, s->precision) != 0)
-      RC_FAIL(msg(*s, "slerp(q0, q1, 0) != q0 exactly", c, r, c.in));
-    if (t == 1.0) {
+    // exact endpoints: slerp is defined on q/|q|, so its endpoints are the
+    // subject's own normalize(q0) and normalize(+-q1), bit for bit.
+    const Entry* norm_entry = s->find("normalize");
+    auto normalized = [&](const Values& q) {
+      Call nc{Op::normalize, {}, {}};
+      for (int i = 0; i < 4; ++i) nc.in.push(q[i]);
+      return norm_entry->fn(nc);
+    };
+    if (t == 0.0 && norm_entry && distance_ulps(r, normalized(slice(c.in, 0, 4)), 0, 4, s->precision) != 0)
+      RC_FAIL(msg(*s, "slerp(q0, q1, 0) != normalize(q0) exactly", c, r, normalized(slice(c.in, 0, 4))));
+    if (t == 1.0 && norm_entry) {
       Values q1 = slice(c.in, 4, 4);
       for (int i = 0; i < 4; ++i) q1[i] *= double(sgn);
-      if (distance_ulps(r, q1, 0, 4, s->precision) != 0) RC_FAIL(msg(*s, "slerp(q0, q1, 1) != +-q1 exactly", c, r, q1));
+      if (distance_ulps(r, normalized(q1), 0, 4, s->precision) != 0)
+        RC_FAIL(msg(*s, "slerp(q0, q1, 1) != normalize(+-q1) exactly", c, r, normalized(q1)));
     }
     // constant angular speed: arc(q0, r) = t * arc(q0, +-q1), absolutely to a few eps.
     Values q1s = slice(c.in, 4, 4);

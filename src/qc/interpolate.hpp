@@ -23,15 +23,14 @@ inline QuatW<wide_t<T>> shorter_arc(const QuatW<wide_t<T>>& a, const Quat<T>& q1
   return b;
 }
 
-// q / |q| in W, except that q already unit to rounding in T (| |q|^2 - 1 | <=
-// 4 eps_T) or zero is returned unchanged (keeps slerp's endpoints exact).
+// q / |q| in W (zero stays zero: no direction to normalize to). Always applied:
+// a float quaternion rounded from a unit one is off unit by up to ~2 eps, and
+// using it as given would already cost slerp ~1.7 ulp at t = 0.
 template <class T>
 inline QuatW<wide_t<T>> unitize(const QuatW<wide_t<T>>& q) {
   using W = wide_t<T>;
-  const W n2 = norm2_w(q);
-  if (n2 == W(0) || std::abs(n2 - W(1)) <= W(4) * W(std::numeric_limits<T>::epsilon())) return q;
-  const W n = std::sqrt(n2);
-  return {q.x / n, q.y / n, q.z / n, q.w / n};
+  if (norm2_w(q) == W(0)) return q;
+  return normalize_w(q);
 }
 }  // namespace detail
 
@@ -57,11 +56,10 @@ inline Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
 // flip, so sin(a) is never near a zero other than a == 0. For a > 0 the ratio
 // sin(t a)/sin(a) is relatively accurate however small a is (sin is relatively
 // accurate near 0); a == 0 uses the limit (1-t, t). Everything in wide_t<T>.
-// Non-unit inputs are normalized first (in wide_t<T>): slerp is defined on
-// q0/|q0| and q1/|q1|, so the result is always unit. Inputs already unit to
-// rounding (| |q|^2 - 1 | <= 4 eps_T) are used as given, so for them the
-// endpoints are exact: slerp(q0,q1,0) == q0 and slerp(q0,q1,1) == q1'; for
-// other inputs the endpoints are normalize(q0) and normalize(q1').
+// The inputs are normalized first (in wide_t<T>): slerp is defined on
+// q0/|q0| and q1/|q1|, so the result is always unit, and the endpoints are
+// exact in that sense: slerp(q0,q1,0) == normalize(q0) and
+// slerp(q0,q1,1) == normalize(q1') bit for bit.
 // Exactly antipodal inputs (q1 == -q0): the shorter arc makes them equal, the
 // result is q0. t outside [0, 1] extrapolates along the same great circle.
 // Zero inputs are left as is (no direction to normalize to).

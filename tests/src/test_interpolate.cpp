@@ -8,7 +8,14 @@ TYPED_TEST_SUITE(Interp, Types);
 
 namespace {
 // Reference slerp in long double (angle by atan2, shorter arc).
+// slerp of the normalized inputs (the reference semantics: slerp is defined on q/|q|).
 QL slerp_l(QL a, QL b, LD t) {
+  auto unit = [](QL q) {
+    const LD n = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
+    return QL{q.x / n, q.y / n, q.z / n, q.w / n};
+  };
+  a = unit(a);
+  b = unit(b);
   if (a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w < 0) b = {-b.x, -b.y, -b.z, -b.w};
   const QL d{a.x - b.x, a.y - b.y, a.z - b.z, a.w - b.w}, s{a.x + b.x, a.y + b.y, a.z + b.z, a.w + b.w};
   const LD th = 2 * std::atan2(std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z + d.w * d.w),
@@ -29,8 +36,10 @@ TYPED_TEST(Interp, SlerpEndpointsExact) {
     const auto a = rng.quat<T>(), b = rng.quat<T>();
     const bool flip = qc::dot(a, b) < T(0);
     const qc::Quat<T> b1 = flip ? qc::Quat<T>{-b.x, -b.y, -b.z, -b.w} : b;
-    EXPECT_EQ(qc::slerp(a, b, T(0)), a);
-    EXPECT_EQ(qc::slerp(a, b, T(1)), b1);
+    // Endpoints are the normalized inputs, bit for bit (slerp is defined on
+    // q/|q|; a rounded unit quaternion is off unit by up to ~2 eps).
+    EXPECT_EQ(qc::slerp(a, b, T(0)), qc::normalize(a));
+    EXPECT_EQ(qc::slerp(a, b, T(1)), qc::normalize(b1));
   }
 }
 
@@ -55,7 +64,7 @@ TYPED_TEST(Interp, AntipodalAndShorterArc) {
   for (int n = 0; n < 100; ++n) {
     const auto a = rng.quat<T>();
     const qc::Quat<T> na{-a.x, -a.y, -a.z, -a.w};
-    EXPECT_EQ(qc::slerp(a, na, T(0.3)), a);
+    EXPECT_EQ(qc::slerp(a, na, T(0.3)), qc::normalize(a));
     EXPECT_LE(qerr(qc::nlerp(a, na, T(0.3)), qnormalize(ld(a))), 1.0L);
   }
   // Shorter arc: interpolating towards -q1 equals towards q1.
