@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include "qc/detail.hpp"
 #include "qc/types.hpp"
@@ -30,13 +31,56 @@ inline Quat<T> conjugate(const Quat<T>& q) {
   return {-q.x, -q.y, -q.z, q.w};
 }
 
-// 4-D dot product, computed in wide_t<T>. Contract: NaN/Inf -> NaN.
+namespace detail {
+// Slow path of dot: the exact sum of the four exact products, rounded to W
+// (relative error a few 2^-digits(W)) and then to T.
+template <class T>
+[[gnu::noinline]] inline T dot_exact(const Quat<T>& p, const Quat<T>& q) {
+  using W = wide_t<T>;
+  if constexpr (std::numeric_limits<W>::digits >= 2 * std::numeric_limits<T>::digits) {
+    const W t[4] = {W(p.x) * W(q.x), W(p.y) * W(q.y), W(p.z) * W(q.z), W(p.w) * W(q.w)};  // exact
+    return T(exact_sum(t));
+  } else if constexpr (wide_two_product<T>) {
+    W t[8];
+    two_product_w(p.x, q.x, t[0], t[1]);
+    two_product_w(p.y, q.y, t[2], t[3]);
+    two_product_w(p.z, q.z, t[4], t[5]);
+    two_product_w(p.w, q.w, t[6], t[7]);
+    return T(exact_sum(t));
+  } else {
+    // No wide type (long double == double): compensated in W only.
+    return T(W(p.x) * W(q.x) + W(p.y) * W(q.y) + W(p.z) * W(q.z) + W(p.w) * W(q.w));
+  }
+}
+// Bound factor for the fast dot: |s - p.q| <= dot_err<T> * sum |p_i q_i|, with
+// u = 2^-digits(W): at most one rounding per product (none for float) and two
+// for the pairwise sum, so <= 3u; 8u leaves the margin that makes the rounded
+// s +- err still enclose p.q.
+template <class T>
+inline constexpr wide_t<T> dot_err = wide_t<T>(4) * std::numeric_limits<wide_t<T>>::epsilon();
+}  // namespace detail
+
+// 4-D dot product, correctly rounded to T (up to the last-bit rounding of the
+// wide exact sum in the rare slow path: <= 0.5 + 2^-11 ulp) for all finite
+// inputs, including cancellation and subnormal results. Fast path: the sum of
+// products in wide_t<T> with a rigorous error bound; if rounding s - err and
+// s + err to T gives the same value, that is the correctly rounded result
+// (Ziv's test; fails only when p.q is within err of a rounding boundary, i.e.
+// rarely for ordinary inputs). Otherwise the products are split exactly
+// (detail::two_product_w, no FMA) and summed exactly (detail::exact_sum).
+// Contract: NaN/Inf -> NaN.
 template <class T>
 inline T dot(const Quat<T>& p, const Quat<T>& q) {
   if (!detail::finite(p.x, p.y, p.z, p.w, q.x, q.y, q.z, q.w)) [[unlikely]]
     return detail::nan<T>();
   using W = detail::wide_t<T>;
-  return T(W(p.x) * W(q.x) + W(p.y) * W(q.y) + W(p.z) * W(q.z) + W(p.w) * W(q.w));
+  const W t0 = W(p.x) * W(q.x), t1 = W(p.y) * W(q.y), t2 = W(p.z) * W(q.z), t3 = W(p.w) * W(q.w);
+  const W s = (t0 + t1) + (t2 + t3);
+  const W err = detail::dot_err<T> * ((std::abs(t0) + std::abs(t1)) + (std::abs(t2) + std::abs(t3)));
+  const T lo = T(s - err), hi = T(s + err);
+  if (lo == hi) [[likely]]
+    return lo;
+  return detail::dot_exact(p, q);
 }
 
 namespace detail {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cstddef>
 #include <cmath>
 #include <limits>
 
@@ -179,6 +180,40 @@ inline wide_t<T> diff_of_products(T a, T b, T c, T d) {
     const T e1 = std::fma(a, b, -p1), e2 = std::fma(c, d, -p2);
     return (W(p1) - W(p2)) + (W(e1) - W(e2));
   }
+}
+
+// s + e == a + b exactly (Knuth TwoSum; any order of magnitudes).
+template <class W>
+inline void two_sum(W a, W b, W& s, W& e) {
+  s = a + b;
+  const W bb = s - a;
+  e = (a - (s - bb)) + (b - bb);
+}
+
+// The sum of N values exact in W, rounded to W with a relative error of a few
+// units of W's last place whatever the cancellation: Shewchuk's grow-expansion
+// (with zero elimination) forms a nonoverlapping expansion of the exact sum,
+// whose components are then added from the smallest. (No overflow: the terms
+// must be far enough below W's max, e.g. products of T values.)
+template <class W, std::size_t N>
+inline W exact_sum(const W (&t)[N]) {
+  W h[N];
+  std::size_t m = 0;
+  for (std::size_t j = 0; j < N; ++j) {
+    W q = t[j];
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      W s, e;
+      two_sum(q, h[i], s, e);
+      if (e != W(0)) h[k++] = e;
+      q = s;
+    }
+    if (q != W(0)) h[k++] = q;
+    m = k;
+  }
+  W r = W(0);
+  for (std::size_t i = 0; i < m; ++i) r += h[i];
+  return r;
 }
 
 template <class T>

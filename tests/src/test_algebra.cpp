@@ -123,3 +123,20 @@ TYPED_TEST(Algebra, ZeroQuaternion) {
   EXPECT_EQ(qc::normalize(z), qc::Quat<T>::identity());
   EXPECT_TRUE(all_nan(qc::inverse(z)));
 }
+
+// dot under cancellation (fuzz findings algebra/crash-e608d362, algebra/dot-qc-double-
+// cancellation-d13a88b0): correctly rounded, also when the result is tiny.
+TEST(AlgebraDot, CancellationFindings) {
+  const qc::Quat<float> pf{0x1.279a74p-1f, 0x1.279a74p-1f, 0x1.279a74p-1f, 0x0p+0f};
+  const qc::Quat<float> qf{0x1.6a09e6p-1f, 0x1.210a3p-127f, -0x1.6a09e6p-1f, -0x1.84082p-129f};
+  EXPECT_EQ(qc::dot(pf, qf), 0x1.4dc12p-128f);
+  const qc::Quat<double> pd{0x1.1fb54442d183ap-877, 0x1.3cd3a3f13004p-14, 0x0.000003f12cd3ap-1022,
+                            -0x1.3cd3abf13cd3ap-14};
+  const qc::Quat<double> qd{-0x1.fafafaf13cd3ap-261, -0x1.fafafafafafafp-261, -0x1.fafafafafafafp-261,
+                            -0x1.fafafafafafafp-261};
+  EXPECT_EQ(qc::dot(pd, qd), 0x1.fafe26d92d2d2p-296);
+  // Exact cancellation down to a subnormal: (1 + 2^-52)(1 - 2^-52) - 1 + tiny = -2^-104 + tiny.
+  const double e = 0x1p-52;
+  EXPECT_EQ(qc::dot(qc::Quat<double>{1 + e, 1, 0x1p-1074, 0}, qc::Quat<double>{1 - e, -1, 1, 0}),
+            -0x1p-104 + 0x1p-1074);
+}
