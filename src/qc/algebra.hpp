@@ -4,6 +4,7 @@
 // or +-Inf, every output component is NaN (one [[unlikely]] check per op).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -114,13 +115,58 @@ inline QuatW<wide_t<T>> scaled_wide(const Quat<T>& q, int& e) {
 // in wide_t<T>, whose exponent range holds the squares of all finite T (else the
 // input is rescaled by an exact power of two).
 // Contract: NaN/Inf -> NaN; zero -> 0.
+namespace detail {
+// Slow path of norm: |q| lies between the adjacent T values lo < hi; decide by
+// the exact sign of |q|^2 - m^2, m the midpoint of lo and hi (exact in W).
+template <class T>
+[[gnu::noinline]] inline T norm_round(const Quat<T>& q, T lo, T hi) {
+  using W = wide_t<T>;
+  const W m = std::isinf(hi) ? W(lo) + (W(lo) - W(std::nextafter(lo, T(0)))) / 2 : (W(lo) + W(hi)) / 2;
+  W d;
+  if constexpr (std::numeric_limits<W>::digits >= 2 * std::numeric_limits<T>::digits + 2) {
+    const W t[5] = {W(q.x) * W(q.x), W(q.y) * W(q.y), W(q.z) * W(q.z), W(q.w) * W(q.w), -(m * m)};  // exact
+    d = exact_sum(t);
+  } else {
+    W t[10];
+    two_product_w(q.x, q.x, t[0], t[1]);
+    two_product_w(q.y, q.y, t[2], t[3]);
+    two_product_w(q.z, q.z, t[4], t[5]);
+    two_product_w(q.w, q.w, t[6], t[7]);
+    two_product_ww<T>(-m, m, t[8], t[9]);
+    d = exact_sum(t);
+  }
+  if (d > W(0)) return hi;
+  if (d < W(0)) return lo;
+  // Exact tie: the even one (lo's significand as an integer, subnormals included).
+  const int ex = std::max(std::ilogb(lo), std::numeric_limits<T>::min_exponent - 1);
+  return std::fmod(std::ldexp(lo, std::numeric_limits<T>::digits - 1 - ex), T(2)) == T(0) ? lo : hi;
+}
+template <class T>
+inline constexpr bool norm_exact_rounding =
+    wide_covers_squares<T> && (std::numeric_limits<wide_t<T>>::digits >= 2 * std::numeric_limits<T>::digits + 2 ||
+                               wide_two_product<T>);
+}  // namespace detail
+
+// (Correctly rounded when wide_t<T> covers T's squares, as on x86-64: the
+// wide result carries <= 3 units of wide rounding; if T(r - err) != T(r + err)
+// the rounding is decided exactly by detail::norm_round — rare, predictable.)
 template <class T>
 inline T norm(const Quat<T>& q) {
   if (!detail::finite(q)) [[unlikely]]
     return detail::nan<T>();
   int e = 0;
   const auto s = detail::scaled_wide(q, e);
-  return T(detail::unscale<T>(std::sqrt(detail::norm2_w(s)), e));
+  using W = detail::wide_t<T>;
+  const W r = detail::unscale<T>(std::sqrt(detail::norm2_w(s)), e);
+  if constexpr (detail::norm_exact_rounding<T>) {
+    const W err = r * (W(4) * std::numeric_limits<W>::epsilon());
+    const T lo = T(r - err), hi = T(r + err);
+    if (lo == hi) [[likely]]
+      return lo;
+    return detail::norm_round(q, lo, hi);
+  } else {
+    return T(r);
+  }
 }
 
 // q / |q| for any finite nonzero q, without overflow or underflow (see norm).

@@ -146,6 +146,17 @@ inline void split_w(W a, W& hi, W& lo) {
   lo = a - hi;
 }
 
+// As two_product_w for W values of at most digits(T) + 1 bits (e.g. a midpoint
+// between adjacent T values).
+template <class T, class W = wide_t<T>>
+inline void two_product_ww(W aw, W bw, W& p, W& e) {
+  p = aw * bw;
+  W ah, al, bh, bl;
+  split_w<T>(aw, ah, al);
+  split_w<T>(bw, bh, bl);
+  e = (((ah * bh - p) + ah * bl) + al * bh) + al * bl;
+}
+
 template <class T, class W = wide_t<T>>
 inline void two_product_w(T a, T b, W& p, W& e) {
   const W aw = W(a), bw = W(b);

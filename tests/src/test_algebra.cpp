@@ -140,3 +140,20 @@ TEST(AlgebraDot, CancellationFindings) {
   EXPECT_EQ(qc::dot(qc::Quat<double>{1 + e, 1, 0x1p-1074, 0}, qc::Quat<double>{1 - e, -1, 1, 0}),
             -0x1p-104 + 0x1p-1074);
 }
+
+// norm with a subnormal result just above a rounding midpoint (fuzz finding
+// norm/crash-11fcd3f1): correctly rounded (was 1 ulp: long double then double).
+TEST(AlgebraNorm, SubnormalResultCorrectlyRounded) {
+  const qc::Quat<double> q{0x0.0000001p-1022, 0, 0, 0x0.0ffff00008p-1022};
+  EXPECT_EQ(qc::norm(q), 0x0.0ffff00008001p-1022);
+  // Exact results stay exact, at every scale.
+  for (int k : {-1074, -1060, -1000, 0, 900}) {
+    const double t = std::ldexp(1.0, k);
+    EXPECT_EQ(qc::norm(qc::Quat<double>{3 * t, 0, 4 * t, 0}), 5 * t) << k;
+  }
+  for (int k : {-149, -140, -100, 0, 100}) {
+    const float t = std::ldexp(1.0f, k);
+    EXPECT_EQ(qc::norm(qc::Quat<float>{3 * t, 0, 4 * t, 0}), 5 * t) << k;
+  }
+  EXPECT_EQ(qc::norm(qc::Quat<double>{0x1p-1074, 0, 0, 0}), 0x1p-1074);
+}
