@@ -19,6 +19,7 @@
 
 #include "harness/budgets.hpp"
 #include "harness/check.hpp"
+#include "harness/format.hpp"
 #include "harness/classes.hpp"
 #include "harness/metrics.hpp"
 #include "fuzz/select.hpp"
@@ -234,11 +235,7 @@ bool exact_result_unit(const Call& call, const Measurement& m, Precision p) {
 
 // ---- reporting --------------------------------------------------------------
 
-std::string hex(double x) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%a", x);
-  return b;
-}
+using harness::hex;
 
 std::string raw_bits(double x, Precision p) {
   char b[32];

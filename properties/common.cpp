@@ -58,23 +58,7 @@ Call regenerate(const Drawn& d, Op op, Precision p) {
   return generate(op, d.cls, p, rng, d.order);
 }
 
-std::string hex(double x) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%a", x);
-  return b;
-}
-
-std::string hex_seed(std::uint64_t x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "0x%016llx", static_cast<unsigned long long>(x));
-  return b;
-}
-
-std::string values_hex(const Values& v) {
-  std::string s = "(";
-  for (int i = 0; i < v.n; ++i) (s += i ? ", " : "") += hex(v[i]);
-  return s + ")";
-}
+std::string hex_seed(std::uint64_t x) { return hex_u64(x); }
 
 std::string ref_hex(const RefResult& r) {
   if (r.status != Status::ok) return "(" + std::string(status_name(r.status)) + ")";

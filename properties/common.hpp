@@ -23,6 +23,7 @@
 #include "harness/budgets.hpp"
 #include "harness/check.hpp"
 #include "harness/classes.hpp"
+#include "harness/format.hpp"
 #include "harness/generators.hpp"
 #include "harness/metrics.hpp"
 #include "harness/reference.hpp"
@@ -58,9 +59,7 @@ Drawn draw(Op op, const std::vector<InputClass>& classes, Precision p, std::uint
 // The same draw for both precisions (the rng is re-seeded per precision).
 Call regenerate(const Drawn& d, Op op, Precision p);
 
-std::string hex(double x);
-std::string hex_seed(std::uint64_t x);
-std::string values_hex(const Values& v);
+std::string hex_seed(std::uint64_t x);  // hex, hex_u64, values_hex: harness/format.hpp
 std::string ref_hex(const RefResult& r);
 
 // One failure message: inputs, subject, reference, error, reproduce info.

@@ -6,17 +6,14 @@
 #include <vector>
 
 #include "harness/check.hpp"
+#include "harness/format.hpp"
 #include "harness/metrics.hpp"
 #include "tools/cli.hpp"
 
 namespace qc::cli {
 namespace {
 
-std::string hex(double x) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%a", x);
-  return b;
-}
+using harness::hex;
 
 void run_eval(const std::string& subject_name, const std::string& op_name, const std::string& order_name,
               const std::vector<std::string>& raw, int& rc) {

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "harness/budgets.hpp"
+#include "harness/format.hpp"
 #include "harness/check.hpp"
 #include "harness/classes.hpp"
 #include "harness/generators.hpp"
@@ -80,23 +81,6 @@ struct Cell {
   std::string why;
 };
 
-std::string hex(double x) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%a", x);
-  return b;
-}
-
-std::string hex_u64(std::uint64_t x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "0x%016llx", static_cast<unsigned long long>(x));
-  return b;
-}
-
-std::string values_hex(const Values& v) {
-  std::string s = "(";
-  for (int i = 0; i < v.n; ++i) (s += i ? ", " : "") += hex(v[i]);
-  return s + ")";
-}
 
 std::string reference_hex(const RefResult& r, Precision p) {
   if (r.status != Status::ok) return std::string("(") + std::string(status_name(r.status)) + ")";
