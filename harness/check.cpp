@@ -146,6 +146,11 @@ std::string hex(double x, Precision p) {
 
 }  // namespace
 
+PathCounts& path_counts() {
+  static thread_local PathCounts c;
+  return c;
+}
+
 bool is_rotation_result(Op op) {
   switch (op) {
     case Op::mul: case Op::conjugate: case Op::inverse: case Op::normalize:
@@ -161,6 +166,7 @@ Measurement measure(const Call& call, const Values& got, Precision p, bool stric
   Measurement m;
   const OpSpec& s = spec(call.op);
   m.exact = reference(call);
+  ++(m.exact.path == RefPath::fast ? path_counts().fast : path_counts().mpfr);
   m.status = m.exact.status;
   m.angle = nan_v;
   if (m.status == Status::nan) {
@@ -175,8 +181,12 @@ Measurement measure(const Call& call, const Values& got, Precision p, bool stric
   auto e = exact_of(m.exact);
   // An exact value beyond the target's range correctly rounds to +-Inf.
   const double target_max = p == Precision::f32 ? 0x1.fffffep+127 : std::numeric_limits<double>::max();
+  // (|hi| below the target's top binade cannot round beyond its range: the
+  // MPFR rounding of hi + lo is needed only up there.)
+  const double top_binade = p == Precision::f32 ? 0x1p127 : 0x1p1023;
   for (int i = 0; i < m.exact.hi.n; ++i) {
     auto& x = e[static_cast<std::size_t>(i)];
+    if (std::fabs(x.hi) < top_binade) continue;
     if (std::fabs(round_to(x.hi, x.lo, p)) > target_max) x = {std::copysign(HUGE_VAL, x.hi), 0.0};
   }
   switch (s.metric) {

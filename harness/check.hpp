@@ -46,8 +46,16 @@ struct Measurement {
   double ulps = 0;                // the op's metric; 0 when status != ok
   double angle = 0;               // angular error (radians) for rotation results, else NaN
   Finding finding = Finding::none;
-  RefResult exact;
+  RefResult exact;  // exact.path: which reference produced it (fast or MPFR)
 };
+
+// Per-thread tally of which reference path (m.exact.path) served each
+// measure() call on this thread; callers take differences around a batch
+// (the report does, per cell).
+struct PathCounts {
+  std::uint64_t fast = 0, mpfr = 0;
+};
+PathCounts& path_counts();
 
 // Measures `got` (the output of an entry of a subject of precision p) for `call`.
 // `strict_nan_contract` applies qc's contract (NaN/Inf in -> all NaN out).

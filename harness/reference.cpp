@@ -6,8 +6,11 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
+#include <string_view>
 #include <limits>
 
+#include "harness/fastref.hpp"
 #include "qc/ref/ref.hpp"
 
 namespace qc::harness {
@@ -143,7 +146,27 @@ Status evaluate(const Call& call, int bits) {
 
 }  // namespace
 
+namespace {
+RefMode env_mode() {
+  static const RefMode m = [] {
+    const char* e = std::getenv("QC_REFERENCE");
+    return e && std::string_view(e) == "mpfr" ? RefMode::mpfr : RefMode::automatic;
+  }();
+  return m;
+}
+thread_local int tl_mode = -1;  // -1: the process default
+}  // namespace
+
+RefMode reference_mode() { return tl_mode < 0 ? env_mode() : static_cast<RefMode>(tl_mode); }
+void set_reference_mode(RefMode m) { tl_mode = static_cast<int>(m); }
+
 RefResult reference(const Call& call, int bits) {
+  if (bits == working_bits && reference_mode() == RefMode::automatic)
+    if (auto f = fast_reference(call)) return *f;
+  return reference_mpfr_only(call, bits);
+}
+
+RefResult reference_mpfr_only(const Call& call, int bits) {
   RefResult r;
   r.status = evaluate(call, bits);
   const Work& w = work();

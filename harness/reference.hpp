@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "harness/values.hpp"
@@ -32,16 +33,35 @@ constexpr std::string_view status_name(Status s) {
   return "?";
 }
 
+// Which evaluation produced a RefResult: the MPFR reference (qc::ref), or the
+// certified double-double fast path (harness/fastref.hpp), which returns only
+// results equal to MPFR's (hi bit for bit, hi + lo within 2^-100 relative).
+enum class RefPath : std::uint8_t { mpfr, fast };
+
+constexpr std::string_view path_name(RefPath p) { return p == RefPath::fast ? "fast" : "mpfr"; }
+
 struct RefResult {
   Values hi, lo;
   Status status = Status::ok;
+  RefPath path = RefPath::mpfr;
 };
+
+// How reference() evaluates: `automatic` tries the fast path first (only at
+// the working precision) and falls back to MPFR; `mpfr` always uses MPFR.
+// The process default is automatic, or mpfr when the environment variable
+// QC_REFERENCE=mpfr is set; set_reference_mode() overrides it for the calling
+// thread (tests, benchmarks).
+enum class RefMode : std::uint8_t { automatic, mpfr };
+RefMode reference_mode();
+void set_reference_mode(RefMode m);
 
 // Working precision in bits (proved sufficient by tests/reference/test_precision:
 // 128 vs 256 bits agree to 2^-120 relative, see reference/README.md).
 inline constexpr int working_bits = 128;
 
 RefResult reference(const Call& call, int bits = working_bits);
+// Always MPFR (what reference() returns under RefMode::mpfr).
+RefResult reference_mpfr_only(const Call& call, int bits = working_bits);
 
 // The exact result printed to `digits` significant decimal digits, one string
 // per component (for `quatcheck eval`).

@@ -3,3 +3,8 @@ add_executable(qc_harness_tests test_metrics.cpp test_budgets.cpp test_generator
 target_include_directories(qc_harness_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(qc_harness_tests PRIVATE qc_subjects qc_harness GTest::gtest_main)
 gtest_discover_tests(qc_harness_tests TEST_PREFIX "harness." PROPERTIES LABELS "harness;unit" TIMEOUT 120)
+# The fast double-double reference path against MPFR (>= 100k inputs per op).
+add_executable(qc_fastref_tests test_fastref.cpp)
+target_include_directories(qc_fastref_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(qc_fastref_tests PRIVATE qc_subjects qc_harness GTest::gtest_main)
+gtest_discover_tests(qc_fastref_tests TEST_PREFIX "harness." PROPERTIES LABELS "harness;unit" TIMEOUT 300)

@@ -1,0 +1,544 @@
+// The fast exact reference path (harness/fastref.hpp).
+//
+// Building blocks (u = 2^-53, round-to-nearest double, no FMA contraction:
+// this file is compiled with -ffp-contract=off, see harness/CMakeLists.txt):
+//   two_sum       Knuth's TwoSum: s + e == a + b exactly.
+//   two_prod      Dekker's product with Veltkamp's split (hardware fma when
+//                 the build targets it): p + e == a * b exactly while
+//                 |a|, |b| < 2^996 and |a b| >= 2^-969 -- guaranteed here by
+//                 the input range [2^-200, 2^200] (every product of two
+//                 values formed below lies in [2^-900, 2^900]).
+//   Acc           a running sum of doubles in three levels: s (TwoSum), the
+//                 TwoSum errors accumulated by TwoSum again into ch, their
+//                 errors summed plainly into cl. s + ch + (exact sum of the
+//                 second-level errors) is the exact sum; the only inexact
+//                 step is cl, bounded by 2 (m + 1) u sum|e2| (m = number of
+//                 nonzero second-level errors, 0 for most sums: then the
+//                 sum is exact), plus the final renormalisation's dropped
+//                 bit |b.l|, known exactly.
+//   mul_dd_d      DWTimesFP1 (Joldes, Muller, Popescu, "Tight and rigorous
+//                 error bounds for basic building blocks of double-word
+//                 arithmetic", ACM TOMS 2017, Alg. 7): rel. error <= 1.5u^2 + 4u^3.
+//   mul_dd        DWTimesDW1 (Alg. 10): rel. error <= 7u^2.
+//   div_dd        DWDivDW2 (Alg. 17): rel. error <= 15u^2 + 56u^3.
+//   sqrt_dd       Lefevre, Louvet, Muller, Picot, Rideau (2022), SQRTDWtoDW
+//                 without fma: rel. error <= 25/8 u^2 (+ the no-fma residual
+//                 rounding, u^3): counted as 4u^2.
+// The bounds below use 8u^2 for mul_dd, 2u^2 for mul_dd_d, 16u^2 for div_dd,
+// 4u^2 for sqrt_dd, each then inflated by 2% for second-order terms.
+//
+// Certification of each output component y = h + l with bound E (fast
+// error + MPFR's own error at 128 bits): the MPFR reference's hi is
+// RN_double(its 128-bit value); that value lies within E of y, so when no
+// rounding boundary (midpoint between doubles) lies within E of y, MPFR's hi
+// is h. MPFR's own error: 2^-126 |y| for the ops that are one correctly
+// rounded sum of products at 128 bits (mul, dot), 0 when the exact value fits
+// in 128 bits; 2^-118 times the group norm for the compound ops (a few
+// roundings at 128 bits, see reference/qc/ref/*.hpp).
+#include "harness/fastref.hpp"
+
+#include <bit>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+namespace qc::harness {
+namespace {
+
+constexpr double u = 0x1p-53;
+constexpr double uu = 0x1p-106;
+constexpr double slack = 1.02;
+// Largest fast error accepted, relative to the group norm (leaves room for
+// MPFR's 2^-118 so |hi + lo - exact| < 2^-100 of it).
+constexpr double accept = 0x1.fcp-101;
+constexpr double mpfr_compound = 0x1p-118;
+constexpr double mpfr_sop = 0x1p-126;
+
+struct DD {
+  double h = 0, l = 0;
+};
+
+inline DD two_sum(double a, double b) {
+  const double s = a + b, bb = s - a;
+  return {s, (a - (s - bb)) + (b - bb)};
+}
+// |a| >= |b| or a == 0.
+inline DD fast_two_sum(double a, double b) {
+  const double s = a + b;
+  return {s, b - (s - a)};
+}
+#if defined(__FMA__)
+inline DD two_prod(double a, double b) {
+  const double p = a * b;
+  return {p, std::fma(a, b, -p)};
+}
+#else
+inline void split(double a, double& hi, double& lo) {
+  const double t = 134217729.0 * a;  // 2^27 + 1
+  hi = t - (t - a);
+  lo = a - hi;
+}
+inline DD two_prod(double a, double b) {
+  const double p = a * b;
+  double ah, al, bh, bl;
+  split(a, ah, al);
+  split(b, bh, bl);
+  return {p, ((ah * bh - p) + ah * bl + al * bh) + al * bl};
+}
+#endif
+
+// Whether y is 0 or a power of two (then x * y is exact for any x in range).
+inline bool pow2_or_zero(double y) { return (std::bit_cast<std::uint64_t>(y) & 0x000fffffffffffffull) == 0; }
+
+// x * y (exact when x.l == 0 or y is a power of two, also in this algorithm).
+inline DD mul_dd_d(DD x, double y) {
+  const DD c = two_prod(x.h, y);
+  const double cl2 = x.l * y;
+  const DD t = fast_two_sum(c.h, cl2);
+  const double tl2 = t.l + c.l;
+  return fast_two_sum(t.h, tl2);
+}
+inline DD mul_dd(DD x, DD y) {
+  const DD c = two_prod(x.h, y.h);
+  const double tl1 = x.h * y.l, tl2 = x.l * y.h;
+  const double cl3 = c.l + (tl1 + tl2);
+  return fast_two_sum(c.h, cl3);
+}
+inline DD div_dd(DD x, DD y) {
+  const double th = x.h / y.h;
+  const DD r = mul_dd_d(y, th);
+  const DD pi = two_sum(x.h, -r.h);
+  const double dh = pi.l - r.l;
+  const double dl = dh + x.l;
+  const double d = pi.h + dl;
+  const double tl = d / y.h;
+  return fast_two_sum(th, tl);
+}
+inline DD sqrt_dd(DD x) {
+  const double sh = std::sqrt(x.h);
+  const DD p = two_prod(sh, sh);
+  const double r = x.l - ((p.h - x.h) + p.l);
+  return fast_two_sum(sh, r / (2 * sh));
+}
+
+// A value with an absolute error bound against the exact mathematical value.
+struct Comp {
+  DD v;
+  double err = 0;
+};
+
+inline std::uint64_t bits_of(double x) { return std::bit_cast<std::uint64_t>(x); }
+inline int biased_exponent(double x) { return static_cast<int>((bits_of(x) >> 52) & 0x7ff); }
+
+// Whether h + l (normal, nonoverlapping) has at most 128 significant bits.
+inline bool fits_128(DD v) {
+  return v.l == 0 || biased_exponent(v.h) - biased_exponent(v.l) <= 74;
+}
+
+struct Acc {
+  double s = 0, ch = 0, cl = 0, ae = 0;
+  int m = 0;
+  void add(double x) {
+    const DD a = two_sum(s, x);
+    s = a.h;
+    if (a.l != 0) {
+      const DD b = two_sum(ch, a.l);
+      ch = b.h;
+      if (b.l != 0) cl += b.l, ae += std::fabs(b.l), ++m;
+    }
+  }
+  void add(DD x) {
+    add(x.h);
+    if (x.l != 0) add(x.l);
+  }
+  void prod(double a, double b) {
+    if (a == 0 || b == 0) return;
+    add(two_prod(a, b));
+  }
+  Comp get() const {
+    const DD a = two_sum(s, ch);
+    const DD b = two_sum(a.l, cl);
+    const DD r = two_sum(a.h, b.h);
+    const double e = std::fabs(b.l) + (m > 0 ? 2.0 * (m + 1) * u * ae : 0.0);
+    return {r, e};
+  }
+};
+
+// Whether every value within E of h + l (normalized: h = RN(h + l)) rounds
+// to h in double.
+inline bool certain(DD v, double E) {
+  if (E == 0) return true;
+  const double a = std::fabs(v.h);
+  if (!(a >= 0x1p-900 && a <= 0x1p900)) return false;
+  const double b = v.h > 0 ? v.l : -v.l;  // deviation away from zero
+  const std::uint64_t ab = bits_of(a);
+  const double up = std::bit_cast<double>(ab & 0x7ff0000000000000ull) * 0x1p-52;  // ulp(a)
+  const double down = (ab & 0x000fffffffffffffull) == 0 ? up / 2 : up;            // ulp below a
+  // up/2 - b and b + down/2 are exact when small (Sterbenz), else >= a
+  // quarter ulp, far above E.
+  return (up * 0.5 - b) > E * slack && (b + down * 0.5) > E * slack;
+}
+
+bool in_range(const Values& in, int n) {
+  for (int i = 0; i < n; ++i) {
+    const double a = std::fabs(in[i]);
+    if (!(a == 0 || (a >= 0x1p-200 && a <= 0x1p200))) return false;  // NaN fails too
+  }
+  return true;
+}
+
+// Output of one result group (a quaternion, a vector, a matrix column, a
+// scalar): components with their fast error bounds, then certified together.
+struct Group {
+  static constexpr int cap = 4;
+  DD v[cap];
+  double err[cap] = {};
+  bool exact_zero[cap] = {};  // the component is exactly 0 and so is MPFR's
+  int n = 0;
+  void put(Comp c, bool zero_is_exact = true) {
+    v[n] = c.v;
+    err[n] = c.err;
+    exact_zero[n] = zero_is_exact && c.v.h == 0 && c.err == 0;
+    ++n;
+  }
+  // compound: MPFR's error is mpfr_compound x the group norm; else the op is
+  // one correctly rounded sum at 128 bits (mpfr_sop x |component|, or none
+  // when the exact value fits in 128 bits).
+  bool certify(bool compound) const {
+    double ss = 0;
+    for (int i = 0; i < n; ++i) ss += v[i].h * v[i].h;
+    const double norm = std::sqrt(ss);
+    for (int i = 0; i < n; ++i) {
+      if (exact_zero[i]) continue;
+      if (err[i] > accept * norm) return false;
+      double E = err[i];
+      if (compound) E += mpfr_compound * norm;
+      else if (!(err[i] == 0 && fits_128(v[i]))) E += mpfr_sop * std::fabs(v[i].h);
+      if (v[i].h == 0 && E > 0) return false;
+      if (!certain(v[i], E)) return false;
+    }
+    return true;
+  }
+};
+
+struct Builder {
+  RefResult r;
+  // Stores a certified group at the result's flat positions idx[0..g.n).
+  void store(const Group& g, const int* idx) {
+    for (int i = 0; i < g.n; ++i) {
+      r.hi[idx[i]] = g.exact_zero[i] ? 0.0 : g.v[i].h;
+      r.lo[idx[i]] = g.exact_zero[i] ? 0.0 : g.v[i].l;
+    }
+  }
+};
+
+RefResult make(int n) {
+  RefResult r;
+  r.hi.n = r.lo.n = n;
+  r.status = Status::ok;
+  r.path = RefPath::fast;
+  return r;
+}
+
+constexpr int seq[4] = {0, 1, 2, 3};
+
+// ---- exact algebra ----
+
+std::optional<RefResult> f_mul(const Values& in) {
+  const double px = in[0], py = in[1], pz = in[2], pw = in[3], qx = in[4], qy = in[5], qz = in[6], qw = in[7];
+  Acc a[4];
+  a[0].prod(pw, qx), a[0].prod(px, qw), a[0].prod(py, qz), a[0].prod(-pz, qy);
+  a[1].prod(pw, qy), a[1].prod(-px, qz), a[1].prod(py, qw), a[1].prod(pz, qx);
+  a[2].prod(pw, qz), a[2].prod(px, qy), a[2].prod(-py, qx), a[2].prod(pz, qw);
+  a[3].prod(pw, qw), a[3].prod(-px, qx), a[3].prod(-py, qy), a[3].prod(-pz, qz);
+  Group g;
+  for (auto& x : a) g.put(x.get());
+  if (!g.certify(false)) return std::nullopt;
+  Builder b{make(4)};
+  b.store(g, seq);
+  return b.r;
+}
+
+std::optional<RefResult> f_dot(const Values& in) {
+  Acc a;
+  for (int i = 0; i < 4; ++i) a.prod(in[i], in[4 + i]);
+  Group g;
+  g.put(a.get());
+  if (!g.certify(false)) return std::nullopt;
+  Builder b{make(1)};
+  b.store(g, seq);
+  return b.r;
+}
+
+RefResult f_conjugate(const Values& in) {
+  RefResult r = make(4);
+  for (int i = 0; i < 3; ++i) r.hi[i] = -in[i], r.lo[i] = 0.0;
+  r.hi[3] = in[3], r.lo[3] = 0.0;
+  return r;
+}
+
+// |q|^2 (nonnegative terms).
+Comp norm2(const double* q) {
+  Acc a;
+  for (int i = 0; i < 4; ++i) a.prod(q[i], q[i]);
+  return a.get();
+}
+
+std::optional<RefResult> f_inverse(const Values& in) {
+  const Comp n = norm2(&in[0]);
+  if (n.v.h == 0) return std::nullopt;  // zero quaternion: undefined
+  const double rel = (18 * uu + n.err / n.v.h) * slack;
+  const DD inv = div_dd({1.0, 0.0}, n.v);
+  Group g;
+  for (int i = 0; i < 4; ++i) {
+    const DD y = mul_dd_d(inv, i < 3 ? -in[i] : in[i]);
+    g.put({y, std::fabs(y.h) * rel});
+  }
+  if (!g.certify(true)) return std::nullopt;
+  Builder b{make(4)};
+  b.store(g, seq);
+  return b.r;
+}
+
+std::optional<RefResult> f_norm(const Values& in) {
+  const Comp n = norm2(&in[0]);
+  Group g;
+  if (n.v.h == 0) {
+    g.put({{0.0, 0.0}, 0.0});
+  } else {
+    const DD r = sqrt_dd(n.v);
+    g.put({r, std::fabs(r.h) * (4 * uu + 0.5 * n.err / n.v.h) * slack});
+  }
+  if (!g.certify(true)) return std::nullopt;
+  Builder b{make(1)};
+  b.store(g, seq);
+  return b.r;
+}
+
+std::optional<RefResult> f_normalize(const Values& in) {
+  const Comp n = norm2(&in[0]);
+  if (n.v.h == 0) return std::nullopt;
+  const DD inv = div_dd({1.0, 0.0}, sqrt_dd(n.v));
+  const double rel = (22 * uu + 0.5 * n.err / n.v.h) * slack;
+  Group g;
+  for (int i = 0; i < 4; ++i) {
+    const DD y = mul_dd_d(inv, in[i]);
+    g.put({y, std::fabs(y.h) * rel});
+  }
+  if (!g.certify(true)) return std::nullopt;
+  Builder b{make(4)};
+  b.store(g, seq);
+  return b.r;
+}
+
+// ---- rotation matrix and rotate ----
+
+// The numerators N = |q|^2 R(q/|q|) (row-major) and |q|^2, as in
+// reference/qc/ref/matrix.hpp rotation_numerators.
+struct Numerators {
+  Comp N[9];
+  Comp n;
+};
+
+Numerators numerators(const double* q) {
+  const double x = q[0], y = q[1], z = q[2], w = q[3];
+  const DD xx = two_prod(x, x), yy = two_prod(y, y), zz = two_prod(z, z), ww = two_prod(w, w);
+  const DD xy = two_prod(x, y), xz = two_prod(x, z), yz = two_prod(y, z);
+  const DD wx = two_prod(w, x), wy = two_prod(w, y), wz = two_prod(w, z);
+  auto neg = [](DD a) { return DD{-a.h, -a.l}; };
+  auto sum4 = [](DD a, DD b, DD c, DD d) {
+    Acc s;
+    s.add(a), s.add(b), s.add(c), s.add(d);
+    return s.get();
+  };
+  auto twice = [](DD a, DD b) {
+    Acc s;
+    s.add(a), s.add(b);
+    Comp c = s.get();
+    c.v.h *= 2, c.v.l *= 2, c.err *= 2;
+    return c;
+  };
+  Numerators r;
+  r.n = sum4(xx, yy, zz, ww);
+  r.N[0] = sum4(ww, xx, neg(yy), neg(zz));
+  r.N[4] = sum4(ww, neg(xx), yy, neg(zz));
+  r.N[8] = sum4(ww, neg(xx), neg(yy), zz);
+  r.N[1] = twice(xy, neg(wz));
+  r.N[3] = twice(xy, wz);
+  r.N[2] = twice(xz, wy);
+  r.N[6] = twice(xz, neg(wy));
+  r.N[5] = twice(yz, neg(wx));
+  r.N[7] = twice(yz, wx);
+  return r;
+}
+
+// entry = N * (1/n): relative 8u^2 (mul_dd) + 16u^2 (div_dd) + the error of n.
+Comp divide(const Comp& N, DD inv, double rel) {
+  const DD y = mul_dd(N.v, inv);
+  return {y, std::fabs(y.h) * rel + N.err * std::fabs(inv.h) * slack};
+}
+
+std::optional<RefResult> f_to_matrix(const Values& in, bool four) {
+  const Numerators nm = numerators(&in[0]);
+  if (nm.n.v.h == 0) return std::nullopt;
+  const DD inv = div_dd({1.0, 0.0}, nm.n.v);
+  const double rel = (24 * uu + nm.n.err / nm.n.v.h) * slack;
+  const int w = four ? 4 : 3;
+  Builder b{make(w * w)};
+  for (int c = 0; c < 3; ++c) {
+    Group g;
+    int idx[4];
+    for (int row = 0; row < 3; ++row) {
+      g.put(divide(nm.N[3 * row + c], inv, rel));
+      idx[row] = row * w + c;
+    }
+    if (four) g.put({{0.0, 0.0}, 0.0}), idx[3] = 12 + c;
+    if (!g.certify(true)) return std::nullopt;
+    b.store(g, idx);
+  }
+  if (four) {
+    for (int row = 0; row < 3; ++row) b.r.hi[row * 4 + 3] = b.r.lo[row * 4 + 3] = 0.0;
+    b.r.hi[15] = 1.0, b.r.lo[15] = 0.0;
+  }
+  return b.r;
+}
+
+// rotate(q, v) = ((w^2 - u.u) v + 2 (u.v) u + 2 w (u x v)) / |q|^2, the
+// reference's formula (reference/qc/ref/rotate.hpp). MPFR rounds a = w^2 -
+// u.u, b = u.v and c = u x v to 128 bits before the final sum; a component
+// whose exact numerator is 0 is MPFR's exact 0 only when those that enter it
+// are exact at 128 bits (else it declines).
+std::optional<RefResult> f_rotate(const double* q, const double* v) {
+  const double x = q[0], y = q[1], z = q[2], w = q[3];
+  const double uq[3] = {x, y, z};
+  Acc aa, ab, ac[3], an;
+  aa.prod(w, w), aa.prod(-x, x), aa.prod(-y, y), aa.prod(-z, z);
+  ab.prod(x, v[0]), ab.prod(y, v[1]), ab.prod(z, v[2]);
+  ac[0].prod(y, v[2]), ac[0].prod(-z, v[1]);
+  ac[1].prod(z, v[0]), ac[1].prod(-x, v[2]);
+  ac[2].prod(x, v[1]), ac[2].prod(-y, v[0]);
+  an.prod(x, x), an.prod(y, y), an.prod(z, z), an.prod(w, w);
+  const Comp a = aa.get(), n = an.get();
+  Comp b = ab.get();
+  b.v.h *= 2, b.v.l *= 2, b.err *= 2;
+  Comp c[3] = {ac[0].get(), ac[1].get(), ac[2].get()};
+  if (n.v.h == 0) return std::nullopt;
+  const double w2 = 2 * w;
+  const DD inv = div_dd({1.0, 0.0}, n.v);
+  const double rel = (24 * uu + n.err / n.v.h) * slack;
+  auto exact128 = [](const Comp& k) { return k.err == 0 && fits_128(k.v); };
+  Group g;
+  for (int i = 0; i < 3; ++i) {
+    const DD t0 = mul_dd_d(a.v, v[i]), t1 = mul_dd_d(b.v, uq[i]), t2 = mul_dd_d(c[i].v, w2);
+    Acc s;
+    s.add(t0), s.add(t1), s.add(t2);
+    Comp N = s.get();
+    auto rounding = [](DD x, double y, DD t) { return x.l == 0 || pow2_or_zero(y) ? 0.0 : std::fabs(t.h); };
+    N.err += (2 * uu * slack) * (rounding(a.v, v[i], t0) + rounding(b.v, uq[i], t1) + rounding(c[i].v, w2, t2)) +
+             (a.err * std::fabs(v[i]) + b.err * std::fabs(uq[i]) + c[i].err * std::fabs(w2)) * slack;
+    const bool mpfr_exact = (v[i] == 0 || exact128(a)) && (uq[i] == 0 || exact128(b)) && (w == 0 || exact128(c[i]));
+    g.put(divide(N, inv, rel), mpfr_exact);
+  }
+  if (!g.certify(true)) return std::nullopt;
+  Builder bl{make(3)};
+  bl.store(g, seq);
+  return bl.r;
+}
+
+// ---- nlerp ----
+
+// normalize((1 - t) q0 + t' q1), t' = -t when dot(q0, q1) < 0
+// (reference/qc/ref/interpolate.hpp). 1 - t is exact at 128 bits for |t| in
+// [2^-70, 2^60], so MPFR's blend components are correctly rounded sums.
+std::optional<RefResult> f_nlerp(const Values& in) {
+  const double t = in[8];
+  const double at = std::fabs(t);
+  if (!(t == 0 || (at >= 0x1p-70 && at <= 0x1p60))) return std::nullopt;
+  const double* q0 = &in[0];
+  const double* q1 = &in[4];
+  Acc ad;
+  for (int i = 0; i < 4; ++i) ad.prod(q0[i], q1[i]);
+  const Comp d = ad.get();
+  bool flip = false;
+  if (!(d.v.h == 0 && d.err == 0)) {
+    if (!(std::fabs(d.v.h) * (1 - 0x1p-50) > d.err)) return std::nullopt;  // sign too close to call
+    flip = d.v.h < 0;
+  }
+  const double tt = flip ? -t : t;
+  const DD om = two_sum(1.0, -t);  // 1 - t, exact
+  Comp s[4];
+  Acc an;
+  double nerr = 0;
+  for (int i = 0; i < 4; ++i) {
+    Acc a;
+    a.prod(om.h, q0[i]);
+    a.prod(om.l, q0[i]);
+    a.prod(tt, q1[i]);
+    s[i] = a.get();
+    const DD sq = mul_dd(s[i].v, s[i].v);
+    an.add(sq);
+    nerr += std::fabs(sq.h) * 8 * uu * slack + (2 * std::fabs(s[i].v.h) + s[i].err) * s[i].err * slack;
+  }
+  Comp n = an.get();
+  n.err += nerr;
+  if (n.v.h == 0) return std::nullopt;  // zero blend: undefined (or beyond the fast path)
+  const double reln = n.err / n.v.h;
+  if (!(reln < 0x1p-90)) return std::nullopt;
+  const DD inv = div_dd({1.0, 0.0}, sqrt_dd(n.v));
+  const double rel = (28 * uu + 0.5 * reln) * slack;
+  Group g;
+  for (int i = 0; i < 4; ++i) {
+    const DD y = mul_dd(s[i].v, inv);
+    g.put({y, std::fabs(y.h) * rel + s[i].err * std::fabs(inv.h) * slack});
+  }
+  if (!g.certify(true)) return std::nullopt;
+  Builder b{make(4)};
+  b.store(g, seq);
+  return b.r;
+}
+
+}  // namespace
+
+bool fast_reference_handles(Op op) {
+  switch (op) {
+    case Op::mul: case Op::conjugate: case Op::inverse: case Op::norm: case Op::normalize: case Op::dot:
+    case Op::rotate: case Op::to_matrix: case Op::to_matrix4: case Op::nlerp:
+    case Op::forward: case Op::up: case Op::right:
+      return true;
+    default:
+      return false;
+  }
+}
+
+std::optional<RefResult> fast_reference(const Call& call) {
+  if (!fast_reference_handles(call.op)) return std::nullopt;
+  const Values& in = call.in;
+  const int n = input_width(spec(call.op));
+  if (call.op == Op::conjugate) {
+    for (int i = 0; i < 4; ++i)
+      if (!std::isfinite(in[i])) return std::nullopt;
+    return f_conjugate(in);
+  }
+  if (!in_range(in, n)) return std::nullopt;
+  switch (call.op) {
+    case Op::mul: return f_mul(in);
+    case Op::dot: return f_dot(in);
+    case Op::inverse: return f_inverse(in);
+    case Op::norm: return f_norm(in);
+    case Op::normalize: return f_normalize(in);
+    case Op::rotate: return f_rotate(&in[0], &in[4]);
+    case Op::to_matrix: return f_to_matrix(in, false);
+    case Op::to_matrix4: return f_to_matrix(in, true);
+    case Op::nlerp: return f_nlerp(in);
+    case Op::forward:
+    case Op::up:
+    case Op::right: {
+      double e[3] = {0, 0, 0};
+      e[call.op == Op::forward ? 2 : call.op == Op::up ? 1 : 0] = 1;
+      return f_rotate(&in[0], e);
+    }
+    default: return std::nullopt;
+  }
+}
+
+}  // namespace qc::harness

@@ -1,0 +1,37 @@
+// The fast exact reference path: mul, conjugate, inverse, norm, normalize,
+// dot, rotate, to_matrix, to_matrix4, forward/up/right and nlerp evaluated in
+// plain double with error-free transformations (Dekker/Veltkamp TwoProduct,
+// Knuth TwoSum, a triple-length running sum, double-double division and
+// square root), each result component carrying an a-priori/a-posteriori
+// error bound. A result is returned only when it is certified to be what the
+// MPFR reference (harness/reference.cpp, 128 bits) returns for the same call:
+//   * status ok (every other status -- nan, undefined, ambiguous -- and every
+//     case the fast path cannot decide return nullopt, and the caller falls
+//     back to MPFR);
+//   * hi[i] equal to the MPFR reference's hi[i] bit for bit (the interval
+//     value +- (fast bound + MPFR's own 128-bit error) contains no rounding
+//     boundary of double), lo[i] within that bound;
+//   * |hi + lo - exact| <= 2^-100 times the norm of the result group (the
+//     quaternion, the vector, the matrix column, the scalar itself); exact
+//     zeros are exact.
+// It declines (nullopt): non-finite inputs, any nonzero |input| outside
+// [2^-200, 2^200] (the Dekker split and the error terms stay far from
+// overflow and underflow there), the zero quaternion, a shorter-arc sign of
+// nlerp that is not certain, |t| outside {0} u [2^-70, 2^60], a component
+// whose rounding to double is too close to call, and every other op.
+// Validated against MPFR by tests/harness/test_fastref.cpp.
+#pragma once
+
+#include <optional>
+
+#include "harness/reference.hpp"
+
+namespace qc::harness {
+
+// Whether the fast path implements op at all (it may still decline a call).
+bool fast_reference_handles(Op op);
+
+// The certified fast result (path == RefPath::fast), or nullopt.
+std::optional<RefResult> fast_reference(const Call& call);
+
+}  // namespace qc::harness
