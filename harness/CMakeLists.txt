@@ -5,6 +5,7 @@ add_library(qc_harness STATIC
   check.cpp
   budgets.cpp
   generators.cpp
+  shrink.cpp
 )
 target_include_directories(qc_harness PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(qc_harness PRIVATE QC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
