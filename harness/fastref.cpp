@@ -1,5 +1,14 @@
 // The fast exact reference path (harness/fastref.hpp).
 //
+// This file is compiled once but holds the implementation twice: it includes
+// itself (QC_FASTREF_BODY) into namespace dekker (TwoProduct by Veltkamp's
+// split: baseline x86-64 has no fma) and, on x86-64 with GCC or Clang, into
+// namespace hw_fma under a target("fma") pragma (TwoProduct = one hardware
+// fma). fast_reference() picks hw_fma when the CPU has FMA (cpuid) unless
+// QC_FASTREF_NO_FMA is set. Both are exact transformations, and every other
+// operation is the same IEEE operation (no contraction, -ffp-contract=off),
+// so the two give bit-identical results (tests/harness/test_fastref checks it).
+//
 // Building blocks (u = 2^-53, round-to-nearest double, no FMA contraction:
 // this file is compiled with -ffp-contract=off, see harness/CMakeLists.txt):
 //   two_sum       Knuth's TwoSum: s + e == a + b exactly.
@@ -35,14 +44,80 @@
 // rounded sum of products at 128 bits (mul, dot), 0 when the exact value fits
 // in 128 bits; 2^-118 times the group norm for the compound ops (a few
 // roundings at 128 bits, see reference/qc/ref/*.hpp).
+#ifndef QC_FASTREF_BODY
+#define QC_FASTREF_BODY 1
 #include "harness/fastref.hpp"
 
 #include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 
 namespace qc::harness {
+
+namespace dekker {
+#include "fastref.cpp"  // NOLINT(bugprone-suspicious-include)
+}  // namespace dekker
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define QC_FASTREF_HAVE_FMA_PASS 1
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("fma"))), apply_to = function)
+#else
+#pragma GCC push_options
+#pragma GCC target("fma")
+#endif
+#define QC_FASTREF_FMA 1
+namespace hw_fma {
+#include "fastref.cpp"  // NOLINT(bugprone-suspicious-include)
+}  // namespace hw_fma
+#undef QC_FASTREF_FMA
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
+#pragma GCC pop_options
+#endif
+#endif
+
+
+bool fast_reference_handles(Op op) {
+  switch (op) {
+    case Op::mul: case Op::conjugate: case Op::inverse: case Op::norm: case Op::normalize: case Op::dot:
+    case Op::rotate: case Op::to_matrix: case Op::to_matrix4: case Op::nlerp:
+    case Op::forward: case Op::up: case Op::right:
+      return true;
+    default:
+      return false;
+  }
+}
+
+bool fast_reference_fma() {
+#if defined(QC_FASTREF_HAVE_FMA_PASS)
+  static const bool use = __builtin_cpu_supports("fma") && !std::getenv("QC_FASTREF_NO_FMA");
+  return use;
+#else
+  return false;
+#endif
+}
+
+std::optional<RefResult> fast_reference(const Call& call, FastKernel k) {
+  if (!fast_reference_handles(call.op)) return std::nullopt;
+#if defined(QC_FASTREF_HAVE_FMA_PASS)
+  if (k == FastKernel::automatic && fast_reference_fma()) return hw_fma::evaluate(call);
+#endif
+  (void)k;
+  return dekker::evaluate(call);
+}
+
+}  // namespace qc::harness
+
+#else  // QC_FASTREF_BODY: the implementation, included twice above
+
+#ifndef QC_FASTREF_INLINE
+#define QC_FASTREF_INLINE [[gnu::always_inline]] inline
+#endif
+
 namespace {
 
 constexpr double u = 0x1p-53;
@@ -58,27 +133,27 @@ struct DD {
   double h = 0, l = 0;
 };
 
-inline DD two_sum(double a, double b) {
+QC_FASTREF_INLINE DD two_sum(double a, double b) {
   const double s = a + b, bb = s - a;
   return {s, (a - (s - bb)) + (b - bb)};
 }
 // |a| >= |b| or a == 0.
-inline DD fast_two_sum(double a, double b) {
+QC_FASTREF_INLINE DD fast_two_sum(double a, double b) {
   const double s = a + b;
   return {s, b - (s - a)};
 }
-#if defined(__FMA__)
-inline DD two_prod(double a, double b) {
+#if defined(QC_FASTREF_FMA)
+QC_FASTREF_INLINE DD two_prod(double a, double b) {
   const double p = a * b;
   return {p, std::fma(a, b, -p)};
 }
 #else
-inline void split(double a, double& hi, double& lo) {
+QC_FASTREF_INLINE void split(double a, double& hi, double& lo) {
   const double t = 134217729.0 * a;  // 2^27 + 1
   hi = t - (t - a);
   lo = a - hi;
 }
-inline DD two_prod(double a, double b) {
+QC_FASTREF_INLINE DD two_prod(double a, double b) {
   const double p = a * b;
   double ah, al, bh, bl;
   split(a, ah, al);
@@ -88,23 +163,23 @@ inline DD two_prod(double a, double b) {
 #endif
 
 // Whether y is 0 or a power of two (then x * y is exact for any x in range).
-inline bool pow2_or_zero(double y) { return (std::bit_cast<std::uint64_t>(y) & 0x000fffffffffffffull) == 0; }
+QC_FASTREF_INLINE bool pow2_or_zero(double y) { return (std::bit_cast<std::uint64_t>(y) & 0x000fffffffffffffull) == 0; }
 
 // x * y (exact when x.l == 0 or y is a power of two, also in this algorithm).
-inline DD mul_dd_d(DD x, double y) {
+QC_FASTREF_INLINE DD mul_dd_d(DD x, double y) {
   const DD c = two_prod(x.h, y);
   const double cl2 = x.l * y;
   const DD t = fast_two_sum(c.h, cl2);
   const double tl2 = t.l + c.l;
   return fast_two_sum(t.h, tl2);
 }
-inline DD mul_dd(DD x, DD y) {
+QC_FASTREF_INLINE DD mul_dd(DD x, DD y) {
   const DD c = two_prod(x.h, y.h);
   const double tl1 = x.h * y.l, tl2 = x.l * y.h;
   const double cl3 = c.l + (tl1 + tl2);
   return fast_two_sum(c.h, cl3);
 }
-inline DD div_dd(DD x, DD y) {
+QC_FASTREF_INLINE DD div_dd(DD x, DD y) {
   const double th = x.h / y.h;
   const DD r = mul_dd_d(y, th);
   const DD pi = two_sum(x.h, -r.h);
@@ -114,7 +189,7 @@ inline DD div_dd(DD x, DD y) {
   const double tl = d / y.h;
   return fast_two_sum(th, tl);
 }
-inline DD sqrt_dd(DD x) {
+QC_FASTREF_INLINE DD sqrt_dd(DD x) {
   const double sh = std::sqrt(x.h);
   const DD p = two_prod(sh, sh);
   const double r = x.l - ((p.h - x.h) + p.l);
@@ -127,35 +202,36 @@ struct Comp {
   double err = 0;
 };
 
-inline std::uint64_t bits_of(double x) { return std::bit_cast<std::uint64_t>(x); }
-inline int biased_exponent(double x) { return static_cast<int>((bits_of(x) >> 52) & 0x7ff); }
+QC_FASTREF_INLINE std::uint64_t bits_of(double x) { return std::bit_cast<std::uint64_t>(x); }
+QC_FASTREF_INLINE int biased_exponent(double x) { return static_cast<int>((bits_of(x) >> 52) & 0x7ff); }
 
 // Whether h + l (normal, nonoverlapping) has at most 128 significant bits.
-inline bool fits_128(DD v) {
+QC_FASTREF_INLINE bool fits_128(DD v) {
   return v.l == 0 || biased_exponent(v.h) - biased_exponent(v.l) <= 74;
 }
 
 struct Acc {
   double s = 0, ch = 0, cl = 0, ae = 0;
   int m = 0;
-  void add(double x) {
+  // (branch-free: the branches on zero errors mispredict on random data)
+  QC_FASTREF_INLINE void add(double x) {
     const DD a = two_sum(s, x);
     s = a.h;
-    if (a.l != 0) {
-      const DD b = two_sum(ch, a.l);
-      ch = b.h;
-      if (b.l != 0) cl += b.l, ae += std::fabs(b.l), ++m;
-    }
+    const DD b = two_sum(ch, a.l);
+    ch = b.h;
+    cl += b.l;
+    ae += std::fabs(b.l);
+    m += b.l != 0;
   }
-  void add(DD x) {
+  QC_FASTREF_INLINE void add(DD x) {
     add(x.h);
     if (x.l != 0) add(x.l);
   }
-  void prod(double a, double b) {
+  QC_FASTREF_INLINE void prod(double a, double b) {
     if (a == 0 || b == 0) return;
     add(two_prod(a, b));
   }
-  Comp get() const {
+  QC_FASTREF_INLINE Comp get() const {
     const DD a = two_sum(s, ch);
     const DD b = two_sum(a.l, cl);
     const DD r = two_sum(a.h, b.h);
@@ -166,7 +242,7 @@ struct Acc {
 
 // Whether every value within E of h + l (normalized: h = RN(h + l)) rounds
 // to h in double.
-inline bool certain(DD v, double E) {
+QC_FASTREF_INLINE bool certain(DD v, double E) {
   if (E == 0) return true;
   const double a = std::fabs(v.h);
   if (!(a >= 0x1p-900 && a <= 0x1p900)) return false;
@@ -499,19 +575,7 @@ std::optional<RefResult> f_nlerp(const Values& in) {
 
 }  // namespace
 
-bool fast_reference_handles(Op op) {
-  switch (op) {
-    case Op::mul: case Op::conjugate: case Op::inverse: case Op::norm: case Op::normalize: case Op::dot:
-    case Op::rotate: case Op::to_matrix: case Op::to_matrix4: case Op::nlerp:
-    case Op::forward: case Op::up: case Op::right:
-      return true;
-    default:
-      return false;
-  }
-}
-
-std::optional<RefResult> fast_reference(const Call& call) {
-  if (!fast_reference_handles(call.op)) return std::nullopt;
+std::optional<RefResult> evaluate(const Call& call) {
   const Values& in = call.in;
   const int n = input_width(spec(call.op));
   if (call.op == Op::conjugate) {
@@ -541,4 +605,4 @@ std::optional<RefResult> fast_reference(const Call& call) {
   }
 }
 
-}  // namespace qc::harness
+#endif  // QC_FASTREF_BODY

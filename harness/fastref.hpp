@@ -31,7 +31,13 @@ namespace qc::harness {
 // Whether the fast path implements op at all (it may still decline a call).
 bool fast_reference_handles(Op op);
 
+// Which TwoProduct the fast path uses: automatic = the hardware fma when the
+// CPU has it (and QC_FASTREF_NO_FMA is unset), else Dekker/Veltkamp; dekker
+// forces the split. Both give bit-identical results.
+enum class FastKernel : unsigned char { automatic, dekker };
+bool fast_reference_fma();  // whether automatic uses the hardware fma
+
 // The certified fast result (path == RefPath::fast), or nullopt.
-std::optional<RefResult> fast_reference(const Call& call);
+std::optional<RefResult> fast_reference(const Call& call, FastKernel k = FastKernel::automatic);
 
 }  // namespace qc::harness

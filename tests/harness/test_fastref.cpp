@@ -18,6 +18,8 @@
 #include <mpfr.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -216,7 +218,7 @@ std::vector<Call> edge_calls(Op op, Rng& r) {
 }
 
 struct Tally {
-  std::uint64_t checked = 0, fast = 0, hi_mismatch = 0;
+  std::uint64_t checked = 0, fast = 0, hi_mismatch = 0, kernel_mismatch = 0;
   double worst_mpfr = 0, worst_truth = 0, worst_metric = 0;
   std::map<std::string, std::pair<std::uint64_t, std::uint64_t>> per_class;  // class -> (inputs, fell back)
 };
@@ -238,6 +240,14 @@ void check_one(const Call& c, Precision p, const std::string& cls, Tally& t, boo
   }
   ++t.fast;
   EXPECT_EQ(f->path, RefPath::fast);
+  {  // the Dekker kernel gives the same bits as the hardware-fma one
+    const auto d = fast_reference(c, FastKernel::dekker);
+    bool same = d.has_value();
+    for (int i = 0; same && i < f->hi.n; ++i)
+      same = std::bit_cast<std::uint64_t>(d->hi[i]) == std::bit_cast<std::uint64_t>(f->hi[i]) &&
+             std::bit_cast<std::uint64_t>(d->lo[i]) == std::bit_cast<std::uint64_t>(f->lo[i]);
+    if (!same) ++t.kernel_mismatch;
+  }
   const RefResult m = reference_mpfr_only(c);
   const Verdict v = compare(c.op, *f, m);
   EXPECT_TRUE(v.ok) << spec(c.op).name << " " << cls << ": " << v.why << " inputs " << describe_inputs(c);
@@ -292,7 +302,10 @@ TEST_P(FastRef, AgreesWithMpfr) {
   Rng er(0xed6e);
   for (const Call& c : edge_calls(op, er)) check_one(c, Precision::f64, "edge", t, true);
   EXPECT_EQ(t.hi_mismatch, 0u);
+  EXPECT_EQ(t.kernel_mismatch, 0u);
   EXPECT_GE(t.checked, 100000u);
+  std::printf("[fastref] %-10s kernel %s (dekker compared bit for bit)\n", std::string(spec(op).name).c_str(),
+              fast_reference_fma() ? "hardware fma" : "dekker");
   std::printf("[fastref] %-10s inputs %7llu  fast %7llu  fell back %.4f%%  worst vs MPFR-128 2^%.1f  vs 256-bit 2^%.1f  metric diff %.2g ulp\n",
               std::string(spec(op).name).c_str(), static_cast<unsigned long long>(t.checked), static_cast<unsigned long long>(t.fast),
               100.0 * static_cast<double>(t.checked - t.fast) / static_cast<double>(t.checked), lg(t.worst_mpfr), lg(t.worst_truth), t.worst_metric);
