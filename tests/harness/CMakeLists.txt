@@ -8,3 +8,8 @@ add_executable(qc_fastref_tests test_fastref.cpp)
 target_include_directories(qc_fastref_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(qc_fastref_tests PRIVATE qc_subjects qc_harness GTest::gtest_main)
 gtest_discover_tests(qc_fastref_tests TEST_PREFIX "harness." PROPERTIES LABELS "harness;unit" TIMEOUT 300)
+# harness/shrink and the value shrinking of the property suites' draw().
+add_executable(qc_shrink_tests test_shrink.cpp ${PROJECT_SOURCE_DIR}/properties/common.cpp)
+target_include_directories(qc_shrink_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(qc_shrink_tests PRIVATE qc_subjects qc_harness rapidcheck rapidcheck_gtest GTest::gtest_main)
+gtest_discover_tests(qc_shrink_tests TEST_PREFIX "harness." PROPERTIES LABELS "harness;unit" TIMEOUT 120)
