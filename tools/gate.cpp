@@ -13,6 +13,12 @@
 // For non-gating peers, findings are listed apart from accuracy, and samples
 // with findings are excluded from the accuracy maximum.
 //
+// A failing cell's worst sample (error > budget) and first sample of each
+// finding are shrunk (harness/shrink.hpp) with the same predicate, and the
+// simplest input that still fails is printed next to the original, with its
+// error, values and `quatcheck eval` line; --seed/--sample still replay the
+// original. Shrinking runs only for failing cells.
+//
 // Exit status: 0 pass, 1 a cell failed, 2 usage error or malformed budgets.
 #include <algorithm>
 #include <atomic>
@@ -20,6 +26,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -34,6 +41,7 @@
 #include "harness/classes.hpp"
 #include "harness/generators.hpp"
 #include "harness/metrics.hpp"
+#include "harness/shrink.hpp"
 #include "tools/cli.hpp"
 
 namespace qc::cli {
@@ -52,6 +60,14 @@ struct Options {
   bool update = false, allow_raise = false, verbose = false;
 };
 
+struct Shrunk {
+  Call call;
+  Values got;
+  RefResult exact;
+  double ulps = 0, angle = 0;
+  ShrinkStats stats;
+};
+
 struct Example {
   Call call;
   Values got;
@@ -59,6 +75,7 @@ struct Example {
   double ulps = 0, angle = 0;
   std::uint64_t k = 0;
   bool set = false;
+  std::optional<Shrunk> shrunk;  // the simplest input that fails the same way (failing cells only)
 };
 
 struct Cell {
@@ -132,6 +149,31 @@ long samples_per_order(long cases, std::size_t orders) {
   return std::max(16L, per);
 }
 
+// One sample of a cell, judged as the gate judges it.
+struct Judged {
+  Values got;
+  Measurement m;
+  Finding finding = Finding::none;  // after the cell's rules (adversarial: contract only)
+  bool accuracy = false;            // counts towards the cell's maximum
+};
+
+// Throws what the entry or the reference throws.
+Judged judge(const Cell& c, const Call& call) {
+  Judged j;
+  j.got = c.entry->fn(call);
+  j.m = measure(call, j.got, c.subject->precision, c.subject->gating || c.gating);
+  Finding f = j.m.finding;
+  // The adversarial class (NaN, Inf, huge, subnormal, t = 2^60) checks the
+  // bad-input contract only: no accuracy or rotation claim is made there.
+  const bool contract_only = c.cls == InputClass::adversarial;
+  if (contract_only && (f == Finding::non_unit || f == Finding::wrong_rotation || f == Finding::beyond_cap))
+    f = Finding::none;
+  if (f == Finding::none && !contract_only && j.m.status == Status::ok && std::isnan(j.m.ulps)) f = Finding::wrong_rotation;
+  j.finding = f;
+  j.accuracy = f == Finding::none && j.m.status == Status::ok && !contract_only;
+  return j;
+}
+
 void run_cell(Cell& c, std::uint64_t seed, long cases, long only_sample) {
   const Op op = c.entry->op;
   const Precision p = c.subject->precision;
@@ -142,37 +184,68 @@ void run_cell(Cell& c, std::uint64_t seed, long cases, long only_sample) {
       Rng rng = rng_for(seed, op, c.cls, order, static_cast<std::uint64_t>(k));
       const Call call = generate(op, c.cls, p, rng, order);
       ++c.samples;
-      Measurement m;
-      Values got;
+      Judged j;
       try {
-        got = c.entry->fn(call);
-        m = measure(call, got, p, c.subject->gating || c.gating);
+        j = judge(c, call);
       } catch (const std::exception& e) {
         ++c.threw;
         if (c.error.empty()) c.error = std::string(e.what()) + " on " + describe_inputs(call);
         continue;
       }
+      const Measurement& m = j.m;
       ++c.status[m.status];
-      Finding f = m.finding;
-      // The adversarial class (NaN, Inf, huge, subnormal, t = 2^60) checks the
-      // bad-input contract only: no accuracy or rotation claim is made there.
-      const bool contract_only = c.cls == InputClass::adversarial;
-      if (contract_only && (f == Finding::non_unit || f == Finding::wrong_rotation || f == Finding::beyond_cap))
-        f = Finding::none;
-      if (f == Finding::none && !contract_only && m.status == Status::ok && std::isnan(m.ulps)) f = Finding::wrong_rotation;
-      if (f != Finding::none) {
-        if (c.findings[f]++ == 0)
-          c.finding_example[f] = Example{call, got, m.exact, m.ulps, m.angle, static_cast<std::uint64_t>(k), true};
+      if (j.finding != Finding::none) {
+        if (c.findings[j.finding]++ == 0)
+          c.finding_example[j.finding] = Example{call, j.got, m.exact, m.ulps, m.angle, static_cast<std::uint64_t>(k), true, {}};
         continue;
       }
-      if (m.status != Status::ok || contract_only) continue;
+      if (!j.accuracy) continue;
       ++c.accuracy;
       if (!c.worst.set || m.ulps > c.max_ulps) {
         c.max_ulps = m.ulps;
-        c.worst = Example{call, got, m.exact, m.ulps, m.angle, static_cast<std::uint64_t>(k), true};
+        c.worst = Example{call, j.got, m.exact, m.ulps, m.angle, static_cast<std::uint64_t>(k), true, {}};
       }
     }
   }
+}
+
+// Shrinks ex with `fails` (a sample judged as failing the same way).
+void shrink_example(const Cell& c, Example& ex, const std::function<bool(const Judged&)>& fails) {
+  auto still_fails = [&](const Call& call) {
+    try {
+      return fails(judge(c, call));
+    } catch (const std::exception&) {
+      return false;
+    }
+  };
+  Shrunk s;
+  s.call = shrink(ex.call, c.subject->precision, still_fails, 2000, &s.stats);
+  if (s.stats.steps == 0) return;
+  try {
+    const Judged j = judge(c, s.call);
+    s.got = j.got;
+    s.exact = j.m.exact;
+    s.ulps = j.m.ulps;
+    s.angle = j.m.angle;
+  } catch (const std::exception&) {
+    return;
+  }
+  ex.shrunk = s;
+}
+
+// Shrinks what a failing cell prints: its worst sample when it exceeds the
+// budget (predicate: still measured and above the budget), and for gating
+// cells the first sample of each finding (predicate: the same finding).
+void shrink_cell(Cell& c) {
+  if (c.worst.set && c.budget && c.max_ulps > *c.budget + 1e-9) {
+    const double budget = *c.budget;
+    shrink_example(c, c.worst, [budget](const Judged& j) { return j.accuracy && j.m.ulps > budget + 1e-9; });
+  }
+  if (c.gating)
+    for (auto& [f, ex] : c.finding_example) {
+      const Finding want = f;
+      shrink_example(c, ex, [want](const Judged& j) { return j.finding == want; });
+    }
 }
 
 std::string cell_label(const Cell& c) {
@@ -204,6 +277,23 @@ std::string describe_example(const Cell& c, const Example& ex, std::uint64_t see
   if (spec(c.entry->op).takes_order) o << " order " << name_chars(ex.call.order).data();
   o << "\n    reproduce  " << reproduce_line(c, ex, seed, cases) << "\n";
   o << "    eval       " << eval_command(*c.subject, *c.entry, ex.call) << "\n";
+  if (ex.shrunk) {
+    const Shrunk& s = *ex.shrunk;
+    std::snprintf(b, sizeof b, "(shrunk in %d steps, %d evaluations%s; fails the same way)", s.stats.steps,
+                  s.stats.evaluations, s.stats.exhausted ? ", budget exhausted" : "");
+    o << "    shrunk     " << b << "\n";
+    o << "      input      " << describe_inputs(s.call) << "\n";
+    o << "      subject    " << values_hex(s.got) << "\n";
+    o << "      reference  " << reference_hex(s.exact, c.subject->precision) << " (rounded to "
+      << type_name(c.subject->precision) << ")\n";
+    std::snprintf(b, sizeof b, "      error      %.4g ulp normwise", s.ulps);
+    o << b;
+    if (!std::isnan(s.angle)) {
+      std::snprintf(b, sizeof b, ", angular %.3g rad", s.angle);
+      o << b;
+    }
+    o << "\n      eval       " << eval_command(*c.subject, *c.entry, s.call) << "\n";
+  }
   return o.str();
 }
 
@@ -348,6 +438,22 @@ void run_gate(const Options& opt, int& rc) {
     c.failed = !why.empty();
     for (std::size_t i = 0; i < why.size(); ++i) (c.why += i ? "; " : "") += why[i];
     if (c.failed) ++failed;
+  }
+
+  // ---- shrink what failing cells print (nothing when every cell passes) ----
+  if (failed > 0 && !opt.update) {
+    std::vector<Cell*> failing;
+    for (auto& c : cells)
+      if (c.failed) failing.push_back(&c);
+    std::atomic<std::size_t> at{0};
+    auto shrinker = [&] {
+      for (std::size_t i; (i = at.fetch_add(1)) < failing.size();) shrink_cell(*failing[i]);
+    };
+    std::vector<std::thread> helpers;
+    for (unsigned j = 1; j < std::min<unsigned>(jobs, static_cast<unsigned>(failing.size())); ++j)
+      helpers.emplace_back(shrinker);
+    shrinker();
+    for (auto& t : helpers) t.join();
   }
 
   // ---- report ----
