@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <map>
 #include <mutex>
 #include <set>
 #include <thread>
@@ -125,8 +126,15 @@ struct Item {
   std::uint64_t first, last;  // in shard-local sample numbering t: sample k = index + count * t
 };
 
+// Per cell: how many samples' exact values came from the fast double-double
+// reference path (harness/fastref.hpp) and how many from MPFR.
+struct PathTally {
+  std::uint64_t fast = 0, mpfr = 0;
+};
+
 // Runs the campaign; returns false when interrupted.
-bool run_campaign(std::vector<report::Cell>& cells, const report::Options& o, const report::Shard& sh, int threads) {
+bool run_campaign(std::vector<report::Cell>& cells, std::vector<PathTally>& paths, const report::Options& o, const report::Shard& sh,
+                  int threads) {
   constexpr std::uint64_t chunk = 512;
   std::vector<Item> items;
   std::uint64_t total = 0;
@@ -152,6 +160,7 @@ bool run_campaign(std::vector<report::Cell>& cells, const report::Options& o, co
       current = it.cell;
       report::Cell& cell = cells[it.cell];
       report::Acc acc;
+      const harness::PathCounts pc0 = harness::path_counts();
       std::uint64_t t = it.first;
       try {
         for (; t < it.last && !report::g_interrupted && !failed; ++t) report::run_sample(cell, o.seed, sh.index + sh.count * t, acc, o.limits);
@@ -164,6 +173,8 @@ bool run_campaign(std::vector<report::Cell>& cells, const report::Options& o, co
       {
         std::lock_guard<std::mutex> g(locks[it.cell]);
         cell.acc.merge(acc, o.limits);
+        paths[it.cell].fast += harness::path_counts().fast - pc0.fast;
+        paths[it.cell].mpfr += harness::path_counts().mpfr - pc0.mpfr;
       }
       done += it.last - it.first;
     }
@@ -215,6 +226,41 @@ json results_doc(const std::vector<report::Cell>& cells, const report::Options& 
   return r;
 }
 
+// Reference path per op over every cell of the run, in op-table order:
+// {op: {fast, mpfr}} for metadata.json, and a short summary.md section.
+json path_json(const std::vector<report::Cell>& cells, const std::vector<PathTally>& paths) {
+  std::map<std::string, PathTally> per_op;
+  json per_cell;
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    auto& t = per_op[std::string(harness::spec(cells[c].entry->op).name)];
+    t.fast += paths[c].fast, t.mpfr += paths[c].mpfr;
+    per_cell[cells[c].key()] = {{"fast", paths[c].fast}, {"mpfr", paths[c].mpfr}};
+  }
+  json ops = json::object();
+  for (const auto& s : harness::op_table) {
+    auto it = per_op.find(std::string(s.name));
+    if (it != per_op.end()) ops[std::string(s.name)] = {{"fast", it->second.fast}, {"mpfr", it->second.mpfr}};
+  }
+  return {{"per_op", ops}, {"per_cell", per_cell}};
+}
+
+std::string percent(std::uint64_t part, std::uint64_t all) {
+  return all ? fmt::format("{:.1f}%", 100.0 * static_cast<double>(part) / static_cast<double>(all)) : "-";
+}
+
+std::string path_markdown(const json& pj) {
+  std::string md =
+      "\n## Reference path\n\nWhich reference produced the exact values of each op's samples (all subjects and classes of this "
+      "run; per cell in metadata.json `reference_path.per_cell`): the certified double-double fast path (harness/fastref.hpp, "
+      "results identical to MPFR's, validated by tests/harness/test_fastref.cpp) or MPFR (qc::ref, 128 bits).\n\n"
+      "| op | fast (double-double) | MPFR |\n|---|---:|---:|\n";
+  for (const auto& [op, v] : pj.at("per_op").items()) {
+    const auto f = v.at("fast").get<std::uint64_t>(), m = v.at("mpfr").get<std::uint64_t>();
+    md += fmt::format("| `{}` | {} | {} |\n", op, percent(f, f + m), percent(m, f + m));
+  }
+  return md;
+}
+
 std::string now_utc() {
   const std::time_t t = std::time(nullptr);
   char b[64];
@@ -259,7 +305,8 @@ void run_report(const Args& a, int& rc) {
                static_cast<unsigned long long>(planned), sharded ? fmt::format(" (shard {}/{} runs 1/{} of them)", sh.index, sh.count, sh.count).c_str() : "",
                threads);
   const auto t0 = std::chrono::steady_clock::now();
-  if (!run_campaign(cells, o, sh, threads)) {
+  std::vector<PathTally> paths(cells.size());
+  if (!run_campaign(cells, paths, o, sh, threads)) {
     std::fprintf(stderr, "quatcheck report: interrupted; nothing written, the previous report in %s is intact\n", a.out.c_str());
     rc = 130;
     return;
@@ -276,6 +323,16 @@ void run_report(const Args& a, int& rc) {
   meta["samples_run"] = ran;
   meta["samples_per_second"] = std::round(static_cast<double>(ran) / std::max(secs, 1e-9));
   if (sharded) meta["shard"] = fmt::format("{}/{}", sh.index, sh.count);
+  const json pj = path_json(cells, paths);
+  meta["reference_path"] = pj;
+  {
+    std::string line;
+    for (const auto& [op, v] : pj.at("per_op").items()) {
+      const auto f = v.at("fast").get<std::uint64_t>(), m = v.at("mpfr").get<std::uint64_t>();
+      line += fmt::format(" {} {}", op, percent(f, f + m));
+    }
+    std::fprintf(stderr, "quatcheck report: reference path fast (double-double) per op:%s (rest MPFR)\n", line.c_str());
+  }
 
   const json results = results_doc(cells, o, build, sharded ? &sh : nullptr);
   try {
@@ -290,6 +347,11 @@ void run_report(const Args& a, int& rc) {
     } else {
       guard.dir.clear();  // publish owns the staging directory now
       report::publish(out, staging, results, meta, a.json_only);
+      if (!a.json_only && report::fs::exists(out / "summary.md")) {  // the reference-path note, written atomically
+        const auto tmp = out / ".summary.md.tmp";
+        report::write_file(tmp, report::slurp((out / "summary.md").string()) + path_markdown(pj));
+        report::fs::rename(tmp, out / "summary.md");
+      }
       std::fprintf(stderr, "quatcheck report: wrote %s (%llu samples in %s)\n", out.c_str(), static_cast<unsigned long long>(ran),
                    human_duration(secs).c_str());
     }
