@@ -23,7 +23,7 @@
 #include <glm/gtx/quaternion.hpp>
 
 #include "bench/data.hpp"
-#include "bench/proposal.hpp"
+#include "qc/batch.hpp"
 #include "bench/ratio.hpp"
 
 namespace qc::bench {
@@ -31,6 +31,15 @@ namespace qc::bench {
 void register_throughput();  // bench/throughput.cpp
 
 namespace {
+
+// The bench vectors as structure-of-arrays, plus output arrays.
+template <class T>
+struct Soa {
+  std::vector<T> x, y, z, ox, oy, oz;
+  explicit Soa(const std::vector<Vec3<T>>& v) : ox(v.size()), oy(v.size()), oz(v.size()) {
+    for (const auto& e : v) x.push_back(e.x), y.push_back(e.y), z.push_back(e.z);
+  }
+};
 
 template <class T>
 constexpr const char* tname = sizeof(T) == 4 ? "float" : "double";
@@ -196,9 +205,18 @@ void register_ops() {
   single<T>("right", "eigen", [](const D& d, std::size_t i) { return EV(d.eq[i] * EV::UnitX()); });
   single<T>("right", "glm", [](const D& d, std::size_t i) { return GV(d.gq[i] * GV(1, 0, 0)); });
 
-  // ---- batch loops (AoS arrays in, AoS array out; per element) ----
+  // ---- batch loops (per element) ----
   // rotate N vectors by ONE quaternion (q changes every iteration).
   batch<T, Vec3<T>>("rotate_1xN", "qc", [](const D& d, std::size_t k, Vec3<T>* out) {
+    rotate_batch(d.q[k], std::span<const Vec3<T>>(d.v), std::span<Vec3<T>>(out, N));
+  });
+  batch<T, T>("rotate_1xN", "qc-soa", [](const D& d, std::size_t k, T*) {
+    static thread_local Soa<T> s(d.v);
+    rotate_batch(d.q[k], Vec3SoaConst<T>{s.x.data(), s.y.data(), s.z.data(), N},
+                 Vec3Soa<T>{s.ox.data(), s.oy.data(), s.oz.data(), N});
+    benchmark::DoNotOptimize(s.ox.data());
+  });
+  batch<T, Vec3<T>>("rotate_1xN", "qc-loop", [](const D& d, std::size_t k, Vec3<T>* out) {
     const Quat<T> q = d.q[k];
     for (std::size_t i = 0; i < N; ++i) out[i] = rotate(q, d.v[i]);
   });
@@ -219,11 +237,10 @@ void register_ops() {
     const glm::mat<3, 3, T> m = glm::mat3_cast(d.gq[k]);
     for (std::size_t i = 0; i < N; ++i) out[i] = m * d.gv[i];
   });
-  batch<T, Vec3<T>>("rotate_1xN", "proposal", [](const D& d, std::size_t k, Vec3<T>* out) {
-    proposal::rotate_batch(d.q[k], d.v.data(), out, N);
-  });
-
   batch<T, Vec3<T>>("rotate_NxN", "qc", [](const D& d, std::size_t, Vec3<T>* out) {
+    rotate_batch(std::span<const Quat<T>>(d.q), std::span<const Vec3<T>>(d.v), std::span<Vec3<T>>(out, N));
+  });
+  batch<T, Vec3<T>>("rotate_NxN", "qc-loop", [](const D& d, std::size_t, Vec3<T>* out) {
     for (std::size_t i = 0; i < N; ++i) out[i] = rotate(d.q[i], d.v[i]);
   });
   batch<T, EV>("rotate_NxN", "eigen", [](const D& d, std::size_t, EV* out) {
@@ -234,6 +251,9 @@ void register_ops() {
   });
 
   batch<T, Quat<T>>("mul_N", "qc", [](const D& d, std::size_t, Quat<T>* out) {
+    mul_batch(std::span<const Quat<T>>(d.q), std::span<const Quat<T>>(d.p), std::span<Quat<T>>(out, N));
+  });
+  batch<T, Quat<T>>("mul_N", "qc-loop", [](const D& d, std::size_t, Quat<T>* out) {
     for (std::size_t i = 0; i < N; ++i) out[i] = mul(d.q[i], d.p[i]);
   });
   batch<T, EQ>("mul_N", "eigen", [](const D& d, std::size_t, EQ* out) {
@@ -244,6 +264,9 @@ void register_ops() {
   });
 
   batch<T, Quat<T>>("from_matrix_N", "qc", [](const D& d, std::size_t, Quat<T>* out) {
+    from_matrix_batch(std::span<const Mat3<T>>(d.m), std::span<Quat<T>>(out, N));
+  });
+  batch<T, Quat<T>>("from_matrix_N", "qc-loop", [](const D& d, std::size_t, Quat<T>* out) {
     for (std::size_t i = 0; i < N; ++i) out[i] = from_matrix(d.m[i]);
   });
   batch<T, EQ>("from_matrix_N", "eigen", [](const D& d, std::size_t, EQ* out) {

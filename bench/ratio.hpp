@@ -138,19 +138,23 @@ inline std::string ratio_table(const std::vector<Timing>& ts) {
   o << "\nqc<float> at <= 1.00x the faster peer: " << met << " of " << total << " ops"
     << (slower.empty() ? "" : " (slower: " + slower + ")") << ".\n\n";
 
-  o << "### Batch loops (ns per element, 4096 elements per call, AoS arrays)\n\n"
-    << "`proposal` is NOT qc API: the rotate_batch kernel proposed for src/qc/batch.hpp (bench/proposal.hpp). "
-       "`*-matrix`: the peer's quaternion converted to a matrix once, then matrix * vector.\n\n"
-    << "| loop | type | qc | eigen | glm | eigen-matrix | glm-matrix | proposal | **qc / faster peer loop** | "
-       "**faster peer loop / proposal** |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  o << "### Batch loops (ns per element, 4096 elements per call)\n\n"
+    << "`qc` is the batch API of src/qc/batch.hpp on AoS spans (rotate_batch, mul_batch, from_matrix_batch), "
+       "`qc-soa` rotate_batch on SoA arrays (x[], y[], z[]), `qc-loop` a loop of the per-element qc op. "
+       "`eigen`/`glm`: the peer's per-element loop; `*-matrix`: the peer's quaternion converted to a matrix "
+       "once, then matrix * vector. Goal: batch rotate >= 2x faster than the faster peer loop "
+       "(speed-up = faster peer loop time / qc time).\n\n"
+    << "| loop | type | qc | qc-soa | qc-loop | eigen | glm | eigen-matrix | glm-matrix | "
+       "**speed-up qc** | **speed-up qc-soa** |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const auto& op : bops)
     for (const char* ty : {"float", "double"}) {
-      const double q = get(op, "qc", ty), e = get(op, "eigen", ty), g = get(op, "glm", ty),
-                   em = get(op, "eigen-matrix", ty), gm = get(op, "glm-matrix", ty), p = get(op, "proposal", ty);
+      const double q = get(op, "qc", ty), qs = get(op, "qc-soa", ty), ql = get(op, "qc-loop", ty),
+                   e = get(op, "eigen", ty), g = get(op, "glm", ty), em = get(op, "eigen-matrix", ty),
+                   gm = get(op, "glm-matrix", ty);
       const double peer = faster(e, g);
-      o << "| " << op.substr(6) << " | " << ty << " | " << fmt_ns(q) << " | " << fmt_ns(e) << " | " << fmt_ns(g) << " | "
-        << fmt_ns(em) << " | " << fmt_ns(gm) << " | " << fmt_ns(p) << " | **" << fmt_ratio(q / peer) << "** | **"
-        << (p > 0 ? fmt_ratio(peer / p) : "n/a") << "** |\n";
+      o << "| " << op.substr(6) << " | " << ty << " | " << fmt_ns(q) << " | " << fmt_ns(qs) << " | " << fmt_ns(ql)
+        << " | " << fmt_ns(e) << " | " << fmt_ns(g) << " | " << fmt_ns(em) << " | " << fmt_ns(gm) << " | **"
+        << (q > 0 ? fmt_ratio(peer / q) : "n/a") << "** | **" << (qs > 0 ? fmt_ratio(peer / qs) : "n/a") << "** |\n";
     }
   o << "\n";
   return o.str();

@@ -161,7 +161,7 @@ std::optional<DerivedBound> derived_bound(const Subject& s, const Entry& e, Inpu
       break;
     default: break;
   }
-  if (s.precision == Precision::f64 && e.variant.empty())
+  if (s.precision == Precision::f64)
     // qc<double> evaluates in x87 long double (64-bit significand) and rounds
     // once: a result carrying k units of 2^-64 (relative) rounds to within
     // 0.5 + k 2^-11 ulp of double; k <= 20 for the short sums of products,

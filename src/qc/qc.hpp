@@ -6,6 +6,7 @@
 #include "qc/rotate.hpp"
 #include "qc/matrix.hpp"
 #include "qc/axis_angle.hpp"
+#include "qc/batch.hpp"
 #include "qc/euler.hpp"
 #include "qc/interpolate.hpp"
 #include "qc/vectors.hpp"

@@ -1,0 +1,169 @@
+// Batch forms of the hot loops: rotate N vectors by one quaternion, N vectors
+// by N quaternions, multiply N pairs, N matrix -> quaternion conversions.
+//
+// Same results contract as the per-element ops (qc::rotate, qc::mul,
+// qc::from_matrix): the same accuracy class, NaN/Inf in -> all NaN out for the
+// affected element. Two layouts:
+//   * AoS: spans of Vec3<T> / Quat<T> / Mat3<T> (what most callers hold);
+//   * SoA: Vec3Soa<T> (three arrays x[], y[], z[]), which lets rotate_batch run
+//     branch-free over contiguous lanes so the compiler vectorises it.
+// `out` may not overlap the inputs (except that it may be the same span as
+// the vector input for rotate_batch, element for element). Sizes must match;
+// a size mismatch processes the common prefix only (no error channel here:
+// these sit in hot loops).
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <type_traits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+#include <span>
+
+#include "qc/algebra.hpp"
+#include "qc/matrix.hpp"
+#include "qc/rotate.hpp"
+
+namespace qc {
+
+// Structure-of-arrays view of n vectors.
+template <class T>
+struct Vec3Soa {
+  T* x;
+  T* y;
+  T* z;
+  std::size_t n;
+};
+template <class T>
+struct Vec3SoaConst {
+  const T* x;
+  const T* y;
+  const T* z;
+  std::size_t n;
+};
+
+namespace detail {
+// The rotation of q/|q| as a matrix in wide_t<T>, formed once per batch (as
+// qc::to_matrix does, without its final rounding): each vector then costs nine
+// wide multiply-adds and one rounding per component. For float the matrix
+// carries ~2^-52 relative error and each product double x float rounds once
+// (2^-53), so out is within 0.5 ulp of float plus a few 2^-29 ulp: the accuracy
+// class of qc::rotate.
+template <class T>
+struct RotationW {
+  using W = wide_t<T>;
+  W m00, m01, m02, m10, m11, m12, m20, m21, m22;
+  explicit RotationW(const Quat<T>& q) {
+    const auto m = to_matrix_w(widen<W>(q));
+    m00 = m[0][0], m01 = m[0][1], m02 = m[0][2];
+    m10 = m[1][0], m11 = m[1][1], m12 = m[1][2];
+    m20 = m[2][0], m21 = m[2][1], m22 = m[2][2];
+  }
+  // Branch-free contract: s is 0 for finite (x, y, z) and NaN otherwise (x - x
+  // is NaN exactly for NaN and +-Inf), so a non-finite vector gives all NaN.
+  Vec3<T> apply(T xt, T yt, T zt) const {
+    const W x = xt, y = yt, z = zt;
+    const W s = (x - x) + (y - y) + (z - z);
+    return {T(m00 * x + m01 * y + m02 * z + s), T(m10 * x + m11 * y + m12 * z + s),
+            T(m20 * x + m21 * y + m22 * z + s)};
+  }
+};
+
+// Four floats per step, computed in two-lane double vectors (SSE2, the
+// x86-64 baseline): the same products and sums in the same order as
+// RotationW<float>::apply, so the results are bitwise equal to the scalar loop
+// (tests/src/test_batch.cpp checks it). GCC -O2 (its "very cheap" cost model)
+// leaves the scalar loop scalar, and its generic vector extensions convert
+// float pairs to double through scalar code, hence the intrinsics. Other
+// targets take the scalar loop.
+#if defined(__SSE2__)
+inline constexpr bool have_soa_kernel = true;
+// n must be a multiple of 4.
+inline void rotate_soa_f4(const RotationW<float>& r, Vec3SoaConst<float> v, Vec3Soa<float> out, std::size_t n) {
+  const __m128d m00 = _mm_set1_pd(r.m00), m01 = _mm_set1_pd(r.m01), m02 = _mm_set1_pd(r.m02),
+                m10 = _mm_set1_pd(r.m10), m11 = _mm_set1_pd(r.m11), m12 = _mm_set1_pd(r.m12),
+                m20 = _mm_set1_pd(r.m20), m21 = _mm_set1_pd(r.m21), m22 = _mm_set1_pd(r.m22);
+  auto row = [](__m128d a, __m128d b, __m128d c, __m128d x, __m128d y, __m128d z) {
+    return _mm_add_pd(_mm_add_pd(_mm_mul_pd(a, x), _mm_mul_pd(b, y)), _mm_mul_pd(c, z));
+  };
+  auto join = [](__m128d lo, __m128d hi) { return _mm_movelh_ps(_mm_cvtpd_ps(lo), _mm_cvtpd_ps(hi)); };
+  for (std::size_t i = 0; i < n; i += 4) {
+    const __m128 fx = _mm_loadu_ps(v.x + i), fy = _mm_loadu_ps(v.y + i), fz = _mm_loadu_ps(v.z + i);
+    // The contract term in float, four lanes at once: 0 or NaN, added to the
+    // rounded results (float(a) + 0 == float(a + 0), both turning -0 into +0).
+    const __m128 s = _mm_add_ps(_mm_add_ps(_mm_sub_ps(fx, fx), _mm_sub_ps(fy, fy)), _mm_sub_ps(fz, fz));
+    const __m128d x0 = _mm_cvtps_pd(fx), y0 = _mm_cvtps_pd(fy), z0 = _mm_cvtps_pd(fz);
+    const __m128d x1 = _mm_cvtps_pd(_mm_movehl_ps(fx, fx)), y1 = _mm_cvtps_pd(_mm_movehl_ps(fy, fy)),
+                  z1 = _mm_cvtps_pd(_mm_movehl_ps(fz, fz));
+    _mm_storeu_ps(out.x + i, _mm_add_ps(join(row(m00, m01, m02, x0, y0, z0), row(m00, m01, m02, x1, y1, z1)), s));
+    _mm_storeu_ps(out.y + i, _mm_add_ps(join(row(m10, m11, m12, x0, y0, z0), row(m10, m11, m12, x1, y1, z1)), s));
+    _mm_storeu_ps(out.z + i, _mm_add_ps(join(row(m20, m21, m22, x0, y0, z0), row(m20, m21, m22, x1, y1, z1)), s));
+  }
+}
+#else
+inline constexpr bool have_soa_kernel = false;
+inline void rotate_soa_f4(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t) {}
+#endif
+}  // namespace detail
+
+// out[i] = rotate(q, v[i]) (the rotation of q/|q|; a zero q is the identity).
+// Contract: non-finite q -> every out[i] all NaN; non-finite v[i] -> out[i] all NaN.
+template <class T>
+inline void rotate_batch(const Quat<T>& q, std::span<const Vec3<T>> v, std::span<Vec3<T>> out) {
+  const std::size_t n = std::min(v.size(), out.size());
+  if (!detail::finite(q)) [[unlikely]] {
+    std::fill_n(out.begin(), n, detail::nan_vec<T>());
+    return;
+  }
+  const detail::RotationW<T> r(q);
+  for (std::size_t i = 0; i < n; ++i) out[i] = r.apply(v[i].x, v[i].y, v[i].z);
+}
+
+// SoA form: out.x[i], out.y[i], out.z[i] = rotate(q, (v.x[i], v.y[i], v.z[i])).
+template <class T>
+inline void rotate_batch(const Quat<T>& q, Vec3SoaConst<T> v, Vec3Soa<T> out) {
+  const std::size_t n = std::min(v.n, out.n);
+  if (!detail::finite(q)) [[unlikely]] {
+    std::fill_n(out.x, n, detail::nan<T>());
+    std::fill_n(out.y, n, detail::nan<T>());
+    std::fill_n(out.z, n, detail::nan<T>());
+    return;
+  }
+  const detail::RotationW<T> r(q);
+  std::size_t head = 0;  // elements done by the vector kernel (a multiple of 4)
+  if constexpr (detail::have_soa_kernel && std::is_same_v<T, float>) {
+    head = n - n % 4;
+    detail::rotate_soa_f4(r, v, out, head);
+  }
+  for (std::size_t i = head; i < n; ++i) {
+    const Vec3<T> o = r.apply(v.x[i], v.y[i], v.z[i]);
+    out.x[i] = o.x;
+    out.y[i] = o.y;
+    out.z[i] = o.z;
+  }
+}
+
+// out[i] = rotate(q[i], v[i]).
+template <class T>
+inline void rotate_batch(std::span<const Quat<T>> q, std::span<const Vec3<T>> v, std::span<Vec3<T>> out) {
+  const std::size_t n = std::min({q.size(), v.size(), out.size()});
+  for (std::size_t i = 0; i < n; ++i) out[i] = rotate(q[i], v[i]);
+}
+
+// out[i] = mul(p[i], q[i]).
+template <class T>
+inline void mul_batch(std::span<const Quat<T>> p, std::span<const Quat<T>> q, std::span<Quat<T>> out) {
+  const std::size_t n = std::min({p.size(), q.size(), out.size()});
+  for (std::size_t i = 0; i < n; ++i) out[i] = mul(p[i], q[i]);
+}
+
+// out[i] = from_matrix(m[i]).
+template <class T>
+inline void from_matrix_batch(std::span<const Mat3<T>> m, std::span<Quat<T>> out) {
+  const std::size_t n = std::min(m.size(), out.size());
+  for (std::size_t i = 0; i < n; ++i) out[i] = from_matrix(m[i]);
+}
+
+}  // namespace qc

@@ -1,0 +1,162 @@
+// qc/batch.hpp: the batch forms give exactly the per-element results they
+// promise (bitwise, including the SSE2 SoA kernel against its scalar tail), the
+// same accuracy class as qc::rotate, and the per-element bad-input contract.
+// (Accuracy against the MPFR reference: the gate's rotate:batch and
+// rotate:batch_soa cells, subjects/qc.cpp.)
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "qc/batch.hpp"
+#include "test_common.hpp"
+
+namespace {
+
+template <class T>
+class Batch : public ::testing::Test {};
+TYPED_TEST_SUITE(Batch, qct::Types);
+
+template <class T>
+bool same_bits(T a, T b) {
+  return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
+}
+template <class T>
+bool same_bits(const qc::Vec3<T>& a, const qc::Vec3<T>& b) {
+  return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z);
+}
+template <class T>
+bool all_nan(const qc::Vec3<T>& a) {
+  return std::isnan(a.x) && std::isnan(a.y) && std::isnan(a.z);
+}
+
+template <class T>
+qc::Quat<T> random_quat(std::mt19937_64& g, double scale = 1) {
+  std::normal_distribution<double> nd;
+  double c[4], n = 0;
+  for (double& x : c) x = nd(g), n += x * x;
+  n = std::sqrt(n) / scale;
+  return {T(c[0] / n), T(c[1] / n), T(c[2] / n), T(c[3] / n)};
+}
+template <class T>
+std::vector<qc::Vec3<T>> random_vecs(std::mt19937_64& g, std::size_t n) {
+  std::uniform_real_distribution<double> u(-4, 4);
+  std::vector<qc::Vec3<T>> v(n);
+  for (auto& e : v) e = {T(u(g)), T(u(g)), T(u(g))};
+  return v;
+}
+
+struct Soa {
+  template <class T>
+  static void run(const qc::Quat<T>& q, const std::vector<qc::Vec3<T>>& v, std::vector<qc::Vec3<T>>& out) {
+    const std::size_t n = v.size();
+    std::vector<T> x(n), y(n), z(n), ox(n), oy(n), oz(n);
+    for (std::size_t i = 0; i < n; ++i) x[i] = v[i].x, y[i] = v[i].y, z[i] = v[i].z;
+    qc::rotate_batch(q, qc::Vec3SoaConst<T>{x.data(), y.data(), z.data(), n}, qc::Vec3Soa<T>{ox.data(), oy.data(), oz.data(), n});
+    out.resize(n);
+    for (std::size_t i = 0; i < n; ++i) out[i] = {ox[i], oy[i], oz[i]};
+  }
+};
+
+// Every length 0..37 (the SoA kernel takes blocks of 4, the rest is the scalar
+// tail): AoS, SoA and one-element-at-a-time (always the scalar path) agree
+// bitwise, and each result is within 1 ulp (normwise) of qc::rotate's.
+TYPED_TEST(Batch, rotate_1xN_layouts_agree_bitwise_and_match_rotate) {
+  using T = TypeParam;
+  std::mt19937_64 g(7);
+  long compared = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const auto q = random_quat<T>(g, trial % 3 == 0 ? 1.0009 : 1.0);
+    for (std::size_t n = 0; n <= 37; n += (trial % 5) + 1) {
+      const auto v = random_vecs<T>(g, n);
+      std::vector<qc::Vec3<T>> aos(n), soa;
+      qc::rotate_batch(q, std::span<const qc::Vec3<T>>(v), std::span<qc::Vec3<T>>(aos));
+      Soa::run(q, v, soa);
+      for (std::size_t i = 0; i < n; ++i) {
+        qc::Vec3<T> one;
+        qc::rotate_batch(q, std::span<const qc::Vec3<T>>(&v[i], 1), std::span<qc::Vec3<T>>(&one, 1));
+        ASSERT_TRUE(same_bits(aos[i], soa[i])) << "n=" << n << " i=" << i;
+        ASSERT_TRUE(same_bits(aos[i], one)) << "n=" << n << " i=" << i;
+        const auto r = qc::rotate(q, v[i]);
+        const qct::LD err = std::max({std::fabs(qct::LD(aos[i].x) - r.x), std::fabs(qct::LD(aos[i].y) - r.y),
+                                      std::fabs(qct::LD(aos[i].z) - r.z)});
+        const qct::LD mag = std::sqrt(qct::LD(r.x) * r.x + qct::LD(r.y) * r.y + qct::LD(r.z) * r.z);
+        ASSERT_LE(err, qct::ulp_of<T>(mag)) << "n=" << n << " i=" << i;
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 1000);
+}
+
+// Contract, per element: a non-finite v[i] makes out[i] all NaN and leaves the
+// other elements as they would be; a non-finite q makes every out[i] all NaN;
+// out may alias v.
+TYPED_TEST(Batch, rotate_1xN_contract) {
+  using T = TypeParam;
+  const T inf = std::numeric_limits<T>::infinity(), nan = std::numeric_limits<T>::quiet_NaN();
+  std::mt19937_64 g(11);
+  const auto q = random_quat<T>(g);
+  auto v = random_vecs<T>(g, 13);
+  std::vector<qc::Vec3<T>> clean(v.size());
+  qc::rotate_batch(q, std::span<const qc::Vec3<T>>(v), std::span<qc::Vec3<T>>(clean));
+  v[1].x = inf, v[5].y = -inf, v[9].z = nan, v[12].x = inf;  // 12: in the scalar tail
+  for (int layout = 0; layout < 2; ++layout) {
+    std::vector<qc::Vec3<T>> out(v.size());
+    if (layout == 0)
+      qc::rotate_batch(q, std::span<const qc::Vec3<T>>(v), std::span<qc::Vec3<T>>(out));
+    else
+      Soa::run(q, v, out);
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (i == 1 || i == 5 || i == 9 || i == 12)
+        EXPECT_TRUE(all_nan(out[i])) << "layout " << layout << " i=" << i;
+      else
+        EXPECT_TRUE(same_bits(out[i], clean[i])) << "layout " << layout << " i=" << i;
+    }
+  }
+  std::vector<qc::Vec3<T>> out(v.size());
+  qc::rotate_batch(qc::Quat<T>{T(0), nan, T(0), T(1)}, std::span<const qc::Vec3<T>>(clean), std::span<qc::Vec3<T>>(out));
+  for (const auto& o : out) EXPECT_TRUE(all_nan(o));
+  // In place.
+  auto w = clean;
+  std::vector<qc::Vec3<T>> expect(w.size());
+  qc::rotate_batch(q, std::span<const qc::Vec3<T>>(w), std::span<qc::Vec3<T>>(expect));
+  qc::rotate_batch(q, std::span<const qc::Vec3<T>>(w), std::span<qc::Vec3<T>>(w));
+  for (std::size_t i = 0; i < w.size(); ++i) EXPECT_TRUE(same_bits(w[i], expect[i]));
+}
+
+// The N-element forms are the per-element ops, bitwise.
+TYPED_TEST(Batch, n_forms_equal_per_element_ops) {
+  using T = TypeParam;
+  std::mt19937_64 g(13);
+  const std::size_t n = 101;
+  std::vector<qc::Quat<T>> p(n), q(n), out(n), fm(n);
+  std::vector<qc::Mat3<T>> m(n);
+  for (std::size_t i = 0; i < n; ++i) p[i] = random_quat<T>(g), q[i] = random_quat<T>(g), m[i] = qc::to_matrix(p[i]);
+  q[7].w = std::numeric_limits<T>::infinity();
+  const auto v = random_vecs<T>(g, n);
+  std::vector<qc::Vec3<T>> rv(n);
+  qc::rotate_batch(std::span<const qc::Quat<T>>(q), std::span<const qc::Vec3<T>>(v), std::span<qc::Vec3<T>>(rv));
+  qc::mul_batch(std::span<const qc::Quat<T>>(p), std::span<const qc::Quat<T>>(q), std::span<qc::Quat<T>>(out));
+  qc::from_matrix_batch(std::span<const qc::Mat3<T>>(m), std::span<qc::Quat<T>>(fm));
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_TRUE(same_bits(rv[i], qc::rotate(q[i], v[i]))) << i;
+    const auto e = qc::mul(p[i], q[i]);
+    EXPECT_TRUE(same_bits(out[i].x, e.x) && same_bits(out[i].y, e.y) && same_bits(out[i].z, e.z) &&
+                same_bits(out[i].w, e.w))
+        << i;
+    const auto f = qc::from_matrix(m[i]);
+    EXPECT_TRUE(same_bits(fm[i].x, f.x) && same_bits(fm[i].w, f.w)) << i;
+  }
+  EXPECT_TRUE(all_nan(rv[7]));
+  // Mismatched sizes: the common prefix only, nothing written past it.
+  std::vector<qc::Quat<T>> shortp(p.begin(), p.begin() + 5), out2(n, qc::Quat<T>{T(9), T(9), T(9), T(9)});
+  qc::mul_batch(std::span<const qc::Quat<T>>(shortp), std::span<const qc::Quat<T>>(q), std::span<qc::Quat<T>>(out2));
+  EXPECT_EQ(out2[5].x, T(9));
+  EXPECT_TRUE(same_bits(out2[4].w, qc::mul(p[4], q[4]).w));
+}
+
+}  // namespace
