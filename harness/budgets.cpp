@@ -157,8 +157,8 @@ std::optional<DerivedBound> derived_bound(const Subject& s, const Entry& e, Inpu
       // the 1-ulp target of every other to_euler cell.
       return DerivedBound{1.0, "bound: the 1-ulp target of every to_euler cell (three rounded angles)"};
     case Op::norm:
-      if (s.precision == Precision::f64) return std::nullopt;  // correctly rounded (detail::norm_round)
-      break;
+    case Op::dot:
+      return std::nullopt;  // correctly rounded (detail::norm_round, detail::round_exact_sum)
     default: break;
   }
   if (s.precision == Precision::f64)

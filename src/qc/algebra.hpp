@@ -33,21 +33,21 @@ inline Quat<T> conjugate(const Quat<T>& q) {
 }
 
 namespace detail {
-// Slow path of dot: the exact sum of the four exact products, rounded to W
-// (relative error a few 2^-digits(W)) and then to T.
+// Slow path of dot: the exact sum of the four exact products, correctly
+// rounded to T (detail::round_exact_sum).
 template <class T>
 [[gnu::noinline]] inline T dot_exact(const Quat<T>& p, const Quat<T>& q) {
   using W = wide_t<T>;
   if constexpr (std::numeric_limits<W>::digits >= 2 * std::numeric_limits<T>::digits) {
     const W t[4] = {W(p.x) * W(q.x), W(p.y) * W(q.y), W(p.z) * W(q.z), W(p.w) * W(q.w)};  // exact
-    return T(exact_sum(t));
+    return round_exact_sum<T>(t);
   } else if constexpr (wide_two_product<T>) {
     W t[8];
     two_product_w(p.x, q.x, t[0], t[1]);
     two_product_w(p.y, q.y, t[2], t[3]);
     two_product_w(p.z, q.z, t[4], t[5]);
     two_product_w(p.w, q.w, t[6], t[7]);
-    return T(exact_sum(t));
+    return round_exact_sum<T>(t);
   } else {
     // No wide type (long double == double): compensated in W only.
     return T(W(p.x) * W(q.x) + W(p.y) * W(q.y) + W(p.z) * W(q.z) + W(p.w) * W(q.w));
@@ -61,9 +61,8 @@ template <class T>
 inline constexpr wide_t<T> dot_err = wide_t<T>(4) * std::numeric_limits<wide_t<T>>::epsilon();
 }  // namespace detail
 
-// 4-D dot product, correctly rounded to T (up to the last-bit rounding of the
-// wide exact sum in the rare slow path: <= 0.5 + 2^-11 ulp) for all finite
-// inputs, including cancellation and subnormal results. Fast path: the sum of
+// 4-D dot product, correctly rounded to T for all finite inputs, including
+// cancellation and subnormal results. Fast path: the sum of
 // products in wide_t<T> with a rigorous error bound; if rounding s - err and
 // s + err to T gives the same value, that is the correctly rounded result
 // (Ziv's test; fails only when p.q is within err of a rounding boundary, i.e.

@@ -201,16 +201,15 @@ inline void two_sum(W a, W b, W& s, W& e) {
   e = (a - (s - bb)) + (b - bb);
 }
 
-// The sum of N values exact in W, rounded to W with a relative error of a few
-// units of W's last place whatever the cancellation: Shewchuk's grow-expansion
-// (with zero elimination) forms a nonoverlapping expansion of the exact sum,
-// whose components are then added from the smallest. (No overflow: the terms
-// must be far enough below W's max, e.g. products of T values.)
+// Nonoverlapping expansion of the exact sum of N values exact in W
+// (Shewchuk's grow-expansion with zero elimination): h[0..m) in increasing
+// magnitude, sum(h) == sum(t) exactly, so the sign of the sum is the sign of
+// h[m-1]. (No overflow: the terms must be far enough below W's max, e.g.
+// products of T values.)
 template <class W, std::size_t N>
-inline W exact_sum(const W (&t)[N]) {
-  W h[N];
+inline std::size_t grow_expansion(const W (&t)[N], W (&h)[N + 1], std::size_t n = N) {
   std::size_t m = 0;
-  for (std::size_t j = 0; j < N; ++j) {
+  for (std::size_t j = 0; j < n; ++j) {
     W q = t[j];
     std::size_t k = 0;
     for (std::size_t i = 0; i < m; ++i) {
@@ -222,9 +221,55 @@ inline W exact_sum(const W (&t)[N]) {
     if (q != W(0)) h[k++] = q;
     m = k;
   }
+  return m;
+}
+
+// The exact sum rounded to W with a relative error of a few units of W's last
+// place whatever the cancellation: the expansion's components added from the
+// smallest.
+template <class W, std::size_t N>
+inline W exact_sum(const W (&t)[N]) {
+  W h[N + 1];
+  const std::size_t m = grow_expansion(t, h);
   W r = W(0);
   for (std::size_t i = 0; i < m; ++i) r += h[i];
   return r;
+}
+
+// Sign (-1, 0, 1) of sum(t) - x, exactly.
+template <class W, std::size_t N>
+inline int sign_of_sum_minus(const W (&t)[N], W x) {
+  W u[N + 1];
+  for (std::size_t i = 0; i < N; ++i) u[i] = t[i];
+  u[N] = -x;
+  W h[N + 2];
+  const std::size_t m = grow_expansion(u, h);
+  return m == 0 ? 0 : (h[m - 1] > W(0) ? 1 : -1);
+}
+
+// The exact sum of N values exact in W, correctly rounded to T (ties to even),
+// subnormal results included. Rounding the W approximation to T can be wrong
+// when the exact sum lies within a few W ulps of a midpoint between two T
+// values: rounding twice (e.g. the float dot 2^-150-ish below a subnormal
+// midpoint, found by the fuzzer). So the candidate c = T(exact_sum) is checked:
+// the exact sum lies within about half an ulp of T of c, so the answer is c or
+// its neighbour n toward the sum, decided by the exact sign of sum - midpoint
+// (the midpoint of two T values is exact in W: digits(W) > digits(T)).
+template <class T, class W, std::size_t N>
+inline T round_exact_sum(const W (&t)[N]) {
+  const T c = T(exact_sum(t));
+  if (!(std::abs(c) <= std::numeric_limits<T>::max())) return c;  // overflow: +-Inf is the answer
+  const int d = sign_of_sum_minus(t, W(c));
+  if (d == 0) return c;
+  const T n = std::nextafter(c, d > 0 ? std::numeric_limits<T>::infinity() : -std::numeric_limits<T>::infinity());
+  if (!(std::abs(n) <= std::numeric_limits<T>::max())) return c;
+  const W mid = (W(c) + W(n)) / W(2);
+  const int e = sign_of_sum_minus(t, mid);
+  if (e == 0) {  // exact tie: the one with an even last significand bit
+    const int ex = std::max(std::ilogb(c == T(0) ? n : c), std::numeric_limits<T>::min_exponent - 1);
+    return std::fmod(std::ldexp(c, std::numeric_limits<T>::digits - 1 - ex), T(2)) == T(0) ? c : n;
+  }
+  return e == d ? n : c;
 }
 
 template <class T>

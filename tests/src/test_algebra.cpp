@@ -141,6 +141,23 @@ TEST(AlgebraDot, CancellationFindings) {
             -0x1p-104 + 0x1p-1074);
 }
 
+// dot whose exact value lies just inside a subnormal rounding midpoint, by less
+// than the wide type resolves (fuzz finding algebra/dot-qc-float-subnormal-
+// midpoint-4e6e92b9): rounding the wide sum to T would round twice and land on
+// the even neighbour; detail::round_exact_sum decides from the exact expansion.
+TEST(AlgebraDot, SubnormalMidpointCorrectlyRounded) {
+  // float: -0x1.fep-143 (a midpoint of float subnormals) + 2^-63 * 2^-134 (lost in double).
+  EXPECT_EQ(qc::dot(qc::Quat<float>{0x1.0004p-63f, 0, 0, -0x1.fep-142f}, qc::Quat<float>{0x1.00fep-134f, 0.5f, 0, 0.5f}),
+            -0x1.fcp-143f);
+  // double: -(2^-1060 - 2^-1075) (a midpoint of double subnormals) + 2^-1130
+  // (below long double's resolution there): toward zero, to the odd neighbour.
+  const double w = -(1 - 0x1p-15) * 0x1p-1059;
+  EXPECT_EQ(qc::dot(qc::Quat<double>{0x1p-565, 0, 0, w}, qc::Quat<double>{0x1p-565, 0, 0, 0.5}), -(0x1p-1060 - 0x1p-1074));
+  EXPECT_EQ(qc::dot(qc::Quat<double>{-0x1p-565, 0, 0, w}, qc::Quat<double>{0x1p-565, 0, 0, 0.5}), -0x1p-1060);
+  // An exact tie goes to even.
+  EXPECT_EQ(qc::dot(qc::Quat<double>{0, 0, 0, w}, qc::Quat<double>{0, 0, 0, 0.5}), -0x1p-1060);
+}
+
 // norm with a subnormal result just above a rounding midpoint (fuzz finding
 // norm/crash-11fcd3f1): correctly rounded (was 1 ulp: long double then double).
 TEST(AlgebraNorm, SubnormalResultCorrectlyRounded) {
