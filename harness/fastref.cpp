@@ -21,9 +21,9 @@
 //                 TwoSum errors accumulated by TwoSum again into ch, their
 //                 errors summed plainly into cl. s + ch + (exact sum of the
 //                 second-level errors) is the exact sum; the only inexact
-//                 step is cl, bounded by 2 (m + 1) u sum|e2| (m = number of
-//                 nonzero second-level errors, 0 for most sums: then the
-//                 sum is exact), plus the final renormalisation's dropped
+//                 step is cl, bounded by 2 m u sum|e2| (m = number of
+//                 nonzero second-level errors; at most 1 for most sums: then
+//                 the sum is exact), plus the final renormalisation's dropped
 //                 bit |b.l|, known exactly.
 //   mul_dd_d      DWTimesFP1 (Joldes, Muller, Popescu, "Tight and rigorous
 //                 error bounds for basic building blocks of double-word
@@ -231,11 +231,30 @@ struct Acc {
     if (a == 0 || b == 0) return;
     add(two_prod(a, b));
   }
+  // As prod, for operands that may be lo parts (arbitrarily small): a
+  // product below 2^-900 may lose its error term, so the sum is then not
+  // claimed exact.
+  bool lossy = false;
+  void prod_checked(double a, double b) {
+    if (a == 0 || b == 0) return;
+    const DD p = two_prod(a, b);
+    lossy = lossy || std::fabs(p.h) < 0x1p-900;
+    add(p);
+  }
+  // Whether the sum is exactly zero (false when unknown).
+  bool exactly_zero() const {
+    const Comp c = get();
+    return !lossy && c.err == 0 && c.v.h == 0;
+  }
   QC_FASTREF_INLINE Comp get() const {
-    const DD a = two_sum(s, ch);
-    const DD b = two_sum(a.l, cl);
+    // (the two small levels first: then any sum that fits in a double-double
+    // comes out exact, with b.l == 0)
+    const DD c = two_sum(ch, cl);
+    const DD a = two_sum(s, c.h);
+    const DD b = two_sum(a.l, c.l);
     const DD r = two_sum(a.h, b.h);
-    const double e = std::fabs(b.l) + (m > 0 ? 2.0 * (m + 1) * u * ae : 0.0);
+    // cl = fl(sum of m terms): exact for m <= 1, else within gamma_(m-1) sum|e2|.
+    const double e = std::fabs(b.l) + (m > 1 ? 2.0 * m * u * ae : 0.0);
     return {r, e};
   }
 };
@@ -263,6 +282,36 @@ bool in_range(const Values& in, int n) {
   return true;
 }
 
+// The ops that are one correctly rounded sum of products at 128 bits (mul,
+// dot): MPFR holds v = RN_128(x), x the exact value, and returns hi =
+// RN_53(v), lo = v - hi. With y = h + l within E of x: the 128-bit quantum
+// of x is g (h is a multiple of it), so v = h + k g with k = RN_int(l / g)
+// (ties to even: h / g is even) whenever every value within E of l rounds to
+// the same multiple of g; then hi = h as long as |k g| is below half an ulp
+// of h on its side. Sets v.l = k g (MPFR's lo, bit for bit); false (decline)
+// when any of this is not certain.
+bool round_lo_128(DD& v, double E) {
+  const double a = std::fabs(v.h);
+  if (!(a >= 0x1p-800 && a <= 0x1p900)) return false;
+  const std::uint64_t ab = std::bit_cast<std::uint64_t>(a);
+  const double p2 = std::bit_cast<double>(ab & 0x7ff0000000000000ull);  // 2^e, e = exponent of h
+  const bool pow2 = (ab & 0x000fffffffffffffull) == 0;
+  if (pow2 && E > 0 && std::fabs(v.l) <= E) return false;  // x may lie in either binade
+  const bool down = pow2 && (v.h > 0) != (v.l > 0) && v.l != 0;  // x in the binade below h's
+  const double g = p2 * (down ? 0x1p-128 : 0x1p-127);            // 128-bit quantum of x
+  const double t = v.l / g;                                       // exact: a power-of-two scaling
+  const double k = std::nearbyint(t);
+  if (E > 0 && !(std::fabs(t - k) + E / g < 0.5)) return false;
+  const double l = k * g;
+  const double half = p2 * (down ? 0x1p-54 : 0x1p-53);  // half an ulp of h on l's side
+  // |l| == half: a tie in MPFR's value; fine when it is the exact value's own
+  // (l unchanged: h is then the even neighbour, by TwoSum, as MPFR's rounding
+  // picks), not one made by the 128-bit rounding.
+  if (!(std::fabs(l) < half) && !(std::fabs(l) == half && l == v.l)) return false;
+  v.l = l;
+  return true;
+}
+
 // Output of one result group (a quaternion, a vector, a matrix column, a
 // scalar): components with their fast error bounds, then certified together.
 struct Group {
@@ -270,6 +319,7 @@ struct Group {
   DD v[cap];
   double err[cap] = {};
   bool exact_zero[cap] = {};  // the component is exactly 0 and so is MPFR's
+  bool exact[cap] = {};       // the component is exactly the double v.h, and MPFR's value is too (lo = 0)
   int n = 0;
   void put(Comp c, bool zero_is_exact = true) {
     v[n] = c.v;
@@ -277,20 +327,40 @@ struct Group {
     exact_zero[n] = zero_is_exact && c.v.h == 0 && c.err == 0;
     ++n;
   }
+  double norm() const {
+    double ss = 0;
+    for (int i = 0; i < n; ++i) ss += v[i].h * v[i].h;
+    return std::sqrt(ss);
+  }
+  // Whether MPFR's value of component i may be exactly the double v.h (then
+  // its lo is 0): |l| within the fast error plus MPFR's own (compound ops).
+  // The caller proves it exact (set_exact) or declines: a lo of 0 must not
+  // come out as a tiny number, nor the reverse.
+  bool may_be_double(int i, double gnorm) const {
+    return !exact_zero[i] && std::fabs(v[i].l) <= (err[i] + mpfr_compound * gnorm) * slack;
+  }
+  void set_exact(int i) {
+    v[i].l = 0;
+    err[i] = 0;
+    exact[i] = true;
+  }
   // compound: MPFR's error is mpfr_compound x the group norm; else the op is
   // one correctly rounded sum at 128 bits (mpfr_sop x |component|, or none
   // when the exact value fits in 128 bits).
-  bool certify(bool compound) const {
-    double ss = 0;
-    for (int i = 0; i < n; ++i) ss += v[i].h * v[i].h;
-    const double norm = std::sqrt(ss);
+  bool certify(bool compound) {
+    const double norm = this->norm();
     for (int i = 0; i < n; ++i) {
-      if (exact_zero[i]) continue;
+      if (exact_zero[i] || exact[i]) continue;
       if (err[i] > accept * norm) return false;
-      double E = err[i];
-      if (compound) E += mpfr_compound * norm;
-      else if (!(err[i] == 0 && fits_128(v[i]))) E += mpfr_sop * std::fabs(v[i].h);
-      if (v[i].h == 0 && E > 0) return false;
+      if (!compound && err[i] == 0) {  // exact: MPFR's 128-bit rounding reproduced bit for bit
+        if (!round_lo_128(v[i], 0)) return false;
+        continue;
+      }
+      const double E = err[i] + (compound ? mpfr_compound * norm : mpfr_sop * std::fabs(v[i].h));
+      if (v[i].h == 0) return false;
+      // MPFR's lo may be exactly 0 (its value a double): decline rather than
+      // answer a tiny lo (compound ops prove or decline this before).
+      if (!compound && std::fabs(v[i].l) <= E * slack) return false;
       if (!certain(v[i], E)) return false;
     }
     return true;
@@ -370,6 +440,15 @@ std::optional<RefResult> f_inverse(const Values& in) {
     const DD y = mul_dd_d(inv, i < 3 ? -in[i] : in[i]);
     g.put({y, std::fabs(y.h) * rel});
   }
+  // Exactly a double (MPFR: n exact at 128 bits, one division): lo = 0.
+  const double gn = g.norm();
+  for (int i = 0; i < 4; ++i)
+    if (g.may_be_double(i, gn)) {
+      Acc r;
+      r.prod_checked(g.v[i].h, n.v.h), r.prod_checked(g.v[i].h, n.v.l), r.add(i < 3 ? in[i] : -in[i]);
+      if (!(n.err == 0 && fits_128(n.v) && r.exactly_zero())) return std::nullopt;
+      g.set_exact(i);
+    }
   if (!g.certify(true)) return std::nullopt;
   Builder b{make(4)};
   b.store(g, seq);
@@ -384,6 +463,12 @@ std::optional<RefResult> f_norm(const Values& in) {
   } else {
     const DD r = sqrt_dd(n.v);
     g.put({r, std::fabs(r.h) * (4 * uu + 0.5 * n.err / n.v.h) * slack});
+    if (g.may_be_double(0, g.norm())) {  // sqrt exactly a double?
+      Acc e;
+      e.prod_checked(r.h, r.h), e.add(-n.v.h), e.add(-n.v.l);
+      if (!(n.err == 0 && fits_128(n.v) && e.exactly_zero())) return std::nullopt;
+      g.set_exact(0);
+    }
   }
   if (!g.certify(true)) return std::nullopt;
   Builder b{make(1)};
@@ -401,6 +486,18 @@ std::optional<RefResult> f_normalize(const Values& in) {
     const DD y = mul_dd_d(inv, in[i]);
     g.put({y, std::fabs(y.h) * rel});
   }
+  // Exactly a double: h^2 n == q_i^2 (then sqrt(n) is dyadic of <= 65 bits:
+  // MPFR's sqrt and division are exact too).
+  const double gn = g.norm();
+  for (int i = 0; i < 4; ++i)
+    if (g.may_be_double(i, gn)) {
+      const DD p = two_prod(g.v[i].h, g.v[i].h);
+      Acc e;
+      e.prod_checked(p.h, n.v.h), e.prod_checked(p.h, n.v.l), e.prod_checked(p.l, n.v.h), e.prod_checked(p.l, n.v.l);
+      e.prod_checked(-in[i], in[i]);
+      if (!(n.err == 0 && fits_128(n.v) && e.exactly_zero())) return std::nullopt;
+      g.set_exact(i);
+    }
   if (!g.certify(true)) return std::nullopt;
   Builder b{make(4)};
   b.store(g, seq);
@@ -460,6 +557,7 @@ std::optional<RefResult> f_to_matrix(const Values& in, bool four) {
   const DD inv = div_dd({1.0, 0.0}, nm.n.v);
   const double rel = (24 * uu + nm.n.err / nm.n.v.h) * slack;
   const int w = four ? 4 : 3;
+  const bool chain = nm.n.err == 0 && fits_128(nm.n.v);
   Builder b{make(w * w)};
   for (int c = 0; c < 3; ++c) {
     Group g;
@@ -468,6 +566,16 @@ std::optional<RefResult> f_to_matrix(const Values& in, bool four) {
       g.put(divide(nm.N[3 * row + c], inv, rel));
       idx[row] = row * w + c;
     }
+    // Exactly a double (MPFR: N and n exact at 128 bits, one division)?
+    const double gn = g.norm();
+    for (int row = 0; row < 3; ++row)
+      if (g.may_be_double(row, gn)) {
+        const Comp& N = nm.N[3 * row + c];
+        Acc e;
+        e.prod_checked(g.v[row].h, nm.n.v.h), e.prod_checked(g.v[row].h, nm.n.v.l), e.add(-N.v.h), e.add(-N.v.l);
+        if (!(chain && N.err == 0 && fits_128(N.v) && e.exactly_zero())) return std::nullopt;
+        g.set_exact(row);
+      }
     if (four) g.put({{0.0, 0.0}, 0.0}), idx[3] = 12 + c;
     if (!g.certify(true)) return std::nullopt;
     b.store(g, idx);
@@ -503,6 +611,7 @@ std::optional<RefResult> f_rotate(const double* q, const double* v) {
   const DD inv = div_dd({1.0, 0.0}, n.v);
   const double rel = (24 * uu + n.err / n.v.h) * slack;
   auto exact128 = [](const Comp& k) { return k.err == 0 && fits_128(k.v); };
+  bool chain[3] = {};
   Group g;
   for (int i = 0; i < 3; ++i) {
     const DD t0 = mul_dd_d(a.v, v[i]), t1 = mul_dd_d(b.v, uq[i]), t2 = mul_dd_d(c[i].v, w2);
@@ -514,7 +623,24 @@ std::optional<RefResult> f_rotate(const double* q, const double* v) {
              (a.err * std::fabs(v[i]) + b.err * std::fabs(uq[i]) + c[i].err * std::fabs(w2)) * slack;
     const bool mpfr_exact = (v[i] == 0 || exact128(a)) && (uq[i] == 0 || exact128(b)) && (w == 0 || exact128(c[i]));
     g.put(divide(N, inv, rel), mpfr_exact);
+    chain[i] = mpfr_exact && exact128(n);
   }
+  // Exactly a double? Only when MPFR's a, b, c, its numerator and n are
+  // exact at 128 bits and h n == the exact numerator; else decline.
+  const double gn = g.norm();
+  for (int i = 0; i < 3; ++i)
+    if (g.may_be_double(i, gn)) {
+      if (!chain[i]) return std::nullopt;
+      Acc x;
+      x.prod_checked(a.v.h, v[i]), x.prod_checked(a.v.l, v[i]), x.prod_checked(b.v.h, uq[i]), x.prod_checked(b.v.l, uq[i]);
+      x.prod_checked(c[i].v.h, w2), x.prod_checked(c[i].v.l, w2);
+      const Comp NX = x.get();
+      if (x.lossy || NX.err != 0 || !fits_128(NX.v)) return std::nullopt;
+      Acc e;
+      e.prod_checked(g.v[i].h, n.v.h), e.prod_checked(g.v[i].h, n.v.l), e.add(-NX.v.h), e.add(-NX.v.l);
+      if (!e.exactly_zero()) return std::nullopt;
+      g.set_exact(i);
+    }
   if (!g.certify(true)) return std::nullopt;
   Builder bl{make(3)};
   bl.store(g, seq);
@@ -566,6 +692,29 @@ std::optional<RefResult> f_nlerp(const Values& in) {
   for (int i = 0; i < 4; ++i) {
     const DD y = mul_dd(s[i].v, inv);
     g.put({y, std::fabs(y.h) * rel + s[i].err * std::fabs(inv.h) * slack});
+  }
+  // Exactly a double: MPFR's blend s (one rounding each) and |s|^2 exact at
+  // 128 bits, and h^2 |s|^2 == s_i^2 (sqrt and division then exact as well).
+  const double gn = g.norm();
+  bool any = false;
+  for (int i = 0; i < 4; ++i) any = any || g.may_be_double(i, gn);
+  if (any) {
+    for (int j = 0; j < 4; ++j)
+      if (s[j].err != 0 || !fits_128(s[j].v)) return std::nullopt;
+    Acc nx;
+    for (int j = 0; j < 4; ++j)
+      nx.prod_checked(s[j].v.h, s[j].v.h), nx.prod_checked(2 * s[j].v.h, s[j].v.l), nx.prod_checked(s[j].v.l, s[j].v.l);
+    const Comp N2 = nx.get();
+    if (nx.lossy || N2.err != 0 || !fits_128(N2.v)) return std::nullopt;
+    for (int i = 0; i < 4; ++i)
+      if (g.may_be_double(i, gn)) {
+        const DD p = two_prod(g.v[i].h, g.v[i].h);
+        Acc e;
+        e.prod_checked(p.h, N2.v.h), e.prod_checked(p.h, N2.v.l), e.prod_checked(p.l, N2.v.h), e.prod_checked(p.l, N2.v.l);
+        e.prod_checked(-s[i].v.h, s[i].v.h), e.prod_checked(-2 * s[i].v.h, s[i].v.l), e.prod_checked(-s[i].v.l, s[i].v.l);
+        if (!e.exactly_zero()) return std::nullopt;
+        g.set_exact(i);
+      }
   }
   if (!g.certify(true)) return std::nullopt;
   Builder b{make(4)};

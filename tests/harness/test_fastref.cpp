@@ -218,7 +218,7 @@ std::vector<Call> edge_calls(Op op, Rng& r) {
 }
 
 struct Tally {
-  std::uint64_t checked = 0, fast = 0, hi_mismatch = 0, kernel_mismatch = 0;
+  std::uint64_t checked = 0, fast = 0, hi_mismatch = 0, kernel_mismatch = 0, lo_not_zero = 0, lo_differs = 0;
   double worst_mpfr = 0, worst_truth = 0, worst_metric = 0;
   std::map<std::string, std::pair<std::uint64_t, std::uint64_t>> per_class;  // class -> (inputs, fell back)
 };
@@ -252,8 +252,18 @@ void check_one(const Call& c, Precision p, const std::string& cls, Tally& t, boo
   const Verdict v = compare(c.op, *f, m);
   EXPECT_TRUE(v.ok) << spec(c.op).name << " " << cls << ": " << v.why << " inputs " << describe_inputs(c);
   t.worst_mpfr = std::max(t.worst_mpfr, v.worst);
-  for (int i = 0; i < m.hi.n; ++i)
+  for (int i = 0; i < m.hi.n; ++i) {
     if (m.status == Status::ok && f->hi[i] != m.hi[i]) ++t.hi_mismatch;
+    // MPFR's value exactly a double (lo == 0): the fast path knows it too
+    // (else a metric of an exact answer would read tiny instead of 0).
+    if (m.status == Status::ok && m.lo[i] == 0 && f->lo[i] != 0) {
+      ++t.lo_not_zero;
+      ADD_FAILURE() << spec(c.op).name << " " << cls << ": MPFR lo 0, fast lo " << f->lo[i] << " at " << i << " inputs " << describe_inputs(c);
+    }
+    if (m.status == Status::ok && std::bit_cast<std::uint64_t>(m.lo[i]) != std::bit_cast<std::uint64_t>(f->lo[i]) &&
+        !(m.lo[i] == 0 && f->lo[i] == 0))
+      ++t.lo_differs;
+  }
   if (truth) {
     const double te = truth_error(c, *f);
     EXPECT_LE(te, 0x1p-100) << spec(c.op).name << " " << cls << " vs 256-bit truth, inputs " << describe_inputs(c);
@@ -309,6 +319,8 @@ TEST_P(FastRef, AgreesWithMpfr) {
   std::printf("[fastref] %-10s inputs %7llu  fast %7llu  fell back %.4f%%  worst vs MPFR-128 2^%.1f  vs 256-bit 2^%.1f  metric diff %.2g ulp\n",
               std::string(spec(op).name).c_str(), static_cast<unsigned long long>(t.checked), static_cast<unsigned long long>(t.fast),
               100.0 * static_cast<double>(t.checked - t.fast) / static_cast<double>(t.checked), lg(t.worst_mpfr), lg(t.worst_truth), t.worst_metric);
+  std::printf("[fastref] %-10s hi identical to MPFR in every component; lo identical in %.2f%% of components\n",
+              std::string(spec(op).name).c_str(), 100.0 - 100.0 * static_cast<double>(t.lo_differs) / static_cast<double>(std::max<std::uint64_t>(1, t.fast * static_cast<std::uint64_t>(width(spec(op).result)))));
   std::string fb;
   for (const auto& [cls, n] : t.per_class)
     if (n.second) fb += " " + cls + " " + std::to_string(100.0 * static_cast<double>(n.second) / static_cast<double>(n.first)).substr(0, 5) + "%";
