@@ -1,6 +1,7 @@
 #include "harness/shrink.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -122,6 +123,60 @@ std::optional<Call> zero_keeping_norm(const Call& call, int at, int i, Precision
   return c;
 }
 
+// The unit quaternion of a (near-)rotation matrix, Shepperd's method in long
+// double, for M v = rotate(q, v) (row-major M).
+std::array<long double, 4> quat_of_matrix(const Values& m) {
+  using L = long double;
+  auto at = [&](int r, int c) { return static_cast<L>(m[3 * r + c]); };
+  const L tr = at(0, 0) + at(1, 1) + at(2, 2);
+  std::array<L, 4> q{};  // x y z w
+  if (tr >= at(0, 0) && tr >= at(1, 1) && tr >= at(2, 2)) {
+    const L w = std::sqrt(std::max(L(0), 1 + tr)) / 2;
+    q = {(at(2, 1) - at(1, 2)) / (4 * w), (at(0, 2) - at(2, 0)) / (4 * w), (at(1, 0) - at(0, 1)) / (4 * w), w};
+  } else if (at(0, 0) >= at(1, 1) && at(0, 0) >= at(2, 2)) {
+    const L x = std::sqrt(std::max(L(0), 1 + at(0, 0) - at(1, 1) - at(2, 2))) / 2;
+    q = {x, (at(0, 1) + at(1, 0)) / (4 * x), (at(0, 2) + at(2, 0)) / (4 * x), (at(2, 1) - at(1, 2)) / (4 * x)};
+  } else if (at(1, 1) >= at(2, 2)) {
+    const L y = std::sqrt(std::max(L(0), 1 - at(0, 0) + at(1, 1) - at(2, 2))) / 2;
+    q = {(at(0, 1) + at(1, 0)) / (4 * y), y, (at(1, 2) + at(2, 1)) / (4 * y), (at(0, 2) - at(2, 0)) / (4 * y)};
+  } else {
+    const L z = std::sqrt(std::max(L(0), 1 - at(0, 0) - at(1, 1) + at(2, 2))) / 2;
+    q = {(at(0, 2) + at(2, 0)) / (4 * z), (at(1, 2) + at(2, 1)) / (4 * z), z, (at(1, 0) - at(0, 1)) / (4 * z)};
+  }
+  return q;
+}
+
+// The rotation matrix of q / |q|, rounded to p (nullopt for q = 0).
+std::optional<Values> matrix_of_quat(const Values& qv, Precision p) {
+  using L = long double;
+  L x = qv[0], y = qv[1], z = qv[2], w = qv[3];
+  const L n = std::sqrt(x * x + y * y + z * z + w * w);
+  if (!(n > 0) || !std::isfinite(static_cast<double>(n))) return std::nullopt;
+  x /= n, y /= n, z /= n, w /= n;
+  const L m[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - z * w),     2 * (x * z + y * w),
+                  2 * (x * y + z * w),     1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+                  2 * (x * z - y * w),     2 * (y * z + x * w),     1 - 2 * (x * x + y * y)};
+  Values out;
+  for (L e : m) out.push(round_to_target(static_cast<double>(e), p));
+  return out;
+}
+
+// Rotation matrices of simpler quaternions: a rotation input moves as a
+// rotation (zeroing one entry of a rotation matrix leaves the rotations).
+void rotation_matrix_candidates(const Call& call, Precision p, std::vector<Call>& out) {
+  const auto q = quat_of_matrix(call.in);
+  Call qc{Op::normalize, {}, {}};
+  for (long double c : q) qc.in.push(round_to_target(static_cast<double>(c), p));
+  const Simplicity here = simplicity(call, p);
+  for (const Call& q2 : shrink_candidates(qc, p)) {
+    const auto m = matrix_of_quat(q2.in, p);
+    if (!m) continue;
+    Call c = call;
+    c.in = *m;
+    if (simplicity(c, p) < here) out.push_back(c);
+  }
+}
+
 }  // namespace
 
 InputRole input_role(Op op, int component) {
@@ -133,6 +188,26 @@ InputRole input_role(Op op, int component) {
     case Op::slerp: return component == 8 ? InputRole::t : InputRole::value;
     default: return InputRole::value;
   }
+}
+
+bool rotation_inputs(const Call& call, Precision p) {
+  const double tol = 64 * (p == Precision::f32 ? 0x1p-23 : 0x1p-52);
+  for (int j = 0; j < 3; ++j) {
+    const int at = quat_offset(call.op, j);
+    if (at < 0) break;
+    long double n = 0;
+    for (int i = at; i < at + 4; ++i) n += static_cast<long double>(call.in[i]) * call.in[i];
+    if (!(std::fabs(std::sqrt(static_cast<double>(n)) - 1) <= tol)) return false;
+  }
+  if (call.op == Op::from_matrix) {
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        long double d = 0;
+        for (int k = 0; k < 3; ++k) d += static_cast<long double>(call.in[k * 3 + i]) * call.in[k * 3 + j];
+        if (!(std::fabs(static_cast<double>(d) - (i == j ? 1.0 : 0.0)) <= tol)) return false;
+      }
+  }
+  return true;
 }
 
 Simplicity simplicity(double x, InputRole role, Precision p) {
@@ -169,6 +244,8 @@ std::vector<Call> shrink_candidates(const Call& call, Precision p) {
     c.in[i] = v;
     out.push_back(c);
   };
+  // 0. a rotation matrix input: the matrix of a simpler quaternion
+  if (call.op == Op::from_matrix && rotation_inputs(call, p)) rotation_matrix_candidates(call, p, out);
   // 1. a component set to 0; in a quaternion argument, also with the others
   //    rescaled to keep the norm (a unit input stays unit within rounding, so
   //    a failure that needs rotation inputs survives)

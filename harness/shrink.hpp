@@ -48,11 +48,24 @@ Simplicity simplicity(const Call& call, Precision p);
 
 // Simpler calls, most preferred first: each differs from `call` in one
 // component, set (in this order of groups, each over every component) to
-//   0; a round value (+-1, a small integer, a power of two; for angles k*pi/2
-//   and multiples of 2^-j; for t 1/2 and multiples of 2^-j), simplest first;
-//   its rounding to fewer significand bits (1, 2, 4, 8, 12, ...); its absolute value.
+//   0 (in a quaternion argument also: 0 with the other three rescaled to
+//   keep the norm); a round value (+-1, a small integer, a power of two; for
+//   angles k*pi/2 and multiples of 2^-j; for t 1/2 and multiples of 2^-j),
+//   simplest first; its rounding to fewer significand bits (1, 2, 4, 8, 12,
+//   ...); its absolute value.
+// A from_matrix input that is a rotation comes first as the rotation matrices
+// of the shrink candidates of its quaternion (a rotation stays a rotation).
 // Every candidate is exact in p and strictly simpler than `call`.
 std::vector<Call> shrink_candidates(const Call& call, Precision p);
+
+// Whether a call's inputs are rotations: every quaternion argument unit within
+// 64 eps of p, and a from_matrix matrix orthonormal (|M^T M - I| entries)
+// within 64 eps. Shrinking a failure found on
+// rotation inputs in a class that promises them (not drifted, scaled,
+// non_orthonormal, adversarial) keeps them rotations, so the simpler input is
+// still judged fairly against that class's budget: the zero-and-rescale
+// candidates of quaternion arguments are what lets it move.
+bool rotation_inputs(const Call& call, Precision p);
 
 struct ShrinkStats {
   int steps = 0;        // accepted candidates

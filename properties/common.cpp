@@ -49,9 +49,12 @@ bool same_inputs(const Call& a, const Call& b) {
 
 // Simpler draws, most preferred first: the double input replaced by the float
 // one; both inputs replaced by one shrink candidate of the float input (exact
-// in both precisions, so every subject sees the same value); the double input
-// alone replaced by a shrink candidate of its own (a failure only double
-// subjects show). Each candidate strictly lowers the summed Simplicity of the
+// in both precisions, so every subject sees the same value); the float input
+// alone replaced by it (where the joint one is not admissible, a float-rounded
+// unit quaternion not being unit for a double subject, or where the double
+// input must stay to fail); the double input alone replaced by a shrink
+// candidate of its own (a failure only double subjects show). Rotation inputs of a class that promises them stay
+// rotations (harness::rotation_inputs). Each candidate strictly lowers the summed Simplicity of the
 // two inputs, so RapidCheck's shrinking terminates; the list starts where the
 // previous accepted candidate stood (as harness::shrink does), and `used`
 // counts the candidates RapidCheck tries against shrink_budget.
@@ -59,9 +62,13 @@ rc::Seq<Drawn> value_shrinks(const Drawn& d, const std::shared_ptr<int>& used) {
   const Call c32 = regenerate(d, d.op, Precision::f32), c64 = regenerate(d, d.op, Precision::f64);
   const Simplicity now = simplicity(c32, Precision::f32) + simplicity(c64, Precision::f64);
   const bool joint = same_inputs(c32, c64);
+  // A class that promises rotation inputs keeps them (the drawn class's budget judges the shrunk input).
+  const bool keep_rotations = !exempt_from_target(d.cls) && rotation_inputs(c32, Precision::f32) &&
+                              rotation_inputs(c64, Precision::f64);
   std::vector<Drawn> out;
   auto push = [&](const Call& a, const Call& b) {
     if (!(simplicity(a, Precision::f32) + simplicity(b, Precision::f64) < now)) return;
+    if (keep_rotations && !(rotation_inputs(a, Precision::f32) && rotation_inputs(b, Precision::f64))) return;
     Drawn n = d;
     n.shrunk = true;
     n.shrunk_f32 = a;
@@ -71,11 +78,13 @@ rc::Seq<Drawn> value_shrinks(const Drawn& d, const std::shared_ptr<int>& used) {
     out.push_back(std::move(n));
   };
   if (!joint) push(c32, c32);
-  for (const Call& x : shrink_candidates(c32, Precision::f32)) push(x, x);
+  const std::vector<Call> xs = shrink_candidates(c32, Precision::f32);
+  for (const Call& x : xs) push(x, x);
+  for (const Call& x : xs) push(x, c64);
   for (const Call& y : shrink_candidates(c64, Precision::f64)) {
     bool float_exact = true;
     for (int i = 0; i < y.in.n; ++i) float_exact = float_exact && round_to_target(y.in[i], Precision::f32) == y.in[i];
-    if (joint && float_exact) continue;  // the joint candidate above already tried it
+    if (joint && float_exact && !keep_rotations) continue;  // the joint candidate (y, y) was tried
     push(c32, y);
   }
   const std::size_t n = out.size(), first = d.shrink_cursor < n ? d.shrink_cursor : 0;

@@ -210,10 +210,10 @@ void run_cell(Cell& c, std::uint64_t seed, long cases, long only_sample) {
 }
 
 // Shrinks ex with `fails` (a sample judged as failing the same way).
-void shrink_example(const Cell& c, Example& ex, const std::function<bool(const Judged&)>& fails) {
+void shrink_example(const Cell& c, Example& ex, const std::function<bool(const Call&, const Judged&)>& fails) {
   auto still_fails = [&](const Call& call) {
     try {
-      return fails(judge(c, call));
+      return fails(call, judge(c, call));
     } catch (const std::exception&) {
       return false;
     }
@@ -235,16 +235,27 @@ void shrink_example(const Cell& c, Example& ex, const std::function<bool(const J
 
 // Shrinks what a failing cell prints: its worst sample when it exceeds the
 // budget (predicate: still measured and above the budget), and for gating
-// cells the first sample of each finding (predicate: the same finding).
+// cells the first sample of each finding (predicate: the same finding). In a
+// class that promises rotation inputs, a sample on rotations shrinks through
+// rotations only, so the cell's budget stays a fair judge of the shrunk input
+// (as the properties' shrinking does).
 void shrink_cell(Cell& c) {
+  const Precision p = c.subject->precision;
+  auto keeps = [&](const Example& ex) { return !exempt_from_target(c.cls) && rotation_inputs(ex.call, p); };
   if (c.worst.set && c.budget && c.max_ulps > *c.budget + 1e-9) {
     const double budget = *c.budget;
-    shrink_example(c, c.worst, [budget](const Judged& j) { return j.accuracy && j.m.ulps > budget + 1e-9; });
+    const bool keep = keeps(c.worst);
+    shrink_example(c, c.worst, [=](const Call& call, const Judged& j) {
+      return j.accuracy && j.m.ulps > budget + 1e-9 && (!keep || rotation_inputs(call, p));
+    });
   }
   if (c.gating)
     for (auto& [f, ex] : c.finding_example) {
       const Finding want = f;
-      shrink_example(c, ex, [want](const Judged& j) { return j.finding == want; });
+      const bool keep = keeps(ex);
+      shrink_example(c, ex, [=](const Call& call, const Judged& j) {
+        return j.finding == want && (!keep || rotation_inputs(call, p));
+      });
     }
 }
 

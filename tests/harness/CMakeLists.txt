@@ -17,7 +17,7 @@ gtest_discover_tests(qc_shrink_tests TEST_PREFIX "harness." PROPERTIES LABELS "h
 # shrink to these inputs (naive<float>: the seed's trace formula, its LERP).
 add_test(NAME harness.gate_shrinks_naive_from_matrix COMMAND ${CMAKE_COMMAND} -DEXPECT=1
   "-DCMD=$<TARGET_FILE:quatcheck>;gate;--subjects;naive<float>;--gating;naive<float>;--entries;from_matrix;--classes;half_turn;--cases;64"
-  "-DMATCH=shrunk in [0-9]+ steps.*eval       quatcheck eval 'naive<float>' from_matrix -0x1p\\+0 0x0p\\+0 0x0p\\+0 0x0p\\+0 -0x1p\\+0 0x0p\\+0 0x0p\\+0 0x0p\\+0 0x0p\\+0"
+  "-DMATCH=shrunk in [0-9]+ steps.*eval       quatcheck eval 'naive<float>' from_matrix -0x1p\\+0 0x0p\\+0 0x0p\\+0 0x0p\\+0 0x1p\\+0 0x0p\\+0 0x0p\\+0 0x0p\\+0 -0x1p\\+0"
   -P ${PROJECT_SOURCE_DIR}/properties/expect_exit.cmake)
 add_test(NAME harness.gate_shrinks_naive_nlerp COMMAND ${CMAKE_COMMAND} -DEXPECT=1
   "-DCMD=$<TARGET_FILE:quatcheck>;gate;--subjects;naive<float>;--gating;naive<float>;--entries;nlerp;--classes;near_antipodal;--cases;64"

@@ -61,7 +61,8 @@ TEST(Shrink, simplicity_order) {
 
 // Every candidate of every generated input: same op, order and width, one
 // component changed (or a quaternion argument zeroed in one component and
-// rescaled), exact in the precision, strictly simpler.
+// rescaled, or a rotation matrix input replaced by a simpler rotation), exact
+// in the precision, strictly simpler.
 TEST(Shrink, candidates_exact_and_simpler) {
   long total = 0;
   for (Precision p : {Precision::f32, Precision::f64})
@@ -78,9 +79,11 @@ TEST(Shrink, candidates_exact_and_simpler) {
             ASSERT_EQ(x.op, call.op);
             ASSERT_EQ(x.order, call.order);
             ASSERT_EQ(x.in.n, call.in.n);
-            // One component, or one quaternion argument zeroed in one component and rescaled.
+            // One component, or one quaternion argument zeroed in one component
+            // and rescaled, or a rotation matrix replaced by another.
             const int d = differing(x, call);
-            ASSERT_TRUE(d == 1 || (d <= 4 && simplicity(x, p).nonzero < here.nonzero))
+            ASSERT_TRUE(d == 1 || (d <= 4 && simplicity(x, p).nonzero < here.nonzero) ||
+                        (spec.op == Op::from_matrix && rotation_inputs(x, p)))
                 << describe_inputs(call) << " -> " << describe_inputs(x);
             for (int i = 0; i < x.in.n; ++i)
               ASSERT_TRUE(exact_in(x.in[i], p)) << hex(x.in[i]) << " not exact in " << type_name(p);
@@ -114,7 +117,8 @@ TEST(Shrink, terminates) {
   ShrinkStats st;
   const Call z = shrink(m, Precision::f32, [](const Call&) { return true; }, 2000, &st);
   for (int i = 0; i < 9; ++i) EXPECT_EQ(std::bit_cast<std::uint64_t>(z.in[i]), 0u) << i;
-  EXPECT_EQ(st.steps, 9);
+  EXPECT_GE(st.steps, 1);
+  EXPECT_LE(st.steps, 9);
   EXPECT_FALSE(st.exhausted);
   // Nothing but the original fails: one pass over the candidates, original back.
   const Call same = shrink(m, Precision::f32, [](const Call&) { return false; }, 2000, &st);
@@ -206,7 +210,10 @@ Failing shrink_naive(Op op, InputClass cls, const std::function<bool(const Measu
     if (x.op == op && x.variant.empty()) e = &x;
   EXPECT_NE(e, nullptr);
   if (!e) return {};
-  auto fails = [&](const Call& c) { return failing(measure(c, e->fn(c), naive->precision, true)); };
+  // As the gate: a sample on rotations in a class that promises them shrinks through rotations.
+  auto fails = [&](const Call& c) {
+    return rotation_inputs(c, Precision::f32) && failing(measure(c, e->fn(c), naive->precision, true));
+  };
   for (std::uint64_t k = 0; k < 64; ++k) {
     Rng rng = rng_for(gate_seed, op, cls, 0, k);
     const Call c = generate(op, cls, Precision::f32, rng);
@@ -232,6 +239,14 @@ TEST(Shrink, naive_from_matrix_half_turn) {
   EXPECT_LT(b.bits, a.bits);
   EXPECT_FALSE(f.stats.exhausted);
   for (int i = 0; i < 9; ++i) EXPECT_TRUE(exact_in(f.shrunk.in[i], Precision::f32));
+  // A half turn about a coordinate axis: diagonal, entries +-1, one of them +1.
+  EXPECT_EQ(b.nonzero, 3) << describe_inputs(f.shrunk);
+  double trace = 0;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(std::fabs(f.shrunk.in[4 * i]), 1.0) << describe_inputs(f.shrunk);
+    trace += f.shrunk.in[4 * i];
+  }
+  EXPECT_EQ(trace, -1.0) << describe_inputs(f.shrunk);
 }
 
 TEST(Shrink, naive_nlerp_shorter_arc) {
@@ -265,10 +280,20 @@ TEST(ShrinkDraw, rapidcheck_shrinks_values_of_draw) {
   });
   ASSERT_FALSE(ok);
   ASSERT_TRUE(last.shrunk);
-  // The float and double inputs are one exact-float input: x = 1, the rest 0.
+  // The float and double inputs are one exact-float input, and rotations
+  // still (uniform promises unit quaternions): p = (1, 0, 0, 0), q a unit
+  // coordinate quaternion.
   for (const Call* c : {&last.shrunk_f32, &last.shrunk_f64, &last.call}) {
     EXPECT_EQ(c->in[0], 1.0) << describe_inputs(*c);
-    for (int i = 1; i < 8; ++i) EXPECT_EQ(std::bit_cast<std::uint64_t>(c->in[i]), 0u) << describe_inputs(*c);
+    for (int i = 1; i < 4; ++i) EXPECT_EQ(std::bit_cast<std::uint64_t>(c->in[i]), 0u) << describe_inputs(*c);
+    int ones = 0, zeros = 0;
+    for (int i = 4; i < 8; ++i) {
+      ones += c->in[i] == 1.0;
+      zeros += std::bit_cast<std::uint64_t>(c->in[i]) == 0u;
+    }
+    EXPECT_EQ(ones, 1) << describe_inputs(*c);
+    EXPECT_EQ(zeros, 3) << describe_inputs(*c);
+    EXPECT_TRUE(rotation_inputs(*c, Precision::f64));
   }
   // The original sample is still what the seed and index generate, and it failed.
   EXPECT_GT(std::fabs(original(last, Op::mul, Precision::f32).in[0]), 0.3);
@@ -289,46 +314,69 @@ TEST(ShrinkDraw, double_only_failure_shrinks_the_double_input) {
   ASSERT_TRUE(last.shrunk);
   const Call& c = last.shrunk_f64;
   EXPECT_NE(round_to_target(c.in[0], Precision::f32), c.in[0]);
-  EXPECT_LE(simplicity(c.in[0], InputRole::value, Precision::f64).bits, 28) << describe_inputs(c);
   for (int i = 1; i < 4; ++i) EXPECT_EQ(c.in[i], 0.0) << describe_inputs(c);
-  // The float input never failed: every joint candidate passes, so it stays the original.
-  const Call orig = original(last, Op::normalize, Precision::f32);
-  for (int i = 0; i < 4; ++i) EXPECT_EQ(last.shrunk_f32.in[i], orig.in[i]);
+  // Still a unit quaternion for a double subject (uniform promises rotations),
+  // so x stays 1 + a few ulps of double; the float input shrinks on its own.
+  EXPECT_TRUE(rotation_inputs(c, Precision::f64)) << describe_inputs(c);
+  EXPECT_LT(simplicity(c, Precision::f64), simplicity(original(last, Op::normalize, Precision::f64), Precision::f64));
+  EXPECT_LT(simplicity(last.shrunk_f32, Precision::f32),
+            simplicity(original(last, Op::normalize, Precision::f32), Precision::f32));
+  EXPECT_TRUE(rotation_inputs(last.shrunk_f32, Precision::f32));
   EXPECT_EQ(last.call.in[0], last.shrunk_f32.in[0]);  // draw()'s precision was f32
 }
 
-// A real failure through a property: naive<float>'s from_matrix treated as
-// gating (as the gate's negative control does) on exact half turns.
-TEST(ShrinkDraw, naive_from_matrix_half_turn_through_rapidcheck) {
-  const Subject* naive = find_subject("naive<float>");
-  ASSERT_NE(naive, nullptr);
-  const Entry* e = main_entry(*naive, Op::from_matrix);
-  ASSERT_NE(e, nullptr);
+// Real failures through a property: naive<float> treated as gating (as the
+// gate's negative controls do). The class promises rotation inputs, so the
+// shrunk inputs stay rotations.
+struct PropertyFailure {
   Drawn last{};
+  Call orig;
   std::string message;
-  const bool ok = rc::check("naive<float> from_matrix on half_turn, gating", [&] {
-    const Drawn d = draw(Op::from_matrix, {InputClass::half_turn}, Precision::f64);
-    const Call call = regenerate(d, Op::from_matrix, naive->precision);
+};
+
+PropertyFailure naive_through_rapidcheck(Op op, InputClass cls) {
+  PropertyFailure r;
+  const Subject* naive = find_subject("naive<float>");
+  const Entry* e = naive ? main_entry(*naive, op) : nullptr;
+  EXPECT_NE(e, nullptr);
+  if (!e) return r;
+  const bool ok = rc::check("naive<float> " + std::string(spec(op).name) + " on " + std::string(class_name(cls)), [&] {
+    const Drawn d = draw(op, {cls}, Precision::f64);
+    const Call call = regenerate(d, op, naive->precision);
     const Values got = e->fn(call);
     const Measurement m = measure(call, got, naive->precision, true);
     if (m.finding != Finding::none) {
-      last = d;
-      message = explain(*naive, *e, call, got, m, "finding on a gating subject", &d);
-      RC_FAIL(message);
+      r.last = d;
+      r.message = explain(*naive, *e, call, got, m, "finding on a gating subject", &d);
+      RC_FAIL(r.message);
     }
   });
-  ASSERT_FALSE(ok);
-  ASSERT_TRUE(last.shrunk);
-  const Call orig = original(last, Op::from_matrix, Precision::f32);
-  const Simplicity a = simplicity(orig, Precision::f32), b = simplicity(last.shrunk_f32, Precision::f32);
-  EXPECT_LT(b.nonzero, a.nonzero);
-  EXPECT_LT(b.bits, a.bits);
-  EXPECT_EQ(last.cls, InputClass::half_turn);  // the class (and its budget) stays the drawn one
+  EXPECT_FALSE(ok);
+  EXPECT_TRUE(r.last.shrunk);
+  r.orig = original(r.last, op, Precision::f32);
+  EXPECT_EQ(r.last.cls, cls);  // the class (and its budget) stays the drawn one
+  EXPECT_TRUE(rotation_inputs(r.last.shrunk_f32, Precision::f32)) << r.message;
   // The message names the original sample (gate --seed/--sample) and both inputs with their eval lines.
-  EXPECT_NE(message.find("--sample " + std::to_string(last.k)), std::string::npos) << message;
-  EXPECT_NE(message.find("original   " + describe_inputs(orig)), std::string::npos) << message;
-  EXPECT_NE(message.find(eval_command(*naive, *e, last.shrunk_f32)), std::string::npos) << message;
-  EXPECT_NE(message.find(eval_command(*naive, *e, orig)), std::string::npos) << message;
+  EXPECT_NE(r.message.find("--sample " + std::to_string(r.last.k)), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("original   " + describe_inputs(r.orig)), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find(eval_command(*naive, *e, r.last.shrunk_f32)), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find(eval_command(*naive, *e, r.orig)), std::string::npos) << r.message;
+  return r;
+}
+
+TEST(ShrinkDraw, naive_nlerp_near_antipodal_through_rapidcheck) {
+  const PropertyFailure r = naive_through_rapidcheck(Op::nlerp, InputClass::near_antipodal);
+  const Simplicity a = simplicity(r.orig, Precision::f32), b = simplicity(r.last.shrunk_f32, Precision::f32);
+  EXPECT_LT(b.nonzero, a.nonzero) << r.message;
+  EXPECT_LT(b.bits, a.bits) << r.message;
+}
+
+TEST(ShrinkDraw, naive_from_matrix_half_turn_through_rapidcheck) {
+  // Through rotation matrices of simpler quaternions, to a coordinate half turn.
+  const PropertyFailure r = naive_through_rapidcheck(Op::from_matrix, InputClass::half_turn);
+  const Simplicity a = simplicity(r.orig, Precision::f32), b = simplicity(r.last.shrunk_f32, Precision::f32);
+  EXPECT_EQ(b.nonzero, 3) << r.message;
+  EXPECT_LT(b.bits, a.bits) << r.message;
 }
 
 TEST(ShrinkDraw, passing_property_never_shrinks) {
