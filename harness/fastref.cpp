@@ -101,13 +101,19 @@ bool fast_reference_fma() {
 #endif
 }
 
-std::optional<RefResult> fast_reference(const Call& call, FastKernel k) {
-  if (!fast_reference_handles(call.op)) return std::nullopt;
+bool fast_reference(const Call& call, RefResult& out, FastKernel k) {
+  if (!fast_reference_handles(call.op)) return false;
 #if defined(QC_FASTREF_HAVE_FMA_PASS)
-  if (k == FastKernel::automatic && fast_reference_fma()) return hw_fma::evaluate(call);
+  if (k == FastKernel::automatic && fast_reference_fma()) return hw_fma::evaluate(call, out);
 #endif
   (void)k;
-  return dekker::evaluate(call);
+  return dekker::evaluate(call, out);
+}
+
+std::optional<RefResult> fast_reference(const Call& call, FastKernel k) {
+  RefResult r;
+  if (!fast_reference(call, r, k)) return std::nullopt;
+  return r;
 }
 
 }  // namespace qc::harness
@@ -327,10 +333,16 @@ struct Group {
     exact_zero[n] = zero_is_exact && c.v.h == 0 && c.err == 0;
     ++n;
   }
-  double norm() const {
-    double ss = 0;
-    for (int i = 0; i < n; ++i) ss += v[i].h * v[i].h;
-    return std::sqrt(ss);
+  // The group's norm from the hi parts (computed once, after the last put;
+  // set_exact does not change a hi).
+  double cached_norm = -1;
+  double norm() {
+    if (cached_norm < 0) {
+      double ss = 0;
+      for (int i = 0; i < n; ++i) ss += v[i].h * v[i].h;
+      cached_norm = std::sqrt(ss);
+    }
+    return cached_norm;
   }
   // Whether MPFR's value of component i may be exactly the double v.h (then
   // its lo is 0): |l| within the fast error plus MPFR's own (compound ops).
@@ -368,7 +380,7 @@ struct Group {
 };
 
 struct Builder {
-  RefResult r;
+  RefResult& r;
   // Stores a certified group at the result's flat positions idx[0..g.n).
   void store(const Group& g, const int* idx) {
     for (int i = 0; i < g.n; ++i) {
@@ -378,19 +390,17 @@ struct Builder {
   }
 };
 
-RefResult make(int n) {
-  RefResult r;
+void init(RefResult& r, int n) {
   r.hi.n = r.lo.n = n;
   r.status = Status::ok;
   r.path = RefPath::fast;
-  return r;
 }
 
 constexpr int seq[4] = {0, 1, 2, 3};
 
 // ---- exact algebra ----
 
-std::optional<RefResult> f_mul(const Values& in) {
+bool f_mul(RefResult& out, const Values& in) {
   const double px = in[0], py = in[1], pz = in[2], pw = in[3], qx = in[4], qy = in[5], qz = in[6], qw = in[7];
   Acc a[4];
   a[0].prod(pw, qx), a[0].prod(px, qw), a[0].prod(py, qz), a[0].prod(-pz, qy);
@@ -399,28 +409,31 @@ std::optional<RefResult> f_mul(const Values& in) {
   a[3].prod(pw, qw), a[3].prod(-px, qx), a[3].prod(-py, qy), a[3].prod(-pz, qz);
   Group g;
   for (auto& x : a) g.put(x.get());
-  if (!g.certify(false)) return std::nullopt;
-  Builder b{make(4)};
+  if (!g.certify(false)) return false;
+  Builder b{out};
+  init(out, 4);
   b.store(g, seq);
-  return b.r;
+  return true;
 }
 
-std::optional<RefResult> f_dot(const Values& in) {
+bool f_dot(RefResult& out, const Values& in) {
   Acc a;
   for (int i = 0; i < 4; ++i) a.prod(in[i], in[4 + i]);
   Group g;
   g.put(a.get());
-  if (!g.certify(false)) return std::nullopt;
-  Builder b{make(1)};
+  if (!g.certify(false)) return false;
+  Builder b{out};
+  init(out, 1);
   b.store(g, seq);
-  return b.r;
+  return true;
 }
 
-RefResult f_conjugate(const Values& in) {
-  RefResult r = make(4);
+bool f_conjugate(RefResult& out, const Values& in) {
+  RefResult& r = out;
+  init(r, 4);
   for (int i = 0; i < 3; ++i) r.hi[i] = -in[i], r.lo[i] = 0.0;
   r.hi[3] = in[3], r.lo[3] = 0.0;
-  return r;
+  return true;
 }
 
 // |q|^2 (nonnegative terms).
@@ -430,9 +443,9 @@ Comp norm2(const double* q) {
   return a.get();
 }
 
-std::optional<RefResult> f_inverse(const Values& in) {
+bool f_inverse(RefResult& out, const Values& in) {
   const Comp n = norm2(&in[0]);
-  if (n.v.h == 0) return std::nullopt;  // zero quaternion: undefined
+  if (n.v.h == 0) return false;  // zero quaternion: undefined
   const double rel = (18 * uu + n.err / n.v.h) * slack;
   const DD inv = div_dd({1.0, 0.0}, n.v);
   Group g;
@@ -446,16 +459,17 @@ std::optional<RefResult> f_inverse(const Values& in) {
     if (g.may_be_double(i, gn)) {
       Acc r;
       r.prod_checked(g.v[i].h, n.v.h), r.prod_checked(g.v[i].h, n.v.l), r.add(i < 3 ? in[i] : -in[i]);
-      if (!(n.err == 0 && fits_128(n.v) && r.exactly_zero())) return std::nullopt;
+      if (!(n.err == 0 && fits_128(n.v) && r.exactly_zero())) return false;
       g.set_exact(i);
     }
-  if (!g.certify(true)) return std::nullopt;
-  Builder b{make(4)};
+  if (!g.certify(true)) return false;
+  Builder b{out};
+  init(out, 4);
   b.store(g, seq);
-  return b.r;
+  return true;
 }
 
-std::optional<RefResult> f_norm(const Values& in) {
+bool f_norm(RefResult& out, const Values& in) {
   const Comp n = norm2(&in[0]);
   Group g;
   if (n.v.h == 0) {
@@ -466,19 +480,20 @@ std::optional<RefResult> f_norm(const Values& in) {
     if (g.may_be_double(0, g.norm())) {  // sqrt exactly a double?
       Acc e;
       e.prod_checked(r.h, r.h), e.add(-n.v.h), e.add(-n.v.l);
-      if (!(n.err == 0 && fits_128(n.v) && e.exactly_zero())) return std::nullopt;
+      if (!(n.err == 0 && fits_128(n.v) && e.exactly_zero())) return false;
       g.set_exact(0);
     }
   }
-  if (!g.certify(true)) return std::nullopt;
-  Builder b{make(1)};
+  if (!g.certify(true)) return false;
+  Builder b{out};
+  init(out, 1);
   b.store(g, seq);
-  return b.r;
+  return true;
 }
 
-std::optional<RefResult> f_normalize(const Values& in) {
+bool f_normalize(RefResult& out, const Values& in) {
   const Comp n = norm2(&in[0]);
-  if (n.v.h == 0) return std::nullopt;
+  if (n.v.h == 0) return false;
   const DD inv = div_dd({1.0, 0.0}, sqrt_dd(n.v));
   const double rel = (22 * uu + 0.5 * n.err / n.v.h) * slack;
   Group g;
@@ -495,13 +510,14 @@ std::optional<RefResult> f_normalize(const Values& in) {
       Acc e;
       e.prod_checked(p.h, n.v.h), e.prod_checked(p.h, n.v.l), e.prod_checked(p.l, n.v.h), e.prod_checked(p.l, n.v.l);
       e.prod_checked(-in[i], in[i]);
-      if (!(n.err == 0 && fits_128(n.v) && e.exactly_zero())) return std::nullopt;
+      if (!(n.err == 0 && fits_128(n.v) && e.exactly_zero())) return false;
       g.set_exact(i);
     }
-  if (!g.certify(true)) return std::nullopt;
-  Builder b{make(4)};
+  if (!g.certify(true)) return false;
+  Builder b{out};
+  init(out, 4);
   b.store(g, seq);
-  return b.r;
+  return true;
 }
 
 // ---- rotation matrix and rotate ----
@@ -551,14 +567,15 @@ Comp divide(const Comp& N, DD inv, double rel) {
   return {y, std::fabs(y.h) * rel + N.err * std::fabs(inv.h) * slack};
 }
 
-std::optional<RefResult> f_to_matrix(const Values& in, bool four) {
+bool f_to_matrix(RefResult& out, const Values& in, bool four) {
   const Numerators nm = numerators(&in[0]);
-  if (nm.n.v.h == 0) return std::nullopt;
+  if (nm.n.v.h == 0) return false;
   const DD inv = div_dd({1.0, 0.0}, nm.n.v);
   const double rel = (24 * uu + nm.n.err / nm.n.v.h) * slack;
   const int w = four ? 4 : 3;
   const bool chain = nm.n.err == 0 && fits_128(nm.n.v);
-  Builder b{make(w * w)};
+  Builder b{out};
+  init(out, w * w);
   for (int c = 0; c < 3; ++c) {
     Group g;
     int idx[4];
@@ -573,18 +590,18 @@ std::optional<RefResult> f_to_matrix(const Values& in, bool four) {
         const Comp& N = nm.N[3 * row + c];
         Acc e;
         e.prod_checked(g.v[row].h, nm.n.v.h), e.prod_checked(g.v[row].h, nm.n.v.l), e.add(-N.v.h), e.add(-N.v.l);
-        if (!(chain && N.err == 0 && fits_128(N.v) && e.exactly_zero())) return std::nullopt;
+        if (!(chain && N.err == 0 && fits_128(N.v) && e.exactly_zero())) return false;
         g.set_exact(row);
       }
     if (four) g.put({{0.0, 0.0}, 0.0}), idx[3] = 12 + c;
-    if (!g.certify(true)) return std::nullopt;
+    if (!g.certify(true)) return false;
     b.store(g, idx);
   }
   if (four) {
     for (int row = 0; row < 3; ++row) b.r.hi[row * 4 + 3] = b.r.lo[row * 4 + 3] = 0.0;
     b.r.hi[15] = 1.0, b.r.lo[15] = 0.0;
   }
-  return b.r;
+  return true;
 }
 
 // rotate(q, v) = ((w^2 - u.u) v + 2 (u.v) u + 2 w (u x v)) / |q|^2, the
@@ -592,7 +609,7 @@ std::optional<RefResult> f_to_matrix(const Values& in, bool four) {
 // u.u, b = u.v and c = u x v to 128 bits before the final sum; a component
 // whose exact numerator is 0 is MPFR's exact 0 only when those that enter it
 // are exact at 128 bits (else it declines).
-std::optional<RefResult> f_rotate(const double* q, const double* v) {
+bool f_rotate(RefResult& out, const double* q, const double* v) {
   const double x = q[0], y = q[1], z = q[2], w = q[3];
   const double uq[3] = {x, y, z};
   Acc aa, ab, ac[3], an;
@@ -606,7 +623,7 @@ std::optional<RefResult> f_rotate(const double* q, const double* v) {
   Comp b = ab.get();
   b.v.h *= 2, b.v.l *= 2, b.err *= 2;
   Comp c[3] = {ac[0].get(), ac[1].get(), ac[2].get()};
-  if (n.v.h == 0) return std::nullopt;
+  if (n.v.h == 0) return false;
   const double w2 = 2 * w;
   const DD inv = div_dd({1.0, 0.0}, n.v);
   const double rel = (24 * uu + n.err / n.v.h) * slack;
@@ -630,21 +647,22 @@ std::optional<RefResult> f_rotate(const double* q, const double* v) {
   const double gn = g.norm();
   for (int i = 0; i < 3; ++i)
     if (g.may_be_double(i, gn)) {
-      if (!chain[i]) return std::nullopt;
+      if (!chain[i]) return false;
       Acc x;
       x.prod_checked(a.v.h, v[i]), x.prod_checked(a.v.l, v[i]), x.prod_checked(b.v.h, uq[i]), x.prod_checked(b.v.l, uq[i]);
       x.prod_checked(c[i].v.h, w2), x.prod_checked(c[i].v.l, w2);
       const Comp NX = x.get();
-      if (x.lossy || NX.err != 0 || !fits_128(NX.v)) return std::nullopt;
+      if (x.lossy || NX.err != 0 || !fits_128(NX.v)) return false;
       Acc e;
       e.prod_checked(g.v[i].h, n.v.h), e.prod_checked(g.v[i].h, n.v.l), e.add(-NX.v.h), e.add(-NX.v.l);
-      if (!e.exactly_zero()) return std::nullopt;
+      if (!e.exactly_zero()) return false;
       g.set_exact(i);
     }
-  if (!g.certify(true)) return std::nullopt;
-  Builder bl{make(3)};
+  if (!g.certify(true)) return false;
+  Builder bl{out};
+  init(out, 3);
   bl.store(g, seq);
-  return bl.r;
+  return true;
 }
 
 // ---- nlerp ----
@@ -652,10 +670,10 @@ std::optional<RefResult> f_rotate(const double* q, const double* v) {
 // normalize((1 - t) q0 + t' q1), t' = -t when dot(q0, q1) < 0
 // (reference/qc/ref/interpolate.hpp). 1 - t is exact at 128 bits for |t| in
 // [2^-70, 2^60], so MPFR's blend components are correctly rounded sums.
-std::optional<RefResult> f_nlerp(const Values& in) {
+bool f_nlerp(RefResult& out, const Values& in) {
   const double t = in[8];
   const double at = std::fabs(t);
-  if (!(t == 0 || (at >= 0x1p-70 && at <= 0x1p60))) return std::nullopt;
+  if (!(t == 0 || (at >= 0x1p-70 && at <= 0x1p60))) return false;
   const double* q0 = &in[0];
   const double* q1 = &in[4];
   Acc ad;
@@ -663,7 +681,7 @@ std::optional<RefResult> f_nlerp(const Values& in) {
   const Comp d = ad.get();
   bool flip = false;
   if (!(d.v.h == 0 && d.err == 0)) {
-    if (!(std::fabs(d.v.h) * (1 - 0x1p-50) > d.err)) return std::nullopt;  // sign too close to call
+    if (!(std::fabs(d.v.h) * (1 - 0x1p-50) > d.err)) return false;  // sign too close to call
     flip = d.v.h < 0;
   }
   const double tt = flip ? -t : t;
@@ -683,9 +701,9 @@ std::optional<RefResult> f_nlerp(const Values& in) {
   }
   Comp n = an.get();
   n.err += nerr;
-  if (n.v.h == 0) return std::nullopt;  // zero blend: undefined (or beyond the fast path)
+  if (n.v.h == 0) return false;  // zero blend: undefined (or beyond the fast path)
   const double reln = n.err / n.v.h;
-  if (!(reln < 0x1p-90)) return std::nullopt;
+  if (!(reln < 0x1p-90)) return false;
   const DD inv = div_dd({1.0, 0.0}, sqrt_dd(n.v));
   const double rel = (28 * uu + 0.5 * reln) * slack;
   Group g;
@@ -700,57 +718,58 @@ std::optional<RefResult> f_nlerp(const Values& in) {
   for (int i = 0; i < 4; ++i) any = any || g.may_be_double(i, gn);
   if (any) {
     for (int j = 0; j < 4; ++j)
-      if (s[j].err != 0 || !fits_128(s[j].v)) return std::nullopt;
+      if (s[j].err != 0 || !fits_128(s[j].v)) return false;
     Acc nx;
     for (int j = 0; j < 4; ++j)
       nx.prod_checked(s[j].v.h, s[j].v.h), nx.prod_checked(2 * s[j].v.h, s[j].v.l), nx.prod_checked(s[j].v.l, s[j].v.l);
     const Comp N2 = nx.get();
-    if (nx.lossy || N2.err != 0 || !fits_128(N2.v)) return std::nullopt;
+    if (nx.lossy || N2.err != 0 || !fits_128(N2.v)) return false;
     for (int i = 0; i < 4; ++i)
       if (g.may_be_double(i, gn)) {
         const DD p = two_prod(g.v[i].h, g.v[i].h);
         Acc e;
         e.prod_checked(p.h, N2.v.h), e.prod_checked(p.h, N2.v.l), e.prod_checked(p.l, N2.v.h), e.prod_checked(p.l, N2.v.l);
         e.prod_checked(-s[i].v.h, s[i].v.h), e.prod_checked(-2 * s[i].v.h, s[i].v.l), e.prod_checked(-s[i].v.l, s[i].v.l);
-        if (!e.exactly_zero()) return std::nullopt;
+        if (!e.exactly_zero()) return false;
         g.set_exact(i);
       }
   }
-  if (!g.certify(true)) return std::nullopt;
-  Builder b{make(4)};
+  if (!g.certify(true)) return false;
+  Builder b{out};
+  init(out, 4);
   b.store(g, seq);
-  return b.r;
+  return true;
 }
 
 }  // namespace
 
-std::optional<RefResult> evaluate(const Call& call) {
+bool evaluate(const Call& call, RefResult& out) {
   const Values& in = call.in;
   const int n = input_width(spec(call.op));
   if (call.op == Op::conjugate) {
     for (int i = 0; i < 4; ++i)
-      if (!std::isfinite(in[i])) return std::nullopt;
-    return f_conjugate(in);
+      if (!std::isfinite(in[i])) return false;
+    return f_conjugate(out, in);
   }
-  if (!in_range(in, n)) return std::nullopt;
+  if (!in_range(in, n)) return false;
   switch (call.op) {
-    case Op::mul: return f_mul(in);
-    case Op::dot: return f_dot(in);
-    case Op::inverse: return f_inverse(in);
-    case Op::norm: return f_norm(in);
-    case Op::normalize: return f_normalize(in);
-    case Op::rotate: return f_rotate(&in[0], &in[4]);
-    case Op::to_matrix: return f_to_matrix(in, false);
-    case Op::to_matrix4: return f_to_matrix(in, true);
-    case Op::nlerp: return f_nlerp(in);
+    case Op::mul: return f_mul(out, in);
+    case Op::dot: return f_dot(out, in);
+    case Op::inverse: return f_inverse(out, in);
+    case Op::norm: return f_norm(out, in);
+    case Op::normalize: return f_normalize(out, in);
+    case Op::rotate: return f_rotate(out, &in[0], &in[4]);
+    case Op::to_matrix: return f_to_matrix(out, in, false);
+    case Op::to_matrix4: return f_to_matrix(out, in, true);
+    case Op::nlerp: return f_nlerp(out, in);
     case Op::forward:
     case Op::up:
     case Op::right: {
       double e[3] = {0, 0, 0};
       e[call.op == Op::forward ? 2 : call.op == Op::up ? 1 : 0] = 1;
-      return f_rotate(&in[0], e);
+      return f_rotate(out, &in[0], e);
     }
-    default: return std::nullopt;
+    default: return false;
   }
 }
 

@@ -39,5 +39,7 @@ bool fast_reference_fma();  // whether automatic uses the hardware fma
 
 // The certified fast result (path == RefPath::fast), or nullopt.
 std::optional<RefResult> fast_reference(const Call& call, FastKernel k = FastKernel::automatic);
+// The same into `out` (no copy); false = declined (out is then unspecified).
+bool fast_reference(const Call& call, RefResult& out, FastKernel k = FastKernel::automatic);
 
 }  // namespace qc::harness

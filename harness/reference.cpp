@@ -161,8 +161,10 @@ RefMode reference_mode() { return tl_mode < 0 ? env_mode() : static_cast<RefMode
 void set_reference_mode(RefMode m) { tl_mode = static_cast<int>(m); }
 
 RefResult reference(const Call& call, int bits) {
-  if (bits == working_bits && reference_mode() == RefMode::automatic)
-    if (auto f = fast_reference(call)) return *f;
+  if (bits == working_bits && reference_mode() == RefMode::automatic) {
+    RefResult r;
+    if (fast_reference(call, r)) return r;
+  }
   return reference_mpfr_only(call, bits);
 }
 
