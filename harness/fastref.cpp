@@ -38,12 +38,20 @@
 //
 // Certification of each output component y = h + l with bound E (fast
 // error + MPFR's own error at 128 bits): the MPFR reference's hi is
-// RN_double(its 128-bit value); that value lies within E of y, so when no
-// rounding boundary (midpoint between doubles) lies within E of y, MPFR's hi
-// is h. MPFR's own error: 2^-126 |y| for the ops that are one correctly
-// rounded sum of products at 128 bits (mul, dot), 0 when the exact value fits
-// in 128 bits; 2^-118 times the group norm for the compound ops (a few
-// roundings at 128 bits, see reference/qc/ref/*.hpp).
+// RN_double(its 128-bit value v); v lies within E of y, so when no rounding
+// boundary (midpoint between doubles) lies within E of y, MPFR's hi is h.
+// MPFR's own error: 2^-126 |y| for the ops that are one correctly rounded
+// sum of products at 128 bits (mul, dot); 2^-118 times the group norm for the
+// compound ops (a few roundings at 128 bits, see reference/qc/ref/*.hpp).
+// MPFR's lo is RN_double(v - hi); ours matches it as follows:
+//   * mul, dot with an exact sum (E = 0): v = RN_128(exact) is reproduced bit
+//     for bit (round_lo_128), ties included;
+//   * a component whose value may be exactly a double (|l| within E): MPFR's
+//     lo may be 0; it is proved (an exact residual, and every MPFR step
+//     exact at 128 bits) and then lo = 0, or the call is declined -- so an
+//     exact answer never reads as a tiny error, nor the reverse;
+//   * otherwise both lo's are nonzero and within E of each other (the metric
+//     moves by < 2^-45 ulp).
 #ifndef QC_FASTREF_BODY
 #define QC_FASTREF_BODY 1
 #include "harness/fastref.hpp"

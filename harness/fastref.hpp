@@ -10,7 +10,9 @@
 //     back to MPFR);
 //   * hi[i] equal to the MPFR reference's hi[i] bit for bit (the interval
 //     value +- (fast bound + MPFR's own 128-bit error) contains no rounding
-//     boundary of double), lo[i] within that bound;
+//     boundary of double), lo[i] within that bound, and lo[i] == 0 exactly
+//     when MPFR's is (exact sums reproduce MPFR's 128-bit rounding; results
+//     that may be exactly a double are proved so, or declined);
 //   * |hi + lo - exact| <= 2^-100 times the norm of the result group (the
 //     quaternion, the vector, the matrix column, the scalar itself); exact
 //     zeros are exact.
@@ -18,7 +20,8 @@
 // [2^-200, 2^200] (the Dekker split and the error terms stay far from
 // overflow and underflow there), the zero quaternion, a shorter-arc sign of
 // nlerp that is not certain, |t| outside {0} u [2^-70, 2^60], a component
-// whose rounding to double is too close to call, and every other op.
+// whose rounding to double is too close to call or that may be exactly a
+// double without proof, and every other op.
 // Validated against MPFR by tests/harness/test_fastref.cpp.
 #pragma once
 
