@@ -42,7 +42,7 @@ class CollectingReporter : public benchmark::ConsoleReporter {
       const std::string name = r.benchmark_name();
       const auto slash = name.find('/'), lt = name.find('<', slash), gt = name.find('>', lt);
       if (slash == std::string::npos || lt == std::string::npos || gt == std::string::npos) continue;
-      double ns = r.GetAdjustedRealTime();  // in the run's time unit
+      double ns = r.GetAdjustedCPUTime();  // CPU time: robust to a loaded machine (equal to wall time on an idle one)
       if (r.time_unit == benchmark::kMicrosecond) ns *= 1e3;
       else if (r.time_unit == benchmark::kMillisecond) ns *= 1e6;
       else if (r.time_unit == benchmark::kSecond) ns *= 1e9;
@@ -114,7 +114,8 @@ inline std::string ratio_table(const std::vector<Timing>& ts) {
     << "- inputs: 4096 random unit quaternions / vectors / unit axes / rotation matrices / angles / t in [0,1], "
        "the same values for every library, cycling; one call per iteration, result kept with "
        "benchmark::DoNotOptimize\n"
-    << "- ratio = qc time / faster peer's time (<= 1.00x: qc is at least as fast). "
+    << "- times are CPU time per op (Google Benchmark cpu_time), which a loaded machine inflates less than wall time\n"
+       "- ratio = qc time / faster peer's time (<= 1.00x: qc is at least as fast). "
        "n/a: the peer has no such op.\n\n";
 
   int met = 0, total = 0;

@@ -7,8 +7,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "qc/detail.hpp"
+#include "qc/simd.hpp"
 #include "qc/types.hpp"
 
 namespace qc {
@@ -18,7 +20,13 @@ namespace qc {
 // Contract: NaN/Inf in p or q -> all NaN. Overflow of the true result -> Inf.
 template <class T>
 inline Quat<T> mul(const Quat<T>& p, const Quat<T>& q) {
-  if (!detail::finite(p.x, p.y, p.z, p.w, q.x, q.y, q.z, q.w)) [[unlikely]]
+  if constexpr (detail::have_sse2 && std::is_same_v<T, float>) {
+    Quat<T> r;
+    if (detail::mul_ps(p, q, r)) [[likely]]
+      return r;
+    return detail::nan_quat<T>();
+  }
+  if (!detail::finite(p, q)) [[unlikely]]
     return detail::nan_quat<T>();
   using W = detail::wide_t<T>;
   return detail::narrow<T>(detail::mul_w(detail::widen<W>(p), detail::widen<W>(q)));
@@ -27,6 +35,11 @@ inline Quat<T> mul(const Quat<T>& p, const Quat<T>& q) {
 // q* = [-v, w]. Exact. Contract: NaN/Inf -> all NaN.
 template <class T>
 inline Quat<T> conjugate(const Quat<T>& q) {
+  if constexpr (detail::have_sse2 && std::is_same_v<T, float>) {
+    if (!detail::finite(q)) [[unlikely]]
+      return detail::nan_quat<T>();
+    return detail::conjugate_ps(q);
+  }
   if (!detail::finite(q)) [[unlikely]]
     return detail::nan_quat<T>();
   return {-q.x, -q.y, -q.z, q.w};
@@ -71,12 +84,18 @@ inline constexpr wide_t<T> dot_err = wide_t<T>(4) * std::numeric_limits<wide_t<T
 // Contract: NaN/Inf -> NaN.
 template <class T>
 inline T dot(const Quat<T>& p, const Quat<T>& q) {
-  if (!detail::finite(p.x, p.y, p.z, p.w, q.x, q.y, q.z, q.w)) [[unlikely]]
+  if (!detail::finite(p, q)) [[unlikely]]
     return detail::nan<T>();
   using W = detail::wide_t<T>;
-  const W t0 = W(p.x) * W(q.x), t1 = W(p.y) * W(q.y), t2 = W(p.z) * W(q.z), t3 = W(p.w) * W(q.w);
-  const W s = (t0 + t1) + (t2 + t3);
-  const W err = detail::dot_err<T> * ((std::abs(t0) + std::abs(t1)) + (std::abs(t2) + std::abs(t3)));
+  W s, abs_sum;
+  if constexpr (detail::have_sse2 && std::is_same_v<T, float>) {
+    detail::dot_terms_ps(p, q, s, abs_sum);
+  } else {
+    const W t0 = W(p.x) * W(q.x), t1 = W(p.y) * W(q.y), t2 = W(p.z) * W(q.z), t3 = W(p.w) * W(q.w);
+    s = (t0 + t1) + (t2 + t3);
+    abs_sum = (std::abs(t0) + std::abs(t1)) + (std::abs(t2) + std::abs(t3));
+  }
+  const W err = detail::dot_err<T> * abs_sum;
   const T lo = T(s - err), hi = T(s + err);
   if (lo == hi) [[likely]]
     return lo;

@@ -6,7 +6,9 @@
 #include <cstddef>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
+#include "qc/simd.hpp"
 #include "qc/types.hpp"
 
 namespace qc::detail {
@@ -60,14 +62,39 @@ constexpr Vec3<T> nan_vec() {
 // One branch for "is every input finite?": x - x is 0 for finite x and NaN for
 // +-Inf and NaN, and a sum containing a NaN is NaN. (Requires IEEE semantics:
 // do not compile with -ffinite-math-only / -ffast-math.)
+// Pairwise (tree) sum of d[B, E), unrolled at compile time.
+template <class C, std::size_t N, std::size_t B = 0, std::size_t E = N>
+inline C tree_sum(const C (&d)[N]) {
+  if constexpr (E - B == 1) {
+    return d[B];
+  } else {
+    constexpr std::size_t M = B + (E - B) / 2;
+    return tree_sum<C, N, B, M>(d) + tree_sum<C, N, M, E>(d);
+  }
+}
+// The sum is a tree, so its latency is ~log2(n) adds, not n (a serial chain of
+// 16 dependent float ops sat on the critical path of every op).
 template <class... T>
 inline bool finite(T... xs) {
-  const auto s = ((xs - xs) + ...);
+  using C = std::common_type_t<T...>;
+  const C d[] = {(xs - xs)...};
+  const C s = tree_sum(d);
   return s == s;
 }
 template <class T>
 inline bool finite(const Quat<T>& q) {
-  return finite(q.x, q.y, q.z, q.w);
+  if constexpr (have_sse2 && std::is_same_v<T, float>)
+    return finite_ps(load(q));
+  else
+    return finite(q.x, q.y, q.z, q.w);
+}
+// Both quaternions finite (one vector check for float).
+template <class T>
+inline bool finite(const Quat<T>& p, const Quat<T>& q) {
+  if constexpr (have_sse2 && std::is_same_v<T, float>)
+    return finite_ps(_mm_add_ps(_mm_sub_ps(load(p), load(p)), _mm_sub_ps(load(q), load(q))));
+  else
+    return finite(p.x, p.y, p.z, p.w, q.x, q.y, q.z, q.w);
 }
 template <class T>
 inline bool finite(const Vec3<T>& v) {
@@ -113,6 +140,22 @@ inline QuatW<W> normalize_w(const QuatW<W>& q) {
   const W n = std::sqrt(n2);
   return {q.x / n, q.y / n, q.z / n, q.w / n};
 }
+
+#if defined(__SSE2__)
+// The double working type (float ops): the same quotients in two packed
+// divisions instead of four scalar ones (IEEE division is correctly rounded
+// either way, so the bits are those of the template), which halves the cost of
+// the divider, the bottleneck of normalize, from_matrix and nlerp.
+inline QuatW<double> normalize_w(const QuatW<double>& q) {
+  const double n2 = norm2_w(q);
+  if (n2 == 0.0) [[unlikely]]
+    return {0.0, 0.0, 0.0, 1.0};
+  const __m128d n = _mm_set1_pd(std::sqrt(n2));
+  const __m128d xy = _mm_div_pd(_mm_set_pd(q.y, q.x), n), zw = _mm_div_pd(_mm_set_pd(q.w, q.z), n);
+  return {_mm_cvtsd_f64(xy), _mm_cvtsd_f64(_mm_unpackhi_pd(xy, xy)), _mm_cvtsd_f64(zw),
+          _mm_cvtsd_f64(_mm_unpackhi_pd(zw, zw))};
+}
+#endif
 
 // Scale factor exponent e such that v * 2^-e has its largest |component| in
 // [1, 2); 0 for the zero vector. Multiplying by 2^-e is exact (up to components

@@ -39,7 +39,7 @@ inline QuatW<wide_t<T>> unitize(const QuatW<wide_t<T>>& q) {
 // Contract: NaN/Inf -> all NaN; a zero blend (only for zero inputs) -> identity.
 template <class T>
 inline Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
-  if (!detail::finite(q0.x, q0.y, q0.z, q0.w, q1.x, q1.y, q1.z, q1.w, t)) [[unlikely]]
+  if (!(detail::finite(q0, q1) && detail::finite(t))) [[unlikely]]
     return detail::nan_quat<T>();
   using W = detail::wide_t<T>;
   const auto a = detail::widen<W>(q0);
@@ -66,7 +66,7 @@ inline Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
 // Contract: NaN/Inf in q0, q1 or t (including NaN t) -> all NaN.
 template <class T>
 inline Quat<T> slerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
-  if (!detail::finite(q0.x, q0.y, q0.z, q0.w, q1.x, q1.y, q1.z, q1.w, t)) [[unlikely]]
+  if (!(detail::finite(q0, q1) && detail::finite(t))) [[unlikely]]
     return detail::nan_quat<T>();
   using W = detail::wide_t<T>;
   const auto a = detail::unitize<T>(detail::widen<W>(q0));

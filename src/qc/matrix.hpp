@@ -52,6 +52,10 @@ inline std::array<std::array<W, 3>, 3> to_matrix_w(const QuatW<W>& a) {
 // matrix rounded to T, or one off orthonormal by d) puts into c: each step
 // multiplies it by ~d, so the result is the nearest rotation's quaternion to
 // O(eps) for d up to ~1e-3.
+// cbrt(eps_W) / 16: double 2^-21.3, x87 long double 2^-25 (see from_matrix_w).
+template <class W>
+inline const W fast_orthonormal_gap = std::cbrt(std::numeric_limits<W>::epsilon()) / W(16);
+
 template <class W>
 inline QuatW<W> from_matrix_w(const std::array<std::array<W, 3>, 3>& m) {
   const W m00 = m[0][0], m11 = m[1][1], m22 = m[2][2];
@@ -60,15 +64,36 @@ inline QuatW<W> from_matrix_w(const std::array<std::array<W, 3>, 3>& m) {
           kww = W(1) + tr;
   const W kxy = m[0][1] + m[1][0], kxz = m[0][2] + m[2][0], kyz = m[1][2] + m[2][1];
   const W kxw = m[2][1] - m[1][2], kyw = m[0][2] - m[2][0], kzw = m[1][0] - m[0][1];
-  QuatW<W> c;
-  if (tr >= m00 && tr >= m11 && tr >= m22)
-    c = {kxw, kyw, kzw, kww};
-  else if (m00 >= m11 && m00 >= m22)
-    c = {kxx, kxy, kxz, kxw};
-  else if (m11 >= m22)
-    c = {kxy, kyy, kyz, kyw};
-  else
-    c = {kxz, kyz, kzz, kzw};
+  // The column is selected arithmetically (weights 0 or 1, so every product and
+  // sum is exact), not by branches or an indexed load: for random rotations the
+  // largest diagonal entry is unpredictable (a mispredicted branch costs more
+  // than a power step), and a load from a just-written array stalls on store
+  // forwarding. Non-short-circuit & so the compiler emits setcc, not jumps.
+  const int t_max = int(tr >= m00) & int(tr >= m11) & int(tr >= m22);
+  const int x_max = (1 - t_max) & int(m00 >= m11) & int(m00 >= m22);
+  const int y_max = (1 - t_max) & (1 - x_max) & int(m11 >= m22);
+  const W wt = W(t_max), wx = W(x_max), wy = W(y_max), wz = W(1 - t_max - x_max - y_max);
+  QuatW<W> c{wt * kxw + wx * kxx + wy * kxy + wz * kxz, wt * kyw + wx * kxy + wy * kyy + wz * kyz,
+             wt * kzw + wx * kxz + wy * kyz + wz * kzz, wt * kww + wx * kxw + wy * kyw + wz * kzw};
+  // Fast path: m within g of orthonormal, g = max |(m^T m - I)_ij| <= g_fast.
+  // K's other eigenvalues are then O(g) next to ~4, so the column's direction
+  // error (O(g)) shrinks by O(g) per power step: two unnormalised steps leave
+  // O(g^3) <= eps_W / 16, and one normalisation ends it. Every rotation matrix
+  // rounded to T (g ~ eps_T) takes it; the loop below is for the rest.
+  {
+    W g = W(0);
+    for (int i = 0; i < 3; ++i)
+      for (int j = i; j < 3; ++j) {
+        const W e = m[0][i] * m[0][j] + m[1][i] * m[1][j] + m[2][i] * m[2][j] - (i == j ? W(1) : W(0));
+        g = std::max(g, std::abs(e));
+      }
+    if (g <= fast_orthonormal_gap<W>) {
+      for (int it = 0; it < 2; ++it)
+        c = {kxx * c.x + kxy * c.y + kxz * c.z + kxw * c.w, kxy * c.x + kyy * c.y + kyz * c.z + kyw * c.w,
+             kxz * c.x + kyz * c.y + kzz * c.z + kzw * c.w, kxw * c.x + kyw * c.y + kzw * c.z + kww * c.w};
+      return normalize_w(c);
+    }
+  }
   // Power iteration c <- normalize(K c) until the step changes c by at most
   // 4 eps_W (inf-norm), or stops shrinking (rounding noise), at most 12 steps.
   // K's eigenvalue ratio is ~d for m within d of a rotation, so each step gains
@@ -96,10 +121,13 @@ inline QuatW<W> from_matrix_w(const std::array<std::array<W, 3>, 3>& m) {
 // positive. Applied to the rounded T values.
 template <class T>
 inline Quat<T> canonical_sign(Quat<T> q) {
-  const bool neg =
-      q.w < T(0) || (q.w == T(0) && (q.x < T(0) || (q.x == T(0) && (q.y < T(0) || (q.y == T(0) && q.z < T(0))))));
-  if (neg) q = {-q.x, -q.y, -q.z, -q.w};
-  return {q.x + T(0), q.y + T(0), q.z + T(0), q.w + T(0)};  // -0 -> +0
+  // A multiply by the sign of w, not a branch on it: for random rotations the
+  // sign is random and a mispredicted branch costs ~20 cycles. w == 0 (exact
+  // half turns) is rare and takes the branch.
+  T s = std::copysign(T(1), q.w);
+  if (q.w == T(0)) [[unlikely]]
+    s = (q.x < T(0) || (q.x == T(0) && (q.y < T(0) || (q.y == T(0) && q.z < T(0))))) ? T(-1) : T(1);
+  return {s * q.x + T(0), s * q.y + T(0), s * q.z + T(0), s * q.w + T(0)};  // -0 -> +0
 }
 }  // namespace detail
 

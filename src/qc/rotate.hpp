@@ -30,7 +30,7 @@ inline W two_over_norm2(const QuatW<W>& q) {
 // v + (...) is where cancellation can occur, so it is rounded only once.
 template <class T>
 inline Vec3<T> rotate(const Quat<T>& q, const Vec3<T>& v) {
-  if (!detail::finite(q.x, q.y, q.z, q.w, v.x, v.y, v.z)) [[unlikely]]
+  if (!(detail::finite(q) && detail::finite(v))) [[unlikely]]
     return detail::nan_vec<T>();
   using W = detail::wide_t<T>;
   const auto qw = detail::widen<W>(q);

@@ -1,0 +1,99 @@
+// SSE2 kernels of the float ops whose scalar form is dominated by the
+// float -> double -> float conversions and the bad-input check: the same
+// arithmetic (float inputs widened to double, products exact, sums rounded in
+// double, one rounding to float), two double lanes at a time. SSE2 is the
+// x86-64 baseline, so no target flags are needed; elsewhere have_sse2 is false
+// and the ops take their scalar path. Internal to the op headers.
+#pragma once
+
+#include <cstring>
+
+#include "qc/types.hpp"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+namespace qc::detail {
+
+static_assert(sizeof(Quat<float>) == 4 * sizeof(float), "Quat<float> must be four packed floats");
+
+#if defined(__SSE2__)
+inline constexpr bool have_sse2 = true;
+
+inline __m128 load(const Quat<float>& q) {
+  __m128 v;
+  std::memcpy(&v, &q, sizeof v);
+  return v;
+}
+inline Quat<float> store(__m128 v) {
+  Quat<float> q;
+  std::memcpy(static_cast<void*>(&q), &v, sizeof q);  // Quat<float> is trivially copyable
+  return q;
+}
+// Lanes (x, y) and (z, w) in double.
+inline __m128d lo_pd(__m128 v) { return _mm_cvtps_pd(v); }
+inline __m128d hi_pd(__m128 v) { return _mm_cvtps_pd(_mm_movehl_ps(v, v)); }
+inline __m128 to_ps(__m128d lo, __m128d hi) { return _mm_movelh_ps(_mm_cvtpd_ps(lo), _mm_cvtpd_ps(hi)); }
+
+// True when no lane is NaN or +-Inf (v - v is NaN exactly for those).
+inline bool finite_ps(__m128 v) {
+  const __m128 d = _mm_sub_ps(v, v);
+  return _mm_movemask_ps(_mm_cmpunord_ps(d, d)) == 0;
+}
+inline bool finite_pd(__m128d a, __m128d b) {
+  const __m128d d = _mm_add_pd(_mm_sub_pd(a, a), _mm_sub_pd(b, b));
+  return _mm_movemask_pd(_mm_cmpunord_pd(d, d)) == 0;
+}
+
+inline __m128d swap_pd(__m128d a) { return _mm_shuffle_pd(a, a, 1); }
+inline __m128d neg_hi_pd(__m128d a) { return _mm_xor_pd(a, _mm_set_pd(-0.0, 0.0)); }  // (a0, -a1)
+inline __m128d neg_pd(__m128d a) { return _mm_xor_pd(a, _mm_set1_pd(-0.0)); }
+
+// Hamilton product p*q of float quaternions in double lanes:
+//   (x, y) = pw (qx, qy) + (px, -px)(qw, qz) + py (qz, qw) + (-pz, pz)(qy, qx)
+//   (z, w) = pw (qz, qw) + (px, -px)(qy, qx) - py (qx, qy) + (pz, -pz)(qw, qz)
+// Every product of two floats is exact in double; each component is a sum of
+// four exact products rounded three times in double (2^-53 relative to the
+// terms), then once to float: the accuracy class of the scalar detail::mul_w.
+// Returns false (and leaves r unset) when the result is not finite in double,
+// which for float inputs happens exactly when an input is NaN or +-Inf (every
+// component has a term with each input component; float products cannot
+// overflow double).
+inline bool mul_ps(const Quat<float>& p, const Quat<float>& q, Quat<float>& r) {
+  const __m128 pv = load(p), qv = load(q);
+  const __m128d plo = lo_pd(pv), phi = hi_pd(pv), qlo = lo_pd(qv), qhi = hi_pd(qv);
+  const __m128d px = _mm_unpacklo_pd(plo, plo), py = _mm_unpackhi_pd(plo, plo), pz = _mm_unpacklo_pd(phi, phi),
+                pw = _mm_unpackhi_pd(phi, phi);
+  const __m128d a = neg_hi_pd(px), c = neg_pd(neg_hi_pd(pz)), sq_lo = swap_pd(qlo), sq_hi = swap_pd(qhi);
+  const __m128d lo = _mm_add_pd(_mm_add_pd(_mm_mul_pd(pw, qlo), _mm_mul_pd(a, sq_hi)),
+                                _mm_add_pd(_mm_mul_pd(py, qhi), _mm_mul_pd(c, sq_lo)));
+  const __m128d hi = _mm_add_pd(_mm_add_pd(_mm_mul_pd(pw, qhi), _mm_mul_pd(a, sq_lo)),
+                                _mm_sub_pd(_mm_mul_pd(neg_pd(c), sq_hi), _mm_mul_pd(py, qlo)));
+  if (!finite_pd(lo, hi)) [[unlikely]]
+    return false;
+  r = store(to_ps(lo, hi));
+  return true;
+}
+
+// p . q: the four exact products in double, their sum s = (t0 + t2) + (t1 + t3)
+// (two roundings) and the bound sum |t_i| the scalar dot's Ziv test needs.
+inline void dot_terms_ps(const Quat<float>& p, const Quat<float>& q, double& s, double& abs_sum) {
+  const __m128 pv = load(p), qv = load(q);
+  const __m128d tlo = _mm_mul_pd(lo_pd(pv), lo_pd(qv)), thi = _mm_mul_pd(hi_pd(pv), hi_pd(qv));
+  const __m128d u = _mm_add_pd(tlo, thi);
+  const __m128d mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL));
+  const __m128d au = _mm_add_pd(_mm_and_pd(tlo, mask), _mm_and_pd(thi, mask));
+  s = _mm_cvtsd_f64(_mm_add_sd(u, _mm_unpackhi_pd(u, u)));
+  abs_sum = _mm_cvtsd_f64(_mm_add_sd(au, _mm_unpackhi_pd(au, au)));
+}
+
+// (-x, -y, -z, w).
+inline Quat<float> conjugate_ps(const Quat<float>& q) {
+  return store(_mm_xor_ps(load(q), _mm_set_ps(0.0f, -0.0f, -0.0f, -0.0f)));
+}
+#else
+inline constexpr bool have_sse2 = false;
+#endif
+
+}  // namespace qc::detail
