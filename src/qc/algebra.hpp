@@ -66,6 +66,13 @@ template <class T>
     return T(W(p.x) * W(q.x) + W(p.y) * W(q.y) + W(p.z) * W(q.z) + W(p.w) * W(q.w));
   }
 }
+// Exact sign (-1, 0, 1) of p.q: the products summed in W with dot's error
+// bound, and when that cannot decide (|s| <= err, e.g. terms that cancel
+// exactly next to a tiny one), the sign of the exact expansion. Rounding the
+// sum, or even correctly rounding it to T, can lose a tiny sign (underflow to
+// -0) -- and nlerp/slerp's shorter-arc choice flips the answer on it.
+template <class T>
+inline int dot_sign(const Quat<T>& p, const Quat<T>& q);
 // Bound factor for the fast dot: |s - p.q| <= dot_err<T> * sum |p_i q_i|, with
 // u = 2^-digits(W): at most one rounding per product (none for float) and two
 // for the pairwise sum, so <= 3u; 8u leaves the margin that makes the rounded
@@ -124,6 +131,29 @@ inline QuatW<wide_t<T>> scaled_wide(const Quat<T>& q, int& e) {
   } else {
     e = unit_exponent(q.x, q.y, q.z, q.w);
     return {W(std::ldexp(q.x, -e)), W(std::ldexp(q.y, -e)), W(std::ldexp(q.z, -e)), W(std::ldexp(q.w, -e))};
+  }
+}
+}  // namespace detail
+
+namespace detail {
+template <class T>
+inline int dot_sign(const Quat<T>& p, const Quat<T>& q) {
+  using W = wide_t<T>;
+  const W t0 = W(p.x) * W(q.x), t1 = W(p.y) * W(q.y), t2 = W(p.z) * W(q.z), t3 = W(p.w) * W(q.w);
+  const W s = (t0 + t1) + (t2 + t3);
+  const W err = dot_err<T> * ((std::abs(t0) + std::abs(t1)) + (std::abs(t2) + std::abs(t3)));
+  if (s > err) return 1;
+  if (s < -err) return -1;
+  if constexpr (std::numeric_limits<W>::digits >= 2 * std::numeric_limits<T>::digits) {
+    const W t[4] = {t0, t1, t2, t3};  // exact
+    return sign_of_sum_minus(t, W(0));
+  } else {
+    W t[8];
+    two_product_w(p.x, q.x, t[0], t[1]);
+    two_product_w(p.y, q.y, t[2], t[3]);
+    two_product_w(p.z, q.z, t[4], t[5]);
+    two_product_w(p.w, q.w, t[6], t[7]);
+    return sign_of_sum_minus(t, W(0));
   }
 }
 }  // namespace detail

@@ -8,18 +8,22 @@
 #include <cmath>
 #include <limits>
 
+#include "qc/algebra.hpp"
 #include "qc/detail.hpp"
 #include "qc/types.hpp"
 
 namespace qc {
 
 namespace detail {
-// q1' = -q1 if dot(q0, q1) < 0 (shorter arc), in W.
+// q1' = -q1 if dot(q0, q1) < 0 (shorter arc), in W. The sign is exact
+// (detail::dot_sign): near dot == 0 the two arcs give rotations a half turn
+// apart, so a rounded dot that cancels to 0 next to a tiny negative term (a
+// fuzz finding: qc<double> nlerp off by pi) must not decide.
 template <class T>
-inline QuatW<wide_t<T>> shorter_arc(const QuatW<wide_t<T>>& a, const Quat<T>& q1) {
+inline QuatW<wide_t<T>> shorter_arc(const Quat<T>& q0, const Quat<T>& q1) {
   using W = wide_t<T>;
   auto b = widen<W>(q1);
-  if (a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w < W(0)) b = {-b.x, -b.y, -b.z, -b.w};
+  if (dot_sign(q0, q1) < 0) b = {-b.x, -b.y, -b.z, -b.w};
   return b;
 }
 
@@ -43,7 +47,7 @@ inline Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
     return detail::nan_quat<T>();
   using W = detail::wide_t<T>;
   const auto a = detail::widen<W>(q0);
-  const auto b = detail::shorter_arc(a, q1);
+  const auto b = detail::shorter_arc(q0, q1);
   const W s = W(1) - W(t), u = W(t);
   return detail::narrow<T>(
       detail::normalize_w(detail::QuatW<W>{s * a.x + u * b.x, s * a.y + u * b.y, s * a.z + u * b.z, s * a.w + u * b.w}));
@@ -70,7 +74,7 @@ inline Quat<T> slerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
     return detail::nan_quat<T>();
   using W = detail::wide_t<T>;
   const auto a = detail::unitize<T>(detail::widen<W>(q0));
-  const auto b = detail::unitize<T>(detail::shorter_arc(a, q1));
+  const auto b = detail::unitize<T>(detail::shorter_arc(q0, q1));
   const detail::QuatW<W> d{a.x - b.x, a.y - b.y, a.z - b.z, a.w - b.w};
   const detail::QuatW<W> s{a.x + b.x, a.y + b.y, a.z + b.z, a.w + b.w};
   const W ang = W(2) * std::atan2(std::sqrt(detail::norm2_w(d)), std::sqrt(detail::norm2_w(s)));

@@ -107,3 +107,23 @@ TYPED_TEST(Interp, NlerpAccurate) {
     EXPECT_LE(qerr(qc::nlerp(a, b, t), e), 1.0L);
   }
 }
+
+// The shorter-arc choice uses the exact sign of dot(q0, q1) (fuzz finding
+// interpolate/nlerp-qc-double-shorter-arc-sign-6d5df11b): here q0.x q1.x and
+// q0.z q1.z cancel exactly and the tiny q0.y q1.y < 0 decides; a rounded dot
+// cancels to 0, keeps q1 and answers a rotation a half turn away.
+TEST(InterpShorterArc, ExactSignOfTinyDot) {
+  const double a = 0x1.6a09e667f3bcdp-1, b = 0x1.279a745b48872p-1;
+  const qc::Quat<double> q0{a, 0x1p-337, a, 0}, q1{-b, -b, b, 0};
+  const qc::Quat<double> flipped{-q1.x, -q1.y, -q1.z, -q1.w};
+  for (double t : {0.25, 0.5, 0.75}) {
+    const auto n = qc::nlerp(q0, q1, t), nf = qc::nlerp(q0, flipped, t);
+    EXPECT_EQ(n, nf) << t;  // dot(q0, q1) < 0, dot(q0, -q1) > 0: the same blend
+    const auto s = qc::slerp(q0, q1, t), sf = qc::slerp(q0, flipped, t);
+    EXPECT_EQ(s, sf) << t;
+  }
+  // float: the products' sum underflows float entirely (2^-140 * 2^-140).
+  const qc::Quat<float> f0{0.5f, 0x1p-140f, 0.5f, 0}, f1{-0.5f, -0x1p-140f, 0.5f, 0};
+  const qc::Quat<float> f1n{0.5f, 0x1p-140f, -0.5f, 0};
+  EXPECT_EQ(qc::nlerp(f0, f1, 0.5f), qc::nlerp(f0, f1n, 0.5f));
+}
