@@ -30,6 +30,7 @@ bench: build
 	mkdir -p build/bench
 	$(BUILD)/bench/quatcheck_bench --benchmark_out=build/bench/bench.json --benchmark_out_format=json \
 	  --qc_md=reports/performance.md
+	python3 scripts/perf_accuracy.py build/bench/bench.json reports/results.json reports/performance.md
 
 clean:
 	rm -rf build

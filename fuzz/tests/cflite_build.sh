@@ -8,13 +8,15 @@ root=$(cd "$1" && pwd)
 work=${2:-$root/build/cflite-work}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-mkdir -p "$tmp/src" "$tmp/out" "$work"
-ln -s "$root" "$tmp/src/quatcheck"
+mkdir -p "$tmp/out" "$work/src"
+# $SRC must be the same path on every run: WORK keeps build.sh's CMake cache,
+# which refuses a source directory other than the one it was made for.
+ln -sfn "$root" "$work/src/quatcheck"
 export CC=clang-14 CXX=clang++-14
 export CFLAGS="-O1 -gline-tables-only -fsanitize=address -fsanitize=fuzzer-no-link"
 export CXXFLAGS="$CFLAGS"
 export LIB_FUZZING_ENGINE=-fsanitize=fuzzer
-export SRC="$tmp/src" WORK="$work" OUT="$tmp/out" QC_WERROR=ON
+export SRC="$work/src" WORK="$work" OUT="$tmp/out" QC_WERROR=ON
 (cd "$root" && bash -eux .clusterfuzzlite/build.sh)
 
 status=0
