@@ -91,15 +91,20 @@ inline void rotate_soa_f4(const RotationW<float>& r, Vec3SoaConst<float> v, Vec3
   auto join = [](__m128d lo, __m128d hi) { return _mm_movelh_ps(_mm_cvtpd_ps(lo), _mm_cvtpd_ps(hi)); };
   for (std::size_t i = 0; i < n; i += 4) {
     const __m128 fx = _mm_loadu_ps(v.x + i), fy = _mm_loadu_ps(v.y + i), fz = _mm_loadu_ps(v.z + i);
-    // The contract term in float, four lanes at once: 0 or NaN, added to the
-    // rounded results (float(a) + 0 == float(a + 0), both turning -0 into +0).
-    const __m128 s = _mm_add_ps(_mm_add_ps(_mm_sub_ps(fx, fx), _mm_sub_ps(fy, fy)), _mm_sub_ps(fz, fz));
+    // The contract term, as in RotationW::apply: 0 or NaN, added in double
+    // before the rounding (adding it after would turn a tiny negative result,
+    // which rounds to -0, into +0 -- unlike the scalar loop).
+    const __m128 sf = _mm_add_ps(_mm_add_ps(_mm_sub_ps(fx, fx), _mm_sub_ps(fy, fy)), _mm_sub_ps(fz, fz));
+    const __m128d s0 = _mm_cvtps_pd(sf), s1 = _mm_cvtps_pd(_mm_movehl_ps(sf, sf));
     const __m128d x0 = _mm_cvtps_pd(fx), y0 = _mm_cvtps_pd(fy), z0 = _mm_cvtps_pd(fz);
     const __m128d x1 = _mm_cvtps_pd(_mm_movehl_ps(fx, fx)), y1 = _mm_cvtps_pd(_mm_movehl_ps(fy, fy)),
                   z1 = _mm_cvtps_pd(_mm_movehl_ps(fz, fz));
-    _mm_storeu_ps(out.x + i, _mm_add_ps(join(row(m00, m01, m02, x0, y0, z0), row(m00, m01, m02, x1, y1, z1)), s));
-    _mm_storeu_ps(out.y + i, _mm_add_ps(join(row(m10, m11, m12, x0, y0, z0), row(m10, m11, m12, x1, y1, z1)), s));
-    _mm_storeu_ps(out.z + i, _mm_add_ps(join(row(m20, m21, m22, x0, y0, z0), row(m20, m21, m22, x1, y1, z1)), s));
+    auto out4 = [&](__m128d a, __m128d b, __m128d c) {
+      return join(_mm_add_pd(row(a, b, c, x0, y0, z0), s0), _mm_add_pd(row(a, b, c, x1, y1, z1), s1));
+    };
+    _mm_storeu_ps(out.x + i, out4(m00, m01, m02));
+    _mm_storeu_ps(out.y + i, out4(m10, m11, m12));
+    _mm_storeu_ps(out.z + i, out4(m20, m21, m22));
   }
 }
 #else

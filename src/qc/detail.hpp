@@ -300,14 +300,19 @@ inline int sign_of_sum_minus(const W (&t)[N], W x) {
 // (the midpoint of two T values is exact in W: digits(W) > digits(T)).
 template <class T, class W, std::size_t N>
 inline T round_exact_sum(const W (&t)[N]) {
-  const T c = T(exact_sum(t));
-  if (!(std::abs(c) <= std::numeric_limits<T>::max())) return c;  // overflow: +-Inf is the answer
+  constexpr T big = std::numeric_limits<T>::max();
+  T c = T(exact_sum(t));
+  // Near overflow the wide approximation may round to +-Inf while the exact sum
+  // is just below the overflow threshold max + ulp(max)/2: decide against it.
+  if (std::isinf(c)) c = std::copysign(big, c);
   const int d = sign_of_sum_minus(t, W(c));
   if (d == 0) return c;
   const T n = std::nextafter(c, d > 0 ? std::numeric_limits<T>::infinity() : -std::numeric_limits<T>::infinity());
-  if (!(std::abs(n) <= std::numeric_limits<T>::max())) return c;
-  const W mid = (W(c) + W(n)) / W(2);
+  // n == +-Inf: the threshold max + ulp(max)/2 plays the midpoint (a tie
+  // rounds to Inf, as IEEE overflow does).
+  const W mid = std::isinf(n) ? W(c) + (W(c) - W(std::nextafter(c, T(0)))) / W(2) : (W(c) + W(n)) / W(2);
   const int e = sign_of_sum_minus(t, mid);
+  if (e == 0 && std::isinf(n)) return n;
   if (e == 0) {  // exact tie: the one with an even last significand bit
     const int ex = std::max(std::ilogb(c == T(0) ? n : c), std::numeric_limits<T>::min_exponent - 1);
     return std::fmod(std::ldexp(c, std::numeric_limits<T>::digits - 1 - ex), T(2)) == T(0) ? c : n;

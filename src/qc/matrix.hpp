@@ -52,9 +52,11 @@ inline std::array<std::array<W, 3>, 3> to_matrix_w(const QuatW<W>& a) {
 // matrix rounded to T, or one off orthonormal by d) puts into c: each step
 // multiplies it by ~d, so the result is the nearest rotation's quaternion to
 // O(eps) for d up to ~1e-3.
-// cbrt(eps_W) / 16: double 2^-21.3, x87 long double 2^-25 (see from_matrix_w).
+// About cbrt(eps_W) / 16, rounded down to a power of two: double 2^-22 (cbrt
+// 2^-52 / 16 = 2^-21.3), x87 long double 2^-25 (see from_matrix_w). Constants,
+// so no dynamic initialisation.
 template <class W>
-inline const W fast_orthonormal_gap = std::cbrt(std::numeric_limits<W>::epsilon()) / W(16);
+inline constexpr W fast_orthonormal_gap = std::numeric_limits<W>::digits >= 64 ? W(0x1p-25) : W(0x1p-22);
 
 template <class W>
 inline QuatW<W> from_matrix_w(const std::array<std::array<W, 3>, 3>& m) {
@@ -76,10 +78,14 @@ inline QuatW<W> from_matrix_w(const std::array<std::array<W, 3>, 3>& m) {
   QuatW<W> c{wt * kxw + wx * kxx + wy * kxy + wz * kxz, wt * kyw + wx * kxy + wy * kyy + wz * kyz,
              wt * kzw + wx * kxz + wy * kyz + wz * kzz, wt * kww + wx * kxw + wy * kyw + wz * kzw};
   // Fast path: m within g of orthonormal, g = max |(m^T m - I)_ij| <= g_fast.
-  // K's other eigenvalues are then O(g) next to ~4, so the column's direction
-  // error (O(g)) shrinks by O(g) per power step: two unnormalised steps leave
-  // O(g^3) <= eps_W / 16, and one normalisation ends it. Every rotation matrix
-  // rounded to T (g ~ eps_T) takes it; the loop below is for the rest.
+  // For det(m) > 0, K's other eigenvalues are then O(g) next to ~4, so the
+  // column's direction error (O(g)) shrinks by O(g) per power step: two
+  // unnormalised steps leave O(g^3) <= eps_W / 16, and one normalisation ends
+  // it. Every rotation matrix rounded to T (g ~ eps_T) takes it; the loop below
+  // is for the rest. (A reflection, det = -1, also has g ~ 0 but K ~ 2I - 4qq^T
+  // with eigenvalues -2, 2, 2, 2: the steps do not converge and the result is
+  // the normalised starting column -- deterministic and unit, which is all the
+  // contract promises for det < 0.)
   {
     W g = W(0);
     for (int i = 0; i < 3; ++i)

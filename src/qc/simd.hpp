@@ -93,7 +93,13 @@ inline Quat<float> conjugate_ps(const Quat<float>& q) {
   return store(_mm_xor_ps(load(q), _mm_set_ps(0.0f, -0.0f, -0.0f, -0.0f)));
 }
 #else
+// Without SSE2 the ops take their scalar path; these declarations only keep
+// the discarded `if constexpr` branches well-formed (qualified names are looked
+// up at definition) and are never called or defined.
 inline constexpr bool have_sse2 = false;
+bool mul_ps(const Quat<float>& p, const Quat<float>& q, Quat<float>& r);
+void dot_terms_ps(const Quat<float>& p, const Quat<float>& q, double& s, double& abs_sum);
+Quat<float> conjugate_ps(const Quat<float>& q);
 #endif
 
 }  // namespace qc::detail

@@ -158,6 +158,20 @@ TEST(AlgebraDot, SubnormalMidpointCorrectlyRounded) {
   EXPECT_EQ(qc::dot(qc::Quat<double>{0, 0, 0, w}, qc::Quat<double>{0, 0, 0, 0.5}), -0x1p-1060);
 }
 
+// Just below the overflow threshold max + ulp(max)/2 the wide sum rounds to
+// Inf; the exact sum says max (review finding on round_exact_sum).
+TEST(AlgebraDot, JustBelowOverflowThreshold) {
+  // float: 18631 * 1801 * 2^103 - 2^-10 = 2^128 - 2^103 - 2^-10.
+  EXPECT_EQ(qc::dot(qc::Quat<float>{18631 * 0x1p40f, -0x1p-5f, 0, 0}, qc::Quat<float>{1801 * 0x1p63f, 0x1p-5f, 0, 0}),
+            0x1.fffffep+127f);
+  // ... and exactly at it (a tie) or above: Inf.
+  EXPECT_EQ(qc::dot(qc::Quat<float>{18631 * 0x1p40f, 0, 0, 0}, qc::Quat<float>{1801 * 0x1p63f, 0, 0, 0}),
+            std::numeric_limits<float>::infinity());
+  const double a = (0x1p27 - 1) * 0x1p485, b = (0x1p27 + 1) * 0x1p485;
+  EXPECT_EQ(qc::dot(qc::Quat<double>{a, -0x1p-5, 0, 0}, qc::Quat<double>{b, 0x1p-5, 0, 0}), 0x1.fffffffffffffp+1023);
+  EXPECT_EQ(qc::dot(qc::Quat<double>{-a, 0x1p-5, 0, 0}, qc::Quat<double>{b, 0x1p-5, 0, 0}), -0x1.fffffffffffffp+1023);
+}
+
 // norm with a subnormal result just above a rounding midpoint (fuzz finding
 // norm/crash-11fcd3f1): correctly rounded (was 1 ulp: long double then double).
 TEST(AlgebraNorm, SubnormalResultCorrectlyRounded) {

@@ -128,6 +128,24 @@ TYPED_TEST(Batch, rotate_1xN_contract) {
   for (std::size_t i = 0; i < w.size(); ++i) EXPECT_TRUE(same_bits(w[i], expect[i]));
 }
 
+// Results that round to -0 keep their sign in every position (the SSE2 block
+// and the scalar tail; review finding: the kernel added the contract term
+// after rounding and turned -0 into +0).
+TYPED_TEST(Batch, rotate_1xN_negative_zero_in_every_lane) {
+  using T = TypeParam;
+  // cos(angle) = -0.3: x' = -0.3 * denorm_min rounds to -0.
+  const qc::Quat<T> q = qc::from_axis_angle(qc::Vec3<T>{0, 0, 1}, std::acos(T(-0.3)));
+  const std::vector<qc::Vec3<T>> v(7, qc::Vec3<T>{std::numeric_limits<T>::denorm_min(), 0, 0});
+  std::vector<qc::Vec3<T>> aos(v.size()), soa;
+  qc::rotate_batch(q, std::span<const qc::Vec3<T>>(v), std::span<qc::Vec3<T>>(aos));
+  Soa::run(q, v, soa);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    EXPECT_TRUE(same_bits(aos[i], soa[i])) << i;
+    EXPECT_TRUE(same_bits(aos[i], aos[0])) << i;
+    EXPECT_TRUE(aos[i].x == T(0) && std::signbit(aos[i].x)) << i;
+  }
+}
+
 // The N-element forms are the per-element ops, bitwise.
 TYPED_TEST(Batch, n_forms_equal_per_element_ops) {
   using T = TypeParam;
