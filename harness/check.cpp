@@ -16,7 +16,7 @@ constexpr double nan_v = std::numeric_limits<double>::quiet_NaN();
 
 std::array<Exact, 16> exact_of(const RefResult& r) {
   std::array<Exact, 16> e{};
-  for (int i = 0; i < r.hi.n; ++i) e[static_cast<std::size_t>(i)] = {r.hi[i], r.lo[i]};
+  for (int i = 0; i < r.hi.n; ++i) e[static_cast<std::size_t>(i)] = {r.hi[i], r.lo[i], i < r.tail.n ? r.tail[i] : 0.0};
   return e;
 }
 
@@ -59,7 +59,8 @@ double axis_angle_error(const Values& got, const std::array<Exact, 16>& e, Preci
   const double special = special_error(got[3], e[3], handled);
   if (handled) return special;
   auto one = [&](double a_hi, double a_lo, double sign) {
-    const double angle_err = std::fabs((a_hi - e[3].hi) + (a_lo - e[3].lo)) / ulp(e[3].hi, p);
+    const double angle_err = a_lo == 0 && tiny(e[3], p) ? ulp_error(a_hi, e[3], p)
+                                                         : std::fabs((a_hi - e[3].hi) + (a_lo - e[3].lo)) / ulp(e[3].hi, p);
     if (e[3].hi == 0 && e[3].lo == 0) return angle_err;
     Values axis;
     for (int i = 0; i < 3; ++i) axis.push(sign * got[i]);

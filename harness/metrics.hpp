@@ -29,7 +29,14 @@ namespace qc::harness {
 
 struct Exact {
   double hi = 0, lo = 0;
+  // (x - hi - lo) * 2^tail_shift: the part of a tiny x (|x| < tiny_exact) that
+  // lo cannot carry, because doubles stop at 2^-1074. Without it a double
+  // result below ~2^-968 is measured in whole ulps (a 0.500004-ulp error read
+  // as 1 ulp: a fuzz finding against qc<double> inverse). 0 elsewhere.
+  double tail = 0;
 };
+inline constexpr int tail_shift = 1100;
+inline constexpr double tiny_exact = 0x1p-900;
 
 constexpr int mantissa_bits(Precision p) { return p == Precision::f32 ? 24 : 53; }
 constexpr int min_exponent(Precision p) { return p == Precision::f32 ? -126 : -1022; }
@@ -55,6 +62,14 @@ inline double ulp(double x, Precision p) {
 // (Sterbenz) and accurate to a relative 2^-53 otherwise — ample for an error.
 inline double abs_diff(double r, Exact e) { return std::fabs((r - e.hi) - e.lo); }
 
+// |r - e| * 2^tail_shift for tiny e (|e.hi| < tiny_exact, r near it): r - hi
+// and then - lo are exact (all multiples of 2^-1074, far below 2^-900), and the
+// scaled difference is formed with the tail at full resolution.
+inline double scaled_abs_diff(double r, Exact e) {
+  return std::fabs(std::ldexp((r - e.hi) - e.lo, tail_shift) - e.tail);
+}
+inline bool tiny(Exact e, Precision p) { return p == Precision::f64 && std::fabs(e.hi) < tiny_exact; }
+
 inline double special_error(double r, Exact e, bool& handled) {
   handled = true;
   const bool rn = std::isnan(r), en = std::isnan(e.hi);
@@ -68,6 +83,7 @@ inline double ulp_error(double r, Exact e, Precision p) {
   bool handled = false;
   const double s = special_error(r, e, handled);
   if (handled) return s;
+  if (tiny(e, p)) return scaled_abs_diff(r, e) / std::ldexp(ulp(e.hi + e.lo, p), tail_shift);
   return abs_diff(r, e) / ulp(e.hi + e.lo, p);
 }
 
@@ -86,6 +102,17 @@ inline double normwise_error(std::span<const double> r, std::span<const Exact> e
     scale = std::max(scale, std::fabs(e[i].hi));
   }
   if (max_diff == 0.0) return worst;
+  if (p == Precision::f64 && scale < tiny_exact) {
+    // Every component is tiny: the differences at the tails' resolution.
+    double scaled = 0.0, n2 = 0.0;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      if (std::isnan(r[i]) || std::isinf(r[i])) continue;
+      scaled = std::max(scaled, scaled_abs_diff(r[i], e[i]));
+      const double t = e[i].hi / scale;
+      n2 += t * t;
+    }
+    return std::max(worst, scaled / std::ldexp(ulp(scale * std::sqrt(n2), p), tail_shift));
+  }
   // ||e|| by a scaled sum of squares (no overflow for huge e), hi parts only:
   // their relative error 2^-53 cannot move ||e|| across a binade except within
   // 2^-53 of a power of two, where rounding to the target decides anyway.

@@ -1,6 +1,8 @@
 // The reference dispatcher (harness/reference.hpp) over qc::ref (reference/).
 #include "harness/reference.hpp"
 
+#include "harness/metrics.hpp"
+
 #include <mpfr.h>
 
 #include <array>
@@ -168,6 +170,26 @@ RefResult reference(const Call& call, int bits) {
   return reference_mpfr_only(call, bits);
 }
 
+namespace {
+// Exact::tail of component i: (x - hi - lo) * 2^tail_shift, for |x| < tiny_exact.
+void set_tail(RefResult& r, int i, mpfr_srcptr x) {
+  if (!(std::fabs(r.hi[i]) < tiny_exact) || !std::isfinite(r.hi[i])) return;
+  if (r.tail.n < r.hi.n) {
+    const int from = r.tail.n;
+    r.tail.n = r.hi.n;
+    for (int k = from; k < r.tail.n; ++k) r.tail[k] = 0.0;
+  }
+  static thread_local mpfr_t d;
+  static thread_local bool init = false;
+  if (!init) mpfr_init2(d, 64), init = true;
+  mpfr_set_prec(d, mpfr_get_prec(x) + 2200);  // x - hi - lo exact: all are multiples of x's quantum or 2^-1074
+  mpfr_sub_d(d, x, r.hi[i], MPFR_RNDN);
+  mpfr_sub_d(d, d, r.lo[i], MPFR_RNDN);
+  mpfr_mul_2si(d, d, tail_shift, MPFR_RNDN);
+  r.tail[i] = mpfr_get_d(d, MPFR_RNDN);
+}
+}  // namespace
+
 RefResult reference_mpfr_only(const Call& call, int bits) {
   RefResult r;
   r.status = evaluate(call, bits);
@@ -176,6 +198,7 @@ RefResult reference_mpfr_only(const Call& call, int bits) {
   for (int i = 0; i < w.n; ++i) {
     if (r.status == Status::ok) {
       R::to_double_double(w.out[static_cast<std::size_t>(i)], r.hi[i], r.lo[i]);
+      set_tail(r, i, w.out[static_cast<std::size_t>(i)]);
     } else {
       r.hi[i] = r.lo[i] = std::numeric_limits<double>::quiet_NaN();
     }

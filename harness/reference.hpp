@@ -42,6 +42,9 @@ constexpr std::string_view path_name(RefPath p) { return p == RefPath::fast ? "f
 
 struct RefResult {
   Values hi, lo;
+  // Exact::tail per component (empty = all 0): set by the MPFR path for
+  // components below tiny_exact (harness/metrics.hpp).
+  Values tail;
   Status status = Status::ok;
   RefPath path = RefPath::mpfr;
 };
