@@ -1,5 +1,6 @@
 #include "harness/budgets.hpp"
 
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -160,6 +161,24 @@ std::optional<DerivedBound> derived_bound(const Subject& s, const Entry& e, Inpu
     case Op::dot:
       return std::nullopt;  // correctly rounded (detail::norm_round, detail::round_exact_sum)
     default: break;
+  }
+  if (s.precision == Precision::f32) {
+    // qc<float> evaluates in double and rounds once: a result carrying k units
+    // of 2^-53 (relative) rounds to within b + k 2^-29 ulp of float, b the
+    // correctly rounded bound at the op's scale -- 0.5, or 0.25 for unit
+    // results (their components are below 1 while the metric's ulp is that of
+    // the norm, 1). The excess shows where the exact value sits a hair from a
+    // midpoint, e.g. a subnormal result next to a product far below it (the
+    // fuzzer builds those): the budget is b + 0.01.
+    switch (e.op) {
+      case Op::normalize: case Op::from_matrix: case Op::from_axis_angle: case Op::from_euler: case Op::nlerp:
+      case Op::slerp: case Op::from_two_vectors: case Op::look_rotation: case Op::to_matrix: case Op::to_matrix4:
+      case Op::forward: case Op::up: case Op::right: case Op::euler_to_matrix:
+          return DerivedBound{0.26, "bound: 0.25 + k*2^-29 (unit result), one rounding of a double result"};
+      default:
+        return DerivedBound{0.51, "bound: 0.5 + k*2^-29, one rounding of a double result"};
+    }
+    return DerivedBound{0.51, "bound: 0.5 + k*2^-29, one rounding of a double result"};
   }
   if (s.precision == Precision::f64)
     // qc<double> evaluates in x87 long double (64-bit significand) and rounds
