@@ -39,7 +39,9 @@ def main(argv):
         if not c.get("main_class") or ":" in c["entry"]:
             continue
         key = (c["op"], c["subject"])
-        acc[key] = max(acc.get(key, 0.0), c["accuracy"]["max_ulps"] if c["accuracy"]["n"] else 0.0)
+        v = c["accuracy"]["max_ulps"] if c["accuracy"]["n"] else 0.0
+        v = float(v)  # results.json writes non-finite maxima as strings ("inf")
+        acc[key] = max(acc.get(key, 0.0), v)
     ops = []
     for (op, lib) in ns:
         if op not in ops:
