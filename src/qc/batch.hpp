@@ -18,7 +18,7 @@
 #include <type_traits>
 
 #if defined(__SSE2__)
-#include <emmintrin.h>
+#include <immintrin.h>
 #endif
 #include <span>
 
@@ -80,8 +80,44 @@ struct RotationW {
 // targets take the scalar loop.
 #if defined(__SSE2__)
 inline constexpr bool have_soa_kernel = true;
+
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+// The same kernel in four-lane AVX doubles, compiled for AVX whatever the
+// build flags (target attribute) and taken when the CPU has AVX (checked once
+// at run time): one conversion per four floats instead of two shuffles and two
+// conversions, which bound the SSE2 kernel. Same operations in the same order
+// (no FMA), so still bitwise equal to the scalar loop.
+inline constexpr bool have_avx_kernel = true;
+__attribute__((target("avx"))) inline void rotate_soa_avx(const RotationW<float>& r, Vec3SoaConst<float> v,
+                                                          Vec3Soa<float> out, std::size_t n) {
+  const __m256d m00 = _mm256_set1_pd(r.m00), m01 = _mm256_set1_pd(r.m01), m02 = _mm256_set1_pd(r.m02),
+                m10 = _mm256_set1_pd(r.m10), m11 = _mm256_set1_pd(r.m11), m12 = _mm256_set1_pd(r.m12),
+                m20 = _mm256_set1_pd(r.m20), m21 = _mm256_set1_pd(r.m21), m22 = _mm256_set1_pd(r.m22);
+  for (std::size_t i = 0; i < n; i += 4) {
+    const __m128 fx = _mm_loadu_ps(v.x + i), fy = _mm_loadu_ps(v.y + i), fz = _mm_loadu_ps(v.z + i);
+    const __m256d s = _mm256_cvtps_pd(_mm_add_ps(_mm_add_ps(_mm_sub_ps(fx, fx), _mm_sub_ps(fy, fy)), _mm_sub_ps(fz, fz)));
+    const __m256d x = _mm256_cvtps_pd(fx), y = _mm256_cvtps_pd(fy), z = _mm256_cvtps_pd(fz);
+    // (No lambda: it would not inherit the target attribute.)
+    const __m256d tx = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m00, x), _mm256_mul_pd(m01, y)), _mm256_mul_pd(m02, z));
+    const __m256d ty = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m10, x), _mm256_mul_pd(m11, y)), _mm256_mul_pd(m12, z));
+    const __m256d tz = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m20, x), _mm256_mul_pd(m21, y)), _mm256_mul_pd(m22, z));
+    _mm_storeu_ps(out.x + i, _mm256_cvtpd_ps(_mm256_add_pd(tx, s)));
+    _mm_storeu_ps(out.y + i, _mm256_cvtpd_ps(_mm256_add_pd(ty, s)));
+    _mm_storeu_ps(out.z + i, _mm256_cvtpd_ps(_mm256_add_pd(tz, s)));
+  }
+}
+inline bool cpu_has_avx() {
+  static const bool has = __builtin_cpu_supports("avx");
+  return has;
+}
+#else
+inline constexpr bool have_avx_kernel = false;
+inline void rotate_soa_avx(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t) {}
+inline bool cpu_has_avx() { return false; }
+#endif
+
 // n must be a multiple of 4.
-inline void rotate_soa_f4(const RotationW<float>& r, Vec3SoaConst<float> v, Vec3Soa<float> out, std::size_t n) {
+inline void rotate_soa_sse2(const RotationW<float>& r, Vec3SoaConst<float> v, Vec3Soa<float> out, std::size_t n) {
   const __m128d m00 = _mm_set1_pd(r.m00), m01 = _mm_set1_pd(r.m01), m02 = _mm_set1_pd(r.m02),
                 m10 = _mm_set1_pd(r.m10), m11 = _mm_set1_pd(r.m11), m12 = _mm_set1_pd(r.m12),
                 m20 = _mm_set1_pd(r.m20), m21 = _mm_set1_pd(r.m21), m22 = _mm_set1_pd(r.m22);
@@ -106,6 +142,13 @@ inline void rotate_soa_f4(const RotationW<float>& r, Vec3SoaConst<float> v, Vec3
     _mm_storeu_ps(out.y + i, out4(m10, m11, m12));
     _mm_storeu_ps(out.z + i, out4(m20, m21, m22));
   }
+}
+// The AVX kernel where the CPU has it, else SSE2; n a multiple of 4.
+inline void rotate_soa_f4(const RotationW<float>& r, Vec3SoaConst<float> v, Vec3Soa<float> out, std::size_t n) {
+  if (have_avx_kernel && cpu_has_avx())
+    rotate_soa_avx(r, v, out, n);
+  else
+    rotate_soa_sse2(r, v, out, n);
 }
 #else
 inline constexpr bool have_soa_kernel = false;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -143,6 +144,36 @@ TYPED_TEST(Batch, rotate_1xN_negative_zero_in_every_lane) {
     EXPECT_TRUE(same_bits(aos[i], soa[i])) << i;
     EXPECT_TRUE(same_bits(aos[i], aos[0])) << i;
     EXPECT_TRUE(aos[i].x == T(0) && std::signbit(aos[i].x)) << i;
+  }
+}
+
+// Both SoA kernels (AVX where the CPU has it, and the SSE2 one, which the
+// dispatch skips on such a CPU) are bitwise equal to the scalar loop,
+// non-finite lanes and -0 results included.
+TEST(BatchKernels, avx_and_sse2_equal_scalar_bitwise) {
+  if constexpr (qc::detail::have_soa_kernel) {
+    std::mt19937_64 g(17);
+    const std::size_t n = 64;
+    std::vector<float> x(n), y(n), z(n);
+    std::uniform_real_distribution<double> u(-8, 8);
+    for (std::size_t i = 0; i < n; ++i) x[i] = float(u(g)), y[i] = float(u(g)), z[i] = float(u(g));
+    x[5] = std::numeric_limits<float>::infinity(), y[17] = std::numeric_limits<float>::quiet_NaN();
+    x[40] = std::numeric_limits<float>::denorm_min(), y[40] = 0, z[40] = 0;
+    for (int trial = 0; trial < 50; ++trial) {
+      const auto q = trial == 0 ? qc::from_axis_angle(qc::Vec3<float>{0, 0, 1}, std::acos(-0.3f))
+                                : random_quat<float>(g, trial % 2 ? 1.0 : 1.0007);
+      const qc::detail::RotationW<float> r(q);
+      const qc::Vec3SoaConst<float> in{x.data(), y.data(), z.data(), n};
+      std::vector<float> ax(n), ay(n), az(n), sx(n), sy(n), sz(n);
+      qc::detail::rotate_soa_sse2(r, in, qc::Vec3Soa<float>{sx.data(), sy.data(), sz.data(), n}, n);
+      qc::detail::rotate_soa_f4(r, in, qc::Vec3Soa<float>{ax.data(), ay.data(), az.data(), n}, n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto e = r.apply(x[i], y[i], z[i]);
+        ASSERT_TRUE(same_bits(qc::Vec3<float>{sx[i], sy[i], sz[i]}, e)) << "sse2 trial " << trial << " i " << i;
+        ASSERT_TRUE(same_bits(qc::Vec3<float>{ax[i], ay[i], az[i]}, e)) << "dispatched trial " << trial << " i " << i;
+      }
+    }
+    std::printf("SoA kernel dispatched: %s\n", qc::detail::cpu_has_avx() ? "AVX" : "SSE2");
   }
 }
 
