@@ -104,10 +104,7 @@ std::string format_budgets(const Budgets& b) {
       "# and review the change as a diff. qc budgets are never raised without\n"
       "# --allow-raise; outside the exempt classes (drifted, scaled, non_orthonormal)\n"
       "# a qc budget is the 1-ulp target and the comment records the observed\n"
-      "# maximum. In the exempt classes a qc budget is the bound its algorithm\n"
-      "# guarantees (harness::derived_bound, reason in the comment), never a sample\n"
-      "# maximum, which a deeper run would exceed.\n"
-      "# The adversarial class checks the contract only and has no budget.\n"
+      "# maximum. The adversarial class checks the contract only and has no budget.\n"
       "# Errors above the cap are findings, not accuracy.\n";
   char buf[128];
   std::snprintf(buf, sizeof buf, "cap %.0f\n", b.cap);
@@ -124,7 +121,6 @@ std::string format_budgets(const Budgets& b) {
       std::snprintf(buf, sizeof buf, "   # observed %.4g", it->second);
       out += buf;
     }
-    if (auto it = b.reason.find(k); it != b.reason.end()) out += "; " + it->second;
     out += '\n';
   }
   return out;
@@ -147,48 +143,6 @@ void write_budgets_atomically(const Budgets& b, const std::string& path) {
 
 // Rounds up to a multiple of 0.01, so a budget never sits below what was seen
 // (0 stays 0; any positive maximum gets at least 0.01).
-std::optional<DerivedBound> derived_bound(const Subject& s, const Entry& e, InputClass c) {
-  if (!s.gating || !exempt_from_target(c)) return std::nullopt;
-  switch (e.op) {
-    case Op::conjugate:
-      return std::nullopt;  // exact: 0
-    case Op::to_euler:
-      // Three angles each rounded once: the rotation they reproduce is off by up
-      // to the sum of three half-ulps of the largest angle; the cell is held to
-      // the 1-ulp target of every other to_euler cell.
-      return DerivedBound{1.0, "bound: the 1-ulp target of every to_euler cell (three rounded angles)"};
-    case Op::norm:
-    case Op::dot:
-      return std::nullopt;  // correctly rounded (detail::norm_round, detail::round_exact_sum)
-    default: break;
-  }
-  if (s.precision == Precision::f32) {
-    // qc<float> evaluates in double and rounds once: a result carrying k units
-    // of 2^-53 (relative) rounds to within b + k 2^-29 ulp of float, b the
-    // correctly rounded bound at the op's scale -- 0.5, or 0.25 for unit
-    // results (their components are below 1 while the metric's ulp is that of
-    // the norm, 1). The excess shows where the exact value sits a hair from a
-    // midpoint, e.g. a subnormal result next to a product far below it (the
-    // fuzzer builds those): the budget is b + 0.01.
-    switch (e.op) {
-      case Op::normalize: case Op::from_matrix: case Op::from_axis_angle: case Op::from_euler: case Op::nlerp:
-      case Op::slerp: case Op::from_two_vectors: case Op::look_rotation: case Op::to_matrix: case Op::to_matrix4:
-      case Op::forward: case Op::up: case Op::right: case Op::euler_to_matrix:
-          return DerivedBound{0.26, "bound: 0.25 + k*2^-29 (unit result), one rounding of a double result"};
-      default:
-        return DerivedBound{0.51, "bound: 0.5 + k*2^-29, one rounding of a double result"};
-    }
-    return DerivedBound{0.51, "bound: 0.5 + k*2^-29, one rounding of a double result"};
-  }
-  if (s.precision == Precision::f64)
-    // qc<double> evaluates in x87 long double (64-bit significand) and rounds
-    // once: a result carrying k units of 2^-64 (relative) rounds to within
-    // 0.5 + k 2^-11 ulp of double; k <= 20 for the short sums of products,
-    // divisions, square roots and long double libm calls of these ops.
-    return DerivedBound{0.51, "bound: 0.5 + 20*2^-11, one rounding of a long double result"};
-  return std::nullopt;
-}
-
 double budget_from_observed(double ulps) { return ulps > 0 ? std::ceil(ulps * 100.0) / 100.0 : 0.0; }
 
 std::string default_budgets_path() { return std::string(QC_SOURCE_DIR) + "/properties/budgets.txt"; }

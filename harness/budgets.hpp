@@ -11,7 +11,6 @@
 #pragma once
 
 #include <map>
-#include <optional>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -38,9 +37,6 @@ struct Budgets {
   // each budget (for qc the budget is the 1-ulp target, the comment what was
   // seen); not read back.
   std::map<BudgetKey, double> observed;
-  // Why a budget is what it is when it is not the observed maximum rounded up
-  // (derived_bound), written into the comment; not read back.
-  std::map<BudgetKey, std::string> reason;
   const double* find(const BudgetKey& k) const {
     auto it = max_ulps.find(k);
     return it == max_ulps.end() ? nullptr : &it->second;
@@ -64,16 +60,6 @@ void write_budgets_atomically(const Budgets& b, const std::string& path);
 // Rounds an observed maximum up to the budget granularity (0.01 ulp).
 double budget_from_observed(double ulps);
 
-// A gating (qc) subject's budget in an exempt class (drifted, scaled,
-// non_orthonormal) is not a sample maximum -- a deeper run always finds a
-// larger one -- but the bound its algorithm guarantees there ("the best
-// achievable and why"): --update-budgets never writes less, and the comment
-// states the reason. nullopt: no derived bound (the sample maximum is used).
-struct DerivedBound {
-  double ulps;
-  const char* why;
-};
-std::optional<DerivedBound> derived_bound(const Subject& s, const Entry& e, InputClass c);
 
 // Default location of the committed file.
 std::string default_budgets_path();

@@ -552,29 +552,5 @@ TEST(BudgetPolicy, qc_within_one_ulp_outside_exempt_classes) {
   }
 }
 
-// Budget policy in the exempt classes: a qc budget there is the bound its
-// algorithm guarantees (harness::derived_bound), never a smaller sample
-// maximum (a 32768-case gate exceeded 17 such budgets set from 1024 cases),
-// and never more than the 1-ulp target.
-TEST(BudgetPolicy, qc_exempt_classes_hold_the_derived_bound) {
-  const Budgets& b = budgets();
-  ASSERT_GT(b.cap, 0) << "budgets file did not load: " << default_budgets_path();
-  int checked = 0;
-  for (const auto& [k, v] : b.max_ulps) {
-    const Subject* s = find_subject(k.subject);
-    ASSERT_NE(s, nullptr);
-    if (!s->gating || !exempt_from_target(k.cls)) continue;
-    EXPECT_LE(v, 1.0) << k.subject << " " << k.entry << " " << class_name(k.cls);
-    for (const auto& e : s->entries) {
-      if (e.id() != k.entry) continue;
-      if (const auto d = derived_bound(*s, e, k.cls)) {
-        EXPECT_GE(v, d->ulps) << k.subject << " " << k.entry << " " << class_name(k.cls) << ": " << d->why;
-        ++checked;
-      }
-    }
-  }
-  EXPECT_GT(checked, 10);
-}
-
 }  // namespace
 }  // namespace qc::props

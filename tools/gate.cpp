@@ -548,12 +548,6 @@ void run_gate(const Options& opt, int& rc) {
       if (proposed + 1e-9 < c.max_ulps) proposed += 0.01;  // never below what was observed
       const bool gating_subject = c.subject->gating;  // the real gating set, not --gating
       const double* old = budgets.find(key);
-      // In an exempt class a qc budget is its derived bound, never a smaller
-      // sample maximum (harness::derived_bound).
-      if (const auto d = derived_bound(*c.subject, *c.entry, c.cls); d && proposed < d->ulps) {
-        proposed = d->ulps;
-        out.reason[key] = d->why;
-      }
       if (gating_subject && !exempt_from_target(c.cls)) {
         // qc's target is <= 1 ulp: the budget is the target, never more.
         if (proposed > 1.0 && !opt.allow_raise) {
