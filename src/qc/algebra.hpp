@@ -10,26 +10,60 @@
 #include <type_traits>
 
 #include "qc/detail.hpp"
+#include "qc/exact.hpp"
 #include "qc/simd.hpp"
 #include "qc/types.hpp"
 
 namespace qc {
 
+namespace detail {
+// Whether the ops certify their final rounding (Ziv's test plus the exact slow
+// path of qc/exact.hpp): wherever long double can hold the exact values.
+template <class T>
+inline constexpr bool certified = have_exact<T> && wide_covers_squares<T>;
+
+// The four components of p*q as exact expansions (sums of four exact products).
+template <class T>
+inline std::array<Expansion<8>, 4> mul_exact_terms(const Quat<T>& p, const Quat<T>& q) {
+  return {prod(p.w, q.x) + prod(q.w, p.x) + prod(p.y, q.z) - prod(p.z, q.y),
+          prod(p.w, q.y) + prod(q.w, p.y) + prod(p.z, q.x) - prod(p.x, q.z),
+          prod(p.w, q.z) + prod(q.w, p.z) + prod(p.x, q.y) - prod(p.y, q.x),
+          prod(p.w, q.w) - prod(p.x, q.x) - prod(p.y, q.y) - prod(p.z, q.z)};
+}
+
+// Scalar mul with certified rounding. Each component is four products summed
+// in W: at most one rounding per product and three per sum, so |r - X| <= 4u S
+// (u = 2^-digits(W), S = sum of |products|, no underflow in W); 8u (dot_err)
+// also covers rounding r -+ err. The slow path is the exact expansion.
+template <class T>
+inline Quat<T> mul_certified(const Quat<T>& p, const Quat<T>& q);
+}  // namespace detail
+
 // Hamilton/Grassmann product p*q = [p_s q_v + q_s p_v + p_v x q_v, p_s q_s - p_v.q_v]
-// ("rotation q, then rotation p"). Computed in wide_t<T>, rounded once.
+// ("rotation q, then rotation p"). Computed in wide_t<T> with an error bound:
+// every component is within half an ulp of |p*q| of the exact product (normwise
+// 0.5 ulp; correctly rounded wherever the bound decides it, i.e. always for
+// float in practice), the rare undecided ones by exact arithmetic.
 // Contract: NaN/Inf in p or q -> all NaN. Overflow of the true result -> Inf.
 template <class T>
 inline Quat<T> mul(const Quat<T>& p, const Quat<T>& q) {
   if constexpr (detail::have_sse2 && std::is_same_v<T, float>) {
     Quat<T> r;
-    if (detail::mul_ps(p, q, r)) [[likely]]
+    const int s = detail::mul_ps(p, q, r);
+    if (s > 0) [[likely]]
       return r;
-    return detail::nan_quat<T>();
+    if (s < 0) [[unlikely]]
+      return detail::nan_quat<T>();
+    return detail::mul_certified(p, q);
   }
   if (!detail::finite(p, q)) [[unlikely]]
     return detail::nan_quat<T>();
-  using W = detail::wide_t<T>;
-  return detail::narrow<T>(detail::mul_w(detail::widen<W>(p), detail::widen<W>(q)));
+  if constexpr (detail::certified<T>) {
+    return detail::mul_certified(p, q);
+  } else {
+    using W = detail::wide_t<T>;
+    return detail::narrow<T>(detail::mul_w(detail::widen<W>(p), detail::widen<W>(q)));
+  }
 }
 
 // q* = [-v, w]. Exact. Contract: NaN/Inf -> all NaN.
@@ -79,6 +113,29 @@ inline int dot_sign(const Quat<T>& p, const Quat<T>& q);
 // s +- err still enclose p.q.
 template <class T>
 inline constexpr wide_t<T> dot_err = wide_t<T>(4) * std::numeric_limits<wide_t<T>>::epsilon();
+
+template <class T>
+[[gnu::noinline]] inline void mul_settle(Rounded<T, 4>& g, const Quat<T>& p, const Quat<T>& q) {
+  const auto x = mul_exact_terms(p, q);
+  settle(g, [&](std::size_t i, exact_t m) { return sign_minus(x[i], m); });
+}
+template <class T>
+inline Quat<T> mul_certified(const Quat<T>& p, const Quat<T>& q) {
+  using W = wide_t<T>;
+  const auto a = widen<W>(p), b = widen<W>(q);
+  const auto r = mul_w(a, b);
+  const QuatW<W> aa{std::abs(a.x), std::abs(a.y), std::abs(a.z), std::abs(a.w)},
+      ab{std::abs(b.x), std::abs(b.y), std::abs(b.z), std::abs(b.w)};
+  const W k = dot_err<T>;
+  const W sx = aa.w * ab.x + ab.w * aa.x + (aa.y * ab.z + aa.z * ab.y),
+          sy = aa.w * ab.y + ab.w * aa.y + (aa.z * ab.x + aa.x * ab.z),
+          sz = aa.w * ab.z + ab.w * aa.z + (aa.x * ab.y + aa.y * ab.x),
+          sw = aa.w * ab.w + (aa.x * ab.x + aa.y * ab.y + aa.z * ab.z);
+  auto g = round_normwise<T>(std::array<W, 4>{r.x, r.y, r.z, r.w}, std::array<W, 4>{k * sx, k * sy, k * sz, k * sw});
+  if (g.open != 0) [[unlikely]]
+    mul_settle(g, p, q);
+  return {g.v[0], g.v[1], g.v[2], g.v[3]};
+}
 }  // namespace detail
 
 // 4-D dot product, correctly rounded to T for all finite inputs, including
@@ -217,19 +274,61 @@ inline T norm(const Quat<T>& q) {
   }
 }
 
-// q / |q| for any finite nonzero q, without overflow or underflow (see norm).
+namespace detail {
+// |q|^2 as an exact expansion.
+template <class T>
+inline Expansion<8> norm2_exact(const Quat<T>& q) {
+  return prod(q.x, q.x) + prod(q.y, q.y) + prod(q.z, q.z) + prod(q.w, q.w);
+}
+template <class T>
+inline T at(const Quat<T>& q, std::size_t i) {
+  return i == 0 ? q.x : i == 1 ? q.y : i == 2 ? q.z : q.w;
+}
+// Relative error bound of the quotients of normalize and inverse: |q|^2 summed
+// from four rounded squares (<= 4u), sqrt (<= 1.5u more) and the division (u):
+// <= 6.5u; 8u (= 4 eps_W) also covers rounding r -+ err.
+template <class T>
+inline constexpr wide_t<T> quotient_err = wide_t<T>(4) * std::numeric_limits<wide_t<T>>::epsilon();
+
+template <class T>
+[[gnu::noinline]] inline void normalize_settle(Rounded<T, 4>& g, const Quat<T>& q) {
+  const auto d = norm2_exact(q);
+  settle(g, [&](std::size_t i, exact_t m) { return sign_sqrt_quotient_minus(ex(at(q, i)), d, m); });
+}
+template <class T>
+[[gnu::noinline]] inline void inverse_settle(Rounded<T, 4>& g, const Quat<T>& q) {
+  const auto d = norm2_exact(q);
+  settle(g, [&](std::size_t i, exact_t m) { return sign_quotient_minus(ex(i == 3 ? q.w : -at(q, i)), d, m); });
+}
+}  // namespace detail
+
+// q / |q| for any finite nonzero q, without overflow or underflow (see norm),
+// normwise within half an ulp (certified: Ziv's test, exact slow path).
 // Contract: NaN/Inf -> all NaN; zero quaternion -> identity (as GLM).
 template <class T>
 inline Quat<T> normalize(const Quat<T>& q) {
   if (!detail::finite(q)) [[unlikely]]
     return detail::nan_quat<T>();
   int e = 0;
-  return detail::narrow<T>(detail::normalize_w(detail::scaled_wide(q, e)));
+  const auto r = detail::normalize_w(detail::scaled_wide(q, e));
+  if constexpr (detail::certified<T>) {
+    using W = detail::wide_t<T>;
+    const W k = detail::quotient_err<T>;
+    auto g = detail::round_normwise<T>(std::array<W, 4>{r.x, r.y, r.z, r.w},
+                                       std::array<W, 4>{k * std::abs(r.x), k * std::abs(r.y), k * std::abs(r.z),
+                                                        k * std::abs(r.w)});
+    if (g.open != 0) [[unlikely]]
+      detail::normalize_settle(g, q);
+    return {g.v[0], g.v[1], g.v[2], g.v[3]};
+  } else {
+    return detail::narrow<T>(r);
+  }
 }
 
 // q^-1 = q* / |q|^2 for any finite nonzero q. |q|^2 is formed in wide_t<T>
 // (no intermediate overflow/underflow); the result itself overflows to Inf only
-// when the true inverse is out of T's range (|q| below ~1/max).
+// when the true inverse is out of T's range (|q| below ~1/max). Normwise within
+// half an ulp (certified, as normalize).
 // Contract: NaN/Inf -> all NaN; zero quaternion -> all NaN (no inverse).
 template <class T>
 inline Quat<T> inverse(const Quat<T>& q) {
@@ -242,8 +341,19 @@ inline Quat<T> inverse(const Quat<T>& q) {
   if (n2 == W(0)) [[unlikely]]
     return detail::nan_quat<T>();
   // q^-1 = 2^-e * s* / |s|^2
-  return {T(detail::unscale<T>(-s.x / n2, -e)), T(detail::unscale<T>(-s.y / n2, -e)),
-          T(detail::unscale<T>(-s.z / n2, -e)), T(detail::unscale<T>(s.w / n2, -e))};
+  const detail::QuatW<W> r{detail::unscale<T>(-s.x / n2, -e), detail::unscale<T>(-s.y / n2, -e),
+                           detail::unscale<T>(-s.z / n2, -e), detail::unscale<T>(s.w / n2, -e)};
+  if constexpr (detail::certified<T>) {
+    const W k = detail::quotient_err<T>;
+    auto g = detail::round_normwise<T>(std::array<W, 4>{r.x, r.y, r.z, r.w},
+                                       std::array<W, 4>{k * std::abs(r.x), k * std::abs(r.y), k * std::abs(r.z),
+                                                        k * std::abs(r.w)});
+    if (g.open != 0) [[unlikely]]
+      detail::inverse_settle(g, q);
+    return {g.v[0], g.v[1], g.v[2], g.v[3]};
+  } else {
+    return detail::narrow<T>(r);
+  }
 }
 
 }  // namespace qc

@@ -54,13 +54,16 @@ inline __m128d neg_pd(__m128d a) { return _mm_xor_pd(a, _mm_set1_pd(-0.0)); }
 //   (x, y) = pw (qx, qy) + (px, -px)(qw, qz) + py (qz, qw) + (-pz, pz)(qy, qx)
 //   (z, w) = pw (qz, qw) + (px, -px)(qy, qx) - py (qx, qy) + (pz, -pz)(qw, qz)
 // Every product of two floats is exact in double; each component is a sum of
-// four exact products rounded three times in double (2^-53 relative to the
-// terms), then once to float: the accuracy class of the scalar detail::mul_w.
-// Returns false (and leaves r unset) when the result is not finite in double,
-// which for float inputs happens exactly when an input is NaN or +-Inf (every
+// four exact products rounded three times in double, so |r - X| <= 3u S with
+// S the sum of |products| (u = 2^-53), computed alongside from |p| and |q|.
+// Ziv's test with err = 8u S (as qc::dot): when float(r - err) == float(r + err)
+// in every lane, that is the correctly rounded product.
+// Returns 1 with r set; 0 when a lane is undecided (the caller takes the
+// certified scalar path); -1 when the result is not finite in double, which
+// for float inputs happens exactly when an input is NaN or +-Inf (every
 // component has a term with each input component; float products cannot
 // overflow double).
-inline bool mul_ps(const Quat<float>& p, const Quat<float>& q, Quat<float>& r) {
+inline int mul_ps(const Quat<float>& p, const Quat<float>& q, Quat<float>& r) {
   const __m128 pv = load(p), qv = load(q);
   const __m128d plo = lo_pd(pv), phi = hi_pd(pv), qlo = lo_pd(qv), qhi = hi_pd(qv);
   const __m128d px = _mm_unpacklo_pd(plo, plo), py = _mm_unpackhi_pd(plo, plo), pz = _mm_unpacklo_pd(phi, phi),
@@ -71,9 +74,24 @@ inline bool mul_ps(const Quat<float>& p, const Quat<float>& q, Quat<float>& r) {
   const __m128d hi = _mm_add_pd(_mm_add_pd(_mm_mul_pd(pw, qhi), _mm_mul_pd(a, sq_lo)),
                                 _mm_sub_pd(_mm_mul_pd(neg_pd(c), sq_hi), _mm_mul_pd(py, qlo)));
   if (!finite_pd(lo, hi)) [[unlikely]]
-    return false;
-  r = store(to_ps(lo, hi));
-  return true;
+    return -1;
+  // S per lane: the same products with |p| and |q|, all added.
+  const __m128d mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL));
+  const __m128d apx = _mm_and_pd(px, mask), apy = _mm_and_pd(py, mask), apz = _mm_and_pd(pz, mask),
+                apw = _mm_and_pd(pw, mask), aqlo = _mm_and_pd(qlo, mask), aqhi = _mm_and_pd(qhi, mask),
+                asq_lo = swap_pd(aqlo), asq_hi = swap_pd(aqhi);
+  const __m128d slo = _mm_add_pd(_mm_add_pd(_mm_mul_pd(apw, aqlo), _mm_mul_pd(apx, asq_hi)),
+                                 _mm_add_pd(_mm_mul_pd(apy, aqhi), _mm_mul_pd(apz, asq_lo)));
+  const __m128d shi = _mm_add_pd(_mm_add_pd(_mm_mul_pd(apw, aqhi), _mm_mul_pd(apx, asq_lo)),
+                                 _mm_add_pd(_mm_mul_pd(apz, asq_hi), _mm_mul_pd(apy, aqlo)));
+  const __m128d k = _mm_set1_pd(0x1p-50);  // 8u
+  const __m128d elo = _mm_mul_pd(k, slo), ehi = _mm_mul_pd(k, shi);
+  const __m128 down = to_ps(_mm_sub_pd(lo, elo), _mm_sub_pd(hi, ehi));
+  const __m128 up = to_ps(_mm_add_pd(lo, elo), _mm_add_pd(hi, ehi));
+  if (_mm_movemask_ps(_mm_cmpeq_ps(down, up)) != 0xF) [[unlikely]]
+    return 0;
+  r = store(down);
+  return 1;
 }
 
 // p . q: the four exact products in double, their sum s = (t0 + t2) + (t1 + t3)
@@ -97,7 +115,7 @@ inline Quat<float> conjugate_ps(const Quat<float>& q) {
 // the discarded `if constexpr` branches well-formed (qualified names are looked
 // up at definition) and are never called or defined.
 inline constexpr bool have_sse2 = false;
-bool mul_ps(const Quat<float>& p, const Quat<float>& q, Quat<float>& r);
+int mul_ps(const Quat<float>& p, const Quat<float>& q, Quat<float>& r);
 void dot_terms_ps(const Quat<float>& p, const Quat<float>& q, double& s, double& abs_sum);
 Quat<float> conjugate_ps(const Quat<float>& q);
 #endif

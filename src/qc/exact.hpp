@@ -1,0 +1,263 @@
+// Exact arithmetic for the slow path of correct rounding: floating-point
+// expansions (Shewchuk 1997, "Adaptive precision floating-point arithmetic and
+// fast robust geometric predicates") in long double, and the rounding driver
+// that turns "the exact sign of X - m for any midpoint m" into the correctly
+// rounded T value of X.
+//
+// Why: an op computed in a wide type and rounded to T once is still rounded
+// twice (wide, then T), so a result within a few wide ulps of a midpoint between
+// two T values can land on the wrong side (0.5003 ulp instead of <= 0.5; found
+// by the deep gate and the fuzzers). Ziv's strategy fixes it: keep the fast
+// wide evaluation r with a rigorous bound |r - X| <= err; when T(r - err) ==
+// T(r + err) that value is the answer; otherwise (rare) decide exactly here.
+// Every algebraic result of qc (sums of products, quotients N / D, N / sqrt(D))
+// reduces to the sign of a polynomial in the inputs and the midpoint, which an
+// expansion evaluates without error.
+//
+// Exactness needs an exponent range that holds products of up to eight T values
+// without overflow or underflow: x87 (and IEEE quad) long double, 15 exponent
+// bits. Where long double is double (MSVC, some ARM ABIs) have_exact is false
+// and the ops keep their single wide rounding.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+
+namespace qc::detail {
+
+using exact_t = long double;
+
+template <class T>
+inline constexpr bool have_exact = std::numeric_limits<exact_t>::max_exponent >= 16384 &&
+                                   std::numeric_limits<exact_t>::digits >= std::numeric_limits<T>::digits + 2;
+
+// Nonoverlapping expansion: the exact value is t[0] + ... + t[n-1], the
+// components in increasing magnitude, none zero. N is a compile-time bound on
+// n (the sum of the input lengths for +, twice their product for *), so an
+// expansion is a plain value on the stack.
+template <std::size_t N>
+struct Expansion {
+  std::array<exact_t, N> t{};
+  std::size_t n = 0;
+};
+
+// x + y == s + e exactly (Knuth's TwoSum).
+inline void two_sum_e(exact_t x, exact_t y, exact_t& s, exact_t& e) {
+  s = x + y;
+  const exact_t yy = s - x;
+  e = (x - (s - yy)) + (y - yy);
+}
+
+// x * y == p + e exactly (Dekker's TwoProduct with Veltkamp's split at
+// ceil(digits/2) bits; no FMA, so no dependence on -mfma or contraction: x87
+// has no fused multiply-add). Exact while no product underflows or overflows,
+// which the 15-bit exponent guarantees for the products qc forms.
+inline void split_e(exact_t a, exact_t& hi, exact_t& lo) {
+  constexpr int sigma = (std::numeric_limits<exact_t>::digits + 1) / 2;
+  constexpr exact_t c = exact_t(1ULL << sigma) + exact_t(1);
+  const exact_t t = c * a;
+  hi = t - (t - a);
+  lo = a - hi;
+}
+inline void two_product_e(exact_t x, exact_t y, exact_t& p, exact_t& e) {
+  p = x * y;
+  exact_t xh, xl, yh, yl;
+  split_e(x, xh, xl);
+  split_e(y, yh, yl);
+  e = (((xh * yh - p) + xh * yl) + xl * yh) + xl * yl;
+}
+
+// h += x (Shewchuk's GROW-EXPANSION with zero elimination). Requires h.n < N.
+template <std::size_t N>
+inline void grow(Expansion<N>& h, exact_t x) {
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < h.n; ++i) {
+    exact_t s, e;
+    two_sum_e(x, h.t[i], s, e);
+    if (e != 0) h.t[k++] = e;
+    x = s;
+  }
+  if (x != 0) h.t[k++] = x;
+  h.n = k;
+}
+
+// The exact value of a T (or exact_t) number.
+template <class T>
+inline Expansion<1> ex(T x) {
+  Expansion<1> r;
+  if (x != T(0)) r.t[0] = exact_t(x), r.n = 1;
+  return r;
+}
+
+template <std::size_t N, std::size_t M>
+inline Expansion<N + M> operator+(const Expansion<N>& a, const Expansion<M>& b) {
+  Expansion<N + M> r;
+  for (std::size_t i = 0; i < a.n; ++i) r.t[i] = a.t[i];
+  r.n = a.n;
+  for (std::size_t i = 0; i < b.n; ++i) grow(r, b.t[i]);
+  return r;
+}
+template <std::size_t N>
+inline Expansion<N> operator-(Expansion<N> a) {
+  for (std::size_t i = 0; i < a.n; ++i) a.t[i] = -a.t[i];
+  return a;
+}
+template <std::size_t N, std::size_t M>
+inline Expansion<N + M> operator-(const Expansion<N>& a, const Expansion<M>& b) {
+  return a + (-b);
+}
+template <std::size_t N, std::size_t M>
+inline Expansion<2 * N * M> operator*(const Expansion<N>& a, const Expansion<M>& b) {
+  Expansion<2 * N * M> r;
+  for (std::size_t i = 0; i < a.n; ++i)
+    for (std::size_t j = 0; j < b.n; ++j) {
+      exact_t p, e;
+      two_product_e(a.t[i], b.t[j], p, e);
+      grow(r, p);
+      if (e != 0) grow(r, e);
+    }
+  return r;
+}
+// a * 2^k (exact: only the exponents change).
+template <std::size_t N>
+inline Expansion<N> scale2(Expansion<N> a, int k) {
+  for (std::size_t i = 0; i < a.n; ++i) a.t[i] = std::ldexp(a.t[i], k);
+  return a;
+}
+
+// -1, 0 or 1: the largest component carries the sign of a nonoverlapping sum.
+template <std::size_t N>
+inline int sign(const Expansion<N>& a) {
+  return a.n == 0 ? 0 : (a.t[a.n - 1] > 0 ? 1 : -1);
+}
+
+// Exact signs of the comparisons the ops reduce to (m a midpoint, exact in
+// exact_t):
+//   X = a:            sign(a - m)
+//   X = a / d, d > 0: sign(a - m d)
+//   X = a / sqrt(d):  sign(a) vs sign(m) first; for equal signs s,
+//                     s * sign(a^2 - m^2 d)
+template <std::size_t N>
+inline int sign_minus(const Expansion<N>& a, exact_t m) {
+  return sign(a - ex(m));
+}
+template <std::size_t N, std::size_t M>
+inline int sign_quotient_minus(const Expansion<N>& a, const Expansion<M>& d, exact_t m) {
+  return sign(a - ex(m) * d);
+}
+template <std::size_t N, std::size_t M>
+inline int sign_sqrt_quotient_minus(const Expansion<N>& a, const Expansion<M>& d, exact_t m) {
+  const int sa = sign(a), sm = m > 0 ? 1 : (m < 0 ? -1 : 0);
+  if (sa != sm) return sa > sm ? 1 : -1;
+  if (sa == 0) return 0;
+  const auto mm = ex(m) * ex(m);
+  return sa * sign(a * a - mm * d);
+}
+
+// T has an even last significand bit (+-0 and +-Inf count as even: a tie at the
+// overflow threshold rounds to Inf, as IEEE overflow does).
+template <class T>
+inline bool is_even(T c) {
+  if (c == T(0) || std::isinf(c)) return true;
+  const int ex = std::max(std::ilogb(c), std::numeric_limits<T>::min_exponent - 1);
+  return std::fmod(std::ldexp(c, std::numeric_limits<T>::digits - 1 - ex), T(2)) == T(0);
+}
+
+// The midpoint between c and the next T value above it, exact in exact_t; for
+// c == max (next is +Inf) the overflow threshold max + ulp(max)/2, and for
+// c == -Inf its negation.
+template <class T>
+inline exact_t midpoint_above(T c) {
+  constexpr T big = std::numeric_limits<T>::max();
+  const exact_t threshold = exact_t(big) + (exact_t(big) - exact_t(std::nextafter(big, T(0)))) / 2;
+  if (c == -std::numeric_limits<T>::infinity()) return -threshold;
+  if (c == big) return threshold;
+  return (exact_t(c) + exact_t(std::nextafter(c, std::numeric_limits<T>::infinity()))) / 2;
+}
+
+// The correctly rounded T value (ties to even) of an exact X known to round to
+// one of the T values in [lo, hi], given sign_minus(m) == sign(X - m) exactly
+// for any midpoint m: the first c from lo whose upper midpoint lies above X
+// (usually two or three calls; lo and hi are adjacent or equal in practice).
+template <class T, class F>
+[[gnu::noinline]] inline T round_by_sign(T lo, T hi, const F& sign_minus) {
+  T c = lo;
+  while (c < hi) {
+    const T n = std::nextafter(c, std::numeric_limits<T>::infinity());
+    const int s = sign_minus(midpoint_above(c));
+    if (s < 0) return c;
+    if (s == 0) return is_even(c) ? c : n;
+    c = n;
+  }
+  return hi;
+}
+
+// Ziv's test: with |r - X| <= err (err including the rounding of r -+ err in
+// W, i.e. err >= 2 ulp_W(r) suffices), X rounds to one of the T values in
+// [T(r - err), T(r + err)] (rounding is monotone). One value: done.
+template <class T, class W>
+inline bool ziv_bounds(W r, W err, T& lo, T& hi) {
+  lo = T(r - err);
+  hi = T(r + err);
+  return lo == hi;
+}
+
+// A group of K components (a quaternion, a vector, a matrix column: the unit
+// of the normwise metric) rounded from approximations r[i] with rigorous
+// bounds |r[i] - X[i]| <= err[i]. v[i] is final unless bit i of `open` is set;
+// then the exact X[i] rounds to one of v[i] .. hi[i] and round_by_sign decides.
+template <class T, std::size_t K>
+struct Rounded {
+  std::array<T, K> v{}, hi{};
+  unsigned open = 0;
+};
+
+// Accepts a component when Ziv's test decides it (then it is correctly
+// rounded), or when it lies below half the group's scale with a small enough
+// error bound (normwise rounding): with big a lower bound of max |X_j| (so of
+// ||X||) and half = 2^(floor(log2 big) - 1), a component with |r| + err < half
+// sits where T's spacing is at most ulp_T(half)/2, so T(r) is within
+// ulp_T(half)/4 + err <= ulp_T(half)/2 <= ulp_T(||X||)/4 of X: half an ulp
+// normwise with a factor 2 to spare (also against a norm estimate one binade
+// low). Without it, components much smaller than the result's norm (where
+// the wide evaluation's absolute error is large in their own ulps) would all
+// take the slow path for qc<double>, whose wide type has only 11 extra bits.
+template <class T, class W, std::size_t K>
+inline Rounded<T, K> round_normwise(const std::array<W, K>& r, const std::array<W, K>& err) {
+  Rounded<T, K> g;
+  for (std::size_t i = 0; i < K; ++i)
+    if (!ziv_bounds(r[i], err[i], g.v[i], g.hi[i])) g.open |= 1u << i;
+  if (g.open == 0) [[likely]]
+    return g;
+  W big = W(0);
+  for (std::size_t i = 0; i < K; ++i) big = std::max(big, std::abs(r[i]) - err[i]);
+  if (!(big > W(0)) || std::isinf(big)) return g;
+  const W half = std::ldexp(W(1), std::ilogb(big) - 1);
+  const W quarter_ulp =
+      std::max(half * W(std::numeric_limits<T>::epsilon()), W(std::numeric_limits<T>::denorm_min())) / W(4);
+  for (std::size_t i = 0; i < K; ++i)
+    if ((g.open >> i & 1u) && std::abs(r[i]) + err[i] < half && err[i] <= quarter_ulp) {
+      g.v[i] = g.hi[i] = T(r[i]);
+      g.open &= ~(1u << i);
+    }
+  return g;
+}
+
+// Decides the open components of g: sign_of(i, m) == sign(X[i] - m) exactly.
+template <class T, std::size_t K, class F>
+inline void settle(Rounded<T, K>& g, const F& sign_of) {
+  for (std::size_t i = 0; i < K; ++i)
+    if (g.open >> i & 1u) g.v[i] = round_by_sign(g.v[i], g.hi[i], [&](exact_t m) { return sign_of(i, m); });
+  g.open = 0;
+}
+
+// Exact product of two T values.
+template <class T>
+inline Expansion<2> prod(T a, T b) {
+  return ex(a) * ex(b);
+}
+
+}  // namespace qc::detail
