@@ -45,32 +45,6 @@ struct Vec3SoaConst {
 };
 
 namespace detail {
-// The rotation of q/|q| as a matrix in wide_t<T>, formed once per batch (as
-// qc::to_matrix does, without its final rounding): each vector then costs nine
-// wide multiply-adds and one rounding per component. For float the matrix
-// carries ~2^-52 relative error and each product double x float rounds once
-// (2^-53), so out is within 0.5 ulp of float plus a few 2^-29 ulp: the accuracy
-// class of qc::rotate.
-template <class T>
-struct RotationW {
-  using W = wide_t<T>;
-  W m00, m01, m02, m10, m11, m12, m20, m21, m22;
-  explicit RotationW(const Quat<T>& q) {
-    const auto m = to_matrix_w(widen<W>(q));
-    m00 = m[0][0], m01 = m[0][1], m02 = m[0][2];
-    m10 = m[1][0], m11 = m[1][1], m12 = m[1][2];
-    m20 = m[2][0], m21 = m[2][1], m22 = m[2][2];
-  }
-  // Branch-free contract: s is 0 for finite (x, y, z) and NaN otherwise (x - x
-  // is NaN exactly for NaN and +-Inf), so a non-finite vector gives all NaN.
-  Vec3<T> apply(T xt, T yt, T zt) const {
-    const W x = xt, y = yt, z = zt;
-    const W s = (x - x) + (y - y) + (z - z);
-    return {T(m00 * x + m01 * y + m02 * z + s), T(m10 * x + m11 * y + m12 * z + s),
-            T(m20 * x + m21 * y + m22 * z + s)};
-  }
-};
-
 // Four floats per step, computed in two-lane double vectors (SSE2, the
 // x86-64 baseline): the same products and sums in the same order as
 // RotationW<float>::apply, so the results are bitwise equal to the scalar loop
@@ -93,17 +67,35 @@ __attribute__((target("avx"))) inline void rotate_soa_avx(const RotationW<float>
   const __m256d m00 = _mm256_set1_pd(r.m00), m01 = _mm256_set1_pd(r.m01), m02 = _mm256_set1_pd(r.m02),
                 m10 = _mm256_set1_pd(r.m10), m11 = _mm256_set1_pd(r.m11), m12 = _mm256_set1_pd(r.m12),
                 m20 = _mm256_set1_pd(r.m20), m21 = _mm256_set1_pd(r.m21), m22 = _mm256_set1_pd(r.m22);
+  const __m256d k = _mm256_set1_pd(RotationW<float>::err_per_l1);
+  const __m256d abs = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
   for (std::size_t i = 0; i < n; i += 4) {
     const __m128 fx = _mm_loadu_ps(v.x + i), fy = _mm_loadu_ps(v.y + i), fz = _mm_loadu_ps(v.z + i);
     const __m256d s = _mm256_cvtps_pd(_mm_add_ps(_mm_add_ps(_mm_sub_ps(fx, fx), _mm_sub_ps(fy, fy)), _mm_sub_ps(fz, fz)));
     const __m256d x = _mm256_cvtps_pd(fx), y = _mm256_cvtps_pd(fy), z = _mm256_cvtps_pd(fz);
     // (No lambda: it would not inherit the target attribute.)
-    const __m256d tx = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m00, x), _mm256_mul_pd(m01, y)), _mm256_mul_pd(m02, z));
-    const __m256d ty = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m10, x), _mm256_mul_pd(m11, y)), _mm256_mul_pd(m12, z));
-    const __m256d tz = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m20, x), _mm256_mul_pd(m21, y)), _mm256_mul_pd(m22, z));
-    _mm_storeu_ps(out.x + i, _mm256_cvtpd_ps(_mm256_add_pd(tx, s)));
-    _mm_storeu_ps(out.y + i, _mm256_cvtpd_ps(_mm256_add_pd(ty, s)));
-    _mm_storeu_ps(out.z + i, _mm256_cvtpd_ps(_mm256_add_pd(tz, s)));
+    const __m256d tx = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m00, x), _mm256_mul_pd(m01, y)), _mm256_mul_pd(m02, z)), s);
+    const __m256d ty = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m10, x), _mm256_mul_pd(m11, y)), _mm256_mul_pd(m12, z)), s);
+    const __m256d tz = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m20, x), _mm256_mul_pd(m21, y)), _mm256_mul_pd(m22, z)), s);
+    // Ziv's test of RotationW::apply, lane by lane: err = k |v|_1.
+    const __m256d e = _mm256_mul_pd(k, _mm256_add_pd(_mm256_add_pd(_mm256_and_pd(x, abs), _mm256_and_pd(y, abs)),
+                                                     _mm256_and_pd(z, abs)));
+    const __m128 ox = _mm256_cvtpd_ps(_mm256_sub_pd(tx, e)), oy = _mm256_cvtpd_ps(_mm256_sub_pd(ty, e)),
+                 oz = _mm256_cvtpd_ps(_mm256_sub_pd(tz, e));
+    const __m128 same = _mm_and_ps(_mm_and_ps(_mm_cmpeq_ps(ox, _mm256_cvtpd_ps(_mm256_add_pd(tx, e))),
+                                              _mm_cmpeq_ps(oy, _mm256_cvtpd_ps(_mm256_add_pd(ty, e)))),
+                                   _mm_cmpeq_ps(oz, _mm256_cvtpd_ps(_mm256_add_pd(tz, e))));
+    _mm_storeu_ps(out.x + i, ox);
+    _mm_storeu_ps(out.y + i, oy);
+    _mm_storeu_ps(out.z + i, oz);
+    const int open = ~_mm_movemask_ps(same) & 0xF;
+    if (open != 0) [[unlikely]]
+      for (int j = 0; j < 4; ++j)
+        if (open >> j & 1) {
+          const std::size_t t = i + std::size_t(j);
+          const Vec3<float> o = r.apply(v.x[t], v.y[t], v.z[t]);
+          out.x[t] = o.x, out.y[t] = o.y, out.z[t] = o.z;
+        }
   }
 }
 inline bool cpu_has_avx() {
@@ -124,6 +116,8 @@ inline void rotate_soa_sse2(const RotationW<float>& r, Vec3SoaConst<float> v, Ve
   auto row = [](__m128d a, __m128d b, __m128d c, __m128d x, __m128d y, __m128d z) {
     return _mm_add_pd(_mm_add_pd(_mm_mul_pd(a, x), _mm_mul_pd(b, y)), _mm_mul_pd(c, z));
   };
+  const __m128d k = _mm_set1_pd(RotationW<float>::err_per_l1);
+  const __m128d abs = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL));
   auto join = [](__m128d lo, __m128d hi) { return _mm_movelh_ps(_mm_cvtpd_ps(lo), _mm_cvtpd_ps(hi)); };
   for (std::size_t i = 0; i < n; i += 4) {
     const __m128 fx = _mm_loadu_ps(v.x + i), fy = _mm_loadu_ps(v.y + i), fz = _mm_loadu_ps(v.z + i);
@@ -135,12 +129,27 @@ inline void rotate_soa_sse2(const RotationW<float>& r, Vec3SoaConst<float> v, Ve
     const __m128d x0 = _mm_cvtps_pd(fx), y0 = _mm_cvtps_pd(fy), z0 = _mm_cvtps_pd(fz);
     const __m128d x1 = _mm_cvtps_pd(_mm_movehl_ps(fx, fx)), y1 = _mm_cvtps_pd(_mm_movehl_ps(fy, fy)),
                   z1 = _mm_cvtps_pd(_mm_movehl_ps(fz, fz));
+    // Ziv's test of RotationW::apply: err = k |v|_1 per lane.
+    const __m128d e0 = _mm_mul_pd(k, _mm_add_pd(_mm_add_pd(_mm_and_pd(x0, abs), _mm_and_pd(y0, abs)), _mm_and_pd(z0, abs)));
+    const __m128d e1 = _mm_mul_pd(k, _mm_add_pd(_mm_add_pd(_mm_and_pd(x1, abs), _mm_and_pd(y1, abs)), _mm_and_pd(z1, abs)));
+    __m128 same = _mm_castsi128_ps(_mm_set1_epi32(-1));
     auto out4 = [&](__m128d a, __m128d b, __m128d c) {
-      return join(_mm_add_pd(row(a, b, c, x0, y0, z0), s0), _mm_add_pd(row(a, b, c, x1, y1, z1), s1));
+      const __m128d t0 = _mm_add_pd(row(a, b, c, x0, y0, z0), s0), t1 = _mm_add_pd(row(a, b, c, x1, y1, z1), s1);
+      const __m128 down = join(_mm_sub_pd(t0, e0), _mm_sub_pd(t1, e1));
+      same = _mm_and_ps(same, _mm_cmpeq_ps(down, join(_mm_add_pd(t0, e0), _mm_add_pd(t1, e1))));
+      return down;
     };
     _mm_storeu_ps(out.x + i, out4(m00, m01, m02));
     _mm_storeu_ps(out.y + i, out4(m10, m11, m12));
     _mm_storeu_ps(out.z + i, out4(m20, m21, m22));
+    const int open = ~_mm_movemask_ps(same) & 0xF;
+    if (open != 0) [[unlikely]]
+      for (int j = 0; j < 4; ++j)
+        if (open >> j & 1) {
+          const std::size_t t = i + std::size_t(j);
+          const Vec3<float> o = r.apply(v.x[t], v.y[t], v.z[t]);
+          out.x[t] = o.x, out.y[t] = o.y, out.z[t] = o.z;
+        }
   }
 }
 // The AVX kernel where the CPU has it, else SSE2; n a multiple of 4.

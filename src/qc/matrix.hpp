@@ -17,19 +17,6 @@
 namespace qc {
 
 namespace detail {
-// Row-major rotation matrix of q/|q| in the working type (s = 2/|q|^2; zero q
-// gives the identity).
-template <class W>
-inline std::array<std::array<W, 3>, 3> to_matrix_w(const QuatW<W>& a) {
-  const W s = two_over_norm2(a);
-  const W xx = a.x * a.x, yy = a.y * a.y, zz = a.z * a.z;
-  const W xy = a.x * a.y, xz = a.x * a.z, yz = a.y * a.z;
-  const W xw = a.x * a.w, yw = a.y * a.w, zw = a.z * a.w;
-  return {{{W(1) - s * (yy + zz), s * (xy - zw), s * (xz + yw)},
-           {s * (xy + zw), W(1) - s * (xx + zz), s * (yz - xw)},
-           {s * (xz - yw), s * (yz + xw), W(1) - s * (xx + yy)}}};
-}
-
 // Quaternion of (the rotation nearest to) a row-major matrix, in W, unit, not
 // sign-canonicalised.
 //
@@ -138,7 +125,8 @@ inline Quat<T> canonical_sign(Quat<T> q) {
 }  // namespace detail
 
 // M with M v == rotate(q, v), row-major. Non-unit q: the matrix of q/|q|
-// (entries computed as 1 - s(..) and s(..) with s = 2/|q|^2 in wide_t<T>).
+// (entries computed as 1 - s(..) and s(..) with s = 2/|q|^2 in wide_t<T>),
+// each column normwise within half an ulp (detail::column).
 // Contract: NaN/Inf -> all NaN; zero quaternion -> identity.
 template <class T>
 inline Mat3<T> to_matrix(const Quat<T>& q) {
@@ -147,10 +135,8 @@ inline Mat3<T> to_matrix(const Quat<T>& q) {
     for (auto& row : r.m) row.fill(detail::nan<T>());
     return r;
   }
-  using W = detail::wide_t<T>;
-  const auto mw = detail::to_matrix_w(detail::widen<W>(q));
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) r(i, j) = T(mw[i][j]);
+  const Vec3<T> c[3] = {detail::column<0>(q), detail::column<1>(q), detail::column<2>(q)};
+  for (int j = 0; j < 3; ++j) r(0, j) = c[j].x, r(1, j) = c[j].y, r(2, j) = c[j].z;
   return r;
 }
 

@@ -10,7 +10,12 @@
 // identity, and with what GLM and Eigen return).
 #pragma once
 
+#include <array>
+#include <cmath>
+#include <limits>
+
 #include "qc/detail.hpp"
+#include "qc/exact.hpp"
 #include "qc/types.hpp"
 
 namespace qc {
@@ -22,58 +27,168 @@ inline W two_over_norm2(const QuatW<W>& q) {
   const W n2 = norm2_w(q);
   return n2 == W(0) ? W(0) : W(2) / n2;
 }
+
+// Row-major rotation matrix of q/|q| in the working type (s = 2/|q|^2; zero q
+// gives the identity).
+template <class W>
+inline std::array<std::array<W, 3>, 3> to_matrix_w(const QuatW<W>& a) {
+  const W s = two_over_norm2(a);
+  const W xx = a.x * a.x, yy = a.y * a.y, zz = a.z * a.z;
+  const W xy = a.x * a.y, xz = a.x * a.z, yz = a.y * a.z;
+  const W xw = a.x * a.w, yw = a.y * a.w, zw = a.z * a.w;
+  return {{{W(1) - s * (yy + zz), s * (xy - zw), s * (xz + yw)},
+           {s * (xy + zw), W(1) - s * (xx + zz), s * (yz - xw)},
+           {s * (xz - yw), s * (yz + xw), W(1) - s * (xx + yy)}}};
+}
+
+// Entry (i, j) of the rotation matrix of q/|q| is P_ij(q) / |q|^2 with the
+// exact quadratic numerators (j, k = j+1, l = j+2 cyclic):
+//   P_jj = w^2 + q_j^2 - q_k^2 - q_l^2,  P_kj = 2 (q_j q_k + q_l w),
+//   P_lj = 2 (q_j q_l - q_k w).
+template <class T>
+inline Expansion<8> matrix_numerator(const Quat<T>& q, int i, int j) {
+  const T c[3] = {q.x, q.y, q.z};
+  const int k = (j + 1) % 3, l = (j + 2) % 3;
+  if (i == j) return prod(q.w, q.w) + prod(c[j], c[j]) - prod(c[k], c[k]) - prod(c[l], c[l]);
+  const Expansion<4> p = i == k ? prod(c[j], c[k]) + prod(c[l], q.w) : prod(c[j], c[l]) - prod(c[k], q.w);
+  const Expansion<4> p2 = scale2(p, 1);
+  Expansion<8> r;
+  for (std::size_t t = 0; t < p2.n; ++t) r.t[t] = p2.t[t];
+  r.n = p2.n;
+  return r;
+}
+
+// Exact slow path of a matrix column (qc::to_matrix, forward, up, right).
+template <class T>
+[[gnu::noinline]] inline void column_settle(Rounded<T, 3>& g, const Quat<T>& q, int j) {
+  const auto d = prod(q.x, q.x) + prod(q.y, q.y) + prod(q.z, q.z) + prod(q.w, q.w);
+  settle(g, [&](std::size_t i, exact_t m) { return sign_quotient_minus(matrix_numerator(q, int(i), j), d, m); });
+}
+
+// Column J of the rotation matrix of q/|q| (right = 0, up = 1, forward = 2),
+// normwise within half an ulp. In W, with s = 2/|q|^2 (relative error <= 5u:
+// four rounded squares, three sums, one division) and u = 2^-digits(W):
+//   diagonal  1 - A, A = s (q_k^2 + q_l^2): |err| <= 8u A + u |r|
+//   off       s (q_j q_k +- q_l w):         |err| <= 8u s (|q_j q_k| + |q_l w|)
+// plus u |r| for rounding r -+ err (eps_W = 2u; the bounds below add margin).
+template <int J, class T>
+inline Vec3<T> column(const Quat<T>& q) {
+  using W = wide_t<T>;
+  constexpr int K = (J + 1) % 3, L = (J + 2) % 3;
+  const auto a = widen<W>(q);
+  const W c[3] = {a.x, a.y, a.z};
+  const W s = two_over_norm2(a);
+  const W A = s * (c[K] * c[K] + c[L] * c[L]);
+  const W pk = c[J] * c[K], pl = c[J] * c[L], lw = c[L] * a.w, kw = c[K] * a.w;
+  std::array<W, 3> r{}, err{};
+  r[J] = W(1) - A;
+  r[K] = s * (pk + lw);
+  r[L] = s * (pl - kw);
+  constexpr W eps = std::numeric_limits<W>::epsilon();
+  err[J] = W(5) * eps * A + W(2) * eps * std::abs(r[J]);
+  err[K] = W(5) * eps * (s * (std::abs(pk) + std::abs(lw))) + eps * std::abs(r[K]);
+  err[L] = W(5) * eps * (s * (std::abs(pl) + std::abs(kw))) + eps * std::abs(r[L]);
+  if constexpr (certified<T>) {
+    auto g = round_normwise<T>(r, err);
+    if (g.open != 0) [[unlikely]]
+      column_settle(g, q, J);
+    return {g.v[0], g.v[1], g.v[2]};
+  } else {
+    return {T(r[0]), T(r[1]), T(r[2])};
+  }
+}
+
+// Exact slow path of rotate: component i of M v is N_i / |q|^2 with
+// N_i = sum_j P_ij v_j (cubic in the inputs).
+template <class T>
+[[gnu::noinline]] inline void rotate_settle(Rounded<T, 3>& g, const Quat<T>& q, const Vec3<T>& v) {
+  const auto d = prod(q.x, q.x) + prod(q.y, q.y) + prod(q.z, q.z) + prod(q.w, q.w);
+  settle(g, [&](std::size_t i, exact_t m) {
+    const int r = int(i);
+    const auto n = matrix_numerator(q, r, 0) * ex(v.x) + matrix_numerator(q, r, 1) * ex(v.y) +
+                   matrix_numerator(q, r, 2) * ex(v.z);
+    return sign_quotient_minus(n, d, m);
+  });
+}
+
+// The rotation of q/|q| as a matrix in wide_t<T>, formed once (qc::rotate, and
+// once per batch in qc::rotate_batch); each vector then costs nine wide
+// multiply-adds and a certified rounding per component. Error of M v in W:
+// every entry of M is within 11 eps_W/2 of the exact one (bounds of column()),
+// the three products and two sums add <= 3u sum |M_ij v_j| and rounding
+// r -+ err u |r|, all <= 16 eps_W |v|_1 (|M_ij| <= 1).
+template <class T>
+struct RotationW {
+  using W = wide_t<T>;
+  static constexpr W err_per_l1 = W(16) * std::numeric_limits<W>::epsilon();
+  Quat<T> q;
+  W m00, m01, m02, m10, m11, m12, m20, m21, m22;
+  explicit RotationW(const Quat<T>& qq) : q(qq) {
+    const auto m = to_matrix_w(widen<W>(q));
+    m00 = m[0][0], m01 = m[0][1], m02 = m[0][2];
+    m10 = m[1][0], m11 = m[1][1], m12 = m[1][2];
+    m20 = m[2][0], m21 = m[2][1], m22 = m[2][2];
+  }
+  // Branch-free contract: s is 0 for finite (x, y, z) and NaN otherwise (x - x
+  // is NaN exactly for NaN and +-Inf), so a non-finite vector gives all NaN.
+  // (The vector kernels of qc/batch.hpp compute the same r and err, in the
+  // same order, and hand undecided lanes to this function.)
+  Vec3<T> apply(T xt, T yt, T zt) const {
+    const W x = xt, y = yt, z = zt;
+    const W s = (x - x) + (y - y) + (z - z);
+    const std::array<W, 3> r{m00 * x + m01 * y + m02 * z + s, m10 * x + m11 * y + m12 * z + s,
+                             m20 * x + m21 * y + m22 * z + s};
+    if constexpr (certified<T>) {
+      if (s != W(0)) [[unlikely]]
+        return nan_vec<T>();
+      const W e = err_per_l1 * ((std::abs(x) + std::abs(y)) + std::abs(z));
+      auto g = round_normwise<T>(r, std::array<W, 3>{e, e, e});
+      if (g.open != 0) [[unlikely]]
+        rotate_settle(g, q, Vec3<T>{xt, yt, zt});
+      return {g.v[0], g.v[1], g.v[2]};
+    } else {
+      return {T(r[0]), T(r[1]), T(r[2])};
+    }
+  }
+};
 }  // namespace detail
 
-// v' = q v q^-1. With u = vec(q), s = 1/|q|^2, t = 2 (u x v):
-//   v' = v + s (w t + u x t)
-// (for unit q the classic FMA-friendly form). Evaluated in wide_t<T>: the sum
-// v + (...) is where cancellation can occur, so it is rounded only once.
+// v' = q v q^-1 = M v, M the rotation matrix of q/|q| formed in wide_t<T>
+// (detail::RotationW): normwise within half an ulp of |v'|, certified by an
+// error bound and decided exactly where the bound cannot (qc/exact.hpp).
+// (The matrix form costs about what v + 2w(u x v) + 2u x (u x v) does and has a
+// simple rigorous bound.)
 template <class T>
 inline Vec3<T> rotate(const Quat<T>& q, const Vec3<T>& v) {
   if (!(detail::finite(q) && detail::finite(v))) [[unlikely]]
     return detail::nan_vec<T>();
-  using W = detail::wide_t<T>;
-  const auto qw = detail::widen<W>(q);
-  const W h = detail::two_over_norm2(qw) / W(2);
-  const Vec3<W> u{qw.x, qw.y, qw.z}, vw{W(v.x), W(v.y), W(v.z)};
-  const Vec3<W> c = detail::cross3(u, vw);
-  const Vec3<W> t{W(2) * c.x, W(2) * c.y, W(2) * c.z};
-  const Vec3<W> ut = detail::cross3(u, t);
-  return {T(vw.x + h * (qw.w * t.x + ut.x)), T(vw.y + h * (qw.w * t.y + ut.y)), T(vw.z + h * (qw.w * t.z + ut.z))};
+  return detail::RotationW<T>(q).apply(v.x, v.y, v.z);
 }
 
 // Columns of to_matrix(q), computed directly from q (s = 2/|q|^2):
 //   right   = column 0 = (1 - s(y^2+z^2), s(xy+zw),        s(xz-yw))
 //   up      = column 1 = (s(xy-zw),        1 - s(x^2+z^2), s(yz+xw))
 //   forward = column 2 = (s(xz+yw),        s(yz-xw),        1 - s(x^2+y^2))
+// each normwise within half an ulp (detail::column).
 template <class T>
 inline Vec3<T> forward(const Quat<T>& q) {
   if (!detail::finite(q)) [[unlikely]]
     return detail::nan_vec<T>();
-  using W = detail::wide_t<T>;
-  const auto a = detail::widen<W>(q);
-  const W s = detail::two_over_norm2(a);
-  return {T(s * (a.x * a.z + a.y * a.w)), T(s * (a.y * a.z - a.x * a.w)), T(W(1) - s * (a.x * a.x + a.y * a.y))};
+  return detail::column<2>(q);
 }
 
 template <class T>
 inline Vec3<T> up(const Quat<T>& q) {
   if (!detail::finite(q)) [[unlikely]]
     return detail::nan_vec<T>();
-  using W = detail::wide_t<T>;
-  const auto a = detail::widen<W>(q);
-  const W s = detail::two_over_norm2(a);
-  return {T(s * (a.x * a.y - a.z * a.w)), T(W(1) - s * (a.x * a.x + a.z * a.z)), T(s * (a.y * a.z + a.x * a.w))};
+  return detail::column<1>(q);
 }
 
 template <class T>
 inline Vec3<T> right(const Quat<T>& q) {
   if (!detail::finite(q)) [[unlikely]]
     return detail::nan_vec<T>();
-  using W = detail::wide_t<T>;
-  const auto a = detail::widen<W>(q);
-  const W s = detail::two_over_norm2(a);
-  return {T(W(1) - s * (a.y * a.y + a.z * a.z)), T(s * (a.x * a.y + a.z * a.w)), T(s * (a.x * a.z - a.y * a.w))};
+  return detail::column<0>(q);
 }
 
 }  // namespace qc
