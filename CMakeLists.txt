@@ -35,6 +35,10 @@ find_path(MPFR_INCLUDE_DIR mpfr.h REQUIRED)
 # src/: the production library, header-only.
 add_library(qc INTERFACE)
 target_include_directories(qc INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# __float128 math (sinq, atan2q) for the rare slow path of slerp (src/qc/exact.hpp).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  target_link_libraries(qc INTERFACE quadmath)
+endif()
 
 # reference/: the multiprecision reference (Boost.Multiprecision over MPFR).
 add_subdirectory(reference)

@@ -131,10 +131,9 @@ inline Quat<T> mul_certified(const Quat<T>& p, const Quat<T>& q) {
           sy = aa.w * ab.y + ab.w * aa.y + (aa.z * ab.x + aa.x * ab.z),
           sz = aa.w * ab.z + ab.w * aa.z + (aa.x * ab.y + aa.y * ab.x),
           sw = aa.w * ab.w + (aa.x * ab.x + aa.y * ab.y + aa.z * ab.z);
-  auto g = round_normwise<T>(std::array<W, 4>{r.x, r.y, r.z, r.w}, std::array<W, 4>{k * sx, k * sy, k * sz, k * sw});
-  if (g.open != 0) [[unlikely]]
-    mul_settle(g, p, q);
-  return {g.v[0], g.v[1], g.v[2], g.v[3]};
+  const auto v = certify<T>(std::array<W, 4>{r.x, r.y, r.z, r.w}, std::array<W, 4>{k * sx, k * sy, k * sz, k * sw},
+                            [&](Rounded<T, 4>& g) { mul_settle(g, p, q); });
+  return {v[0], v[1], v[2], v[3]};
 }
 }  // namespace detail
 
@@ -314,12 +313,11 @@ inline Quat<T> normalize(const Quat<T>& q) {
   if constexpr (detail::certified<T>) {
     using W = detail::wide_t<T>;
     const W k = detail::quotient_err<T>;
-    auto g = detail::round_normwise<T>(std::array<W, 4>{r.x, r.y, r.z, r.w},
-                                       std::array<W, 4>{k * std::abs(r.x), k * std::abs(r.y), k * std::abs(r.z),
-                                                        k * std::abs(r.w)});
-    if (g.open != 0) [[unlikely]]
-      detail::normalize_settle(g, q);
-    return {g.v[0], g.v[1], g.v[2], g.v[3]};
+    const auto v = detail::certify<T>(
+        std::array<W, 4>{r.x, r.y, r.z, r.w},
+        std::array<W, 4>{k * std::abs(r.x), k * std::abs(r.y), k * std::abs(r.z), k * std::abs(r.w)},
+        [&](detail::Rounded<T, 4>& g) { detail::normalize_settle(g, q); });
+    return {v[0], v[1], v[2], v[3]};
   } else {
     return detail::narrow<T>(r);
   }
@@ -345,12 +343,11 @@ inline Quat<T> inverse(const Quat<T>& q) {
                            detail::unscale<T>(-s.z / n2, -e), detail::unscale<T>(s.w / n2, -e)};
   if constexpr (detail::certified<T>) {
     const W k = detail::quotient_err<T>;
-    auto g = detail::round_normwise<T>(std::array<W, 4>{r.x, r.y, r.z, r.w},
-                                       std::array<W, 4>{k * std::abs(r.x), k * std::abs(r.y), k * std::abs(r.z),
-                                                        k * std::abs(r.w)});
-    if (g.open != 0) [[unlikely]]
-      detail::inverse_settle(g, q);
-    return {g.v[0], g.v[1], g.v[2], g.v[3]};
+    const auto v = detail::certify<T>(
+        std::array<W, 4>{r.x, r.y, r.z, r.w},
+        std::array<W, 4>{k * std::abs(r.x), k * std::abs(r.y), k * std::abs(r.z), k * std::abs(r.w)},
+        [&](detail::Rounded<T, 4>& g) { detail::inverse_settle(g, q); });
+    return {v[0], v[1], v[2], v[3]};
   } else {
     return detail::narrow<T>(r);
   }

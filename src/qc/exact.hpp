@@ -24,11 +24,38 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <limits>
+#include <type_traits>
+
+#if defined(__SIZEOF_FLOAT128__) && defined(__x86_64__) && __has_include(<quadmath.h>)
+#include <quadmath.h>
+#endif
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace qc::detail {
 
 using exact_t = long double;
+
+// A type wider than long double for the slow path of the transcendental ops
+// (slerp, from_matrix's iteration): GCC/Clang's __float128 with libquadmath on
+// x86-64 (113-bit significand), else long double itself.
+// Link with -lquadmath (the qc CMake target does). Clang does not ship
+// quadmath.h (GCC's does): there the slow path uses long double.
+#if defined(__SIZEOF_FLOAT128__) && defined(__x86_64__) && __has_include(<quadmath.h>)
+using float128_t = __float128;
+inline __float128 sin_x(__float128 x) { return sinq(x); }
+inline __float128 atan2_x(__float128 y, __float128 x) { return atan2q(y, x); }
+inline __float128 sqrt_x(__float128 x) { return sqrtq(x); }
+#else
+using float128_t = long double;
+#endif
+template <class T>
+using wider_t = float128_t;
 
 template <class T>
 inline constexpr bool have_exact = std::numeric_limits<exact_t>::max_exponent >= 16384 &&
@@ -38,9 +65,11 @@ inline constexpr bool have_exact = std::numeric_limits<exact_t>::max_exponent >=
 // components in increasing magnitude, none zero. N is a compile-time bound on
 // n (the sum of the input lengths for +, twice their product for *), so an
 // expansion is a plain value on the stack.
+// (t is left uninitialised past n on purpose: temporaries of a few hundred
+// components would otherwise be zero-filled at every step of the slow path.)
 template <std::size_t N>
 struct Expansion {
-  std::array<exact_t, N> t{};
+  std::array<exact_t, N> t;
   std::size_t n = 0;
 };
 
@@ -84,6 +113,42 @@ inline void grow(Expansion<N>& h, exact_t x) {
   h.n = k;
 }
 
+// The same value in as few components as possible (Shewchuk's COMPRESS): the
+// + and * below keep their results compressed, so the slow path works on a few
+// components per expansion (products of inputs need ~2 long doubles) instead of
+// every partial product.
+template <std::size_t N>
+inline void compress(Expansion<N>& e) {
+  if (e.n < 2) return;
+  std::array<exact_t, N> g;
+  auto fast_two_sum = [](exact_t a, exact_t b, exact_t& x, exact_t& y) {  // |a| >= |b|
+    x = a + b;
+    y = b - (x - a);
+  };
+  std::size_t bottom = e.n - 1;
+  exact_t q = e.t[e.n - 1];
+  for (std::size_t i = e.n - 1; i-- > 0;) {
+    exact_t big, small;
+    fast_two_sum(q, e.t[i], big, small);
+    if (small != 0) {
+      g[bottom--] = big;
+      q = small;
+    } else {
+      q = big;
+    }
+  }
+  g[bottom] = q;
+  std::size_t top = 0;
+  for (std::size_t i = bottom + 1; i < e.n; ++i) {
+    exact_t big, small;
+    fast_two_sum(g[i], q, big, small);
+    q = big;
+    if (small != 0) e.t[top++] = small;
+  }
+  e.t[top++] = q;
+  e.n = top;
+}
+
 // The exact value of a T (or exact_t) number.
 template <class T>
 inline Expansion<1> ex(T x) {
@@ -98,6 +163,7 @@ inline Expansion<N + M> operator+(const Expansion<N>& a, const Expansion<M>& b) 
   for (std::size_t i = 0; i < a.n; ++i) r.t[i] = a.t[i];
   r.n = a.n;
   for (std::size_t i = 0; i < b.n; ++i) grow(r, b.t[i]);
+  compress(r);
   return r;
 }
 template <std::size_t N>
@@ -119,6 +185,7 @@ inline Expansion<2 * N * M> operator*(const Expansion<N>& a, const Expansion<M>&
       grow(r, p);
       if (e != 0) grow(r, e);
     }
+  compress(r);
   return r;
 }
 // a * 2^k (exact: only the exponents change).
@@ -178,21 +245,46 @@ inline exact_t midpoint_above(T c) {
   return (exact_t(c) + exact_t(std::nextafter(c, std::numeric_limits<T>::infinity()))) / 2;
 }
 
+// T values as ordered integers (-0 and +0 both 0) and back, for bisection.
+template <class T>
+using bits_t = std::conditional_t<sizeof(T) == 4, std::int32_t, std::int64_t>;
+template <class T>
+inline bits_t<T> order_key(T x) {
+  bits_t<T> b;
+  std::memcpy(&b, &x, sizeof b);
+  return b < 0 ? -(b & std::numeric_limits<bits_t<T>>::max()) : b;
+}
+template <class T>
+inline T from_order_key(bits_t<T> k) {
+  const bits_t<T> b = k < 0 ? ((-k) | std::numeric_limits<bits_t<T>>::min()) : k;
+  T x;
+  std::memcpy(&x, &b, sizeof x);
+  return x;
+}
+
 // The correctly rounded T value (ties to even) of an exact X known to round to
 // one of the T values in [lo, hi], given sign_minus(m) == sign(X - m) exactly
-// for any midpoint m: the first c from lo whose upper midpoint lies above X
-// (usually two or three calls; lo and hi are adjacent or equal in practice).
+// for any midpoint m: bisection over the T values for the first c whose upper
+// midpoint lies above X (one or two calls when lo and hi are adjacent; a
+// large bound -- heavy cancellation -- costs log2 of the count).
 template <class T, class F>
 [[gnu::noinline]] inline T round_by_sign(T lo, T hi, const F& sign_minus) {
-  T c = lo;
-  while (c < hi) {
-    const T n = std::nextafter(c, std::numeric_limits<T>::infinity());
+  bits_t<T> a = order_key(lo), b = order_key(hi);
+  while (a < b) {
+    using U = std::make_unsigned_t<bits_t<T>>;  // b - a can exceed the signed range (-Inf .. Inf)
+    const bits_t<T> k = bits_t<T>(U(a) + (U(b) - U(a)) / 2);
+    const T c = from_order_key<T>(k);
     const int s = sign_minus(midpoint_above(c));
-    if (s < 0) return c;
-    if (s == 0) return is_even(c) ? c : n;
-    c = n;
+    if (s == 0) {
+      const T n = from_order_key<T>(k + 1);
+      return is_even(c) ? c : n;
+    }
+    if (s < 0)
+      b = k;
+    else
+      a = k + 1;
   }
-  return hi;
+  return from_order_key<T>(a);
 }
 
 // Ziv's test: with |r - X| <= err (err including the rounding of r -+ err in
@@ -203,6 +295,23 @@ inline bool ziv_bounds(W r, W err, T& lo, T& hi) {
   lo = T(r - err);
   hi = T(r + err);
   return lo == hi;
+}
+
+// The largest power of two <= x, for normal positive x (clears the
+// significand bits; no libm call).
+inline float pow2_floor(float x) {
+  std::uint32_t b;
+  std::memcpy(&b, &x, sizeof b);
+  b &= 0xff800000u;
+  std::memcpy(&x, &b, sizeof b);
+  return x;
+}
+inline double pow2_floor(double x) {
+  std::uint64_t b;
+  std::memcpy(&b, &x, sizeof b);
+  b &= 0xfff0000000000000ull;
+  std::memcpy(&x, &b, sizeof b);
+  return x;
 }
 
 // A group of K components (a quaternion, a vector, a matrix column: the unit
@@ -226,16 +335,18 @@ struct Rounded {
 // the wide evaluation's absolute error is large in their own ulps) would all
 // take the slow path for qc<double>, whose wide type has only 11 extra bits.
 template <class T, class W, std::size_t K>
-inline Rounded<T, K> round_normwise(const std::array<W, K>& r, const std::array<W, K>& err) {
+[[gnu::noinline]] inline Rounded<T, K> round_normwise(const std::array<W, K>& r, const std::array<W, K>& err) {
   Rounded<T, K> g;
   for (std::size_t i = 0; i < K; ++i)
     if (!ziv_bounds(r[i], err[i], g.v[i], g.hi[i])) g.open |= 1u << i;
-  if (g.open == 0) [[likely]]
-    return g;
+  if (g.open == 0) return g;
   W big = W(0);
   for (std::size_t i = 0; i < K; ++i) big = std::max(big, std::abs(r[i]) - err[i]);
-  if (!(big > W(0)) || std::isinf(big)) return g;
-  const W half = std::ldexp(W(1), std::ilogb(big) - 1);
+  // In T (rounding down to T keeps a lower bound; below T's normal range the
+  // group's ulp is the subnormal spacing and the test below is never needed).
+  const T bt = std::nextafter(T(big), T(0));
+  if (!(bt >= std::numeric_limits<T>::min()) || std::isinf(bt)) return g;
+  const W half = W(pow2_floor(bt)) / W(2);
   const W quarter_ulp =
       std::max(half * W(std::numeric_limits<T>::epsilon()), W(std::numeric_limits<T>::denorm_min())) / W(4);
   for (std::size_t i = 0; i < K; ++i)
@@ -244,6 +355,57 @@ inline Rounded<T, K> round_normwise(const std::array<W, K>& r, const std::array<
       g.open &= ~(1u << i);
     }
   return g;
+}
+
+// The fast path: Ziv's test on every component, no stores (inlined into the
+// op; round_normwise and the exact slow path only run when this fails).
+template <class T, class W, std::size_t K>
+[[gnu::always_inline]] inline bool ziv_all(const std::array<W, K>& r, const std::array<W, K>& err,
+                                           std::array<T, K>& v) {
+  bool ok = true;
+  for (std::size_t i = 0; i < K; ++i) {
+    const T lo = T(r[i] - err[i]), hi = T(r[i] + err[i]);
+    v[i] = lo;
+    ok &= lo == hi;
+  }
+  return ok;
+}
+
+#if defined(__SSE2__)
+// float from double: the same test on two-lane vectors (the scalar loop
+// converts and compares one lane at a time and costs more than the op).
+inline bool ziv_all(const std::array<double, 4>& r, const std::array<double, 4>& e, std::array<float, 4>& v) {
+  const __m128d r0 = _mm_set_pd(r[1], r[0]), r1 = _mm_set_pd(r[3], r[2]);
+  const __m128d e0 = _mm_set_pd(e[1], e[0]), e1 = _mm_set_pd(e[3], e[2]);
+  const __m128 lo = _mm_movelh_ps(_mm_cvtpd_ps(_mm_sub_pd(r0, e0)), _mm_cvtpd_ps(_mm_sub_pd(r1, e1)));
+  const __m128 hi = _mm_movelh_ps(_mm_cvtpd_ps(_mm_add_pd(r0, e0)), _mm_cvtpd_ps(_mm_add_pd(r1, e1)));
+  std::memcpy(v.data(), &lo, sizeof v);
+  return _mm_movemask_ps(_mm_cmpeq_ps(lo, hi)) == 0xF;
+}
+inline bool ziv_all(const std::array<double, 3>& r, const std::array<double, 3>& e, std::array<float, 3>& v) {
+  const __m128d r0 = _mm_set_pd(r[1], r[0]), r1 = _mm_set_sd(r[2]);
+  const __m128d e0 = _mm_set_pd(e[1], e[0]), e1 = _mm_set_sd(e[2]);
+  const __m128 lo = _mm_movelh_ps(_mm_cvtpd_ps(_mm_sub_pd(r0, e0)), _mm_cvtpd_ps(_mm_sub_pd(r1, e1)));
+  const __m128 hi = _mm_movelh_ps(_mm_cvtpd_ps(_mm_add_pd(r0, e0)), _mm_cvtpd_ps(_mm_add_pd(r1, e1)));
+  float o[4];
+  _mm_storeu_ps(o, lo);
+  v = {o[0], o[1], o[2]};
+  return (_mm_movemask_ps(_mm_cmpeq_ps(lo, hi)) & 0x7) == 0x7;
+}
+#endif
+
+// The whole certified rounding of a group: the fast test, then the normwise
+// acceptance, then settle_exact(g) (the op's exact decision of what is still
+// open) -- the last two out of line.
+template <class T, class W, std::size_t K, class F>
+[[gnu::always_inline]] inline std::array<T, K> certify(const std::array<W, K>& r, const std::array<W, K>& err,
+                                                       const F& settle_exact) {
+  std::array<T, K> v;
+  if (ziv_all(r, err, v)) [[likely]]
+    return v;
+  auto g = round_normwise<T>(r, err);
+  if (g.open != 0) settle_exact(g);
+  return g.v;
 }
 
 // Decides the open components of g: sign_of(i, m) == sign(X[i] - m) exactly.

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "qc/algebra.hpp"
 #include "qc/detail.hpp"
@@ -38,8 +39,27 @@ inline QuatW<wide_t<T>> unitize(const QuatW<wide_t<T>>& q) {
 }
 }  // namespace detail
 
+namespace detail {
+// Exact slow path of nlerp: the blend c_j = q0_j - t q0_j + t q1'_j exactly
+// (an expansion of five terms) and component i = c_i / sqrt(sum c_j^2).
+template <class T>
+[[gnu::noinline]] inline void nlerp_settle(Rounded<T, 4>& g, const Quat<T>& q0, const Quat<T>& q1, T t) {
+  const T f = dot_sign(q0, q1) < 0 ? T(-1) : T(1);
+  std::array<Expansion<5>, 4> c;
+  for (std::size_t j = 0; j < 4; ++j) c[j] = ex(at(q0, j)) - prod(t, at(q0, j)) + prod(t, f * at(q1, j));
+  const auto d = c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3];
+  settle(g, [&](std::size_t i, exact_t m) { return sign_sqrt_quotient_minus(c[i], d, m); });
+}
+}  // namespace detail
+
 // normalize((1-t) q0 + t q1'), q1' = -q1 if dot(q0, q1) < 0. Computed in
-// wide_t<T>, rounded once. nlerp(q0, q1, 0) == normalize(q0).
+// wide_t<T> with an error bound and certified (normwise within half an ulp;
+// qc/exact.hpp decides what the bound cannot). nlerp(q0, q1, 0) == normalize(q0).
+// Bound: with s = 1 - t rounded and C_j = |s q0_j| + |t q1_j|, each blend
+// component is within 3u C_j of the exact one (u = 2^-digits(W): s, two
+// products, one sum); dividing by the computed norm n (relative error <= 4u)
+// gives |r_i - X_i| <= (d_i + |d|_1) / n + 6u for d_j = 4u C_j and |X_i| <= 1;
+// 8u (4 eps_W) also covers rounding r -+ err.
 // Contract: NaN/Inf -> all NaN; a zero blend (only for zero inputs) -> identity.
 template <class T>
 inline Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
@@ -49,8 +69,27 @@ inline Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
   const auto a = detail::widen<W>(q0);
   const auto b = detail::shorter_arc(q0, q1);
   const W s = W(1) - W(t), u = W(t);
-  return detail::narrow<T>(
-      detail::normalize_w(detail::QuatW<W>{s * a.x + u * b.x, s * a.y + u * b.y, s * a.z + u * b.z, s * a.w + u * b.w}));
+  const detail::QuatW<W> c{s * a.x + u * b.x, s * a.y + u * b.y, s * a.z + u * b.z, s * a.w + u * b.w};
+  if constexpr (detail::certified<T>) {
+    const W n2 = detail::norm2_w(c);
+    if (n2 == W(0)) [[unlikely]]
+      return Quat<T>::identity();
+    const W n = std::sqrt(n2);
+    constexpr W eps = std::numeric_limits<W>::epsilon();
+    const W as = std::abs(s), au = std::abs(u);
+    const std::array<W, 4> d{W(2) * eps * (as * std::abs(a.x) + au * std::abs(b.x)),
+                             W(2) * eps * (as * std::abs(a.y) + au * std::abs(b.y)),
+                             W(2) * eps * (as * std::abs(a.z) + au * std::abs(b.z)),
+                             W(2) * eps * (as * std::abs(a.w) + au * std::abs(b.w))};
+    const W d1 = (d[0] + d[1]) + (d[2] + d[3]);
+    const std::array<W, 4> r{c.x / n, c.y / n, c.z / n, c.w / n};
+    std::array<W, 4> err{};
+    for (std::size_t i = 0; i < 4; ++i) err[i] = (d[i] + d1) / n + W(4) * eps;
+    const auto v = detail::certify<T>(r, err, [&](detail::Rounded<T, 4>& g) { detail::nlerp_settle(g, q0, q1, t); });
+    return {v[0], v[1], v[2], v[3]};
+  } else {
+    return detail::narrow<T>(detail::normalize_w(c));
+  }
 }
 
 // Spherical linear interpolation along the shorter arc of q0/|q0|, q1/|q1|:
@@ -68,24 +107,117 @@ inline Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
 // result is q0. t outside [0, 1] extrapolates along the same great circle.
 // Zero inputs are left as is (no direction to normalize to).
 // Contract: NaN/Inf in q0, q1 or t (including NaN t) -> all NaN.
+namespace detail {
+// The slerp formula in a working type X (W for the fast path; a wider type for
+// the slow path), with the coefficient magnitudes for the error bound.
+inline long double sin_x(long double x) { return std::sin(x); }
+inline long double atan2_x(long double y, long double x) { return std::atan2(y, x); }
+inline long double sqrt_x(long double x) { return std::sqrt(x); }
+inline double sin_x(double x) { return std::sin(x); }
+inline double atan2_x(double y, double x) { return std::atan2(y, x); }
+inline double sqrt_x(double x) { return std::sqrt(x); }
+
+template <class X>
+inline QuatW<X> unit_x(const QuatW<X>& q) {
+  const X n2 = norm2_w(q);
+  if (n2 == X(0)) return q;
+  const X n = sqrt_x(n2);
+  return {q.x / n, q.y / n, q.z / n, q.w / n};
+}
+
+template <class X, class T>
+inline QuatW<X> slerp_x(const Quat<T>& q0, const Quat<T>& q1, T t, X& c0, X& c1) {
+  const auto a = unit_x(widen<X>(q0));
+  auto b1 = widen<X>(q1);
+  if (dot_sign(q0, q1) < 0) b1 = {-b1.x, -b1.y, -b1.z, -b1.w};
+  const auto b = unit_x(b1);
+  const QuatW<X> d{a.x - b.x, a.y - b.y, a.z - b.z, a.w - b.w};
+  const QuatW<X> s{a.x + b.x, a.y + b.y, a.z + b.z, a.w + b.w};
+  const X ang = X(2) * atan2_x(sqrt_x(norm2_w(d)), sqrt_x(norm2_w(s)));
+  const X tw = X(t), sw = X(1) - tw;
+  c0 = sw, c1 = tw;
+  if (ang != X(0)) [[likely]] {
+    const X sa = sin_x(ang);
+    c0 = sin_x(sw * ang) / sa;
+    c1 = sin_x(tw * ang) / sa;
+  }
+  return {c0 * a.x + c1 * b.x, c0 * a.y + c1 * b.y, c0 * a.z + c1 * b.z, c0 * a.w + c1 * b.w};
+}
+
+// Relative error allowance of the slerp evaluation in X, in units of eps_X,
+// per unit of |c0 a_i| + |c1 b_i| (1 + |t|): the inputs normalised (~3 eps),
+// the angle from two norms and atan2 (~4 eps absolute), two sin and two
+// quotients (libm's long double and double sin/atan2 are within 1-2 ulp), the
+// blend (~2 eps); the |t| factor carries the angle's error through sin(t a).
+// This bound is validated, not proven (transcendental functions): the deep
+// gate and tests/src/test_certified.cpp compare the fast results with the
+// MPFR reference.
+inline constexpr int slerp_err_eps = 64;
+
+// Slow path: the same formula in the wider type (__float128 for double,
+// long double for float); components the wider bound still cannot decide
+// (probability ~2^-50) are rounded from the wider value.
+template <class T>
+[[gnu::noinline]] inline void slerp_settle(Rounded<T, 4>& g, const Quat<T>& q0, const Quat<T>& q1, T t) {
+  using X = std::conditional_t<std::is_same_v<T, float>, long double, wider_t<T>>;
+  X c0, c1;
+  const auto r = slerp_x<X>(q0, q1, t, c0, c1);
+  const auto a = unit_x(widen<X>(q0));
+  const X rr[4] = {r.x, r.y, r.z, r.w}, aa[4] = {a.x, a.y, a.z, a.w};
+  const X scale = X(slerp_err_eps) * std::numeric_limits<X>::epsilon() * (X(1) + (t < 0 ? -X(t) : X(t)));
+  for (std::size_t i = 0; i < 4; ++i) {
+    if (!(g.open >> i & 1u)) continue;
+    const X bi = (rr[i] - c0 * aa[i]);
+    const X mag = (c0 < 0 ? -c0 : c0) * (aa[i] < 0 ? -aa[i] : aa[i]) + (bi < 0 ? -bi : bi);
+    const X e = scale * mag + X(2) * std::numeric_limits<X>::epsilon() * (rr[i] < 0 ? -rr[i] : rr[i]);
+    T lo, hi;
+    g.v[i] = ziv_bounds(rr[i], e, lo, hi) ? lo : T(rr[i]);
+  }
+  g.open = 0;
+}
+}  // namespace detail
+
+// Spherical linear interpolation along the shorter arc of q0/|q0|, q1/|q1|:
+//   slerp = sin((1-t) a)/sin(a) q0 + sin(t a)/sin(a) q1'
+// with a = 2 atan2(|q0 - q1'|, |q0 + q1'|) the angle between q0 and q1' in 4-D
+// (accurate for tiny a, unlike acos(dot)), a in [0, pi/2] after the shorter-arc
+// flip, so sin(a) is never near a zero other than a == 0. For a > 0 the ratio
+// sin(t a)/sin(a) is relatively accurate however small a is (sin is relatively
+// accurate near 0); a == 0 uses the limit (1-t, t). Everything in wide_t<T>,
+// with an error bound (detail::slerp_err_eps) and Ziv's test; undecided
+// components are recomputed in a wider type (__float128 for double where
+// available, long double for float).
+// The inputs are normalized first (in wide_t<T>): slerp is defined on
+// q0/|q0| and q1/|q1|, so the result is always unit, and the endpoints are
+// exact in that sense: slerp(q0,q1,0) == normalize(q0) and
+// slerp(q0,q1,1) == normalize(q1') up to the final rounding.
+// Exactly antipodal inputs (q1 == -q0): the shorter arc makes them equal, the
+// result is q0. t outside [0, 1] extrapolates along the same great circle.
+// Zero inputs are left as is (no direction to normalize to).
+// Contract: NaN/Inf in q0, q1 or t (including NaN t) -> all NaN.
 template <class T>
 inline Quat<T> slerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
   if (!(detail::finite(q0, q1) && detail::finite(t))) [[unlikely]]
     return detail::nan_quat<T>();
   using W = detail::wide_t<T>;
-  const auto a = detail::unitize<T>(detail::widen<W>(q0));
-  const auto b = detail::unitize<T>(detail::shorter_arc(q0, q1));
-  const detail::QuatW<W> d{a.x - b.x, a.y - b.y, a.z - b.z, a.w - b.w};
-  const detail::QuatW<W> s{a.x + b.x, a.y + b.y, a.z + b.z, a.w + b.w};
-  const W ang = W(2) * std::atan2(std::sqrt(detail::norm2_w(d)), std::sqrt(detail::norm2_w(s)));
-  const W tw = W(t), sw = W(1) - tw;
-  W c0 = sw, c1 = tw;
-  if (ang != W(0)) [[likely]] {
-    const W sa = std::sin(ang);
-    c0 = std::sin(sw * ang) / sa;
-    c1 = std::sin(tw * ang) / sa;
+  W c0, c1;
+  const auto r = detail::slerp_x<W>(q0, q1, t, c0, c1);
+  if constexpr (detail::certified<T>) {
+    const auto a = detail::unitize<T>(detail::widen<W>(q0));
+    constexpr W eps = std::numeric_limits<W>::epsilon();
+    const W scale = W(detail::slerp_err_eps) * eps * (W(1) + std::abs(W(t)));
+    const W ac0 = std::abs(c0);
+    const std::array<W, 4> rv{r.x, r.y, r.z, r.w};
+    // |c1 b_i| from r_i - c0 a_i (b is not kept): within rounding of the bound.
+    const std::array<W, 4> err{scale * (ac0 * std::abs(a.x) + std::abs(r.x - c0 * a.x)) + W(2) * eps * std::abs(r.x),
+                               scale * (ac0 * std::abs(a.y) + std::abs(r.y - c0 * a.y)) + W(2) * eps * std::abs(r.y),
+                               scale * (ac0 * std::abs(a.z) + std::abs(r.z - c0 * a.z)) + W(2) * eps * std::abs(r.z),
+                               scale * (ac0 * std::abs(a.w) + std::abs(r.w - c0 * a.w)) + W(2) * eps * std::abs(r.w)};
+    const auto v = detail::certify<T>(rv, err, [&](detail::Rounded<T, 4>& g) { detail::slerp_settle(g, q0, q1, t); });
+    return {v[0], v[1], v[2], v[3]};
+  } else {
+    return detail::narrow<T>(r);
   }
-  return {T(c0 * a.x + c1 * b.x), T(c0 * a.y + c1 * b.y), T(c0 * a.z + c1 * b.z), T(c0 * a.w + c1 * b.w)};
 }
 
 }  // namespace qc

@@ -89,10 +89,8 @@ inline Vec3<T> column(const Quat<T>& q) {
   err[K] = W(5) * eps * (s * (std::abs(pk) + std::abs(lw))) + eps * std::abs(r[K]);
   err[L] = W(5) * eps * (s * (std::abs(pl) + std::abs(kw))) + eps * std::abs(r[L]);
   if constexpr (certified<T>) {
-    auto g = round_normwise<T>(r, err);
-    if (g.open != 0) [[unlikely]]
-      column_settle(g, q, J);
-    return {g.v[0], g.v[1], g.v[2]};
+    const auto v = certify<T>(r, err, [&](Rounded<T, 3>& g) { column_settle(g, q, J); });
+    return {v[0], v[1], v[2]};
   } else {
     return {T(r[0]), T(r[1]), T(r[2])};
   }
@@ -142,10 +140,9 @@ struct RotationW {
       if (s != W(0)) [[unlikely]]
         return nan_vec<T>();
       const W e = err_per_l1 * ((std::abs(x) + std::abs(y)) + std::abs(z));
-      auto g = round_normwise<T>(r, std::array<W, 3>{e, e, e});
-      if (g.open != 0) [[unlikely]]
-        rotate_settle(g, q, Vec3<T>{xt, yt, zt});
-      return {g.v[0], g.v[1], g.v[2]};
+      const auto v = certify<T>(r, std::array<W, 3>{e, e, e},
+                                [&](Rounded<T, 3>& g) { rotate_settle(g, q, Vec3<T>{xt, yt, zt}); });
+      return {v[0], v[1], v[2]};
     } else {
       return {T(r[0]), T(r[1]), T(r[2])};
     }
