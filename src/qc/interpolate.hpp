@@ -109,13 +109,8 @@ inline Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
 // Contract: NaN/Inf in q0, q1 or t (including NaN t) -> all NaN.
 namespace detail {
 // The slerp formula in a working type X (W for the fast path; a wider type for
-// the slow path), with the coefficient magnitudes for the error bound.
-inline long double sin_x(long double x) { return std::sin(x); }
-inline long double atan2_x(long double y, long double x) { return std::atan2(y, x); }
-inline long double sqrt_x(long double x) { return std::sqrt(x); }
-inline double sin_x(double x) { return std::sin(x); }
-inline double atan2_x(double y, double x) { return std::atan2(y, x); }
-inline double sqrt_x(double x) { return std::sqrt(x); }
+// the slow path), with the coefficient magnitudes for the error bound
+// (sin_x, atan2_x, sqrt_x: qc/exact.hpp).
 
 template <class X>
 inline QuatW<X> unit_x(const QuatW<X>& q) {

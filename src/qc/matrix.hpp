@@ -9,8 +9,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "qc/detail.hpp"
+#include "qc/exact.hpp"
 #include "qc/rotate.hpp"
 #include "qc/types.hpp"
 
@@ -110,6 +112,51 @@ inline QuatW<W> from_matrix_w(const std::array<std::array<W, 3>, 3>& m) {
   return c;
 }
 
+// Absolute error allowance of from_matrix_w's unit result, in eps_W: the
+// converged power iteration stops at a step change <= 4 eps_W (or at the
+// rounding noise floor) and the final normalisation adds ~3 eps_W. Validated,
+// not proven (the convergence rate depends on the eigengap): the deep gate and
+// tests/src/test_certified.cpp compare against the MPFR reference.
+inline constexpr int from_matrix_err_eps = 16;
+
+// Slow path of from_matrix: the power iteration continued from the W result c
+// in a wider type (__float128 where available; each step multiplies the
+// error by ~d for m within d of a rotation), then Ziv's test at that
+// precision, else the wider value rounded.
+template <class T, class W>
+[[gnu::noinline]] inline void from_matrix_settle(Rounded<T, 4>& g, const Mat3<T>& mt, const QuatW<W>& c0) {
+  using X = std::conditional_t<std::is_same_v<T, float>, long double, wider_t<T>>;
+  auto m = [&](int i, int j) { return X(mt(i, j)); };
+  const X kxx = X(1) + m(0, 0) - m(1, 1) - m(2, 2), kyy = X(1) - m(0, 0) + m(1, 1) - m(2, 2),
+          kzz = X(1) - m(0, 0) - m(1, 1) + m(2, 2), kww = X(1) + m(0, 0) + m(1, 1) + m(2, 2);
+  const X kxy = m(0, 1) + m(1, 0), kxz = m(0, 2) + m(2, 0), kyz = m(1, 2) + m(2, 1);
+  const X kxw = m(2, 1) - m(1, 2), kyw = m(0, 2) - m(2, 0), kzw = m(1, 0) - m(0, 1);
+  QuatW<X> c{X(c0.x), X(c0.y), X(c0.z), X(c0.w)};
+  auto absx = [](X v) { return v < 0 ? -v : v; };
+  const X tol = X(4) * std::numeric_limits<X>::epsilon();
+  X prev = X(1);
+  for (int it = 0; it < 16; ++it) {
+    const QuatW<X> p{kxx * c.x + kxy * c.y + kxz * c.z + kxw * c.w, kxy * c.x + kyy * c.y + kyz * c.z + kyw * c.w,
+                     kxz * c.x + kyz * c.y + kzz * c.z + kzw * c.w, kxw * c.x + kyw * c.y + kzw * c.z + kww * c.w};
+    const X n2 = norm2_w(p);
+    if (!(n2 > X(0))) break;
+    const X n = sqrt_x(n2);
+    const QuatW<X> nc{p.x / n, p.y / n, p.z / n, p.w / n};
+    const X delta = std::max(std::max(absx(nc.x - c.x), absx(nc.y - c.y)), std::max(absx(nc.z - c.z), absx(nc.w - c.w)));
+    c = nc;
+    if (!(delta > tol) || !(delta < prev)) break;
+    prev = delta;
+  }
+  const X r[4] = {c.x, c.y, c.z, c.w};
+  const X e = X(from_matrix_err_eps) * std::numeric_limits<X>::epsilon();
+  for (std::size_t i = 0; i < 4; ++i) {
+    if (!(g.open >> i & 1u)) continue;
+    T lo, hi;
+    g.v[i] = ziv_bounds(r[i], e, lo, hi) ? lo : T(r[i]);
+  }
+  g.open = 0;
+}
+
 // Output sign convention: w >= 0; when w == 0, the first nonzero of x, y, z is
 // positive. Applied to the rounded T values.
 template <class T>
@@ -177,7 +224,15 @@ inline Quat<T> from_matrix(const Mat3<T>& m) {
   std::array<std::array<W, 3>, 3> mw;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) mw[i][j] = W(m(i, j));
-  return detail::canonical_sign(detail::narrow<T>(detail::from_matrix_w(mw)));
+  const auto c = detail::from_matrix_w(mw);
+  if constexpr (detail::certified<T>) {
+    constexpr W e = W(detail::from_matrix_err_eps) * std::numeric_limits<W>::epsilon();
+    const auto v = detail::certify<T>(std::array<W, 4>{c.x, c.y, c.z, c.w}, std::array<W, 4>{e, e, e, e},
+                                      [&](detail::Rounded<T, 4>& g) { detail::from_matrix_settle(g, m, c); });
+    return detail::canonical_sign(Quat<T>{v[0], v[1], v[2], v[3]});
+  } else {
+    return detail::canonical_sign(detail::narrow<T>(c));
+  }
 }
 
 }  // namespace qc
