@@ -112,12 +112,14 @@ inline QuatW<W> from_matrix_w(const std::array<std::array<W, 3>, 3>& m) {
   return c;
 }
 
-// Absolute error allowance of from_matrix_w's unit result, in eps_W: the
-// converged power iteration stops at a step change <= 4 eps_W (or at the
-// rounding noise floor) and the final normalisation adds ~3 eps_W. Validated,
-// not proven (the convergence rate depends on the eigengap): the deep gate and
-// tests/src/test_certified.cpp compare against the MPFR reference.
-inline constexpr int from_matrix_err_eps = 16;
+// Absolute error allowance of from_matrix_w's unit result, in eps_W. The
+// converged power iteration stops at a step change <= 4 eps_W or at the
+// rounding noise floor, and the error it leaves is that noise: the worst
+// observed is 1.3 eps_W (float and double, every from_matrix input class).
+// Validated, not proven (convergence depends on the eigengap):
+// tests/harness/test_certified_bounds.cpp requires the observed error to stay
+// within half of this allowance against the MPFR reference.
+inline constexpr int from_matrix_err_eps = 6;
 
 // Slow path of from_matrix: the power iteration continued from the W result c
 // in a wider type (__float128 where available; each step multiplies the

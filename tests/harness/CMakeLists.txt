@@ -8,6 +8,11 @@ add_executable(qc_fastref_tests test_fastref.cpp)
 target_include_directories(qc_fastref_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(qc_fastref_tests PRIVATE qc_subjects qc_harness GTest::gtest_main)
 gtest_discover_tests(qc_fastref_tests TEST_PREFIX "harness." PROPERTIES LABELS "harness;unit" TIMEOUT 300)
+# The validated (not proven) error bounds of src/ (slerp, from_matrix) against MPFR.
+add_executable(qc_certified_bounds_tests test_certified_bounds.cpp)
+target_include_directories(qc_certified_bounds_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(qc_certified_bounds_tests PRIVATE qc_subjects qc_harness GTest::gtest_main)
+gtest_discover_tests(qc_certified_bounds_tests TEST_PREFIX "harness." PROPERTIES LABELS "harness;unit" TIMEOUT 300)
 # harness/shrink and the value shrinking of the property suites' draw().
 add_executable(qc_shrink_tests test_shrink.cpp ${PROJECT_SOURCE_DIR}/properties/common.cpp)
 target_include_directories(qc_shrink_tests PRIVATE ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,281 @@
+// The exact slow path of certified rounding (src/qc/exact.hpp) and the
+// certified ops against it, for float and double:
+//   * expansions: algebraic identities hold exactly (sign 0) over random,
+//     subnormal and huge operands, and a perturbation of 2^-16000 is seen;
+//   * round_by_sign: exact midpoints round to even, a hair above/below to the
+//     right neighbour, the overflow threshold, subnormals, wide brackets;
+//   * every certified algebraic op (mul, inverse, normalize, rotate, the
+//     matrix columns, nlerp) against a rounding decided by exact arithmetic
+//     alone (bisection on the exact sign, no fast path): each component is
+//     the correctly rounded value, or (normwise acceptance of a component
+//     below half the result's scale) within ulp(max |X|)/4 + ulp(X_i)/2 of it;
+//     the gate's failures that motivated the change are among the inputs;
+//   * negative control: the uncertified rounding (wide result rounded once)
+//     fails the same check on those inputs.
+// (The MPFR gate checks the same ops independently; this test needs no
+// reference and pins the slow path, which random inputs reach only for a few
+// per cent of double inputs.)
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "qc/qc.hpp"
+
+namespace {
+
+using qc::detail::exact_t;
+using qc::detail::ex;
+using qc::detail::prod;
+using qc::detail::sign;
+
+template <class T>
+T random_value(std::mt19937_64& g, int emin, int emax) {
+  std::uniform_real_distribution<double> m(1.0, 2.0);
+  std::uniform_int_distribution<int> e(emin, emax), s(0, 1);
+  const T v = T(std::ldexp(m(g), e(g)));
+  return s(g) ? -v : v;
+}
+
+TEST(Expansion, IdentitiesAreExact) {
+  std::mt19937_64 g(7);
+  for (int i = 0; i < 20000; ++i) {
+    for (auto [lo, hi] : {std::pair{-3, 3}, std::pair{-1074, -1000}, std::pair{900, 1023}, std::pair{-600, 600}}) {
+      const double a = random_value<double>(g, lo, hi), b = random_value<double>(g, lo, hi),
+                   c = random_value<double>(g, -3, 3);
+      // (a + b)^2 - a^2 - 2ab - b^2 == 0
+      const auto s = ex(a) + ex(b);
+      EXPECT_EQ(sign(s * s - prod(a, a) - qc::detail::scale2(prod(a, b), 1) - prod(b, b)), 0) << a << " " << b;
+      // (a b) c - a (b c) == 0
+      EXPECT_EQ(sign(prod(a, b) * ex(c) - ex(a) * prod(b, c)), 0);
+      // a perturbation far below every term is still seen
+      EXPECT_EQ(sign(prod(a, b) + ex(exact_t(0x1p-16000L)) - prod(a, b)), 1);
+      EXPECT_EQ(sign(prod(a, b) - ex(exact_t(0x1p-16000L)) - prod(b, a)), -1);
+    }
+  }
+}
+
+template <class T>
+void check_midpoints() {
+  std::mt19937_64 g(11);
+  const exact_t tiny = 0x1p-16000L;
+  const int emin = std::numeric_limits<T>::min_exponent - std::numeric_limits<T>::digits - 1;
+  for (int i = 0; i < 20000; ++i) {
+    T c = random_value<T>(g, i % 3 == 0 ? emin : -10, i % 3 == 0 ? emin + 40 : 10);
+    if (i == 0) c = std::numeric_limits<T>::max();
+    const T n = std::nextafter(c, std::numeric_limits<T>::infinity());
+    const exact_t m = qc::detail::midpoint_above(c);
+    auto at = [&](exact_t d) {
+      return [m, d](exact_t x) { return sign(ex(m) + ex(d) - ex(x)); };
+    };
+    const T lo = std::nextafter(c, -std::numeric_limits<T>::infinity()), hi = n;
+    EXPECT_EQ(qc::detail::round_by_sign(lo, hi, at(tiny)), n);
+    EXPECT_EQ(qc::detail::round_by_sign(lo, hi, at(-tiny)), c);
+    EXPECT_EQ(qc::detail::round_by_sign(lo, hi, at(0)), qc::detail::is_even(c) ? c : n);
+    // a wide bracket (what heavy cancellation gives) finds the same values
+    const T wl = -std::numeric_limits<T>::infinity(), wh = std::numeric_limits<T>::infinity();
+    EXPECT_EQ(qc::detail::round_by_sign(wl, wh, at(tiny)), n);
+    EXPECT_EQ(qc::detail::round_by_sign(wl, wh, at(-tiny)), c);
+  }
+  // The overflow threshold: a tie rounds to Inf, below it to max.
+  const T big = std::numeric_limits<T>::max();
+  const exact_t th = qc::detail::midpoint_above(big);
+  auto x_is = [](exact_t v) { return [v](exact_t m) { return sign(ex(v) - ex(m)); }; };
+  EXPECT_EQ(qc::detail::round_by_sign(big, std::numeric_limits<T>::infinity(), x_is(th)),
+            std::numeric_limits<T>::infinity());
+  EXPECT_EQ(qc::detail::round_by_sign(big, std::numeric_limits<T>::infinity(), x_is(th * (1 - 0x1p-62L))), big);
+}
+TEST(RoundBySign, FloatMidpoints) { check_midpoints<float>(); }
+TEST(RoundBySign, DoubleMidpoints) { check_midpoints<double>(); }
+
+// One certified op: inputs -> (result components, sign functor of X_i - m).
+template <class T>
+struct Case {
+  std::vector<T> got;
+  std::function<int(std::size_t, exact_t)> sign_of;
+};
+
+// Checks `c`; returns false (and prints) on a violation.
+template <class T>
+bool certified_ok(const Case<T>& c, const char* what, int& not_cr, bool verbose) {
+  const std::size_t k = c.got.size();
+  std::vector<T> cr(k);
+  T big = 0;
+  for (std::size_t i = 0; i < k; ++i) {
+    // Rounding by exact arithmetic alone: bisection in a bracket of 2^24
+    // T values around the op's answer (wider than any accepted error).
+    const auto key = qc::detail::order_key(c.got[i]);
+    const auto top = qc::detail::order_key(std::numeric_limits<T>::max());
+    const T lo = qc::detail::from_order_key<T>(std::max(key - (1 << 24), -top));
+    const T hi = qc::detail::from_order_key<T>(std::min(key + (1 << 24), top));
+    cr[i] = qc::detail::round_by_sign(lo, hi, [&](exact_t m) { return c.sign_of(i, m); });
+    big = std::max(big, std::abs(cr[i]));
+  }
+  auto ulp = [](T x) {
+    x = std::abs(x);
+    return std::max(T(std::nextafter(x, std::numeric_limits<T>::infinity()) - x),
+                    std::numeric_limits<T>::denorm_min());
+  };
+  for (std::size_t i = 0; i < k; ++i) {
+    if (c.got[i] == cr[i]) continue;
+    ++not_cr;
+    const exact_t d = std::abs(exact_t(c.got[i]) - exact_t(cr[i]));
+    if (!(d <= exact_t(ulp(big)) / 4 + exact_t(ulp(cr[i])) / 2)) {
+      if (verbose)
+        std::printf("%s component %zu: got %a, correctly rounded %a, max |X| %a\n", what, i, double(c.got[i]),
+                  double(cr[i]), double(big));
+      return false;
+    }
+  }
+  return true;
+}
+
+template <class T>
+qc::Quat<T> drifted(std::mt19937_64& g, double scale_lo = 0, double scale_hi = 0) {
+  std::normal_distribution<double> n;
+  std::uniform_real_distribution<double> d(-1e-3, 1e-3), e(scale_lo, scale_hi);
+  double q[4] = {n(g), n(g), n(g), n(g)};
+  const double s = (1 + d(g)) * std::ldexp(1.0, int(e(g))) / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  return {T(q[0] * s), T(q[1] * s), T(q[2] * s), T(q[3] * s)};
+}
+
+template <class T>
+using Make = std::function<Case<T>(const qc::Quat<T>&, const qc::Quat<T>&, const qc::Vec3<T>&, T)>;
+
+template <class T>
+std::vector<std::pair<const char*, Make<T>>> ops(bool certified) {
+  using namespace qc::detail;
+  std::vector<std::pair<const char*, Make<T>>> v;
+  v.push_back({"mul", [certified](const qc::Quat<T>& p, const qc::Quat<T>& q, const qc::Vec3<T>&, T) {
+                 const auto r = certified ? qc::mul(p, q) : narrow<T>(mul_w(widen<wide_t<T>>(p), widen<wide_t<T>>(q)));
+                 const auto x = mul_exact_terms(p, q);
+                 return Case<T>{{r.x, r.y, r.z, r.w}, [x](std::size_t i, exact_t m) { return sign_minus(x[i], m); }};
+               }});
+  v.push_back({"inverse", [certified](const qc::Quat<T>& p, const qc::Quat<T>&, const qc::Vec3<T>&, T) {
+                 using W = wide_t<T>;
+                 const auto a = widen<W>(p);
+                 const W n2 = norm2_w(a);
+                 const auto r = certified ? qc::inverse(p) : qc::Quat<T>{T(-a.x / n2), T(-a.y / n2), T(-a.z / n2), T(a.w / n2)};
+                 const auto d = norm2_exact(p);
+                 return Case<T>{{r.x, r.y, r.z, r.w}, [p, d](std::size_t i, exact_t m) {
+                                  return sign_quotient_minus(ex(i == 3 ? p.w : -at(p, i)), d, m);
+                                }};
+               }});
+  v.push_back({"normalize", [certified](const qc::Quat<T>& p, const qc::Quat<T>&, const qc::Vec3<T>&, T) {
+                 const auto r = certified ? qc::normalize(p) : narrow<T>(normalize_w(widen<wide_t<T>>(p)));
+                 const auto d = norm2_exact(p);
+                 return Case<T>{{r.x, r.y, r.z, r.w},
+                                [p, d](std::size_t i, exact_t m) { return sign_sqrt_quotient_minus(ex(at(p, i)), d, m); }};
+               }});
+  v.push_back({"right", [certified](const qc::Quat<T>& p, const qc::Quat<T>&, const qc::Vec3<T>&, T) {
+                 const auto mw = to_matrix_w(widen<wide_t<T>>(p));
+                 const auto r = certified ? qc::right(p) : qc::Vec3<T>{T(mw[0][0]), T(mw[1][0]), T(mw[2][0])};
+                 const auto d = norm2_exact(p);
+                 return Case<T>{{r.x, r.y, r.z}, [p, d](std::size_t i, exact_t m) {
+                                  return sign_quotient_minus(matrix_numerator(p, int(i), 0), d, m);
+                                }};
+               }});
+  v.push_back({"forward", [certified](const qc::Quat<T>& p, const qc::Quat<T>&, const qc::Vec3<T>&, T) {
+                 const auto mw = to_matrix_w(widen<wide_t<T>>(p));
+                 const auto r = certified ? qc::forward(p) : qc::Vec3<T>{T(mw[0][2]), T(mw[1][2]), T(mw[2][2])};
+                 const auto d = norm2_exact(p);
+                 return Case<T>{{r.x, r.y, r.z}, [p, d](std::size_t i, exact_t m) {
+                                  return sign_quotient_minus(matrix_numerator(p, int(i), 2), d, m);
+                                }};
+               }});
+  v.push_back({"rotate", [certified](const qc::Quat<T>& p, const qc::Quat<T>&, const qc::Vec3<T>& u, T) {
+                 using W = wide_t<T>;
+                 const auto mw = to_matrix_w(widen<W>(p));
+                 const qc::Vec3<T> ru{T(mw[0][0] * W(u.x) + mw[0][1] * W(u.y) + mw[0][2] * W(u.z)),
+                                      T(mw[1][0] * W(u.x) + mw[1][1] * W(u.y) + mw[1][2] * W(u.z)),
+                                      T(mw[2][0] * W(u.x) + mw[2][1] * W(u.y) + mw[2][2] * W(u.z))};
+                 const auto r = certified ? qc::rotate(p, u) : ru;
+                 const auto d = norm2_exact(p);
+                 return Case<T>{{r.x, r.y, r.z}, [p, u, d](std::size_t i, exact_t m) {
+                                  const int k = int(i);
+                                  const auto n = matrix_numerator(p, k, 0) * ex(u.x) + matrix_numerator(p, k, 1) * ex(u.y) +
+                                                 matrix_numerator(p, k, 2) * ex(u.z);
+                                  return sign_quotient_minus(n, d, m);
+                                }};
+               }});
+  v.push_back({"nlerp", [certified](const qc::Quat<T>& p, const qc::Quat<T>& q, const qc::Vec3<T>&, T t) {
+                 using W = wide_t<T>;
+                 const auto a = widen<W>(p);
+                 const auto b = shorter_arc(p, q);
+                 const W s = W(1) - W(t), u = W(t);
+                 const auto ru = narrow<T>(normalize_w(QuatW<W>{s * a.x + u * b.x, s * a.y + u * b.y, s * a.z + u * b.z, s * a.w + u * b.w}));
+                 const auto r = certified ? qc::nlerp(p, q, t) : ru;
+                 const T f = dot_sign(p, q) < 0 ? T(-1) : T(1);
+                 std::array<Expansion<5>, 4> c;
+                 for (std::size_t j = 0; j < 4; ++j) c[j] = ex(at(p, j)) - prod(t, at(p, j)) + prod(t, f * at(q, j));
+                 const auto d = c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3];
+                 return Case<T>{{r.x, r.y, r.z, r.w},
+                                [c, d](std::size_t i, exact_t m) { return sign_sqrt_quotient_minus(c[i], d, m); }};
+               }});
+  return v;
+}
+
+// Inputs the deep gate failed before certification (qc<double>, 32768 cases).
+std::vector<std::array<qc::Quat<double>, 2>> gate_failures() {
+  return {{qc::Quat<double>{-0x1.cf9d6bfbd247ap-1, 0x1.a7578c49395c5p-5, 0x1.0eb7ba7337fa9p-2, 0x1.4fc2ed18b05fp-2},
+           qc::Quat<double>{0x1.71246aa307b5dp-2, -0x1.6ffc74f2eda18p-1, 0x1.14e204fea39a3p-2, 0x1.0f147984fb3bdp-1}},
+          {qc::Quat<double>{-0x1.03b693dccc973p-1, -0x1.a2b4e105e9c18p-1, 0x1.17fe83c0ead17p-2, 0x1.6c8bb27f9c17p-7},
+           qc::Quat<double>{0.5, 0.5, 0.5, 0.5}},
+          {qc::Quat<double>{0x1.835d9b0be211fp-1, -0x1.6dae83de899afp-4, -0x1.5770356af4f5bp-2, 0x1.1c363c4fbdfd2p-1},
+           qc::Quat<double>{0.5, -0.5, 0.5, 0.5}}};
+}
+
+template <class T>
+void run(bool certified, int samples, int& failures, int& not_cr, std::size_t& checked) {
+  std::mt19937_64 g(certified ? 3 : 5);
+  std::normal_distribution<double> n;
+  std::uniform_real_distribution<double> tt(-0.25, 1.25);
+  const int emax = std::is_same_v<T, float> ? 60 : 500;
+  for (const auto& [name, make] : ops<T>(certified)) {
+    int op_not_cr = 0, op_fail = 0;
+    auto one = [&](const qc::Quat<T>& p, const qc::Quat<T>& q, const qc::Vec3<T>& v, T t) {
+      ++checked;
+      if (!certified_ok(make(p, q, v, t), name, op_not_cr, certified)) ++op_fail;
+    };
+    if constexpr (std::is_same_v<T, double>)
+      for (const auto& f : gate_failures()) one(f[0], f[1], qc::Vec3<T>{0.25, -0.5, 0.75}, 0.375);
+    for (int i = 0; i < samples; ++i) {
+      const bool scaled = i % 4 == 3;
+      const auto p = scaled ? drifted<T>(g, -emax, emax) : drifted<T>(g), q = drifted<T>(g);
+      const qc::Vec3<T> v{T(n(g)), T(n(g)), T(n(g))};
+      one(p, q, v, T(tt(g)));
+    }
+    std::printf("%s<%s>%s: %d of %zu components not correctly rounded (normwise), %d violations\n", name,
+                std::is_same_v<T, float> ? "float" : "double", certified ? "" : " [uncertified control]", op_not_cr,
+                std::size_t(samples), op_fail);
+    failures += op_fail;
+    not_cr += op_not_cr;
+  }
+}
+
+TEST(Certified, FloatOpsMatchExactRounding) {
+  int failures = 0, not_cr = 0;
+  std::size_t checked = 0;
+  run<float>(true, 20000, failures, not_cr, checked);
+  EXPECT_EQ(failures, 0);
+}
+TEST(Certified, DoubleOpsMatchExactRounding) {
+  int failures = 0, not_cr = 0;
+  std::size_t checked = 0;
+  run<double>(true, 20000, failures, not_cr, checked);
+  EXPECT_EQ(failures, 0);
+}
+// Negative control: rounding the wide result once (what qc did before) is
+// caught -- on the gate's failures and on random drifted doubles.
+TEST(Certified, UncertifiedDoubleRoundingIsCaught) {
+  int failures = 0, not_cr = 0;
+  std::size_t checked = 0;
+  run<double>(false, 20000, failures, not_cr, checked);
+  EXPECT_GT(failures, 0);
+}
+
+}  // namespace
