@@ -184,7 +184,9 @@ inline Mat3<T> to_matrix(const Quat<T>& q) {
     for (auto& row : r.m) row.fill(detail::nan<T>());
     return r;
   }
-  const Vec3<T> c[3] = {detail::column<0>(q), detail::column<1>(q), detail::column<2>(q)};
+  const auto a = detail::widen<detail::wide_t<T>>(q);
+  const auto s = detail::two_over_norm2(a);
+  const Vec3<T> c[3] = {detail::column<0>(q, a, s), detail::column<1>(q, a, s), detail::column<2>(q, a, s)};
   for (int j = 0; j < 3; ++j) r(0, j) = c[j].x, r(1, j) = c[j].y, r(2, j) = c[j].z;
   return r;
 }

@@ -71,13 +71,12 @@ template <class T>
 //   diagonal  1 - A, A = s (q_k^2 + q_l^2): |err| <= 8u A + u |r|
 //   off       s (q_j q_k +- q_l w):         |err| <= 8u s (|q_j q_k| + |q_l w|)
 // plus u |r| for rounding r -+ err (eps_W = 2u; the bounds below add margin).
+// (a = q widened, s = two_over_norm2(a): passed in so to_matrix divides once.)
 template <int J, class T>
-inline Vec3<T> column(const Quat<T>& q) {
+inline Vec3<T> column(const Quat<T>& q, const QuatW<wide_t<T>>& a, wide_t<T> s) {
   using W = wide_t<T>;
   constexpr int K = (J + 1) % 3, L = (J + 2) % 3;
-  const auto a = widen<W>(q);
   const W c[3] = {a.x, a.y, a.z};
-  const W s = two_over_norm2(a);
   const W A = s * (c[K] * c[K] + c[L] * c[L]);
   const W pk = c[J] * c[K], pl = c[J] * c[L], lw = c[L] * a.w, kw = c[K] * a.w;
   std::array<W, 3> r{}, err{};
@@ -94,6 +93,11 @@ inline Vec3<T> column(const Quat<T>& q) {
   } else {
     return {T(r[0]), T(r[1]), T(r[2])};
   }
+}
+template <int J, class T>
+inline Vec3<T> column(const Quat<T>& q) {
+  const auto a = widen<wide_t<T>>(q);
+  return column<J>(q, a, two_over_norm2(a));
 }
 
 // Exact slow path of rotate: component i of M v is N_i / |q|^2 with
