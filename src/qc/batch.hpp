@@ -82,20 +82,24 @@ __attribute__((target("avx"))) inline void rotate_soa_avx(const RotationW<float>
                                                      _mm256_and_pd(z, abs)));
     const __m128 ox = _mm256_cvtpd_ps(_mm256_sub_pd(tx, e)), oy = _mm256_cvtpd_ps(_mm256_sub_pd(ty, e)),
                  oz = _mm256_cvtpd_ps(_mm256_sub_pd(tz, e));
-    const __m128 same = _mm_and_ps(_mm_and_ps(_mm_cmpeq_ps(ox, _mm256_cvtpd_ps(_mm256_add_pd(tx, e))),
-                                              _mm_cmpeq_ps(oy, _mm256_cvtpd_ps(_mm256_add_pd(ty, e)))),
-                                   _mm_cmpeq_ps(oz, _mm256_cvtpd_ps(_mm256_add_pd(tz, e))));
+    const __m128 same = _mm_and_ps(_mm_and_ps(same_bits_ps(ox, _mm256_cvtpd_ps(_mm256_add_pd(tx, e))),
+                                              same_bits_ps(oy, _mm256_cvtpd_ps(_mm256_add_pd(ty, e)))),
+                                   same_bits_ps(oz, _mm256_cvtpd_ps(_mm256_add_pd(tz, e))));
     _mm_storeu_ps(out.x + i, ox);
     _mm_storeu_ps(out.y + i, oy);
     _mm_storeu_ps(out.z + i, oz);
     const int open = ~_mm_movemask_ps(same) & 0xF;
-    if (open != 0) [[unlikely]]
+    if (open != 0) [[unlikely]] {
+      // From the loaded inputs: out may be the input itself (in place).
+      float xs[4], ys[4], zs[4];
+      _mm_storeu_ps(xs, fx), _mm_storeu_ps(ys, fy), _mm_storeu_ps(zs, fz);
       for (int j = 0; j < 4; ++j)
         if (open >> j & 1) {
           const std::size_t t = i + std::size_t(j);
-          const Vec3<float> o = r.apply(v.x[t], v.y[t], v.z[t]);
+          const Vec3<float> o = r.apply(xs[j], ys[j], zs[j]);
           out.x[t] = o.x, out.y[t] = o.y, out.z[t] = o.z;
         }
+    }
   }
 }
 inline bool cpu_has_avx() {
@@ -136,20 +140,24 @@ inline void rotate_soa_sse2(const RotationW<float>& r, Vec3SoaConst<float> v, Ve
     auto out4 = [&](__m128d a, __m128d b, __m128d c) {
       const __m128d t0 = _mm_add_pd(row(a, b, c, x0, y0, z0), s0), t1 = _mm_add_pd(row(a, b, c, x1, y1, z1), s1);
       const __m128 down = join(_mm_sub_pd(t0, e0), _mm_sub_pd(t1, e1));
-      same = _mm_and_ps(same, _mm_cmpeq_ps(down, join(_mm_add_pd(t0, e0), _mm_add_pd(t1, e1))));
+      same = _mm_and_ps(same, same_bits_ps(down, join(_mm_add_pd(t0, e0), _mm_add_pd(t1, e1))));
       return down;
     };
     _mm_storeu_ps(out.x + i, out4(m00, m01, m02));
     _mm_storeu_ps(out.y + i, out4(m10, m11, m12));
     _mm_storeu_ps(out.z + i, out4(m20, m21, m22));
     const int open = ~_mm_movemask_ps(same) & 0xF;
-    if (open != 0) [[unlikely]]
+    if (open != 0) [[unlikely]] {
+      // From the loaded inputs: out may be the input itself (in place).
+      float xs[4], ys[4], zs[4];
+      _mm_storeu_ps(xs, fx), _mm_storeu_ps(ys, fy), _mm_storeu_ps(zs, fz);
       for (int j = 0; j < 4; ++j)
         if (open >> j & 1) {
           const std::size_t t = i + std::size_t(j);
-          const Vec3<float> o = r.apply(v.x[t], v.y[t], v.z[t]);
+          const Vec3<float> o = r.apply(xs[j], ys[j], zs[j]);
           out.x[t] = o.x, out.y[t] = o.y, out.z[t] = o.z;
         }
+    }
   }
 }
 // The AVX kernel where the CPU has it, else SSE2; n a multiple of 4.

@@ -33,9 +33,7 @@
 #include <quadmath.h>
 #endif
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
+#include "qc/simd.hpp"
 
 namespace qc::detail {
 
@@ -285,14 +283,20 @@ template <class T, class F>
     const int s = sign_minus(midpoint_above(c));
     if (s == 0) {
       const T n = from_order_key<T>(k + 1);
-      return is_even(c) ? c : n;
+      const T e = is_even(c) ? c : n;
+      if (e == T(0)) return sign_minus(exact_t(0)) < 0 ? -T(0) : T(0);
+      return e;
     }
     if (s < 0)
       b = k;
     else
       a = k + 1;
   }
-  return from_order_key<T>(a);
+  const T r = from_order_key<T>(a);
+  // Keys merge -0 and +0: a zero result takes the sign of X (-0 for a tiny
+  // negative X, as IEEE rounding gives; +0 for X == 0 and tiny positive X).
+  if (r == T(0)) return sign_minus(exact_t(0)) < 0 ? -T(0) : T(0);
+  return r;
 }
 
 // Ziv's test: with |r - X| <= err (err including the rounding of r -+ err in
@@ -302,7 +306,7 @@ template <class T, class W>
 inline bool ziv_bounds(W r, W err, T& lo, T& hi) {
   lo = T(r - err);
   hi = T(r + err);
-  return lo == hi;
+  return lo == hi && std::signbit(lo) == std::signbit(hi);
 }
 
 // The largest power of two <= x, for normal positive x (clears the
@@ -352,11 +356,12 @@ template <class T, class W, std::size_t K>
   for (std::size_t i = 0; i < K; ++i) big = std::max(big, std::abs(r[i]) - err[i]);
   // In T (rounding down to T keeps a lower bound; below T's normal range the
   // group's ulp is the subnormal spacing and the test below is never needed).
+  // half >= 2 min_T keeps both steps of the argument in the normal range
+  // (below min_T the spacing is denorm_min, not ulp(half)/2).
   const T bt = std::nextafter(T(big), T(0));
-  if (!(bt >= std::numeric_limits<T>::min()) || std::isinf(bt)) return g;
+  if (!(bt >= T(4) * std::numeric_limits<T>::min()) || std::isinf(bt)) return g;
   const W half = W(pow2_floor(bt)) / W(2);
-  const W quarter_ulp =
-      std::max(half * W(std::numeric_limits<T>::epsilon()), W(std::numeric_limits<T>::denorm_min())) / W(4);
+  const W quarter_ulp = half * W(std::numeric_limits<T>::epsilon()) / W(4);
   for (std::size_t i = 0; i < K; ++i)
     if ((g.open >> i & 1u) && std::abs(r[i]) + err[i] < half && err[i] <= quarter_ulp) {
       g.v[i] = g.hi[i] = T(r[i]);
@@ -374,7 +379,7 @@ template <class T, class W, std::size_t K>
   for (std::size_t i = 0; i < K; ++i) {
     const T lo = T(r[i] - err[i]), hi = T(r[i] + err[i]);
     v[i] = lo;
-    ok &= lo == hi;
+    ok &= lo == hi && std::signbit(lo) == std::signbit(hi);
   }
   return ok;
 }
@@ -388,7 +393,7 @@ inline bool ziv_all(const std::array<double, 4>& r, const std::array<double, 4>&
   const __m128 lo = _mm_movelh_ps(_mm_cvtpd_ps(_mm_sub_pd(r0, e0)), _mm_cvtpd_ps(_mm_sub_pd(r1, e1)));
   const __m128 hi = _mm_movelh_ps(_mm_cvtpd_ps(_mm_add_pd(r0, e0)), _mm_cvtpd_ps(_mm_add_pd(r1, e1)));
   std::memcpy(v.data(), &lo, sizeof v);
-  return _mm_movemask_ps(_mm_cmpeq_ps(lo, hi)) == 0xF;
+  return _mm_movemask_ps(same_bits_ps(lo, hi)) == 0xF;
 }
 inline bool ziv_all(const std::array<double, 3>& r, const std::array<double, 3>& e, std::array<float, 3>& v) {
   const __m128d r0 = _mm_set_pd(r[1], r[0]), r1 = _mm_set_sd(r[2]);
@@ -398,7 +403,7 @@ inline bool ziv_all(const std::array<double, 3>& r, const std::array<double, 3>&
   float o[4];
   _mm_storeu_ps(o, lo);
   v = {o[0], o[1], o[2]};
-  return (_mm_movemask_ps(_mm_cmpeq_ps(lo, hi)) & 0x7) == 0x7;
+  return (_mm_movemask_ps(same_bits_ps(lo, hi)) & 0x7) == 0x7;
 }
 #endif
 

@@ -40,15 +40,40 @@ inline QuatW<wide_t<T>> unitize(const QuatW<wide_t<T>>& q) {
 }  // namespace detail
 
 namespace detail {
+// The blend c_j = q0_j - t q0_j + t q1'_j exactly (five terms each).
+template <class T>
+inline std::array<Expansion<5>, 4> nlerp_exact_blend(const Quat<T>& q0, const Quat<T>& q1, T t) {
+  const T f = dot_sign(q0, q1) < 0 ? T(-1) : T(1);
+  std::array<Expansion<5>, 4> c;
+  for (std::size_t j = 0; j < 4; ++j) c[j] = ex(at(q0, j)) - prod(t, at(q0, j)) + prod(t, f * at(q1, j));
+  return c;
+}
 // Exact slow path of nlerp: the blend c_j = q0_j - t q0_j + t q1'_j exactly
 // (an expansion of five terms) and component i = c_i / sqrt(sum c_j^2).
 template <class T>
 [[gnu::noinline]] inline void nlerp_settle(Rounded<T, 4>& g, const Quat<T>& q0, const Quat<T>& q1, T t) {
-  const T f = dot_sign(q0, q1) < 0 ? T(-1) : T(1);
-  std::array<Expansion<5>, 4> c;
-  for (std::size_t j = 0; j < 4; ++j) c[j] = ex(at(q0, j)) - prod(t, at(q0, j)) + prod(t, f * at(q1, j));
+  const auto c = nlerp_exact_blend(q0, q1, t);
   const auto d = c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3];
   settle(g, [&](std::size_t i, exact_t m) { return sign_sqrt_quotient_minus(c[i], d, m); });
+}
+}  // namespace detail
+
+namespace detail {
+// The wide blend rounded to zero (e.g. 1 - t lost a tiny t, or terms cancelled
+// exactly in W): decide from the exact blend; a blend that is exactly zero
+// gives the identity. The result is a unit vector, so each component lies in
+// [-1, 1] and round_by_sign bisects that bracket.
+template <class T>
+[[gnu::noinline]] inline Quat<T> nlerp_zero_blend(const Quat<T>& q0, const Quat<T>& q1, T t) {
+  const auto c = nlerp_exact_blend(q0, q1, t);
+  if (sign(c[0]) == 0 && sign(c[1]) == 0 && sign(c[2]) == 0 && sign(c[3]) == 0) return Quat<T>::identity();
+  Rounded<T, 4> g;
+  g.v = {T(-1), T(-1), T(-1), T(-1)};
+  g.hi = {T(1), T(1), T(1), T(1)};
+  g.open = 0xF;
+  const auto d = c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3];
+  settle(g, [&](std::size_t i, exact_t m) { return sign_sqrt_quotient_minus(c[i], d, m); });
+  return {g.v[0], g.v[1], g.v[2], g.v[3]};
 }
 }  // namespace detail
 
@@ -60,7 +85,8 @@ template <class T>
 // products, one sum); dividing by the computed norm n (relative error <= 4u)
 // gives |r_i - X_i| <= (d_i + |d|_1) / n + 6u for d_j = 4u C_j and |X_i| <= 1;
 // 8u (4 eps_W) also covers rounding r -+ err.
-// Contract: NaN/Inf -> all NaN; a zero blend (only for zero inputs) -> identity.
+// Contract: NaN/Inf -> all NaN; an exactly zero blend (zero inputs, or e.g.
+// t = 2 with q1 = q0/2) -> identity.
 template <class T>
 inline Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
   if (!(detail::finite(q0, q1) && detail::finite(t))) [[unlikely]]
@@ -73,7 +99,7 @@ inline Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
   if constexpr (detail::certified<T>) {
     const W n2 = detail::norm2_w(c);
     if (n2 == W(0)) [[unlikely]]
-      return Quat<T>::identity();
+      return detail::nlerp_zero_blend(q0, q1, t);
     const W n = std::sqrt(n2);
     constexpr W eps = std::numeric_limits<W>::epsilon();
     const W as = std::abs(s), au = std::abs(u);

@@ -116,9 +116,10 @@ template <class T>
 // The rotation of q/|q| as a matrix in wide_t<T>, formed once (qc::rotate, and
 // once per batch in qc::rotate_batch); each vector then costs nine wide
 // multiply-adds and a certified rounding per component. Error of M v in W:
-// every entry of M is within 11 eps_W/2 of the exact one (bounds of column()),
-// the three products and two sums add <= 3u sum |M_ij v_j| and rounding
-// r -+ err u |r|, all <= 16 eps_W |v|_1 (|M_ij| <= 1).
+// every entry of M is within 17u of the exact one (u = eps_W/2; bounds of
+// column(): 8u A + u|r| with A <= 2 on the diagonal), the three products and
+// two sums add <= 3u sum |M_ij v_j| and rounding r -+ err u |r|, all
+// <= 21u |v|_1 < 16 eps_W |v|_1 (|M_ij| <= 1).
 template <class T>
 struct RotationW {
   using W = wide_t<T>;

@@ -46,6 +46,12 @@ inline bool finite_pd(__m128d a, __m128d b) {
   return _mm_movemask_pd(_mm_cmpunord_pd(d, d)) == 0;
 }
 
+// Lanes equal bit for bit (unlike _mm_cmpeq_ps, -0 != +0): a Ziv test whose
+// two bounds round to zeros of different signs has not decided the sign.
+inline __m128 same_bits_ps(__m128 a, __m128 b) {
+  return _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_castps_si128(a), _mm_castps_si128(b)));
+}
+
 inline __m128d swap_pd(__m128d a) { return _mm_shuffle_pd(a, a, 1); }
 inline __m128d neg_hi_pd(__m128d a) { return _mm_xor_pd(a, _mm_set_pd(-0.0, 0.0)); }  // (a0, -a1)
 inline __m128d neg_pd(__m128d a) { return _mm_xor_pd(a, _mm_set1_pd(-0.0)); }
@@ -88,7 +94,7 @@ inline int mul_ps(const Quat<float>& p, const Quat<float>& q, Quat<float>& r) {
   const __m128d elo = _mm_mul_pd(k, slo), ehi = _mm_mul_pd(k, shi);
   const __m128 down = to_ps(_mm_sub_pd(lo, elo), _mm_sub_pd(hi, ehi));
   const __m128 up = to_ps(_mm_add_pd(lo, elo), _mm_add_pd(hi, ehi));
-  if (_mm_movemask_ps(_mm_cmpeq_ps(down, up)) != 0xF) [[unlikely]]
+  if (_mm_movemask_ps(same_bits_ps(down, up)) != 0xF) [[unlikely]]
     return 0;
   r = store(down);
   return 1;

@@ -279,3 +279,47 @@ TEST(Certified, UncertifiedDoubleRoundingIsCaught) {
 }
 
 }  // namespace
+
+namespace {
+// Edge cases found by review of the certified path (each failed before its fix).
+TEST(Certified, ReviewEdgeCases) {
+  // An exact zero is +0 (IEEE: x + (-x) = +0), not the lower bound's -0.
+  const qc::Quat<float> z{0x1p-60f, 0, 0, 0x1p-60f};
+  EXPECT_FALSE(std::signbit(qc::mul(z, z).w));
+  const auto rz = qc::rotate(qc::Quat<float>::identity(), qc::Vec3<float>{0x1p-140f, 0, 0});
+  EXPECT_FALSE(std::signbit(rz.y));
+  EXPECT_FALSE(std::signbit(rz.z));
+  // A tiny negative exact result rounds to -0: w = -2^-150 + 2^-200.
+  const qc::Quat<float> p{0x1p-75f, 0x1p-70f, -0x1p-70f, 0x1p-100f}, q{0x1p-75f, 0x1p-70f, 0x1p-70f, 0x1p-100f};
+  const auto rn = qc::mul(p, q);
+  EXPECT_EQ(rn.w, 0.0f);
+  EXPECT_TRUE(std::signbit(rn.w));
+  // Lowest normal binade: the normwise acceptance must not apply (exact w =
+  // 3 2^-150 - 2^-190 rounds to 2^-149).
+  const float a = 1.5f * 0x1p-64f;
+  EXPECT_EQ(qc::mul(qc::Quat<float>{a, 0x1p-95f, -3 * 0x1p-75f, a}, qc::Quat<float>{a, 0x1p-95f, 0x1p-75f, a}).w,
+            0x1p-149f);
+  // nlerp whose wide blend rounds to zero although the exact one is not:
+  // (1 - t) q0 + t q1 = 2^-120 (1, 0, 0, 0).
+  EXPECT_EQ(qc::nlerp(qc::Quat<float>{0x1p-60f, 0, 0, 0}, qc::Quat<float>{1, 0, 0, 0}, -0x1p-60f),
+            (qc::Quat<float>{1, 0, 0, 0}));
+  EXPECT_EQ(qc::nlerp(qc::Quat<double>{0x1p-70, 0, 0, 0}, qc::Quat<double>{1, 0, 0, 0}, -0x1p-70),
+            (qc::Quat<double>{1, 0, 0, 0}));
+  // An exactly zero blend gives the identity (t = 2, q1 = q0 / 2).
+  EXPECT_EQ(qc::nlerp(qc::Quat<float>{0.5f, 0.5f, 0.5f, 0.5f}, qc::Quat<float>{0.25f, 0.25f, 0.25f, 0.25f}, 2.0f),
+            qc::Quat<float>::identity());
+  // In-place SoA rotate_batch with lanes the vector Ziv test leaves open
+  // (x in [0.5, 1] rotated by pi/4 + 1e-7 about z): equal to qc::rotate.
+  const double th = 0.7853982633974483;
+  const qc::Quat<float> rq{0, 0, float(std::sin(th / 2)), float(std::cos(th / 2))};
+  std::vector<float> x(4096), y(4096, 0.0f), zz(4096, 0.0f), x0;
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = 0.5f + 0.5f * float(i) / float(x.size());
+  x0 = x;
+  qc::rotate_batch(rq, qc::Vec3SoaConst<float>{x.data(), y.data(), zz.data(), x.size()},
+                   qc::Vec3Soa<float>{x.data(), y.data(), zz.data(), x.size()});
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const auto e = qc::rotate(rq, qc::Vec3<float>{x0[i], 0.0f, 0.0f});
+    ASSERT_EQ(qc::Vec3<float>(x[i], y[i], zz[i]), e) << i;
+  }
+}
+}  // namespace
