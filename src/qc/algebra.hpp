@@ -241,9 +241,7 @@ template <class T>
   }
   if (d > W(0)) return hi;
   if (d < W(0)) return lo;
-  // Exact tie: the even one (lo's significand as an integer, subnormals included).
-  const int ex = std::max(std::ilogb(lo), std::numeric_limits<T>::min_exponent - 1);
-  return std::fmod(std::ldexp(lo, std::numeric_limits<T>::digits - 1 - ex), T(2)) == T(0) ? lo : hi;
+  return is_even(lo) ? lo : hi;  // exact tie: the even one
 }
 template <class T>
 inline constexpr bool norm_exact_rounding =

@@ -290,6 +290,15 @@ inline int sign_of_sum_minus(const W (&t)[N], W x) {
   return m == 0 ? 0 : (h[m - 1] > W(0) ? 1 : -1);
 }
 
+// T has an even last significand bit (+-0 and +-Inf count as even: a tie at the
+// overflow threshold rounds to Inf, as IEEE overflow does).
+template <class T>
+inline bool is_even(T c) {
+  if (c == T(0) || std::isinf(c)) return true;
+  const int ex = std::max(std::ilogb(c), std::numeric_limits<T>::min_exponent - 1);
+  return std::fmod(std::ldexp(c, std::numeric_limits<T>::digits - 1 - ex), T(2)) == T(0);
+}
+
 // The exact sum of N values exact in W, correctly rounded to T (ties to even),
 // subnormal results included. Rounding the W approximation to T can be wrong
 // when the exact sum lies within a few W ulps of a midpoint between two T
@@ -313,10 +322,7 @@ inline T round_exact_sum(const W (&t)[N]) {
   const W mid = std::isinf(n) ? W(c) + (W(c) - W(std::nextafter(c, T(0)))) / W(2) : (W(c) + W(n)) / W(2);
   const int e = sign_of_sum_minus(t, mid);
   if (e == 0 && std::isinf(n)) return n;
-  if (e == 0) {  // exact tie: the one with an even last significand bit
-    const int ex = std::max(std::ilogb(c == T(0) ? n : c), std::numeric_limits<T>::min_exponent - 1);
-    return std::fmod(std::ldexp(c, std::numeric_limits<T>::digits - 1 - ex), T(2)) == T(0) ? c : n;
-  }
+  if (e == 0) return is_even(c) ? c : n;  // exact tie: the even one
   return e == d ? n : c;
 }
 

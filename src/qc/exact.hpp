@@ -33,6 +33,7 @@
 #include <quadmath.h>
 #endif
 
+#include "qc/detail.hpp"
 #include "qc/simd.hpp"
 
 namespace qc::detail {
@@ -228,15 +229,6 @@ inline int sign_sqrt_quotient_minus(const Expansion<N>& a, const Expansion<M>& d
   if (sa == 0) return 0;
   const auto mm = ex(m) * ex(m);
   return sa * sign(a * a - mm * d);
-}
-
-// T has an even last significand bit (+-0 and +-Inf count as even: a tie at the
-// overflow threshold rounds to Inf, as IEEE overflow does).
-template <class T>
-inline bool is_even(T c) {
-  if (c == T(0) || std::isinf(c)) return true;
-  const int ex = std::max(std::ilogb(c), std::numeric_limits<T>::min_exponent - 1);
-  return std::fmod(std::ldexp(c, std::numeric_limits<T>::digits - 1 - ex), T(2)) == T(0);
 }
 
 // The midpoint between c and the next T value above it, exact in exact_t; for
