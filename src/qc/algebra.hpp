@@ -287,6 +287,16 @@ inline T at(const Quat<T>& q, std::size_t i) {
 template <class T>
 inline constexpr wide_t<T> quotient_err = wide_t<T>(4) * std::numeric_limits<wide_t<T>>::epsilon();
 
+// Certified rounding of a quaternion of quotients (relative bound quotient_err).
+template <class T, class W, class F>
+[[gnu::always_inline]] inline Quat<T> certify_quotients(const QuatW<W>& r, const F& settle_exact) {
+  const W k = quotient_err<T>;
+  const auto v = certify<T>(std::array<W, 4>{r.x, r.y, r.z, r.w},
+                            std::array<W, 4>{k * std::abs(r.x), k * std::abs(r.y), k * std::abs(r.z), k * std::abs(r.w)},
+                            settle_exact);
+  return {v[0], v[1], v[2], v[3]};
+}
+
 template <class T>
 [[gnu::noinline]] inline void normalize_settle(Rounded<T, 4>& g, const Quat<T>& q) {
   const auto d = norm2_exact(q);
@@ -309,13 +319,7 @@ inline Quat<T> normalize(const Quat<T>& q) {
   int e = 0;
   const auto r = detail::normalize_w(detail::scaled_wide(q, e));
   if constexpr (detail::certified<T>) {
-    using W = detail::wide_t<T>;
-    const W k = detail::quotient_err<T>;
-    const auto v = detail::certify<T>(
-        std::array<W, 4>{r.x, r.y, r.z, r.w},
-        std::array<W, 4>{k * std::abs(r.x), k * std::abs(r.y), k * std::abs(r.z), k * std::abs(r.w)},
-        [&](detail::Rounded<T, 4>& g) { detail::normalize_settle(g, q); });
-    return {v[0], v[1], v[2], v[3]};
+    return detail::certify_quotients<T>(r, [&](detail::Rounded<T, 4>& g) { detail::normalize_settle(g, q); });
   } else {
     return detail::narrow<T>(r);
   }
@@ -340,12 +344,7 @@ inline Quat<T> inverse(const Quat<T>& q) {
   const detail::QuatW<W> r{detail::unscale<T>(-s.x / n2, -e), detail::unscale<T>(-s.y / n2, -e),
                            detail::unscale<T>(-s.z / n2, -e), detail::unscale<T>(s.w / n2, -e)};
   if constexpr (detail::certified<T>) {
-    const W k = detail::quotient_err<T>;
-    const auto v = detail::certify<T>(
-        std::array<W, 4>{r.x, r.y, r.z, r.w},
-        std::array<W, 4>{k * std::abs(r.x), k * std::abs(r.y), k * std::abs(r.z), k * std::abs(r.w)},
-        [&](detail::Rounded<T, 4>& g) { detail::inverse_settle(g, q); });
-    return {v[0], v[1], v[2], v[3]};
+    return detail::certify_quotients<T>(r, [&](detail::Rounded<T, 4>& g) { detail::inverse_settle(g, q); });
   } else {
     return detail::narrow<T>(r);
   }

@@ -55,6 +55,21 @@ namespace detail {
 #if defined(__SSE2__)
 inline constexpr bool have_soa_kernel = true;
 
+// The lanes (bits of `open`) of elements i .. i+3 that Ziv's test left open,
+// by the scalar RotationW::apply, from the loaded inputs fx, fy, fz (out may be
+// the input itself: in place).
+inline void settle_lanes(const RotationW<float>& r, __m128 fx, __m128 fy, __m128 fz, int open, Vec3Soa<float> out,
+                         std::size_t i) {
+  float xs[4], ys[4], zs[4];
+  _mm_storeu_ps(xs, fx), _mm_storeu_ps(ys, fy), _mm_storeu_ps(zs, fz);
+  for (int j = 0; j < 4; ++j)
+    if (open >> j & 1) {
+      const std::size_t t = i + std::size_t(j);
+      const Vec3<float> o = r.apply(xs[j], ys[j], zs[j]);
+      out.x[t] = o.x, out.y[t] = o.y, out.z[t] = o.z;
+    }
+}
+
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
 // The same kernel in four-lane AVX doubles, compiled for AVX whatever the
 // build flags (target attribute) and taken when the CPU has AVX (checked once
@@ -89,17 +104,8 @@ __attribute__((target("avx"))) inline void rotate_soa_avx(const RotationW<float>
     _mm_storeu_ps(out.y + i, oy);
     _mm_storeu_ps(out.z + i, oz);
     const int open = ~_mm_movemask_ps(same) & 0xF;
-    if (open != 0) [[unlikely]] {
-      // From the loaded inputs: out may be the input itself (in place).
-      float xs[4], ys[4], zs[4];
-      _mm_storeu_ps(xs, fx), _mm_storeu_ps(ys, fy), _mm_storeu_ps(zs, fz);
-      for (int j = 0; j < 4; ++j)
-        if (open >> j & 1) {
-          const std::size_t t = i + std::size_t(j);
-          const Vec3<float> o = r.apply(xs[j], ys[j], zs[j]);
-          out.x[t] = o.x, out.y[t] = o.y, out.z[t] = o.z;
-        }
-    }
+    if (open != 0) [[unlikely]]
+      settle_lanes(r, fx, fy, fz, open, out, i);
   }
 }
 inline bool cpu_has_avx() {
@@ -147,17 +153,8 @@ inline void rotate_soa_sse2(const RotationW<float>& r, Vec3SoaConst<float> v, Ve
     _mm_storeu_ps(out.y + i, out4(m10, m11, m12));
     _mm_storeu_ps(out.z + i, out4(m20, m21, m22));
     const int open = ~_mm_movemask_ps(same) & 0xF;
-    if (open != 0) [[unlikely]] {
-      // From the loaded inputs: out may be the input itself (in place).
-      float xs[4], ys[4], zs[4];
-      _mm_storeu_ps(xs, fx), _mm_storeu_ps(ys, fy), _mm_storeu_ps(zs, fz);
-      for (int j = 0; j < 4; ++j)
-        if (open >> j & 1) {
-          const std::size_t t = i + std::size_t(j);
-          const Vec3<float> o = r.apply(xs[j], ys[j], zs[j]);
-          out.x[t] = o.x, out.y[t] = o.y, out.z[t] = o.z;
-        }
-    }
+    if (open != 0) [[unlikely]]
+      settle_lanes(r, fx, fy, fz, open, out, i);
   }
 }
 // The AVX kernel where the CPU has it, else SSE2; n a multiple of 4.

@@ -303,17 +303,12 @@ inline bool ziv_bounds(W r, W err, T& lo, T& hi) {
 
 // The largest power of two <= x, for normal positive x (clears the
 // significand bits; no libm call).
-inline float pow2_floor(float x) {
-  std::uint32_t b;
+template <class T>
+inline T pow2_floor(T x) {
+  using U = std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>;
+  U b;
   std::memcpy(&b, &x, sizeof b);
-  b &= 0xff800000u;
-  std::memcpy(&x, &b, sizeof b);
-  return x;
-}
-inline double pow2_floor(double x) {
-  std::uint64_t b;
-  std::memcpy(&b, &x, sizeof b);
-  b &= 0xfff0000000000000ull;
+  b &= ~U(0) << (std::numeric_limits<T>::digits - 1);
   std::memcpy(&x, &b, sizeof b);
   return x;
 }
