@@ -8,7 +8,9 @@
 // Bad-input contract: NaN/Inf in any input -> every output component NaN.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "qc/detail.hpp"
 #include "qc/matrix.hpp"
@@ -50,6 +52,66 @@ inline W wrap_pi(W a) {
   else if (a > pi<W>) a -= W(2) * pi<W>;
   return a;
 }
+
+// Unit coordinate axis as a pure quaternion.
+template <class W>
+inline QuatW<W> axis_pure(int axis) {
+  QuatW<W> e{W(0), W(0), W(0), W(0)};
+  comp(e, axis) = W(1);
+  return e;
+}
+
+// Rounds the three wide angles to T so that they reproduce the rotation best.
+// Rounding each angle correctly is not enough: every angle's error delta_k
+// moves the reproduced quaternion by J_k delta_k / 2, with |J_k| = |q|, and the
+// three moves add, so correctly rounded angles can miss q by up to 3/4 of an
+// ulp (the gate measured 0.5074 ulp for a correctly rounded qc<float> triple).
+// Per angle the candidates are the nearest T and its neighbour on the other
+// side of theta_k; of the 8 combinations the one whose linearised residual
+// sum_k delta_k J_k has the smallest max-norm wins (ties keep the nearest).
+// The linearisation is exact to second order in delta (~ulp^2) and the
+// wide angles carry ~ulp(W) errors, both far below the ulp(T) steps compared.
+// J_k = d q / d theta_k (times 2): for intrinsic q = q0 q1 q2,
+// J0 = e_a0 q, J1 = n q, J2 = q e_a2 with n = q0 e_a1 q0* (axis a1 turned by
+// theta0 about a0); extrinsic q = q2 q1 q0 mirrors it (n: a1 turned by theta2
+// about a2). cos_n, sin_n are the cosine and sine of that angle.
+template <class T, class W>
+inline Vec3<T> round_reproducing(const W (&theta)[3], const QuatW<W>& q, EulerOrder o, W cos_n, W sin_n) {
+  const int a0 = int(o.a0), a1 = int(o.a1), a2 = int(o.a2);
+  const bool intrinsic = o.frame == Frame::intrinsic;
+  const int an = intrinsic ? a0 : a2, across = 3 - an - a1;
+  const W cross_sign = a1 == (an + 1) % 3 ? W(1) : W(-1);  // e_an x e_a1 = cross_sign e_across
+  QuatW<W> n{W(0), W(0), W(0), W(0)};
+  comp(n, a1) = cos_n;
+  comp(n, across) = sin_n * cross_sign;
+  const QuatW<W> e0 = axis_pure<W>(a0), e2 = axis_pure<W>(a2);
+  const QuatW<W> J[3] = {intrinsic ? mul_w(e0, q) : mul_w(q, e0), mul_w(n, q),
+                         intrinsic ? mul_w(q, e2) : mul_w(e2, q)};
+  T cand[3][2];
+  W delta[3][2];
+  for (int k = 0; k < 3; ++k) {
+    const T nearest = T(theta[k]);
+    const W d = W(nearest) - theta[k];
+    cand[k][0] = nearest;
+    cand[k][1] = d == W(0) ? nearest : std::nextafter(nearest, d > W(0) ? -std::numeric_limits<T>::infinity()
+                                                                          : std::numeric_limits<T>::infinity());
+    delta[k][0] = d;
+    delta[k][1] = W(cand[k][1]) - theta[k];
+  }
+  int best = 0;
+  W best_err = std::numeric_limits<W>::infinity();
+  for (int c = 0; c < 8; ++c) {
+    const W d0 = delta[0][c & 1], d1 = delta[1][(c >> 1) & 1], d2 = delta[2][(c >> 2) & 1];
+    const W r[4] = {d0 * J[0].x + d1 * J[1].x + d2 * J[2].x, d0 * J[0].y + d1 * J[1].y + d2 * J[2].y,
+                    d0 * J[0].z + d1 * J[1].z + d2 * J[2].z, d0 * J[0].w + d1 * J[1].w + d2 * J[2].w};
+    const W err = std::max({std::fabs(r[0]), std::fabs(r[1]), std::fabs(r[2]), std::fabs(r[3])});
+    if (err < best_err) {
+      best_err = err;
+      best = c;
+    }
+  }
+  return {cand[0][best & 1], cand[1][(best >> 1) & 1], cand[2][(best >> 2) & 1]};
+}
 }  // namespace detail
 
 // Quaternion of the Euler-angle rotation: the product of the three half-angle
@@ -85,13 +147,21 @@ inline Mat3<T> euler_to_matrix(const Vec3<T>& angles, EulerOrder order) {
 // one code path for all 12 sequences, all angles from atan2 of well-conditioned
 // quaternion combinations, evaluated in wide_t<T>. The middle angle is
 // 2 atan2(|(c,d)|, |(a,b)|), accurate everywhere including near gimbal lock.
-// Gimbal lock (SciPy's convention): when the middle angle is at its singular
-// value (0 or pi proper; -+pi/2 Tait-Bryan) or numerically indistinguishable
-// from it (the vanishing pair (a,b) or (c,d) of the paper is below eps(T)
-// relative to the other, i.e. within the rounding of q to T), the middle angle
-// is set to its singular value (rounded to T), the THIRD angle to 0, and the
-// first is solved from q and that middle angle (residual rotation about the
-// first axis), so the angles still reproduce the rotation.
+// Gimbal lock (SciPy's convention for the angles; the test is exact): when the
+// vanishing pair (a,b) or (c,d) of the paper is exactly zero, the middle angle
+// is at its singular value (0 or pi proper; -+pi/2 Tait-Bryan), the THIRD angle
+// is set to 0, and the first is solved from q and that middle angle (residual
+// rotation about the first axis), so the angles still reproduce the rotation.
+// Why exactly zero and not "small": the locked form drops the pair, which moves
+// the reproduced rotation by about |pair| / |q|; a threshold of eps(T) relative
+// (the old rule) lost up to 1 ulp (fuzz/regressions/euler/
+// to_euler-qc-double-gimbal-b79d34c4: 0.98 ulp at a middle angle of 2^-51),
+// while the split form stays accurate arbitrarily close to the lock (atan2 of
+// the tiny pair is well conditioned as an angle and the first and third
+// angles' errors enter the rotation only through their sum).
+// The pair is tested member by member, not through its norm (whose squares
+// could underflow where wide_covers_squares<T> is false): each member is one
+// sum or difference of two T values, and a nonzero sum never rounds to zero.
 // Contract: NaN/Inf -> all NaN; zero quaternion -> (0, 0, 0) (the identity, as
 // normalize(0)).
 template <class T>
@@ -124,11 +194,7 @@ inline Vec3<T> to_euler(const Quat<T>& q, EulerOrder order) {
   const W hab = std::sqrt(a * a + b * b), hcd = std::sqrt(c * c + d * d);
   const W lambda = proper ? W(0) : detail::pi<W> / W(2);
   const W mid = W(2) * std::atan2(hcd, hab) - lambda;
-  // Gimbal lock: (a, b) resp. (c, d) vanishes. "Numerically indistinguishable"
-  // = below eps(T) relative, i.e. within the rounding of q to T; then the
-  // middle angle is snapped to its singular value.
-  constexpr W tol = W(std::numeric_limits<T>::epsilon());
-  const bool lock_low = hcd <= tol * hab, lock_high = hab <= tol * hcd;
+  const bool lock_low = c == W(0) && d == W(0), lock_high = a == W(0) && b == W(0);
   const T mid_t = lock_low ? T(-lambda) : lock_high ? T(detail::pi<W> - lambda) : T(mid);
   W out[3];
   out[1] = mid;
@@ -140,6 +206,11 @@ inline Vec3<T> to_euler(const Quat<T>& q, EulerOrder order) {
     if (!proper) out[third] *= W(sign);
     out[0] = detail::wrap_pi(out[0]);
     out[2] = detail::wrap_pi(out[2]);
+    // cos/sin of the third angle = half_sum + half_diff (times sign), from the
+    // pairs themselves: (a + ib)(c + id) / (|a,b| |c,d|).
+    const W r = W(1) / (hab * hcd);
+    const W cos_n = (a * c - b * d) * r, sin_n = (b * c + a * d) * r * (proper ? W(1) : W(sign));
+    return detail::round_reproducing<T>(out, detail::QuatW<W>{qa[0], qa[1], qa[2], qa[3]}, order, cos_n, sin_n);
   } else {
     // Third angle 0: q = q0(o0) q1(o1) (intrinsic) or q1(o1) q0(o0) (extrinsic);
     // solve o0 from the residual p = q0(o0), using the middle angle as rounded.

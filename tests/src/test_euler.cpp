@@ -45,6 +45,19 @@ QL quat_of_matrix_l(const ML& m) {
   return qnormalize(q);
 }
 
+// How far the rotation of the angles is from q/|q| (sign-free, max-norm, in
+// long double), in ulps of T at 1.
+template <class T>
+LD reproduction_error(const qc::Vec3<T>& a, qc::EulerOrder o, const qc::Quat<T>& q) {
+  const QL r = quat_of_matrix_l(expected_matrix(a, o)), n = qnormalize(ld(q));
+  LD plus = 0, minus = 0;
+  for (auto [ri, ni] : {std::pair{r.x, n.x}, {r.y, n.y}, {r.z, n.z}, {r.w, n.w}}) {
+    plus = std::max(plus, std::abs(ri - ni));
+    minus = std::max(minus, std::abs(ri + ni));
+  }
+  return std::min(plus, minus) / ulp_of<T>(1);
+}
+
 template <class T>
 void check_angles(const qc::Vec3<T>& a, qc::EulerOrder o, const qc::Quat<T>& q, LD tol) {
   const LD p = LD(T(pi_l()));
@@ -57,8 +70,7 @@ void check_angles(const qc::Vec3<T>& a, qc::EulerOrder o, const qc::Quat<T>& q, 
     EXPECT_LE(std::abs(LD(a.y)), LD(T(pi_l() / 2)));
   }
   // The angles reproduce the rotation.
-  const QL r = quat_of_matrix_l(expected_matrix(a, o));
-  EXPECT_LE(qerr_sf(q, r), tol) << qc::name_chars(o).data() << " " << a.x << " " << a.y << " " << a.z;
+  EXPECT_LE(reproduction_error(a, o, q), tol) << qc::name_chars(o).data() << " " << a.x << " " << a.y << " " << a.z;
 }
 }  // namespace
 
@@ -123,6 +135,37 @@ TYPED_TEST(Euler, SeedForwardUpRightExample) {
   EXPECT_NEAR(f.z, gf2.z, tol);
 }
 
+// The angles are rounded to reproduce the rotation, not each on its own:
+// correctly rounded angles can miss q/|q| by up to 3/4 of the unit
+// max(ulp(1), ulp(largest angle)) (each angle's error moves q by up to half
+// of it, in the same component); qc's choice among the neighbours keeps it
+// below 0.4 (the gate's deep runs: <= 0.35).
+template <class T>
+LD euler_unit_error(const qc::Vec3<T>& a, qc::EulerOrder o, const qc::Quat<T>& q) {
+  const LD largest = std::max({std::abs(LD(a.x)), std::abs(LD(a.y)), std::abs(LD(a.z))});
+  return reproduction_error(a, o, q) * ulp_of<T>(1) / std::max(ulp_of<T>(1), ulp_of<T>(largest));
+}
+
+TYPED_TEST(Euler, AnglesRoundedToReproduceTheRotation) {
+  using T = TypeParam;
+  Rng rng;
+  LD worst = 0;
+  for (int n = 0; n < 40000; ++n) {
+    const auto o = qc::euler_order(n % qc::euler_order_count);
+    const auto q = rng.quat<T>();
+    worst = std::max(worst, euler_unit_error(qc::to_euler(q, o), o, q));
+  }
+  EXPECT_LE(worst, 0.4L);
+  // The gate's input whose correctly rounded angles (the double op's angles
+  // rounded to float) miss by 0.5074 units; qc's rounding does not.
+  const qc::Quat<float> g{0x1.66b0d6p-1f, 0x1.aca49cp-5f, -0x1.63bf74p-7f, -0x1.6c2dacp-1f};
+  const qc::EulerOrder ZXY{qc::Axis::Z, qc::Axis::X, qc::Axis::Y, qc::Frame::intrinsic};
+  const auto d = qc::to_euler(qc::Quat<double>{g.x, g.y, g.z, g.w}, ZXY);
+  const qc::Vec3<float> cr{float(d.x), float(d.y), float(d.z)};
+  EXPECT_GT(euler_unit_error(cr, ZXY, g), 0.5L) << "negative control";
+  EXPECT_LE(euler_unit_error(qc::to_euler(g, ZXY), ZXY, g), 0.4L);
+}
+
 TYPED_TEST(Euler, RoundTripAllOrders) {
   using T = TypeParam;
   Rng rng;
@@ -137,7 +180,41 @@ TYPED_TEST(Euler, RoundTripAllOrders) {
   }
 }
 
+// Exactly at gimbal lock: q = q0(theta) q1(mid) (intrinsic; q1 q0 extrinsic)
+// with mid at its singular value. The factor q1(mid), scaled by 1/cos(mid/2)
+// or 1/sin(mid/2), has components in {0, +-1} (1 +- e_a1 for -+pi/2, e_a1 for
+// pi, 1 for 0), so qc::mul, whose rounding is correct, forms q exactly from
+// the T values of q0: the quaternion is locked in exact arithmetic, and
+// to_euler must answer the locked form (third angle 0, middle angle exact).
 TYPED_TEST(Euler, GimbalLockExact) {
+  using T = TypeParam;
+  for (int i = 0; i < qc::euler_order_count; ++i) {
+    const auto o = qc::euler_order(i);
+    const LD mids[2] = {o.proper() ? 0.0L : -pi_l() / 2, o.proper() ? pi_l() : pi_l() / 2};
+    for (int m = 0; m < 2; ++m) {
+      for (LD theta : {0.3L, -2.0L, 3.0L, 1e-30L}) {
+        qc::Quat<T> q0{0, 0, 0, T(std::cos(theta / 2))}, q1{0, 0, 0, 0};
+        (o.a0 == qc::Axis::X ? q0.x : o.a0 == qc::Axis::Y ? q0.y : q0.z) = T(std::sin(theta / 2));
+        T& q1_axis = o.a1 == qc::Axis::X ? q1.x : o.a1 == qc::Axis::Y ? q1.y : q1.z;
+        if (o.proper()) {
+          (m == 0 ? q1.w : q1_axis) = 1;
+        } else {
+          q1.w = 1;
+          q1_axis = m == 0 ? -1 : 1;
+        }
+        const auto q = o.frame == qc::Frame::intrinsic ? qc::mul(q0, q1) : qc::mul(q1, q0);
+        const auto a = qc::to_euler(q, o);
+        EXPECT_EQ(a.z, T(0)) << qc::name_chars(o).data() << " mid " << double(mids[m]);
+        EXPECT_EQ(a.y, T(mids[m])) << qc::name_chars(o).data();
+        check_angles(a, o, q, 1.0L);
+      }
+    }
+  }
+}
+
+// The middle angle rounded to T (what a user types for "90 degrees") is not
+// exactly at the lock: the split form answers, and reproduces the rotation.
+TYPED_TEST(Euler, RoundedGimbalAngles) {
   using T = TypeParam;
   for (int i = 0; i < qc::euler_order_count; ++i) {
     const auto o = qc::euler_order(i);
@@ -147,10 +224,7 @@ TYPED_TEST(Euler, GimbalLockExact) {
         for (LD a2 : {0.0L, 0.5L, -1.25L}) {
           const qc::Vec3<T> in{T(a0), T(mid), T(a2)};
           const auto q = qc::from_euler(in, o);
-          const auto a = qc::to_euler(q, o);
-          EXPECT_EQ(a.z, T(0)) << qc::name_chars(o).data() << " mid " << double(mid);
-          EXPECT_EQ(a.y, T(mid)) << qc::name_chars(o).data();
-          check_angles(a, o, q, 3.0L);
+          check_angles(qc::to_euler(q, o), o, q, 1.0L);
         }
       }
     }
