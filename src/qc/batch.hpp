@@ -112,10 +112,65 @@ inline bool cpu_has_avx() {
   static const bool has = __builtin_cpu_supports("avx");
   return has;
 }
+
+// Eight lanes in AVX-512 doubles: the AVX kernel's operations, twice as wide
+// (the AVX kernel is bound by its instruction count, about 15 per element).
+// Taken when the CPU has AVX-512F and AVX2 (the 8-float bitwise compare);
+// n a multiple of 8. Same operations in the same order, no FMA: bitwise equal
+// to the scalar loop.
+// The full-mask conversions through their zero-masked forms: GCC 12's
+// unmasked _mm512_cvtps_pd/_mm512_cvtpd_ps pass an "undefined" source that
+// -Wmaybe-uninitialized reports (GCC bug 105593); same instructions.
+__attribute__((target("avx512f"))) inline __m512d cvt8_pd(__m256 a) { return _mm512_maskz_cvtps_pd(0xFF, a); }
+__attribute__((target("avx512f"))) inline __m256 cvt8_ps(__m512d a) { return _mm512_maskz_cvtpd_ps(0xFF, a); }
+__attribute__((target("avx512f,avx2"))) inline void rotate_soa_avx512(const RotationW<float>& r,
+                                                                      Vec3SoaConst<float> v, Vec3Soa<float> out,
+                                                                      std::size_t n) {
+  const __m512d m00 = _mm512_set1_pd(r.m00), m01 = _mm512_set1_pd(r.m01), m02 = _mm512_set1_pd(r.m02),
+                m10 = _mm512_set1_pd(r.m10), m11 = _mm512_set1_pd(r.m11), m12 = _mm512_set1_pd(r.m12),
+                m20 = _mm512_set1_pd(r.m20), m21 = _mm512_set1_pd(r.m21), m22 = _mm512_set1_pd(r.m22);
+  const __m512d k = _mm512_set1_pd(RotationW<float>::err_per_l1);
+  for (std::size_t i = 0; i < n; i += 8) {
+    const __m256 fx = _mm256_loadu_ps(v.x + i), fy = _mm256_loadu_ps(v.y + i), fz = _mm256_loadu_ps(v.z + i);
+    const __m512d s =
+        cvt8_pd(_mm256_add_ps(_mm256_add_ps(_mm256_sub_ps(fx, fx), _mm256_sub_ps(fy, fy)), _mm256_sub_ps(fz, fz)));
+    const __m512d x = cvt8_pd(fx), y = cvt8_pd(fy), z = cvt8_pd(fz);
+    const __m512d tx = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(m00, x), _mm512_mul_pd(m01, y)), _mm512_mul_pd(m02, z)), s);
+    const __m512d ty = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(m10, x), _mm512_mul_pd(m11, y)), _mm512_mul_pd(m12, z)), s);
+    const __m512d tz = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(m20, x), _mm512_mul_pd(m21, y)), _mm512_mul_pd(m22, z)), s);
+    const __m512d e = _mm512_mul_pd(k, _mm512_add_pd(_mm512_add_pd(_mm512_abs_pd(x), _mm512_abs_pd(y)), _mm512_abs_pd(z)));
+    const __m256 ox = cvt8_ps(_mm512_sub_pd(tx, e)), oy = cvt8_ps(_mm512_sub_pd(ty, e)),
+                 oz = cvt8_ps(_mm512_sub_pd(tz, e));
+    // Bitwise lane compare of the two roundings (no lambda: it would not
+    // inherit the target attribute).
+    const __m256i ux = _mm256_castps_si256(cvt8_ps(_mm512_add_pd(tx, e))),
+                  uy = _mm256_castps_si256(cvt8_ps(_mm512_add_pd(ty, e))),
+                  uz = _mm256_castps_si256(cvt8_ps(_mm512_add_pd(tz, e)));
+    const __m256i all = _mm256_and_si256(_mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(ox), ux),
+                                                          _mm256_cmpeq_epi32(_mm256_castps_si256(oy), uy)),
+                                         _mm256_cmpeq_epi32(_mm256_castps_si256(oz), uz));
+    _mm256_storeu_ps(out.x + i, ox);
+    _mm256_storeu_ps(out.y + i, oy);
+    _mm256_storeu_ps(out.z + i, oz);
+    const int open = ~_mm256_movemask_ps(_mm256_castsi256_ps(all)) & 0xFF;
+    if (open != 0) [[unlikely]] {
+      settle_lanes(r, _mm256_castps256_ps128(fx), _mm256_castps256_ps128(fy), _mm256_castps256_ps128(fz), open & 0xF,
+                   out, i);
+      settle_lanes(r, _mm256_extractf128_ps(fx, 1), _mm256_extractf128_ps(fy, 1), _mm256_extractf128_ps(fz, 1),
+                   open >> 4, out, i + 4);
+    }
+  }
+}
+inline bool cpu_has_avx512() {
+  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2");
+  return has;
+}
 #else
 inline constexpr bool have_avx_kernel = false;
 inline void rotate_soa_avx(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t) {}
 inline bool cpu_has_avx() { return false; }
+inline void rotate_soa_avx512(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t) {}
+inline bool cpu_has_avx512() { return false; }
 #endif
 
 // n must be a multiple of 4.
@@ -157,12 +212,21 @@ inline void rotate_soa_sse2(const RotationW<float>& r, Vec3SoaConst<float> v, Ve
       settle_lanes(r, fx, fy, fz, open, out, i);
   }
 }
-// The AVX kernel where the CPU has it, else SSE2; n a multiple of 4.
+// The widest kernel the CPU has (AVX-512 for blocks of 8, then AVX, else
+// SSE2); n a multiple of 4.
 inline void rotate_soa_f4(const RotationW<float>& r, Vec3SoaConst<float> v, Vec3Soa<float> out, std::size_t n) {
+  std::size_t done = 0;
+  if (have_avx_kernel && cpu_has_avx512()) {
+    done = n & ~std::size_t(7);
+    rotate_soa_avx512(r, v, out, done);
+    if (done == n) return;
+  }
+  const Vec3SoaConst<float> vr{v.x + done, v.y + done, v.z + done, n - done};
+  const Vec3Soa<float> outr{out.x + done, out.y + done, out.z + done, n - done};
   if (have_avx_kernel && cpu_has_avx())
-    rotate_soa_avx(r, v, out, n);
+    rotate_soa_avx(r, vr, outr, n - done);
   else
-    rotate_soa_sse2(r, v, out, n);
+    rotate_soa_sse2(r, vr, outr, n - done);
 }
 #else
 inline constexpr bool have_soa_kernel = false;

@@ -147,13 +147,14 @@ TYPED_TEST(Batch, rotate_1xN_negative_zero_in_every_lane) {
   }
 }
 
-// Both SoA kernels (AVX where the CPU has it, and the SSE2 one, which the
-// dispatch skips on such a CPU) are bitwise equal to the scalar loop,
-// non-finite lanes and -0 results included.
+// Every SoA kernel (AVX-512 and AVX where the CPU has them, and the SSE2 one,
+// which the dispatch skips on such a CPU) is bitwise equal to the scalar loop,
+// non-finite lanes and -0 results included. n = 68: the dispatch runs 64
+// elements in AVX-512 blocks of 8 and the last 4 in AVX.
 TEST(BatchKernels, avx_and_sse2_equal_scalar_bitwise) {
   if constexpr (qc::detail::have_soa_kernel) {
     std::mt19937_64 g(17);
-    const std::size_t n = 64;
+    const std::size_t n = 68;
     std::vector<float> x(n), y(n), z(n);
     std::uniform_real_distribution<double> u(-8, 8);
     for (std::size_t i = 0; i < n; ++i) x[i] = float(u(g)), y[i] = float(u(g)), z[i] = float(u(g));
@@ -165,15 +166,45 @@ TEST(BatchKernels, avx_and_sse2_equal_scalar_bitwise) {
       const qc::detail::RotationW<float> r(q);
       const qc::Vec3SoaConst<float> in{x.data(), y.data(), z.data(), n};
       std::vector<float> ax(n), ay(n), az(n), sx(n), sy(n), sz(n);
+      std::vector<float> vx(n), vy(n), vz(n);
       qc::detail::rotate_soa_sse2(r, in, qc::Vec3Soa<float>{sx.data(), sy.data(), sz.data(), n}, n);
       qc::detail::rotate_soa_f4(r, in, qc::Vec3Soa<float>{ax.data(), ay.data(), az.data(), n}, n);
+      if (qc::detail::cpu_has_avx())
+        qc::detail::rotate_soa_avx(r, in, qc::Vec3Soa<float>{vx.data(), vy.data(), vz.data(), n}, n);
       for (std::size_t i = 0; i < n; ++i) {
         const auto e = r.apply(x[i], y[i], z[i]);
         ASSERT_TRUE(same_bits(qc::Vec3<float>{sx[i], sy[i], sz[i]}, e)) << "sse2 trial " << trial << " i " << i;
         ASSERT_TRUE(same_bits(qc::Vec3<float>{ax[i], ay[i], az[i]}, e)) << "dispatched trial " << trial << " i " << i;
+        if (qc::detail::cpu_has_avx()) {
+          ASSERT_TRUE(same_bits(qc::Vec3<float>{vx[i], vy[i], vz[i]}, e)) << "avx trial " << trial << " i " << i;
+        }
       }
     }
-    std::printf("SoA kernel dispatched: %s\n", qc::detail::cpu_has_avx() ? "AVX" : "SSE2");
+    std::printf("SoA kernel dispatched: %s\n", qc::detail::cpu_has_avx512() ? "AVX-512 + AVX"
+                                                 : qc::detail::cpu_has_avx()  ? "AVX"
+                                                                              : "SSE2");
+  }
+}
+
+// Lanes that Ziv's test leaves open, in either half of a block of 8: q =
+// (1, 0, 0, 2) turns (0, 5, 5 * 2^-25) into (0, 3 - 2^-23, 4 + 3 * 2^-25)
+// exactly, and 3 - 2^-23 is the midpoint between 3 - 2^-22 and 3; the tie
+// goes to the even 3 (the settle path decides it exactly).
+TEST(BatchKernels, open_lanes_settled_in_every_position) {
+  if constexpr (qc::detail::have_soa_kernel) {
+    const qc::Quat<float> q{1, 0, 0, 2};
+    for (std::size_t pos = 0; pos < 16; ++pos) {
+      std::vector<float> x(16, 0.25f), y(16, -1.5f), z(16, 2.0f);
+      x[pos] = 0, y[pos] = 5, z[pos] = 0x5p-25f;
+      std::vector<float> ox(16), oy(16), oz(16);
+      qc::rotate_batch(q, qc::Vec3SoaConst<float>{x.data(), y.data(), z.data(), 16},
+                       qc::Vec3Soa<float>{ox.data(), oy.data(), oz.data(), 16});
+      EXPECT_EQ(oy[pos], 3.0f) << pos;
+      EXPECT_EQ(oz[pos], 4.0f) << pos;
+      for (std::size_t i = 0; i < 16; ++i)
+        EXPECT_TRUE(same_bits(qc::Vec3<float>{ox[i], oy[i], oz[i]}, qc::rotate(q, qc::Vec3<float>{x[i], y[i], z[i]})))
+            << pos << " " << i;
+    }
   }
 }
 
