@@ -11,6 +11,7 @@
 
 #include "qc/detail.hpp"
 #include "qc/exact.hpp"
+#include "qc/fma.hpp"
 #include "qc/simd.hpp"
 #include "qc/types.hpp"
 
@@ -55,6 +56,11 @@ inline Quat<T> mul(const Quat<T>& p, const Quat<T>& q) {
     if (s < 0) [[unlikely]]
       return detail::nan_quat<T>();
     return detail::mul_certified(p, q);
+  }
+  if constexpr (detail::have_fma_kernel && std::is_same_v<T, double>) {
+    Quat<T> r;
+    if (detail::cpu_has_fma() && detail::mul_fma(p, q, r)) [[likely]]
+      return r;
   }
   if (!detail::finite(p, q)) [[unlikely]]
     return detail::nan_quat<T>();

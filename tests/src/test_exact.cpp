@@ -278,6 +278,48 @@ TEST(Certified, UncertifiedDoubleRoundingIsCaught) {
   EXPECT_GT(failures, 0);
 }
 
+// The FMA kernel of mul<double> (qc/fma.hpp) claims correct rounding, not
+// just the normwise bound, whenever it accepts: checked strictly against the
+// exact expansions over drifted products at every scale (underflow and
+// overflow included, where it must decline), plus the gate's former failures;
+// and it must be the path random products take (else the checks above would
+// not be testing it).
+TEST(FmaKernel, MulAcceptsOnlyCorrectlyRounded) {
+  if (!(qc::detail::have_fma_kernel && qc::detail::cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
+  std::mt19937_64 g(29);
+  int accepted = 0, wrong = 0, unit_declined = 0;
+  const int n = 40000;
+  for (int k = 0; k < n; ++k) {
+    const bool unit = k % 2 == 0;
+    const auto p = unit ? drifted<double>(g) : drifted<double>(g, -1100, 1100);
+    const auto q = unit ? drifted<double>(g) : drifted<double>(g, -1100, 1100);
+    qc::Quat<double> r;
+    if (!qc::detail::mul_fma(p, q, r)) {
+      unit_declined += unit;
+      continue;
+    }
+    ++accepted;
+    const auto x = qc::detail::mul_exact_terms(p, q);
+    const double got[4] = {r.x, r.y, r.z, r.w};
+    for (std::size_t i = 0; i < 4; ++i) {
+      const double lo = std::nextafter(got[i], -HUGE_VAL), hi = std::nextafter(got[i], HUGE_VAL);
+      const double cr = qc::detail::round_by_sign(lo, hi, [&](exact_t m) { return sign_minus(x[i], m); });
+      if (!(cr == got[i] && std::signbit(cr) == std::signbit(got[i]))) ++wrong;
+    }
+  }
+  for (const auto& f : gate_failures()) {
+    qc::Quat<double> r;
+    if (qc::detail::mul_fma(f[0], f[1], r)) {
+      const auto e = qc::mul(f[0], f[1]);
+      EXPECT_TRUE(e.x == r.x && e.y == r.y && e.z == r.z && e.w == r.w);
+    }
+  }
+  std::printf("mul_fma: accepted %d of %d products, %d components not correctly rounded; declined %d unit products\n",
+              accepted, n, wrong, unit_declined);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_LE(unit_declined, n / 2 / 1000);  // unit products: the kernel decides (almost) all
+}
+
 }  // namespace
 
 namespace {
