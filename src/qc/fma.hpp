@@ -9,6 +9,7 @@
 // and the op takes its certified long-double path.
 #pragma once
 
+#include <cstdint>
 #include <cstring>
 
 #include "qc/types.hpp"
@@ -28,6 +29,13 @@ inline bool cpu_has_fma() {
 }
 
 static_assert(sizeof(Quat<double>) == 4 * sizeof(double), "Quat<double> must be four packed doubles");
+
+// TwoSum (Knuth) lane by lane, no branches: a + b == s + e exactly.
+__attribute__((target("avx2,fma"))) inline void two_sum4(__m256d a, __m256d b, __m256d& s, __m256d& e) {
+  s = _mm256_add_pd(a, b);
+  const __m256d v = _mm256_sub_pd(s, a);
+  e = _mm256_add_pd(_mm256_sub_pd(a, _mm256_sub_pd(s, v)), _mm256_sub_pd(b, v));
+}
 
 // p*q, lane i = component i (x, y, z, w), as the signed sum of four products
 //   term 0: pw (qx, qy, qz, qw)      term 1: px (qw, -qz, qy, -qx)
@@ -62,14 +70,10 @@ __attribute__((target("avx2,fma"))) inline bool mul_fma(const Quat<double>& p, c
                 P3 = _mm256_mul_pd(a3, b3);
   const __m256d E0 = _mm256_fmsub_pd(a0, b0, P0), E1 = _mm256_fmsub_pd(a1, b1, P1), E2 = _mm256_fmsub_pd(a2, b2, P2),
                 E3 = _mm256_fmsub_pd(a3, b3, P3);
-  // TwoSum (Knuth), no branches: x + y == s + e exactly. (Written out: a
-  // lambda would not inherit the target attribute.)
-  const __m256d s1 = _mm256_add_pd(P0, P1), v1 = _mm256_sub_pd(s1, P0),
-                e1 = _mm256_add_pd(_mm256_sub_pd(P0, _mm256_sub_pd(s1, v1)), _mm256_sub_pd(P1, v1));
-  const __m256d s2 = _mm256_add_pd(s1, P2), v2 = _mm256_sub_pd(s2, s1),
-                e2 = _mm256_add_pd(_mm256_sub_pd(s1, _mm256_sub_pd(s2, v2)), _mm256_sub_pd(P2, v2));
-  const __m256d s3 = _mm256_add_pd(s2, P3), v3 = _mm256_sub_pd(s3, s2),
-                e3 = _mm256_add_pd(_mm256_sub_pd(s2, _mm256_sub_pd(s3, v3)), _mm256_sub_pd(P3, v3));
+  __m256d s1, e1, s2, e2, s3, e3;
+  two_sum4(P0, P1, s1, e1);
+  two_sum4(s1, P2, s2, e2);
+  two_sum4(s2, P3, s3, e3);
   const __m256d l = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(E0, E1), _mm256_add_pd(E2, E3)),
                                   _mm256_add_pd(_mm256_add_pd(e1, e2), e3));
   const __m256d abs = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
@@ -85,10 +89,131 @@ __attribute__((target("avx2,fma"))) inline bool mul_fma(const Quat<double>& p, c
   std::memcpy(static_cast<void*>(&r), &lo, sizeof r);
   return true;
 }
+
+// Double-double building blocks (u = 2^-53; no overflow, products above the
+// subnormal range -- the callers check both). Every result is renormalised by
+// TwoSum, which is exact whatever the magnitudes (Fast2Sum is not when
+// cancellation leaves the high part below the low one).
+struct DD {
+  double hi, lo;
+};
+__attribute__((target("fma"))) inline DD two_sum(double a, double b) {
+  const double s = a + b, v = s - a;
+  return {s, (a - (s - v)) + (b - v)};
+}
+// a*b exactly.
+__attribute__((target("fma"))) inline DD two_prod(double a, double b) {
+  const double p = a * b;
+  return {p, __builtin_fma(a, b, -p)};
+}
+// |add(x, y) - (x + y)| <= 4u^2 (|x| + |y|): two roundings in the low sum,
+// each of a value <= 3u (|x| + |y|).
+__attribute__((target("fma"))) inline DD add(DD x, DD y) {
+  const DD s = two_sum(x.hi, y.hi);
+  return two_sum(s.hi, s.lo + (x.lo + y.lo));
+}
+// |mul(x, v) - x v| <= 3u^2 |x| |v|.
+__attribute__((target("fma"))) inline DD mul(DD x, double v) {
+  const DD p = two_prod(x.hi, v);
+  return two_sum(p.hi, p.lo + x.lo * v);
+}
+// |mul(x, y) - x y| <= 8u^2 |x| |y|: x.lo y.lo (<= u^2) dropped, three
+// roundings of terms <= 3u |x y| in the low part.
+__attribute__((target("fma"))) inline DD mul(DD x, DD y) {
+  const DD p = two_prod(x.hi, y.hi);
+  return two_sum(p.hi, p.lo + (x.hi * y.lo + x.lo * y.hi));
+}
+// |div(x, y) - x/y| <= 16u^2 |x/y|: the remainder x.hi - q1 y.hi of a
+// correctly rounded quotient is exact by FMA, the rest of x - q1 y (terms
+// <= u |q1 y|) is rounded three times, and q2 = r / y.hi once more.
+__attribute__((target("fma"))) inline DD div(DD x, DD y) {
+  const double q1 = x.hi / y.hi;
+  const double r = (__builtin_fma(-q1, y.hi, x.hi) + x.lo) - q1 * y.lo;
+  return two_sum(q1, r / y.hi);
+}
+
+// The rotation matrix of q/|q| in double-double, as padded columns (lane i of
+// column j is M_ij; lane 3 is 0) for the vector product below; each entry
+// within 96u^2 of the exact one. With n2 = |q|^2 and s = 2/n2 (entries
+// 1 - s(b^2 + c^2) and s(ab -+ cd)):
+//   n2: exact squares, three adds: <= 8u^2 n2; s = div(2, n2): <= 25u^2 s;
+//   off-diagonal ab -+ cd: <= 4u^2 (|ab| + |cd|) <= 2u^2 n2, |ab -+ cd| <=
+//   n2/2, so s(ab -+ cd) (<= 1): <= 2u^2 n2 s + 25u^2 + 8u^2 = 37u^2;
+//   diagonal b^2 + c^2 (<= n2): <= 4u^2 n2, so s(b^2 + c^2) (<= 2): <= 8u^2
+//   + 50u^2 + 16u^2 = 74u^2, and 1 - that: + 4u^2 (1 + 2) = 86u^2;
+// 96u^2 leaves the (1 + O(u)) factors. Requires 2^-800 <= n2 <= 2^800 (false
+// otherwise, NaN included): no overflow, and products that underflow are off
+// by <= 2^-1075 each, < 2^-270 relative to n2.
+struct RotationDD {
+  alignas(32) double hi[3][4], lo[3][4];
+};
+__attribute__((target("fma"))) inline bool rotation_dd(const Quat<double>& q, RotationDD& r) {
+  const DD xx = two_prod(q.x, q.x), yy = two_prod(q.y, q.y), zz = two_prod(q.z, q.z), ww = two_prod(q.w, q.w);
+  const DD n2 = add(add(ww, xx), add(yy, zz));
+  if (!(n2.hi >= 0x1p-800 && n2.hi <= 0x1p800)) return false;
+  const DD s = div(DD{2, 0}, n2);
+  const DD xy = two_prod(q.x, q.y), xz = two_prod(q.x, q.z), yz = two_prod(q.y, q.z), wx = two_prod(q.w, q.x),
+           wy = two_prod(q.w, q.y), wz = two_prod(q.w, q.z);
+  const DD neg_wx{-wx.hi, -wx.lo}, neg_wy{-wy.hi, -wy.lo}, neg_wz{-wz.hi, -wz.lo};
+  const DD sd0 = mul(add(yy, zz), s), sd1 = mul(add(xx, zz), s), sd2 = mul(add(xx, yy), s);
+  const DD m[3][3] = {{add(DD{1, 0}, DD{-sd0.hi, -sd0.lo}), mul(add(xy, neg_wz), s), mul(add(xz, wy), s)},
+                      {mul(add(xy, wz), s), add(DD{1, 0}, DD{-sd1.hi, -sd1.lo}), mul(add(yz, neg_wx), s)},
+                      {mul(add(xz, neg_wy), s), mul(add(yz, wx), s), add(DD{1, 0}, DD{-sd2.hi, -sd2.lo})}};
+  for (int j = 0; j < 3; ++j) {
+    for (int i = 0; i < 3; ++i) r.hi[j][i] = m[i][j].hi, r.lo[j][i] = m[i][j].lo;
+    r.hi[j][3] = r.lo[j][3] = 0;
+  }
+  return true;
+}
+
+// M v with M from rotation_dd, correctly rounded where decided; the three
+// components in the lanes of one vector. X_i = sum_j M_ij v_j: three DD x
+// double products (<= 3u^2 |v_j| each, |M_ij| <= 1 + 96u^2), two adds
+// (<= 8u^2 |v|_1), the matrix's 96u^2 |v|_1: < 108u^2 |v|_1; with the
+// rounding of lo -+ err (<= 2u^2 |v|_1) well inside err = 256u^2 |v|_1
+// (computed, >= (1 - 2u) |v|_1). Then hi + (lo -+ err), two correctly
+// rounded additions, bracket X_i: equal bits -> X_i correctly rounded.
+// Requires 2^-900 <= |v|_1 < 2^1000 (false otherwise, NaN and Inf included):
+// no overflow, and underflowing products (off by <= 2^-1075 each) far below
+// u^2 |v|_1 >= 2^-1006. False also when a component is undecided (an exact
+// zero, for one).
+__attribute__((target("avx2,fma"))) inline bool apply_dd(const RotationDD& r, double x, double y, double z,
+                                                        Vec3<double>& out) {
+  const double l1 = (__builtin_fabs(x) + __builtin_fabs(y)) + __builtin_fabs(z);
+  if (!(l1 >= 0x1p-900 && l1 < 0x1p1000)) return false;
+  const double v[3] = {x, y, z};
+  __m256d shi = _mm256_setzero_pd(), slo = _mm256_setzero_pd();
+  for (int j = 0; j < 3; ++j) {
+    const __m256d h = _mm256_load_pd(r.hi[j]), l = _mm256_load_pd(r.lo[j]), vj = _mm256_set1_pd(v[j]);
+    // t = mul(M_.j, v_j): p exact, low part p.lo + lo v_j, renormalised.
+    const __m256d p = _mm256_mul_pd(h, vj), pe = _mm256_fmsub_pd(h, vj, p);
+    __m256d th, te;
+    two_sum4(p, _mm256_fmadd_pd(l, vj, pe), th, te);
+    if (j == 0) {
+      shi = th, slo = te;
+      continue;
+    }
+    // s = add(s, t).
+    __m256d a, ae;
+    two_sum4(shi, th, a, ae);
+    two_sum4(a, _mm256_add_pd(ae, _mm256_add_pd(slo, te)), shi, slo);
+  }
+  const __m256d err = _mm256_set1_pd(0x1p-98 * l1);
+  const __m256d lo = _mm256_add_pd(shi, _mm256_sub_pd(slo, err)), hi = _mm256_add_pd(shi, _mm256_add_pd(slo, err));
+  const __m256i same = _mm256_cmpeq_epi64(_mm256_castpd_si256(lo), _mm256_castpd_si256(hi));
+  if ((_mm256_movemask_pd(_mm256_castsi256_pd(same)) & 0x7) != 0x7) return false;
+  alignas(32) double o[4];
+  _mm256_store_pd(o, lo);
+  out = {o[0], o[1], o[2]};
+  return true;
+}
 #else
 inline constexpr bool have_fma_kernel = false;
 inline bool cpu_has_fma() { return false; }
 inline bool mul_fma(const Quat<double>&, const Quat<double>&, Quat<double>&) { return false; }
+struct RotationDD {};
+inline bool rotation_dd(const Quat<double>&, RotationDD&) { return false; }
+inline bool apply_dd(const RotationDD&, double, double, double, Vec3<double>&) { return false; }
 #endif
 
 }  // namespace qc::detail

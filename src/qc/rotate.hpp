@@ -13,9 +13,11 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "qc/detail.hpp"
 #include "qc/exact.hpp"
+#include "qc/fma.hpp"
 #include "qc/types.hpp"
 
 namespace qc {
@@ -164,6 +166,14 @@ template <class T>
 inline Vec3<T> rotate(const Quat<T>& q, const Vec3<T>& v) {
   if (!(detail::finite(q) && detail::finite(v))) [[unlikely]]
     return detail::nan_vec<T>();
+  if constexpr (detail::have_fma_kernel && std::is_same_v<T, double>) {
+    // Double-double matrix and product by FMA (qc/fma.hpp), certified to
+    // ~2^-98 |v|_1; the x87 path below decides what it leaves open.
+    detail::RotationDD m;
+    Vec3<T> out;
+    if (detail::cpu_has_fma() && detail::rotation_dd(q, m) && detail::apply_dd(m, v.x, v.y, v.z, out)) [[likely]]
+      return out;
+  }
   return detail::RotationW<T>(q).apply(v.x, v.y, v.z);
 }
 

@@ -320,6 +320,42 @@ TEST(FmaKernel, MulAcceptsOnlyCorrectlyRounded) {
   EXPECT_LE(unit_declined, n / 2 / 1000);  // unit products: the kernel decides (almost) all
 }
 
+// The same for rotate<double>'s double-double matrix and product.
+TEST(FmaKernel, RotateAcceptsOnlyCorrectlyRounded) {
+  using namespace qc::detail;
+  if (!(qc::detail::have_fma_kernel && qc::detail::cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
+  std::mt19937_64 g(31);
+  std::uniform_real_distribution<double> e(-1000, 1000);
+  int accepted = 0, wrong = 0, unit_declined = 0;
+  const int n = 20000;
+  for (int k = 0; k < n; ++k) {
+    const bool unit = k % 2 == 0;
+    const auto p = unit ? drifted<double>(g) : drifted<double>(g, -450, 450);
+    const auto w = drifted<double>(g, unit ? 0 : -1000, unit ? 0 : 1000);
+    const qc::Vec3<double> v{w.x, w.y, w.z};
+    qc::detail::RotationDD m;
+    qc::Vec3<double> r;
+    if (!(qc::detail::rotation_dd(p, m) && qc::detail::apply_dd(m, v.x, v.y, v.z, r))) {
+      unit_declined += unit;
+      continue;
+    }
+    ++accepted;
+    const auto d = norm2_exact(p);
+    const double got[3] = {r.x, r.y, r.z};
+    for (int i = 0; i < 3; ++i) {
+      const auto num = matrix_numerator(p, i, 0) * ex(v.x) + matrix_numerator(p, i, 1) * ex(v.y) +
+                       matrix_numerator(p, i, 2) * ex(v.z);
+      const double lo = std::nextafter(got[i], -HUGE_VAL), hi = std::nextafter(got[i], HUGE_VAL);
+      const double cr = qc::detail::round_by_sign(lo, hi, [&](exact_t mm) { return sign_quotient_minus(num, d, mm); });
+      if (!(cr == got[i] && std::signbit(cr) == std::signbit(got[i]))) ++wrong;
+    }
+  }
+  std::printf("apply_dd: accepted %d of %d rotations, %d components not correctly rounded; declined %d unit ones\n",
+              accepted, n, wrong, unit_declined);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_LE(unit_declined, n / 2 / 1000);
+}
+
 }  // namespace
 
 namespace {
