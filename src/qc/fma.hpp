@@ -132,6 +132,19 @@ __attribute__((target("fma"))) inline DD div(DD x, DD y) {
   return two_sum(q1, r / y.hi);
 }
 
+// Rounds a double-double approximation x of X with |x.hi + x.lo - X| <= e to
+// double if that decides it: x.hi + (x.lo -+ err) are two correctly rounded
+// additions bracketing X when err >= e plus the rounding of x.lo -+ err
+// (<= u (|x.lo| + err)). Bitwise equal -> X correctly rounded.
+__attribute__((target("fma"))) inline bool round_dd(DD x, double err, double& out) {
+  const double a = x.hi + (x.lo - err), b = x.hi + (x.lo + err);
+  std::uint64_t ba, bb;
+  std::memcpy(&ba, &a, sizeof ba);
+  std::memcpy(&bb, &b, sizeof bb);
+  out = a;
+  return ba == bb;
+}
+
 // The rotation matrix of q/|q| in double-double, as padded columns (lane i of
 // column j is M_ij; lane 3 is 0) for the vector product below; each entry
 // within 96u^2 of the exact one. With n2 = |q|^2 and s = 2/n2 (entries
@@ -211,7 +224,13 @@ __attribute__((target("avx2,fma"))) inline bool apply_dd(const RotationDD& r, do
 inline constexpr bool have_fma_kernel = false;
 inline bool cpu_has_fma() { return false; }
 inline bool mul_fma(const Quat<double>&, const Quat<double>&, Quat<double>&) { return false; }
-struct RotationDD {};
+struct DD {
+  double hi, lo;
+};
+inline bool round_dd(DD, double, double&) { return false; }
+struct RotationDD {
+  double hi[3][4], lo[3][4];
+};
 inline bool rotation_dd(const Quat<double>&, RotationDD&) { return false; }
 inline bool apply_dd(const RotationDD&, double, double, double, Vec3<double>&) { return false; }
 #endif

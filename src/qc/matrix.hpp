@@ -13,6 +13,7 @@
 
 #include "qc/detail.hpp"
 #include "qc/exact.hpp"
+#include "qc/fma.hpp"
 #include "qc/rotate.hpp"
 #include "qc/types.hpp"
 
@@ -183,6 +184,23 @@ inline Mat3<T> to_matrix(const Quat<T>& q) {
   if (!detail::finite(q)) [[unlikely]] {
     for (auto& row : r.m) row.fill(detail::nan<T>());
     return r;
+  }
+  if constexpr (detail::have_fma_kernel && std::is_same_v<T, double>) {
+    // Column by column as forward/up/right (detail::column_dd), so they agree.
+    detail::RotationDD m;
+    if (detail::cpu_has_fma() && detail::rotation_dd(q, m)) {
+      Vec3<T> c[3];
+      const bool ok[3] = {detail::column_dd(m, 0, c[0]), detail::column_dd(m, 1, c[1]), detail::column_dd(m, 2, c[2])};
+      if (!(ok[0] && ok[1] && ok[2])) [[unlikely]] {
+        const auto a = detail::widen<detail::wide_t<T>>(q);
+        const auto s = detail::two_over_norm2(a);
+        if (!ok[0]) c[0] = detail::column<0>(q, a, s);
+        if (!ok[1]) c[1] = detail::column<1>(q, a, s);
+        if (!ok[2]) c[2] = detail::column<2>(q, a, s);
+      }
+      for (int j = 0; j < 3; ++j) r(0, j) = c[j].x, r(1, j) = c[j].y, r(2, j) = c[j].z;
+      return r;
+    }
   }
   const auto a = detail::widen<detail::wide_t<T>>(q);
   const auto s = detail::two_over_norm2(a);

@@ -320,13 +320,14 @@ TEST(FmaKernel, MulAcceptsOnlyCorrectlyRounded) {
   EXPECT_LE(unit_declined, n / 2 / 1000);  // unit products: the kernel decides (almost) all
 }
 
-// The same for rotate<double>'s double-double matrix and product.
+// The same for rotate<double>'s double-double matrix and product, and the
+// matrix columns rounded from it (to_matrix, forward, up, right).
 TEST(FmaKernel, RotateAcceptsOnlyCorrectlyRounded) {
   using namespace qc::detail;
   if (!(qc::detail::have_fma_kernel && qc::detail::cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
   std::mt19937_64 g(31);
   std::uniform_real_distribution<double> e(-1000, 1000);
-  int accepted = 0, wrong = 0, unit_declined = 0;
+  int accepted = 0, wrong = 0, unit_declined = 0, columns = 0, wrong_columns = 0, control_caught = 0;
   const int n = 20000;
   for (int k = 0; k < n; ++k) {
     const bool unit = k % 2 == 0;
@@ -341,6 +342,26 @@ TEST(FmaKernel, RotateAcceptsOnlyCorrectlyRounded) {
     }
     ++accepted;
     const auto d = norm2_exact(p);
+    // The matrix columns (to_matrix, forward, up, right) where accepted;
+    // negative control: the columns of q with x one ulp off, checked against
+    // q's exact matrix, must be caught.
+    qc::detail::RotationDD off;
+    const qc::Quat<double> p_off{std::nextafter(p.x, HUGE_VAL), p.y, p.z, p.w};
+    ASSERT_TRUE(rotation_dd(p_off, off));
+    for (int j = 0; j < 3; ++j) {
+      for (const bool control : {false, true}) {
+        qc::Vec3<double> c;
+        if (!column_dd(control ? off : m, j, c)) continue;
+        columns += !control;
+        const double cg[3] = {c.x, c.y, c.z};
+        for (int i = 0; i < 3; ++i) {
+          const double lo = std::nextafter(cg[i], -HUGE_VAL), hi = std::nextafter(cg[i], HUGE_VAL);
+          const auto num = matrix_numerator(p, i, j);
+          const double cr = round_by_sign(lo, hi, [&](exact_t mm) { return sign_quotient_minus(num, d, mm); });
+          if (!(cr == cg[i] && std::signbit(cr) == std::signbit(cg[i]))) ++(control ? control_caught : wrong_columns);
+        }
+      }
+    }
     const double got[3] = {r.x, r.y, r.z};
     for (int i = 0; i < 3; ++i) {
       const auto num = matrix_numerator(p, i, 0) * ex(v.x) + matrix_numerator(p, i, 1) * ex(v.y) +
@@ -352,7 +373,12 @@ TEST(FmaKernel, RotateAcceptsOnlyCorrectlyRounded) {
   }
   std::printf("apply_dd: accepted %d of %d rotations, %d components not correctly rounded; declined %d unit ones\n",
               accepted, n, wrong, unit_declined);
+  std::printf("column_dd: accepted %d columns, %d entries not correctly rounded (control, q one ulp off: %d)\n",
+              columns, wrong_columns, control_caught);
+  EXPECT_GT(control_caught, accepted / 10) << "negative control";
   EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(wrong_columns, 0);
+  EXPECT_GT(columns, 2 * accepted);
   EXPECT_LE(unit_declined, n / 2 / 1000);
 }
 
