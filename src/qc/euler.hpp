@@ -53,12 +53,17 @@ inline W wrap_pi(W a) {
   return a;
 }
 
-// Unit coordinate axis as a pure quaternion.
-template <class W>
-inline QuatW<W> axis_pure(int axis) {
-  QuatW<W> e{W(0), W(0), W(0), W(0)};
-  comp(e, axis) = W(1);
-  return e;
+// e_axis q (left) or q e_axis (right) for a coordinate axis as a pure
+// quaternion: the Hamilton product with one unit term, a signed permutation.
+inline QuatW<double> axis_times(int axis, const QuatW<double>& q, bool left) {
+  if (left) {
+    if (axis == 0) return {q.w, -q.z, q.y, -q.x};
+    if (axis == 1) return {q.z, q.w, -q.x, -q.y};
+    return {-q.y, q.x, q.w, -q.z};
+  }
+  if (axis == 0) return {q.w, q.z, -q.y, -q.x};
+  if (axis == 1) return {-q.z, q.w, q.x, -q.y};
+  return {q.y, -q.x, q.w, -q.z};
 }
 
 // Rounds the three wide angles to T so that they reproduce the rotation best.
@@ -69,45 +74,63 @@ inline QuatW<W> axis_pure(int axis) {
 // Per angle the candidates are the nearest T and its neighbour on the other
 // side of theta_k; of the 8 combinations the one whose linearised residual
 // sum_k delta_k J_k has the smallest max-norm wins (ties keep the nearest).
+// The nearest triple is kept at once when its residual is already below 0.3
+// of the metric's unit max(ulp(1)/2, ulp(largest angle)) (most inputs).
 // The linearisation is exact to second order in delta (~ulp^2) and the
-// wide angles carry ~ulp(W) errors, both far below the ulp(T) steps compared.
+// wide angles carry ~ulp(W) errors, both far below the ulp(T) steps compared;
+// so the search runs in double whatever T (for double, the deltas are formed
+// in W and then are small numbers that double holds to 2^-53 relative).
 // J_k = d q / d theta_k (times 2): for intrinsic q = q0 q1 q2,
 // J0 = e_a0 q, J1 = n q, J2 = q e_a2 with n = q0 e_a1 q0* (axis a1 turned by
 // theta0 about a0); extrinsic q = q2 q1 q0 mirrors it (n: a1 turned by theta2
 // about a2). cos_n, sin_n are the cosine and sine of that angle.
 template <class T, class W>
-inline Vec3<T> round_reproducing(const W (&theta)[3], const QuatW<W>& q, EulerOrder o, W cos_n, W sin_n) {
-  const int a0 = int(o.a0), a1 = int(o.a1), a2 = int(o.a2);
-  const bool intrinsic = o.frame == Frame::intrinsic;
-  const int an = intrinsic ? a0 : a2, across = 3 - an - a1;
-  const W cross_sign = a1 == (an + 1) % 3 ? W(1) : W(-1);  // e_an x e_a1 = cross_sign e_across
-  QuatW<W> n{W(0), W(0), W(0), W(0)};
-  comp(n, a1) = cos_n;
-  comp(n, across) = sin_n * cross_sign;
-  const QuatW<W> e0 = axis_pure<W>(a0), e2 = axis_pure<W>(a2);
-  const QuatW<W> J[3] = {intrinsic ? mul_w(e0, q) : mul_w(q, e0), mul_w(n, q),
-                         intrinsic ? mul_w(q, e2) : mul_w(e2, q)};
+inline Vec3<T> round_reproducing(const W (&theta)[3], const Quat<T>& qt, EulerOrder o, W cos_n, W sin_n) {
   T cand[3][2];
-  W delta[3][2];
+  double delta[3][2];
+  T largest = T(0);
   for (int k = 0; k < 3; ++k) {
     const T nearest = T(theta[k]);
     const W d = W(nearest) - theta[k];
     cand[k][0] = nearest;
-    cand[k][1] = d == W(0) ? nearest : std::nextafter(nearest, d > W(0) ? -std::numeric_limits<T>::infinity()
-                                                                          : std::numeric_limits<T>::infinity());
-    delta[k][0] = d;
-    delta[k][1] = W(cand[k][1]) - theta[k];
+    // The neighbour on the other side of theta_k (order keys step one T value).
+    cand[k][1] = d == W(0) ? nearest : from_order_key<T>(order_key(nearest) + (d > W(0) ? -1 : 1));
+    delta[k][0] = double(d);
+    delta[k][1] = double(W(cand[k][1]) - theta[k]);
+    largest = std::max(largest, std::abs(nearest));
   }
+  const QuatW<double> q{double(qt.x), double(qt.y), double(qt.z), double(qt.w)};
+  const int a0 = int(o.a0), a1 = int(o.a1), a2 = int(o.a2);
+  const bool intrinsic = o.frame == Frame::intrinsic;
+  const int an = intrinsic ? a0 : a2, across = 3 - an - a1;
+  const double cross_sign = a1 == (an + 1) % 3 ? 1.0 : -1.0;  // e_an x e_a1 = cross_sign e_across
+  // n q = cos_n (e_a1 q) + sin_n cross_sign (e_across q); axis products are
+  // signed permutations of q (axis_times).
+  const QuatW<double> u = axis_times(a1, q, true), v = axis_times(across, q, true);
+  const double c = double(cos_n), sn = double(sin_n) * cross_sign;
+  const QuatW<double> J[3] = {axis_times(a0, q, intrinsic),
+                              {c * u.x + sn * v.x, c * u.y + sn * v.y, c * u.z + sn * v.z, c * u.w + sn * v.w},
+                              axis_times(a2, q, !intrinsic)};
+  const auto residual = [&](int c) {
+    const double d0 = delta[0][c & 1], d1 = delta[1][(c >> 1) & 1], d2 = delta[2][(c >> 2) & 1];
+    return std::max({std::fabs(d0 * J[0].x + d1 * J[1].x + d2 * J[2].x), std::fabs(d0 * J[0].y + d1 * J[1].y + d2 * J[2].y),
+                     std::fabs(d0 * J[0].z + d1 * J[1].z + d2 * J[2].z), std::fabs(d0 * J[0].w + d1 * J[1].w + d2 * J[2].w)});
+  };
+  // The metric error of a triple is residual / (2 |q| unit); max |q_i| <= |q|.
+  // unit = max(ulp(|q/|q||), ulp(largest)), taking ulp(|q/|q||) as ulp(1)/2:
+  // the measured norm of a unit quaternion may land just below 1.
+  const double unit =
+      double(std::numeric_limits<T>::epsilon()) * (largest >= T(1) ? double(pow2_floor(largest)) : 0.5);
+  const double qmax = std::max({std::fabs(q.x), std::fabs(q.y), std::fabs(q.z), std::fabs(q.w)});
   int best = 0;
-  W best_err = std::numeric_limits<W>::infinity();
-  for (int c = 0; c < 8; ++c) {
-    const W d0 = delta[0][c & 1], d1 = delta[1][(c >> 1) & 1], d2 = delta[2][(c >> 2) & 1];
-    const W r[4] = {d0 * J[0].x + d1 * J[1].x + d2 * J[2].x, d0 * J[0].y + d1 * J[1].y + d2 * J[2].y,
-                    d0 * J[0].z + d1 * J[1].z + d2 * J[2].z, d0 * J[0].w + d1 * J[1].w + d2 * J[2].w};
-    const W err = std::max({std::fabs(r[0]), std::fabs(r[1]), std::fabs(r[2]), std::fabs(r[3])});
-    if (err < best_err) {
-      best_err = err;
-      best = c;
+  double best_err = residual(0);
+  if (best_err > 0.6 * unit * qmax) {
+    for (int c = 1; c < 8; ++c) {
+      const double err = residual(c);
+      if (err < best_err) {
+        best_err = err;
+        best = c;
+      }
     }
   }
   return {cand[0][best & 1], cand[1][(best >> 1) & 1], cand[2][(best >> 2) & 1]};
@@ -210,7 +233,7 @@ inline Vec3<T> to_euler(const Quat<T>& q, EulerOrder order) {
     // pairs themselves: (a + ib)(c + id) / (|a,b| |c,d|).
     const W r = W(1) / (hab * hcd);
     const W cos_n = (a * c - b * d) * r, sin_n = (b * c + a * d) * r * (proper ? W(1) : W(sign));
-    return detail::round_reproducing<T>(out, detail::QuatW<W>{qa[0], qa[1], qa[2], qa[3]}, order, cos_n, sin_n);
+    return detail::round_reproducing<T>(out, q, order, cos_n, sin_n);
   } else {
     // Third angle 0: q = q0(o0) q1(o1) (intrinsic) or q1(o1) q0(o0) (extrinsic);
     // solve o0 from the residual p = q0(o0), using the middle angle as rounded.
