@@ -320,6 +320,11 @@ template <class T>
 // Contract: NaN/Inf -> all NaN; zero quaternion -> identity (as GLM).
 template <class T>
 inline Quat<T> normalize(const Quat<T>& q) {
+  if constexpr (detail::have_fma_kernel && std::is_same_v<T, double>) {
+    Quat<T> r;  // double-double by FMA (qc/fma.hpp); declines NaN/Inf, zero, undecided
+    if (detail::cpu_has_fma() && detail::normalize_fma(q, r)) [[likely]]
+      return r;
+  }
   if (!detail::finite(q)) [[unlikely]]
     return detail::nan_quat<T>();
   int e = 0;
@@ -338,6 +343,11 @@ inline Quat<T> normalize(const Quat<T>& q) {
 // Contract: NaN/Inf -> all NaN; zero quaternion -> all NaN (no inverse).
 template <class T>
 inline Quat<T> inverse(const Quat<T>& q) {
+  if constexpr (detail::have_fma_kernel && std::is_same_v<T, double>) {
+    Quat<T> r;  // double-double by FMA (qc/fma.hpp); declines NaN/Inf, zero, undecided
+    if (detail::cpu_has_fma() && detail::inverse_fma(q, r)) [[likely]]
+      return r;
+  }
   if (!detail::finite(q)) [[unlikely]]
     return detail::nan_quat<T>();
   using W = detail::wide_t<T>;

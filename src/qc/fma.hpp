@@ -37,6 +37,17 @@ __attribute__((target("avx2,fma"))) inline void two_sum4(__m256d a, __m256d b, _
   e = _mm256_add_pd(_mm256_sub_pd(a, _mm256_sub_pd(s, v)), _mm256_sub_pd(b, v));
 }
 
+// Ziv's test lane by lane on double-double values (hi, lo) with bounds err:
+// hi + (lo -+ err) are two correctly rounded additions bracketing X; equal
+// bits in every lane of `lanes` (a bit mask) -> o holds X correctly rounded.
+__attribute__((target("avx2,fma"))) inline bool round_dd4(__m256d hi, __m256d lo, __m256d err, int lanes,
+                                                         double (&o)[4]) {
+  const __m256d a = _mm256_add_pd(hi, _mm256_sub_pd(lo, err)), b = _mm256_add_pd(hi, _mm256_add_pd(lo, err));
+  const __m256i same = _mm256_cmpeq_epi64(_mm256_castpd_si256(a), _mm256_castpd_si256(b));
+  _mm256_storeu_pd(o, a);
+  return (_mm256_movemask_pd(_mm256_castsi256_pd(same)) & lanes) == lanes;
+}
+
 // p*q, lane i = component i (x, y, z, w), as the signed sum of four products
 //   term 0: pw (qx, qy, qz, qw)      term 1: px (qw, -qz, qy, -qx)
 //   term 2: py (qz, qw, -qx, -qy)    term 3: pz (-qy, qx, qw, -qz)
@@ -82,11 +93,9 @@ __attribute__((target("avx2,fma"))) inline bool mul_fma(const Quat<double>& p, c
   const __m256d in_range = _mm256_and_pd(_mm256_cmp_pd(S, _mm256_set1_pd(0x1p1020), _CMP_LT_OQ),
                                          _mm256_cmp_pd(S, _mm256_set1_pd(0x1p-960), _CMP_GE_OQ));
   if (_mm256_movemask_pd(in_range) != 0xF) return false;
-  const __m256d err = _mm256_mul_pd(_mm256_set1_pd(0x1p-101), S);
-  const __m256d lo = _mm256_add_pd(s3, _mm256_sub_pd(l, err)), hi = _mm256_add_pd(s3, _mm256_add_pd(l, err));
-  const __m256i same = _mm256_cmpeq_epi64(_mm256_castpd_si256(lo), _mm256_castpd_si256(hi));
-  if (_mm256_movemask_pd(_mm256_castsi256_pd(same)) != 0xF) return false;
-  std::memcpy(static_cast<void*>(&r), &lo, sizeof r);
+  double o[4];
+  if (!round_dd4(s3, l, _mm256_mul_pd(_mm256_set1_pd(0x1p-101), S), 0xF, o)) return false;
+  r = {o[0], o[1], o[2], o[3]};
   return true;
 }
 
@@ -211,19 +220,72 @@ __attribute__((target("avx2,fma"))) inline bool apply_dd(const RotationDD& r, do
     two_sum4(shi, th, a, ae);
     two_sum4(a, _mm256_add_pd(ae, _mm256_add_pd(slo, te)), shi, slo);
   }
-  const __m256d err = _mm256_set1_pd(0x1p-98 * l1);
-  const __m256d lo = _mm256_add_pd(shi, _mm256_sub_pd(slo, err)), hi = _mm256_add_pd(shi, _mm256_add_pd(slo, err));
-  const __m256i same = _mm256_cmpeq_epi64(_mm256_castpd_si256(lo), _mm256_castpd_si256(hi));
-  if ((_mm256_movemask_pd(_mm256_castsi256_pd(same)) & 0x7) != 0x7) return false;
-  alignas(32) double o[4];
-  _mm256_store_pd(o, lo);
+  double o[4];
+  if (!round_dd4(shi, slo, _mm256_set1_pd(0x1p-98 * l1), 0x7, o)) return false;
   out = {o[0], o[1], o[2]};
   return true;
+}
+// |q|^2 in double-double, within 8u^2 |q|^2 (exact squares, three adds).
+__attribute__((target("fma"))) inline DD norm2_dd(const Quat<double>& q) {
+  return add(add(two_prod(q.w, q.w), two_prod(q.x, q.x)), add(two_prod(q.y, q.y), two_prod(q.z, q.z)));
+}
+
+// x / d for the four lanes of x (double) and one double-double d, rounded to
+// double where decided: with |d - D| <= k u^2 D for the exact D, the
+// quotient div(x, d) is within (16 + k) u^2 (1 + O(u)) |x/D| of it; the test
+// uses err = 2^-100 |hi| = 64u^2 |hi| (k <= 32; the rounding of lo -+ err adds
+// <= 2u^2). Declines (false) unless every lane has 2^-960 <= |x|, 2^-960 <=
+// |hi| < 2^1020 (the remainder x - q1 d.hi is then exact by FMA; exact zeros,
+// whose sign the x87 path decides; NaN and Inf) and is decided.
+__attribute__((target("avx2,fma"))) inline bool quotients_dd(__m256d x, DD d, Quat<double>& r) {
+  const __m256d yh = _mm256_set1_pd(d.hi), yl = _mm256_set1_pd(d.lo);
+  const __m256d q1 = _mm256_div_pd(x, yh);
+  const __m256d rem = _mm256_sub_pd(_mm256_fnmadd_pd(q1, yh, x), _mm256_mul_pd(q1, yl));
+  __m256d hi, lo;
+  two_sum4(q1, _mm256_div_pd(rem, yh), hi, lo);
+  const __m256d abs = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+  const __m256d ahi = _mm256_and_pd(hi, abs), tiny = _mm256_set1_pd(0x1p-960);
+  const __m256d in_range =
+      _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(ahi, tiny, _CMP_GE_OQ), _mm256_cmp_pd(_mm256_and_pd(x, abs), tiny, _CMP_GE_OQ)),
+                    _mm256_cmp_pd(ahi, _mm256_set1_pd(0x1p1020), _CMP_LT_OQ));
+  if (_mm256_movemask_pd(in_range) != 0xF) return false;
+  double o[4];
+  if (!round_dd4(hi, lo, _mm256_mul_pd(_mm256_set1_pd(0x1p-100), ahi), 0xF, o)) return false;
+  r = {o[0], o[1], o[2], o[3]};
+  return true;
+}
+
+// q^-1 = (-x, -y, -z, w) / |q|^2: |q|^2 within 8u^2 (k = 8). Declines for
+// |q|^2 outside [2^-900, 2^900] (no overflow or underflow in the squares
+// that matter; zero and NaN included).
+__attribute__((target("avx2,fma"))) inline bool inverse_fma(const Quat<double>& q, Quat<double>& r) {
+  const DD n2 = norm2_dd(q);
+  if (!(n2.hi >= 0x1p-900 && n2.hi <= 0x1p900)) return false;
+  __m256d x;
+  std::memcpy(&x, &q, sizeof x);
+  return quotients_dd(_mm256_xor_pd(x, _mm256_set_pd(0.0, -0.0, -0.0, -0.0)), n2, r);
+}
+
+// q / |q|: |q| = sqrt(|q|^2) in double-double: s = sqrt(N.hi) correctly
+// rounded, e = N - s^2 = fma(-s, s, N.hi) (exact) + N.lo (|e| <= 3u s^2),
+// |q| ~ s + e / (2s): dropped term e^2 / (8 s^3) <= 1.2u^2 s, roundings of e
+// and e / 2s <= 3u^2 s, so within 5u^2 of sqrt(N), and N's 8u^2 adds 4u^2:
+// k = 9. Same range as inverse.
+__attribute__((target("avx2,fma"))) inline bool normalize_fma(const Quat<double>& q, Quat<double>& r) {
+  const DD n2 = norm2_dd(q);
+  if (!(n2.hi >= 0x1p-900 && n2.hi <= 0x1p900)) return false;
+  const double sq = __builtin_sqrt(n2.hi);
+  const DD len = two_sum(sq, (__builtin_fma(-sq, sq, n2.hi) + n2.lo) / (2 * sq));
+  __m256d x;
+  std::memcpy(&x, &q, sizeof x);
+  return quotients_dd(x, len, r);
 }
 #else
 inline constexpr bool have_fma_kernel = false;
 inline bool cpu_has_fma() { return false; }
 inline bool mul_fma(const Quat<double>&, const Quat<double>&, Quat<double>&) { return false; }
+inline bool inverse_fma(const Quat<double>&, Quat<double>&) { return false; }
+inline bool normalize_fma(const Quat<double>&, Quat<double>&) { return false; }
 struct DD {
   double hi, lo;
 };

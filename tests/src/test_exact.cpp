@@ -320,6 +320,57 @@ TEST(FmaKernel, MulAcceptsOnlyCorrectlyRounded) {
   EXPECT_LE(unit_declined, n / 2 / 1000);  // unit products: the kernel decides (almost) all
 }
 
+// The same for inverse and normalize (double-double quotients by |q|^2 and
+// |q|); negative control: the quotients of q with x one ulp off, checked
+// against q's exact ones, must be caught.
+TEST(FmaKernel, QuotientsAcceptOnlyCorrectlyRounded) {
+  using namespace qc::detail;
+  if (!(have_fma_kernel && cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
+  std::mt19937_64 g(37);
+  int accepted = 0, wrong = 0, unit_declined = 0, control_caught = 0;
+  const int n = 20000;
+  // Edges first: subnormal and tiny components (the division remainder would
+  // not be exact), zeros, the range limits.
+  const std::vector<qc::Quat<double>> edges = {{0x1p-1074, 0x1p-1060, 0x1p-970, 0x1p-450},
+                                               {1e-300, 1, 0.5, 0.25},
+                                               {-0.0, 0.5, 0.5, 0.5},
+                                               {0x1p-450, 0x1p-451, 0x1p-452, 0x1p-453},
+                                               {0x1p450, 0x1p449, 0x1p448, 0x1p447},
+                                               {0x1.8p-959, 0x1p-461, 0x1p-455, 0x1p-452}};
+  for (int k = -int(edges.size()); k < n; ++k) {
+    const bool unit = k % 2 == 0;
+    const auto p = k < 0 ? edges[std::size_t(-k - 1)] : unit ? drifted<double>(g) : drifted<double>(g, -500, 500);
+    const qc::Quat<double> p_off{std::nextafter(p.x, HUGE_VAL), p.y, p.z, p.w};
+    const auto d = norm2_exact(p);
+    for (const bool inv : {true, false}) {
+      for (const bool control : {false, true}) {
+        qc::Quat<double> r;
+        const bool ok = inv ? inverse_fma(control ? p_off : p, r) : normalize_fma(control ? p_off : p, r);
+        if (!ok) {
+          unit_declined += unit && !control;
+          continue;
+        }
+        accepted += !control;
+        const double got[4] = {r.x, r.y, r.z, r.w};
+        for (std::size_t i = 0; i < 4; ++i) {
+          const double lo = std::nextafter(got[i], -HUGE_VAL), hi = std::nextafter(got[i], HUGE_VAL);
+          const double cr = round_by_sign(lo, hi, [&](exact_t m) {
+            return inv ? sign_quotient_minus(ex(i == 3 ? p.w : -at(p, i)), d, m)
+                       : sign_sqrt_quotient_minus(ex(at(p, i)), d, m);
+          });
+          if (!(cr == got[i] && std::signbit(cr) == std::signbit(got[i]))) ++(control ? control_caught : wrong);
+        }
+      }
+    }
+  }
+  std::printf("inverse_fma/normalize_fma: accepted %d of %d, %d components not correctly rounded; declined %d unit "
+              "ones; control (q one ulp off) caught %d\n",
+              accepted, 2 * n, wrong, unit_declined, control_caught);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_LE(unit_declined, n / 1000);
+  EXPECT_GT(control_caught, accepted / 10) << "negative control";
+}
+
 // The same for rotate<double>'s double-double matrix and product, and the
 // matrix columns rounded from it (to_matrix, forward, up, right).
 TEST(FmaKernel, RotateAcceptsOnlyCorrectlyRounded) {
