@@ -123,6 +123,20 @@ inline bool cpu_has_avx() {
 // -Wmaybe-uninitialized reports (GCC bug 105593); same instructions.
 __attribute__((target("avx512f"))) inline __m512d cvt8_pd(__m256 a) { return _mm512_maskz_cvtps_pd(0xFF, a); }
 __attribute__((target("avx512f"))) inline __m256 cvt8_ps(__m512d a) { return _mm512_maskz_cvtpd_ps(0xFF, a); }
+// Products and sums through the (full-)masked intrinsics: GCC compiles the
+// plain _mm512_mul_pd/_mm512_add_pd as vector `*` and `+`, which it contracts
+// to FMA under target("avx512f") (-ffp-contract=fast); the kernel must round
+// as the scalar loop does (no FMA) to decide the same lanes. (The zero-masked
+// forms also avoid GCC 12's maybe-uninitialized report, bug 105593.)
+__attribute__((target("avx512f"))) inline __m512d mul8(__m512d a, __m512d b) {
+  return _mm512_maskz_mul_pd(0xFF, a, b);
+}
+__attribute__((target("avx512f"))) inline __m512d add8(__m512d a, __m512d b) {
+  return _mm512_maskz_add_pd(0xFF, a, b);
+}
+__attribute__((target("avx512f"))) inline __m512d sub8(__m512d a, __m512d b) {
+  return _mm512_maskz_sub_pd(0xFF, a, b);
+}
 __attribute__((target("avx512f,avx2"))) inline void rotate_soa_avx512(const RotationW<float>& r,
                                                                       Vec3SoaConst<float> v, Vec3Soa<float> out,
                                                                       std::size_t n) {
@@ -135,17 +149,17 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_soa_avx512(const Rota
     const __m512d s =
         cvt8_pd(_mm256_add_ps(_mm256_add_ps(_mm256_sub_ps(fx, fx), _mm256_sub_ps(fy, fy)), _mm256_sub_ps(fz, fz)));
     const __m512d x = cvt8_pd(fx), y = cvt8_pd(fy), z = cvt8_pd(fz);
-    const __m512d tx = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(m00, x), _mm512_mul_pd(m01, y)), _mm512_mul_pd(m02, z)), s);
-    const __m512d ty = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(m10, x), _mm512_mul_pd(m11, y)), _mm512_mul_pd(m12, z)), s);
-    const __m512d tz = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(m20, x), _mm512_mul_pd(m21, y)), _mm512_mul_pd(m22, z)), s);
-    const __m512d e = _mm512_mul_pd(k, _mm512_add_pd(_mm512_add_pd(_mm512_abs_pd(x), _mm512_abs_pd(y)), _mm512_abs_pd(z)));
-    const __m256 ox = cvt8_ps(_mm512_sub_pd(tx, e)), oy = cvt8_ps(_mm512_sub_pd(ty, e)),
-                 oz = cvt8_ps(_mm512_sub_pd(tz, e));
+    const __m512d tx = add8(add8(add8(mul8(m00, x), mul8(m01, y)), mul8(m02, z)), s);
+    const __m512d ty = add8(add8(add8(mul8(m10, x), mul8(m11, y)), mul8(m12, z)), s);
+    const __m512d tz = add8(add8(add8(mul8(m20, x), mul8(m21, y)), mul8(m22, z)), s);
+    const __m512d e = mul8(k, add8(add8(_mm512_abs_pd(x), _mm512_abs_pd(y)), _mm512_abs_pd(z)));
+    const __m256 ox = cvt8_ps(sub8(tx, e)), oy = cvt8_ps(sub8(ty, e)),
+                 oz = cvt8_ps(sub8(tz, e));
     // Bitwise lane compare of the two roundings (no lambda: it would not
     // inherit the target attribute).
-    const __m256i ux = _mm256_castps_si256(cvt8_ps(_mm512_add_pd(tx, e))),
-                  uy = _mm256_castps_si256(cvt8_ps(_mm512_add_pd(ty, e))),
-                  uz = _mm256_castps_si256(cvt8_ps(_mm512_add_pd(tz, e)));
+    const __m256i ux = _mm256_castps_si256(cvt8_ps(add8(tx, e))),
+                  uy = _mm256_castps_si256(cvt8_ps(add8(ty, e))),
+                  uz = _mm256_castps_si256(cvt8_ps(add8(tz, e)));
     const __m256i all = _mm256_and_si256(_mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(ox), ux),
                                                           _mm256_cmpeq_epi32(_mm256_castps_si256(oy), uy)),
                                          _mm256_cmpeq_epi32(_mm256_castps_si256(oz), uz));

@@ -86,6 +86,7 @@ inline QuatW<double> axis_times(int axis, const QuatW<double>& q, bool left) {
 // about a2). cos_n, sin_n are the cosine and sine of that angle.
 template <class T, class W>
 inline Vec3<T> round_reproducing(const W (&theta)[3], const Quat<T>& qt, EulerOrder o, W cos_n, W sin_n) {
+  const bool proper = o.proper();
   T cand[3][2];
   double delta[3][2];
   T largest = T(0);
@@ -93,8 +94,12 @@ inline Vec3<T> round_reproducing(const W (&theta)[3], const Quat<T>& qt, EulerOr
     const T nearest = T(theta[k]);
     const W d = W(nearest) - theta[k];
     cand[k][0] = nearest;
-    // The neighbour on the other side of theta_k (order keys step one T value).
+    // The neighbour on the other side of theta_k (order keys step one T value),
+    // unless it leaves the angle's range: T(pi) of double is below pi, so a
+    // theta in (T(pi), pi] would offer the double above T(pi).
     cand[k][1] = d == W(0) ? nearest : from_order_key<T>(order_key(nearest) + (d > W(0) ? -1 : 1));
+    const T top = T(k != 1 || proper ? pi<W> : pi<W> / W(2)), bottom = k == 1 && proper ? T(0) : -top;
+    if (!(cand[k][1] >= bottom && cand[k][1] <= top)) cand[k][1] = nearest;
     delta[k][0] = double(d);
     delta[k][1] = double(W(cand[k][1]) - theta[k]);
     largest = std::max(largest, std::abs(nearest));

@@ -62,8 +62,9 @@ __attribute__((target("avx2,fma"))) inline bool round_dd4(__m256d hi, __m256d lo
 // each one correctly rounded addition, bracket X (rounding is monotone):
 // equal bits -> that is X correctly rounded. The kernel returns false unless
 // 2^-960 <= S_c < 2^1020 in every lane: above, overflow could break TwoSum
-// (NaN and Inf fail too); below, E_j of products under the normal range are
-// off by up to 2^-1075 each, which err = 2^-101 S_c >= 2^-1061 then covers
+// (NaN and Inf fail too); below, E_j of products whose exponent is under
+// about -969 (where the error term would need subnormal bits) are off by up
+// to 2^-1075 each, which err = 2^-101 S_c >= 2^-1061 then covers
 // (and no constant term is needed: a subnormal operand would cost a
 // microcode assist on every call, ~40 ns here). So does any lane the test
 // leaves open (e.g. an exact zero, whose sign the slow path decides).
@@ -120,11 +121,6 @@ __attribute__((target("fma"))) inline DD two_prod(double a, double b) {
 __attribute__((target("fma"))) inline DD add(DD x, DD y) {
   const DD s = two_sum(x.hi, y.hi);
   return two_sum(s.hi, s.lo + (x.lo + y.lo));
-}
-// |mul(x, v) - x v| <= 3u^2 |x| |v|.
-__attribute__((target("fma"))) inline DD mul(DD x, double v) {
-  const DD p = two_prod(x.hi, v);
-  return two_sum(p.hi, p.lo + x.lo * v);
 }
 // |mul(x, y) - x y| <= 8u^2 |x| |y|: x.lo y.lo (<= u^2) dropped, three
 // roundings of terms <= 3u |x y| in the low part.

@@ -166,6 +166,29 @@ TYPED_TEST(Euler, AnglesRoundedToReproduceTheRotation) {
   EXPECT_LE(euler_unit_error(qc::to_euler(g, ZXY), ZXY, g), 0.4L);
 }
 
+// The joint rounding stays in range: double(pi) is below pi, and the
+// neighbour above it must not be offered (review found -0x1.921fb54442d19p+1
+// for this input before the fix).
+TEST(EulerRange, JointRoundingNeverLeavesPi) {
+  const qc::EulerOrder XYZ{qc::Axis::X, qc::Axis::Y, qc::Axis::Z, qc::Frame::intrinsic};
+  const qc::Quat<double> q{-0x1.b5c0b16e4e548p-3, -0x1.785e499fd5e33p-1, -0x1.133ee8d415a5ep-2, -0x1.2b4a1400445d6p-1};
+  const auto a = qc::to_euler(q, XYZ);
+  EXPECT_LE(std::abs(a.x), M_PI);
+  EXPECT_LE(std::abs(a.z), M_PI);
+  // Angles next to +-pi in every order.
+  Rng rng;
+  int out = 0;
+  for (int n = 0; n < 48000; ++n) {
+    const auto o = qc::euler_order(n % qc::euler_order_count);
+    const double e = rng.uni(-1e-15L, 1e-15L);
+    const qc::Vec3<double> in{n % 2 ? M_PI - std::abs(e) : -M_PI + std::abs(e), double(rng.uni(-1, 1)), M_PI - std::abs(e)};
+    const auto r = qc::to_euler(qc::from_euler(in, o), o);
+    out += !(std::abs(r.x) <= M_PI && std::abs(r.z) <= M_PI &&
+             (o.proper() ? r.y >= 0 && r.y <= M_PI : std::abs(r.y) <= M_PI / 2));
+  }
+  EXPECT_EQ(out, 0);
+}
+
 TYPED_TEST(Euler, RoundTripAllOrders) {
   using T = TypeParam;
   Rng rng;
