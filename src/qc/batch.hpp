@@ -257,17 +257,7 @@ inline void rotate_batch(const Quat<T>& q, std::span<const Vec3<T>> v, std::span
     std::fill_n(out.begin(), n, detail::nan_vec<T>());
     return;
   }
-  const detail::RotationW<T> r(q);
-  if constexpr (detail::have_fma_kernel && std::is_same_v<T, double>) {
-    // The double-double matrix once, then per vector the FMA product, the
-    // x87 path for what it leaves open (as qc::rotate: bitwise its results).
-    detail::RotationDD m;
-    if (detail::cpu_has_fma() && detail::rotation_dd(q, m)) {
-      for (std::size_t i = 0; i < n; ++i)
-        if (!detail::apply_dd(m, v[i].x, v[i].y, v[i].z, out[i])) out[i] = r.apply(v[i].x, v[i].y, v[i].z);
-      return;
-    }
-  }
+  const detail::Rotation<T> r(q);  // as qc::rotate: bitwise its results
   for (std::size_t i = 0; i < n; ++i) out[i] = r.apply(v[i].x, v[i].y, v[i].z);
 }
 
@@ -281,20 +271,14 @@ inline void rotate_batch(const Quat<T>& q, Vec3SoaConst<T> v, Vec3Soa<T> out) {
     std::fill_n(out.z, n, detail::nan<T>());
     return;
   }
-  const detail::RotationW<T> r(q);
+  const detail::Rotation<T> r(q);
   std::size_t head = 0;  // elements done by the vector kernel (a multiple of 4)
   if constexpr (detail::have_soa_kernel && std::is_same_v<T, float>) {
     head = n - n % 4;
-    detail::rotate_soa_f4(r, v, out, head);
+    detail::rotate_soa_f4(r.wide(), v, out, head);
   }
-  [[maybe_unused]] detail::RotationDD m;
-  [[maybe_unused]] bool dd = false;
-  if constexpr (detail::have_fma_kernel && std::is_same_v<T, double>) dd = detail::cpu_has_fma() && detail::rotation_dd(q, m);
   for (std::size_t i = head; i < n; ++i) {
-    Vec3<T> o;
-    bool done = false;
-    if constexpr (detail::have_fma_kernel && std::is_same_v<T, double>) done = dd && detail::apply_dd(m, v.x[i], v.y[i], v.z[i], o);
-    if (!done) o = r.apply(v.x[i], v.y[i], v.z[i]);
+    const Vec3<T> o = r.apply(v.x[i], v.y[i], v.z[i]);
     out.x[i] = o.x;
     out.y[i] = o.y;
     out.z[i] = o.z;

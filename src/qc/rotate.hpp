@@ -13,6 +13,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <type_traits>
 
 #include "qc/detail.hpp"
@@ -170,6 +171,35 @@ struct RotationW {
     }
   }
 };
+
+// The rotation of q/|q| as qc::rotate and rotate_batch apply it: for double
+// on a CPU with FMA, the double-double matrix and product first (qc/fma.hpp,
+// certified to ~2^-98 |v|_1); RotationW (x87, built only when first needed)
+// for what that leaves open, and for float.
+template <class T>
+struct Rotation {
+  explicit Rotation(const Quat<T>& qq) : q(qq) {
+    if constexpr (have_fma_kernel && std::is_same_v<T, double>) use_dd = cpu_has_fma() && rotation_dd(q, dd);
+  }
+  const RotationW<T>& wide() const {
+    if (!w) w.emplace(q);
+    return *w;
+  }
+  Vec3<T> apply(T x, T y, T z) const {
+    if constexpr (have_fma_kernel && std::is_same_v<T, double>) {
+      Vec3<T> o;
+      if (use_dd && apply_dd(dd, x, y, z, o)) [[likely]]
+        return o;
+    }
+    return wide().apply(x, y, z);
+  }
+
+ private:
+  Quat<T> q;
+  RotationDD dd;
+  bool use_dd = false;
+  mutable std::optional<RotationW<T>> w;
+};
 }  // namespace detail
 
 // v' = q v q^-1 = M v, M the rotation matrix of q/|q| formed in wide_t<T>
@@ -181,15 +211,7 @@ template <class T>
 inline Vec3<T> rotate(const Quat<T>& q, const Vec3<T>& v) {
   if (!(detail::finite(q) && detail::finite(v))) [[unlikely]]
     return detail::nan_vec<T>();
-  if constexpr (detail::have_fma_kernel && std::is_same_v<T, double>) {
-    // Double-double matrix and product by FMA (qc/fma.hpp), certified to
-    // ~2^-98 |v|_1; the x87 path below decides what it leaves open.
-    detail::RotationDD m;
-    Vec3<T> out;
-    if (detail::cpu_has_fma() && detail::rotation_dd(q, m) && detail::apply_dd(m, v.x, v.y, v.z, out)) [[likely]]
-      return out;
-  }
-  return detail::RotationW<T>(q).apply(v.x, v.y, v.z);
+  return detail::Rotation<T>(q).apply(v.x, v.y, v.z);
 }
 
 // Columns of to_matrix(q), computed directly from q (s = 2/|q|^2):
