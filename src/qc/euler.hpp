@@ -14,6 +14,7 @@
 
 #include "qc/detail.hpp"
 #include "qc/matrix.hpp"
+#include "qc/trig.hpp"
 #include "qc/types.hpp"
 
 namespace qc {
@@ -28,21 +29,30 @@ inline W comp(const QuatW<W>& q, int axis) {
   return axis == 0 ? q.x : axis == 1 ? q.y : q.z;
 }
 
-// Half-angle quaternion of a rotation by `angle` about coordinate axis `axis`.
+// Half-angle quaternion of a rotation about coordinate axis `axis`, from the
+// sine and cosine of the half angle.
+template <class W>
+inline QuatW<W> axis_quat(int axis, W sin_h, W cos_h) {
+  QuatW<W> q{W(0), W(0), W(0), cos_h};
+  comp(q, axis) = sin_h;
+  return q;
+}
 template <class W>
 inline QuatW<W> axis_quat(int axis, W angle) {
   const W h = angle / W(2);
-  QuatW<W> q{W(0), W(0), W(0), std::cos(h)};
-  comp(q, axis) = std::sin(h);
-  return q;
+  return axis_quat(axis, sin_x(h), cos_x(h));
 }
 
-// q = q0 q1 q2 (intrinsic) or q2 q1 q0 (extrinsic), in W.
+// q = q0 q1 q2 (intrinsic) or q2 q1 q0 (extrinsic), in W. The three half
+// angles' sines and cosines in one four-lane call (qc/trig.hpp).
 template <class T>
 inline QuatW<wide_t<T>> from_euler_w(const Vec3<T>& ang, EulerOrder o) {
   using W = wide_t<T>;
-  const QuatW<W> q0 = axis_quat(int(o.a0), W(ang.x)), q1 = axis_quat(int(o.a1), W(ang.y)),
-                 q2 = axis_quat(int(o.a2), W(ang.z));
+  const W h[4] = {W(ang.x) / W(2), W(ang.y) / W(2), W(ang.z) / W(2), W(0)};
+  W s[4], c[4];
+  sincos4_x(h, s, c);
+  const QuatW<W> q0 = axis_quat(int(o.a0), s[0], c[0]), q1 = axis_quat(int(o.a1), s[1], c[1]),
+                 q2 = axis_quat(int(o.a2), s[2], c[2]);
   return o.frame == Frame::intrinsic ? mul_w(mul_w(q0, q1), q2) : mul_w(mul_w(q2, q1), q0);
 }
 
@@ -221,13 +231,19 @@ inline Vec3<T> to_euler(const Quat<T>& q, EulerOrder order) {
   }
   const W hab = std::sqrt(a * a + b * b), hcd = std::sqrt(c * c + d * d);
   const W lambda = proper ? W(0) : detail::pi<W> / W(2);
-  const W mid = W(2) * std::atan2(hcd, hab) - lambda;
+  // The middle angle and the half sum and half difference of the outer two
+  // in one four-lane call (qc/trig.hpp); with the angle locked the latter two
+  // are not used.
+  const W ys[4] = {hcd, b, d, W(0)}, xs[4] = {hab, a, c, W(1)};
+  W at[4];
+  detail::atan2_4_x(ys, xs, at);
+  const W mid = W(2) * at[0] - lambda;
   const bool lock_low = c == W(0) && d == W(0), lock_high = a == W(0) && b == W(0);
   const T mid_t = lock_low ? T(-lambda) : lock_high ? T(detail::pi<W> - lambda) : T(mid);
   W out[3];
   out[1] = mid;
   if (!lock_low && !lock_high) [[likely]] {
-    const W half_sum = std::atan2(b, a), half_diff = std::atan2(d, c);
+    const W half_sum = at[1], half_diff = at[2];
     const int first = extrinsic ? 0 : 2, third = extrinsic ? 2 : 0;
     out[first] = half_sum - half_diff;
     out[third] = half_sum + half_diff;

@@ -35,6 +35,7 @@
 
 #include "qc/detail.hpp"
 #include "qc/simd.hpp"
+#include "qc/trig.hpp"
 
 namespace qc::detail {
 
@@ -43,13 +44,8 @@ using exact_t = long double;
 // A type wider than long double for the slow path of the transcendental ops
 // (slerp, from_matrix's iteration): GCC/Clang's __float128 with libquadmath on
 // x86-64 (113-bit significand), else long double itself.
-// Math in every working type, by overload (std:: has none for __float128).
-inline long double sin_x(long double x) { return std::sin(x); }
-inline long double atan2_x(long double y, long double x) { return std::atan2(y, x); }
-inline long double sqrt_x(long double x) { return std::sqrt(x); }
-inline double sin_x(double x) { return std::sin(x); }
-inline double atan2_x(double y, double x) { return std::atan2(y, x); }
-inline double sqrt_x(double x) { return std::sqrt(x); }
+// Math in every working type, by overload (std:: has none for __float128;
+// the double and long double ones are in qc/trig.hpp).
 
 // Link with -lquadmath (the qc CMake target does). Clang does not ship
 // quadmath.h (GCC's does): there the slow path uses long double.

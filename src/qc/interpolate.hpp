@@ -136,7 +136,7 @@ inline Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
 namespace detail {
 // The slerp formula in a working type X (W for the fast path; a wider type for
 // the slow path), with the coefficient magnitudes for the error bound
-// (sin_x, atan2_x, sqrt_x: qc/exact.hpp).
+// (sin_x, atan2_x, sqrt_x: qc/trig.hpp, and qc/exact.hpp for __float128).
 
 template <class X>
 inline QuatW<X> unit_x(const QuatW<X>& q) {
@@ -158,9 +158,18 @@ inline QuatW<X> slerp_x(const Quat<T>& q0, const Quat<T>& q1, T t, X& c0, X& c1)
   const X tw = X(t), sw = X(1) - tw;
   c0 = sw, c1 = tw;
   if (ang != X(0)) [[likely]] {
-    const X sa = sin_x(ang);
-    c0 = sin_x(sw * ang) / sa;
-    c1 = sin_x(tw * ang) / sa;
+    X sines[3];
+    if constexpr (std::is_same_v<X, double>) {
+      // The three sines in one four-lane call (qc/trig.hpp; the float ops).
+      const X args[4] = {ang, sw * ang, tw * ang, X(0)};
+      X cosines[4], s4[4];
+      sincos4_x(args, s4, cosines);
+      sines[0] = s4[0], sines[1] = s4[1], sines[2] = s4[2];
+    } else {
+      sines[0] = sin_x(ang), sines[1] = sin_x(sw * ang), sines[2] = sin_x(tw * ang);
+    }
+    c0 = sines[1] / sines[0];
+    c1 = sines[2] / sines[0];
   }
   return {c0 * a.x + c1 * b.x, c0 * a.y + c1 * b.y, c0 * a.z + c1 * b.z, c0 * a.w + c1 * b.w};
 }

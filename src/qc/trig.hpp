@@ -1,0 +1,191 @@
+// Math in every working type, by overload: sin_x, cos_x, atan2_x, sqrt_x, and
+// four lanes at a time sincos4_x, atan2_4_x (the __float128 overloads of the
+// slow paths live in qc/exact.hpp).
+//
+// long double (the working type of the double ops): libm.
+// double (the working type of the float ops): one value at a time libm too;
+// four at a time the AVX2+FMA kernels below, because glibc's double sincos and
+// atan2 cost 9 and 17 ns a call on the bench machine and were most of the time
+// of from_euler, euler_to_matrix, to_euler and slerp<float>, which need three
+// of them each. The kernels cost about one call for four lanes. The float ops
+// need a value a few double ulps (2^-52) from the true one, 2^29 times finer
+// than float's ulp; the kernels give that (<= 2 ulps; tests/src/test_trig.cpp
+// measures them against long double libm) and hand to libm the lanes where
+// their error analysis does not hold, and all lanes on a CPU or compiler
+// without AVX2+FMA (chosen at run time).
+//
+// Every function that touches the 32-byte vector type is compiled for
+// AVX2+FMA (the target attribute, repeated on each: passing such a vector
+// between functions of different targets changes the ABI, which Clang
+// rejects). FMA contraction of a*b+c only removes roundings, so the error
+// analysis below holds with or without it.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+namespace qc::detail {
+
+inline long double sin_x(long double x) { return std::sin(x); }
+inline long double cos_x(long double x) { return std::cos(x); }
+inline long double atan2_x(long double y, long double x) { return std::atan2(y, x); }
+inline long double sqrt_x(long double x) { return std::sqrt(x); }
+inline double sin_x(double x) { return std::sin(x); }
+inline double cos_x(double x) { return std::cos(x); }
+inline double atan2_x(double y, double x) { return std::atan2(y, x); }
+inline double sqrt_x(double x) { return std::sqrt(x); }
+
+namespace trig {
+
+// fdlibm's minimax polynomials on |r| <= pi/4 (Sun Microsystems 1993, k_sin.c
+// and k_cos.c, as carried by musl and FreeBSD): sin(r) = r + r^3 (S1 + z S(z)),
+// cos(r) = 1 - z/2 + z^2 C(z), z = r^2, each fit better than 2^-58 relative.
+inline constexpr double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
+                        S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
+                        S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
+inline constexpr double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
+                        C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
+                        C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
+// Cody-Waite: pio2_1 holds the first 33 bits of pi/2, pio2_1t the rest rounded
+// to double (fdlibm e_rem_pio2.c); round_magic = 1.5 2^52 rounds to an integer
+// (round to nearest, as the ops assume throughout).
+inline constexpr double pio2_1 = 1.57079632673412561417e+00, pio2_1t = 6.07710050650619224932e-11,
+                        inv_pio2 = 6.36619772367581382433e-01, round_magic = 0x1.8p52;
+
+// fdlibm's atan (s_atan.c): atan(t) = t - t (z P1(w) + w P2(w)), z = t^2,
+// w = z^2, a minimax fit on |t| <= 7/16 better than 2^-57 relative; atan(1/2),
+// atan(1), pi/2 and pi split as hi + lo (lo below hi's ulp).
+inline constexpr double aT[11] = {3.33333333333329318027e-01,  -1.99999999998764832476e-01,
+                                  1.42857142725034663711e-01,  -1.11111104054623557880e-01,
+                                  9.09088713343650656196e-02,  -7.69187620504482999495e-02,
+                                  6.66107313738753120669e-02,  -5.83357013379057348645e-02,
+                                  4.97687799461593236017e-02,  -3.65315727442169155270e-02,
+                                  1.62858201153657823623e-02};
+inline constexpr double atan_half_hi = 4.63647609000806093515e-01, atan_half_lo = 2.26987774529616870924e-17,
+                        atan_one_hi = 7.85398163397448278999e-01, atan_one_lo = 3.06161699786838301793e-17,
+                        pio2_hi = 1.57079632679489655800e+00, pio2_lo = 6.12323399573676603587e-17,
+                        pi_hi = 3.14159265358979311600e+00, pi_lo = 1.22464679914735317720e-16;
+
+#if defined(__GNUC__) && defined(__x86_64__)
+typedef double f64x4 __attribute__((vector_size(32)));
+typedef long long i64x4 __attribute__((vector_size(32)));
+inline constexpr long long sign_bit = (long long)(1ULL << 63);
+
+__attribute__((target("avx2,fma"))) inline i64x4 bits(f64x4 x) { return (i64x4)x; }
+__attribute__((target("avx2,fma"))) inline f64x4 from_bits(i64x4 b) { return (f64x4)b; }
+__attribute__((target("avx2,fma"))) inline f64x4 splat(double v) { return f64x4{} + v; }
+// Lane-wise m ? a : b for an all-ones/all-zeros mask (what a comparison gives).
+__attribute__((target("avx2,fma"))) inline f64x4 select(i64x4 m, f64x4 a, f64x4 b) {
+  return from_bits((m & bits(a)) | (~m & bits(b)));
+}
+__attribute__((target("avx2,fma"))) inline f64x4 abs(f64x4 x) { return from_bits(bits(x) & ~sign_bit); }
+__attribute__((target("avx2,fma"))) inline void store(f64x4 v, double (&a)[4]) { std::memcpy(a, &v, sizeof v); }
+// Bit i of the result: lane i of the mask is set.
+__attribute__((target("avx2,fma"))) inline int lanes(i64x4 m) {
+  return int(m[0] & 1) | int(m[1] & 2) | int(m[2] & 4) | int(m[3] & 8);
+}
+
+// sin x and cos x; returns the lanes whose error analysis holds.
+// Reduction x = n pi/2 + r: for |x| <= 2^19, |n| < 2^19, so n pio2_1 is exact
+// (19 + 33 bits) and so is x - n pio2_1 (Sterbenz: within a factor 2 of each
+// other, or n == 0); what remains is the rounding of n pio2_1t and of the
+// subtraction and n times pio2_1t's own error: |r - r_true| <= 2^-53 |r| +
+// 2^-66. Declined: |x| > 2^19 (and NaN, Inf), and r below 2^-10 from n != 0
+// (x next to a nonzero multiple of pi/2, where 2^-66 is no longer small
+// against r). Then sin r (the leading r kept out of the polynomial: a tiny r
+// returns itself) and cos r (1 - z/2 formed as w plus its exact rounding error
+// (1 - w) - z/2, musl's __cos); n mod 4 rotates them by quarter turns: swapped
+// when n is odd, sin negated when n & 2, cos when (n + 1) & 2 -- on the bits,
+// with no branch, since n is as random as x.
+// The inputs come by value, in registers: read from the caller's array of
+// four separately stored doubles as one 32-byte load they would defeat store
+// forwarding (measured: 26 instead of 10 ns a call on the bench machine).
+__attribute__((target("avx2,fma"))) inline int sincos4(double x0, double x1, double x2, double x3, double (&sa)[4],
+                                                        double (&ca)[4]) {
+  const f64x4 x = {x0, x1, x2, x3};
+  const f64x4 fn = (x * inv_pio2 + round_magic) - round_magic;
+  const f64x4 r = (x - fn * pio2_1) - fn * pio2_1t;
+  const f64x4 z = r * r;
+  const f64x4 sr = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
+  const f64x4 hz = 0.5 * z, w = 1.0 - hz;
+  const f64x4 cr = w + (((1.0 - w) - hz) + z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6))))));
+  const i64x4 n = bits(fn + round_magic);  // the low bits hold n (two's complement)
+  const i64x4 odd = i64x4{} - (n & 1);
+  store(from_bits(bits(select(odd, cr, sr)) ^ ((n & 2) << 62)), sa);
+  store(from_bits(bits(select(odd, sr, cr)) ^ (((n + 1) & 2) << 62)), ca);
+  return lanes((abs(x) <= 0x1p19) & ((fn == 0.0) | (abs(r) >= 0x1p-10)));
+}
+
+// atan2(y, x) with one division; returns the lanes it covers.
+// With a = min(|x|,|y|) <= b = max: atan(a/b) in [0, pi/4] is atan(c) +
+// atan(t), t = (a - c b)/(b + c a), for c = 0, 1/2 or 1 as a/b lies below
+// 7/16, below 11/16, or above (fdlibm's intervals; then |t| <= 7/16). a - c b
+// is exact (c b is, then Sterbenz: a lies within a factor 2 of c b on c's
+// interval), so t carries only the roundings of the denominator and the
+// quotient. Then the octant as K + sigma angle: pi/2 - angle when |y| > |x|,
+// pi minus that when x < 0, the sign of y. Declined outside 2^-1000 < b <
+// 2^1000 (zeros, infinities, NaN, and c b or b + c a leaving the normal range).
+__attribute__((target("avx2,fma"))) inline int atan2_4(double y0, double y1, double y2, double y3, double x0,
+                                                        double x1, double x2, double x3, double (&out)[4]) {
+  const f64x4 y = {y0, y1, y2, y3}, x = {x0, x1, x2, x3};
+  const f64x4 ax = abs(x), ay = abs(y);
+  const i64x4 steep = ay > ax, neg = x < 0.0;
+  const f64x4 a = select(steep, ax, ay), b = select(steep, ay, ax);  // min and max
+  const i64x4 half = a >= 0.4375 * b, one = a >= 0.6875 * b;
+  const f64x4 c = select(one, splat(1.0), select(half, splat(0.5), f64x4{}));
+  const f64x4 t = (a - c * b) / (b + c * a);
+  const f64x4 z = t * t, w = z * z;
+  const f64x4 s1 = z * (aT[0] + w * (aT[2] + w * (aT[4] + w * (aT[6] + w * (aT[8] + w * aT[10])))));
+  const f64x4 s2 = w * (aT[1] + w * (aT[3] + w * (aT[5] + w * (aT[7] + w * aT[9]))));
+  const f64x4 hi = select(one, splat(atan_one_hi), select(half, splat(atan_half_hi), f64x4{})),
+              lo = select(one, splat(atan_one_lo), select(half, splat(atan_half_lo), f64x4{}));
+  const f64x4 ang = hi - ((t * (s1 + s2) - lo) - t);
+  const f64x4 k_hi = select(steep, splat(pio2_hi), select(neg, splat(pi_hi), f64x4{})),
+              k_lo = select(steep, splat(pio2_lo), select(neg, splat(pi_lo), f64x4{}));
+  const f64x4 signed_ang = from_bits(bits(ang) ^ ((steep ^ neg) & sign_bit));
+  const f64x4 r = k_hi + (k_lo + signed_ang);
+  store(from_bits((bits(r) & ~sign_bit) | (bits(y) & sign_bit)), out);
+  return lanes((b > 0x1p-1000) & (b < 0x1p1000));
+}
+
+inline bool have_avx2_fma() {
+  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return has;
+}
+// The fast path can be switched off (tests compare both paths on one machine).
+inline bool& use_kernels() {
+  static bool on = true;
+  return on;
+}
+#endif
+
+}  // namespace trig
+
+// Four lanes: the kernel where it applies, libm for each lane it declines.
+inline void sincos4_x(const double (&x)[4], double (&s)[4], double (&c)[4]) {
+  int ok = 0;
+#if defined(__GNUC__) && defined(__x86_64__)
+  if (trig::have_avx2_fma() && trig::use_kernels()) ok = trig::sincos4(x[0], x[1], x[2], x[3], s, c);
+#endif
+  if (ok != 0xF) [[unlikely]]
+    for (int i = 0; i < 4; ++i)
+      if (!(ok >> i & 1)) s[i] = std::sin(x[i]), c[i] = std::cos(x[i]);
+}
+inline void atan2_4_x(const double (&y)[4], const double (&x)[4], double (&r)[4]) {
+  int ok = 0;
+#if defined(__GNUC__) && defined(__x86_64__)
+  if (trig::have_avx2_fma() && trig::use_kernels()) ok = trig::atan2_4(y[0], y[1], y[2], y[3], x[0], x[1], x[2], x[3], r);
+#endif
+  if (ok != 0xF) [[unlikely]]
+    for (int i = 0; i < 4; ++i)
+      if (!(ok >> i & 1)) r[i] = std::atan2(y[i], x[i]);
+}
+inline void sincos4_x(const long double (&x)[4], long double (&s)[4], long double (&c)[4]) {
+  for (int i = 0; i < 4; ++i) s[i] = std::sin(x[i]), c[i] = std::cos(x[i]);
+}
+inline void atan2_4_x(const long double (&y)[4], const long double (&x)[4], long double (&r)[4]) {
+  for (int i = 0; i < 4; ++i) r[i] = std::atan2(y[i], x[i]);
+}
+
+}  // namespace qc::detail
