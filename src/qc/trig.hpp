@@ -107,7 +107,10 @@ __attribute__((target("avx2,fma"))) inline int sincos4(double x0, double x1, dou
   const f64x4 fn = (x * inv_pio2 + round_magic) - round_magic;
   const f64x4 r = (x - fn * pio2_1) - fn * pio2_1t;
   const f64x4 z = r * r;
-  const f64x4 sr = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
+  // sin r carries the sign of r, zeros included (sin(-0) = -0, which the sum
+  // alone would turn into +0).
+  const f64x4 sr_sum = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
+  const f64x4 sr = from_bits((bits(sr_sum) & ~sign_bit) | (bits(r) & sign_bit));
   const f64x4 hz = 0.5 * z, w = 1.0 - hz;
   const f64x4 cr = w + (((1.0 - w) - hz) + z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6))))));
   const i64x4 n = bits(fn + round_magic);  // the low bits hold n (two's complement)

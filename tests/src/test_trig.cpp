@@ -1,0 +1,202 @@
+// The four-lane kernels of qc/trig.hpp against long double libm (about 2^-11
+// double ulps from the truth, so it decides a 2-ulp bar): random arguments in
+// the ranges the ops use and far outside them, arguments next to multiples of
+// pi/2 and next to the atan2 interval boundaries, tiny, huge and special
+// values; the fast path and the libm fallback each. A perturbed result shows
+// the measurement can fail.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "qc/trig.hpp"
+
+namespace {
+
+using LD = long double;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kBar = 2.0;  // double ulps, the bar trig.hpp states
+
+// |got - truth| in ulps of the double nearest the truth; exact agreement on
+// NaN, infinities and zeros (sign included) is required separately.
+LD ulps(double got, LD truth) {
+  const double t = double(truth);
+  const double mag = std::abs(t);
+  const LD ulp = mag > 0 ? LD(std::nextafter(mag, kInf)) - LD(mag) : LD(std::numeric_limits<double>::denorm_min());
+  return std::abs(LD(got) - truth) / ulp;
+}
+bool same_special(double got, double want) {
+  if (std::isnan(want)) return std::isnan(got);
+  return std::bit_cast<std::uint64_t>(got) == std::bit_cast<std::uint64_t>(want);
+}
+bool special(double v) { return !std::isfinite(v) || v == 0; }
+
+// The worst error of sincos4_x over xs (four at a time), both outputs; a
+// special libm result must be reproduced bit for bit (returned as infinity
+// when it is not). `perturb` edits a result before it is measured (the
+// negative control).
+LD worst_sincos(const std::vector<double>& xs, const std::function<void(double&)>& perturb = {}) {
+  LD worst = 0;
+  for (std::size_t k = 0; k + 4 <= xs.size(); k += 4) {
+    const double x[4] = {xs[k], xs[k + 1], xs[k + 2], xs[k + 3]};
+    double s[4], c[4];
+    qc::detail::sincos4_x(x, s, c);
+    for (int i = 0; i < 4; ++i) {
+      if (perturb) perturb(s[i]);
+      const LD ts = std::sin(LD(x[i])), tc = std::cos(LD(x[i]));
+      for (const auto& [got, truth] : {std::pair{s[i], ts}, std::pair{c[i], tc}}) {
+        if (special(double(truth)) || std::isnan(got)) {
+          if (!same_special(got, double(truth))) return kInf;
+        } else {
+          worst = std::max(worst, ulps(got, truth));
+        }
+      }
+    }
+  }
+  return worst;
+}
+LD worst_atan2(const std::vector<double>& ys, const std::vector<double>& xs,
+               const std::function<void(double&)>& perturb = {}) {
+  LD worst = 0;
+  for (std::size_t k = 0; k + 4 <= xs.size(); k += 4) {
+    const double y[4] = {ys[k], ys[k + 1], ys[k + 2], ys[k + 3]}, x[4] = {xs[k], xs[k + 1], xs[k + 2], xs[k + 3]};
+    double r[4];
+    qc::detail::atan2_4_x(y, x, r);
+    for (int i = 0; i < 4; ++i) {
+      if (perturb) perturb(r[i]);
+      const LD t = std::atan2(LD(y[i]), LD(x[i]));
+      if (special(double(t)) || std::isnan(r[i])) {
+        if (!same_special(r[i], double(t))) return kInf;
+      } else {
+        worst = std::max(worst, ulps(r[i], t));
+      }
+    }
+  }
+  return worst;
+}
+
+std::vector<double> sincos_args() {
+  std::mt19937_64 g(20261218);
+  std::vector<double> v;
+  auto uni = [&](double lo, double hi, int n) {
+    std::uniform_real_distribution<double> u(lo, hi);
+    for (int i = 0; i < n; ++i) v.push_back(u(g));
+  };
+  uni(-1.6, 1.6, 100000);        // the half angles of from_euler (|angle| <= pi)
+  uni(0, 3.2, 100000);           // slerp's angles and t times them
+  uni(-1e5, 1e5, 100000);        // reduction with |n| up to 6e4
+  uni(-0x1p19, 0x1p19, 50000);   // the edge of the covered range
+  uni(-0x1p30, 0x1p30, 4000);    // beyond it: libm's lanes
+  // Next to k pi/2: the kernel declines |r| < 2^-10, so both sides of that.
+  const LD pio2 = 1.57079632679489661923132169163975144L;
+  std::uniform_int_distribution<int> kk(-2000, 2000);
+  std::uniform_real_distribution<double> e(-40, -1);
+  for (int i = 0; i < 100000; ++i) {
+    const double off = std::ldexp(1.0, int(e(g))) * (g() & 1 ? 1 : -1);
+    v.push_back(double(LD(kk(g)) * pio2 + off));
+  }
+  for (int p = -1074; p < 0; ++p) v.push_back(std::ldexp(1.0, p)), v.push_back(-std::ldexp(1.0, p) * 1.5);
+  for (double s : {0.0, -0.0, kInf, -kInf, std::nan(""), 0x1p19, -0x1p19, 0x1.0000000000001p19}) v.push_back(s);
+  while (v.size() % 4) v.push_back(0.5);
+  return v;
+}
+
+TEST(Trig, KernelPathIsTakenWhereTheCpuHasIt) {
+#if defined(__GNUC__) && defined(__x86_64__)
+  if (!qc::detail::trig::have_avx2_fma()) GTEST_SKIP() << "no AVX2+FMA: only the libm path runs here";
+  double s[4], c[4], r[4];
+  EXPECT_EQ(qc::detail::trig::sincos4(0.1, -1.2, 2.5, 1e4, s, c), 0xF);
+  EXPECT_EQ(qc::detail::trig::atan2_4(0.1, -1.2, 2.5, 1e4, 3.0, 0.5, -7.0, -1e-3, r), 0xF);
+  // What the kernels decline: |x| > 2^19, next to k pi/2, NaN; atan2 zeros.
+  EXPECT_EQ(qc::detail::trig::sincos4(0x1p20, 3.14159265358979, std::nan(""), 0.0, s, c), 0x8);
+  EXPECT_EQ(qc::detail::trig::atan2_4(0.0, 1e-310, 0x1p1001, 1.0, 0.0, 0.0, 1.0, 1.0, r), 0x8);
+#else
+  GTEST_SKIP() << "no vector kernels on this compiler/architecture";
+#endif
+}
+
+TEST(Trig, SinCosWithinTwoUlps) {
+  const auto xs = sincos_args();
+  const LD w = worst_sincos(xs);
+  EXPECT_LE(w, kBar);
+  std::printf("sincos4_x worst %.3Lf ulp over %zu arguments\n", w, xs.size());
+}
+
+TEST(Trig, SinCosNegativeControl) {
+  // Three ulps off on every sine: the measurement must see it.
+  const auto xs = sincos_args();
+  const LD w = worst_sincos(xs, [](double& v) {
+    if (std::isfinite(v) && v != 0) v = std::nextafter(std::nextafter(std::nextafter(v, kInf), kInf), kInf);
+  });
+  EXPECT_GT(w, kBar);
+}
+
+std::pair<std::vector<double>, std::vector<double>> atan2_args() {
+  std::mt19937_64 g(7);
+  std::vector<double> ys, xs;
+  std::uniform_real_distribution<double> u(-1, 1), e(-60, 60);
+  auto sgn = [&] { return g() & 1 ? 1.0 : -1.0; };
+  for (int i = 0; i < 200000; ++i) ys.push_back(u(g)), xs.push_back(u(g));  // the ops' unit-scale pairs
+  for (int i = 0; i < 200000; ++i)
+    ys.push_back(sgn() * std::exp2(e(g))), xs.push_back(sgn() * std::exp2(e(g)));
+  // Ratios next to the interval boundaries 7/16, 11/16, 1 and their reciprocals.
+  for (double b : {0.4375, 0.6875, 1.0}) {
+    for (int i = -2000; i <= 2000; ++i) {
+      const double r = b + i * 0x1p-52, m = std::exp2(e(g));
+      ys.push_back(sgn() * r * m), xs.push_back(sgn() * m);
+      ys.push_back(sgn() * m), xs.push_back(sgn() * r * m);
+    }
+  }
+  // Far scales (the declined range included) and specials.
+  const double sp[] = {0.0, -0.0, kInf, -kInf, std::nan(""), 1.0, -1.0, 0x1p-1022, 0x1p-1074, 0x1p1000, 0x1p1023, 1e-300};
+  for (double y : sp)
+    for (double x : sp) ys.push_back(y), xs.push_back(x);
+  while (xs.size() % 4) ys.push_back(1.0), xs.push_back(2.0);
+  return {ys, xs};
+}
+
+TEST(Trig, Atan2WithinTwoUlps) {
+  const auto [ys, xs] = atan2_args();
+  const LD w = worst_atan2(ys, xs);
+  EXPECT_LE(w, kBar);
+  std::printf("atan2_4_x worst %.3Lf ulp over %zu pairs\n", w, xs.size());
+}
+
+TEST(Trig, Atan2NegativeControl) {
+  // A sign flipped on one result in 4096 (the sign of a zero included).
+  const auto [ys, xs] = atan2_args();
+  int n = 0;
+  EXPECT_GT(worst_atan2(ys, xs, [&n](double& v) { v = ++n % 4096 ? v : -v; }), kBar);
+}
+
+TEST(Trig, FallbackIsLibmBitForBit) {
+#if defined(__GNUC__) && defined(__x86_64__)
+  qc::detail::trig::use_kernels() = false;
+#endif
+  const auto xs = sincos_args();
+  bool same = true;
+  for (std::size_t k = 0; k + 4 <= xs.size() && same; k += 4) {
+    const double x[4] = {xs[k], xs[k + 1], xs[k + 2], xs[k + 3]};
+    double s[4], c[4], r[4];
+    qc::detail::sincos4_x(x, s, c);
+    qc::detail::atan2_4_x(x, {1.0, -1.0, 0.5, 3.0}, r);
+    const double xr[4] = {1.0, -1.0, 0.5, 3.0};
+    for (int i = 0; i < 4; ++i)
+      same = same && std::bit_cast<std::uint64_t>(s[i]) == std::bit_cast<std::uint64_t>(std::sin(x[i])) &&
+             std::bit_cast<std::uint64_t>(c[i]) == std::bit_cast<std::uint64_t>(std::cos(x[i])) &&
+             std::bit_cast<std::uint64_t>(r[i]) == std::bit_cast<std::uint64_t>(std::atan2(x[i], xr[i]));
+  }
+#if defined(__GNUC__) && defined(__x86_64__)
+  qc::detail::trig::use_kernels() = true;
+#endif
+  EXPECT_TRUE(same);
+}
+
+}  // namespace
