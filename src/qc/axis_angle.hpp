@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "qc/detail.hpp"
+#include "qc/trig.hpp"
 #include "qc/types.hpp"
 
 namespace qc {
@@ -16,7 +17,7 @@ struct AxisAngle {
 
 // [axis sin(angle/2), cos(angle/2)], with the axis AS GIVEN (as Eigen and GLM):
 // the caller passes a unit axis; a non-unit axis gives a non-unit quaternion.
-// sin/cos of angle/2 are evaluated in wide_t<T> (angle/2 is exact).
+// sin/cos of angle/2 are evaluated in wide_t<T> (angle/2 is exact; qc/trig.hpp).
 // Contract: NaN/Inf in axis or angle -> all NaN.
 template <class T>
 inline Quat<T> from_axis_angle(const Vec3<T>& axis, T angle) {
@@ -24,7 +25,8 @@ inline Quat<T> from_axis_angle(const Vec3<T>& axis, T angle) {
     return detail::nan_quat<T>();
   using W = detail::wide_t<T>;
   const W h = W(angle) / W(2);
-  const W s = std::sin(h), c = std::cos(h);
+  W s, c;
+  detail::sincos_x(h, s, c);
   return {T(W(axis.x) * s), T(W(axis.y) * s), T(W(axis.z) * s), T(c)};
 }
 
@@ -46,7 +48,7 @@ inline AxisAngle<T> to_axis_angle(const Quat<T>& q) {
   if (n2 == W(0)) [[unlikely]]
     return {{T(1), T(0), T(0)}, T(0)};
   const W n = std::sqrt(n2);
-  return {{T(x / n), T(y / n), T(z / n)}, T(W(2) * std::atan2(n, w))};
+  return {{T(x / n), T(y / n), T(z / n)}, T(W(2) * detail::atan2_x(n, w))};
 }
 
 }  // namespace qc

@@ -39,8 +39,9 @@ inline QuatW<W> axis_quat(int axis, W sin_h, W cos_h) {
 }
 template <class W>
 inline QuatW<W> axis_quat(int axis, W angle) {
-  const W h = angle / W(2);
-  return axis_quat(axis, sin_x(h), cos_x(h));
+  W s, c;
+  sincos_x(angle / W(2), s, c);
+  return axis_quat(axis, s, c);
 }
 
 // q = q0 q1 q2 (intrinsic) or q2 q1 q0 (extrinsic), in W. The three half

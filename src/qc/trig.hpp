@@ -1,10 +1,11 @@
-// Math in every working type, by overload: sin_x, cos_x, atan2_x, sqrt_x, and
-// four lanes at a time sincos4_x, atan2_4_x (the __float128 overloads of the
-// slow paths live in qc/exact.hpp).
+// Math in every working type, by overload: sincos_x, atan2_x, sqrt_x (and
+// sin_x for the slow paths' long double), and four lanes at a time sincos4_x,
+// atan2_4_x (the __float128 overloads of the slow paths live in qc/exact.hpp).
 //
 // long double (the working type of the double ops): libm.
-// double (the working type of the float ops): one value at a time libm too;
-// four at a time the AVX2+FMA kernels below, because glibc's double sincos and
+// double (the working type of the float ops): sincos_x, atan2_x and the
+// four-lane forms are the AVX2+FMA kernels below
+// (one value: the other lanes repeat it), because glibc's double sincos and
 // atan2 cost 9 and 17 ns a call on the bench machine and were most of the time
 // of from_euler, euler_to_matrix, to_euler and slerp<float>, which need three
 // of them each. The kernels cost about one call for four lanes. The float ops
@@ -28,12 +29,9 @@
 namespace qc::detail {
 
 inline long double sin_x(long double x) { return std::sin(x); }
-inline long double cos_x(long double x) { return std::cos(x); }
 inline long double atan2_x(long double y, long double x) { return std::atan2(y, x); }
+inline void sincos_x(long double x, long double& s, long double& c) { s = std::sin(x), c = std::cos(x); }
 inline long double sqrt_x(long double x) { return std::sqrt(x); }
-inline double sin_x(double x) { return std::sin(x); }
-inline double cos_x(double x) { return std::cos(x); }
-inline double atan2_x(double y, double x) { return std::atan2(y, x); }
 inline double sqrt_x(double x) { return std::sqrt(x); }
 
 namespace trig {
@@ -183,6 +181,25 @@ inline void atan2_4_x(const double (&y)[4], const double (&x)[4], double (&r)[4]
   if (ok != 0xF) [[unlikely]]
     for (int i = 0; i < 4; ++i)
       if (!(ok >> i & 1)) r[i] = std::atan2(y[i], x[i]);
+}
+// One value through the four-lane kernels (the other lanes repeat it): a
+// call of the kernel costs about half of libm's on the bench machine.
+inline void sincos_x(double x, double& s, double& c) {
+#if defined(__GNUC__) && defined(__x86_64__)
+  double s4[4], c4[4];
+  if (trig::have_avx2_fma() && trig::use_kernels() && (trig::sincos4(x, x, x, x, s4, c4) & 1)) {
+    s = s4[0], c = c4[0];
+    return;
+  }
+#endif
+  s = std::sin(x), c = std::cos(x);
+}
+inline double atan2_x(double y, double x) {
+#if defined(__GNUC__) && defined(__x86_64__)
+  double r[4];
+  if (trig::have_avx2_fma() && trig::use_kernels() && (trig::atan2_4(y, y, y, y, x, x, x, x, r) & 1)) return r[0];
+#endif
+  return std::atan2(y, x);
 }
 inline void sincos4_x(const long double (&x)[4], long double (&s)[4], long double (&c)[4]) {
   for (int i = 0; i < 4; ++i) s[i] = std::sin(x[i]), c[i] = std::cos(x[i]);

@@ -42,12 +42,16 @@ bool special(double v) { return !std::isfinite(v) || v == 0; }
 // special libm result must be reproduced bit for bit (returned as infinity
 // when it is not). `perturb` edits a result before it is measured (the
 // negative control).
-LD worst_sincos(const std::vector<double>& xs, const std::function<void(double&)>& perturb = {}) {
+// `one`: the one-value form sincos_x instead.
+LD worst_sincos(const std::vector<double>& xs, const std::function<void(double&)>& perturb = {}, bool one = false) {
   LD worst = 0;
   for (std::size_t k = 0; k + 4 <= xs.size(); k += 4) {
     const double x[4] = {xs[k], xs[k + 1], xs[k + 2], xs[k + 3]};
     double s[4], c[4];
-    qc::detail::sincos4_x(x, s, c);
+    if (one)
+      for (int i = 0; i < 4; ++i) qc::detail::sincos_x(x[i], s[i], c[i]);
+    else
+      qc::detail::sincos4_x(x, s, c);
     for (int i = 0; i < 4; ++i) {
       if (perturb) perturb(s[i]);
       const LD ts = std::sin(LD(x[i])), tc = std::cos(LD(x[i]));
@@ -63,12 +67,15 @@ LD worst_sincos(const std::vector<double>& xs, const std::function<void(double&)
   return worst;
 }
 LD worst_atan2(const std::vector<double>& ys, const std::vector<double>& xs,
-               const std::function<void(double&)>& perturb = {}) {
+               const std::function<void(double&)>& perturb = {}, bool one = false) {
   LD worst = 0;
   for (std::size_t k = 0; k + 4 <= xs.size(); k += 4) {
     const double y[4] = {ys[k], ys[k + 1], ys[k + 2], ys[k + 3]}, x[4] = {xs[k], xs[k + 1], xs[k + 2], xs[k + 3]};
     double r[4];
-    qc::detail::atan2_4_x(y, x, r);
+    if (one)
+      for (int i = 0; i < 4; ++i) r[i] = qc::detail::atan2_x(y[i], x[i]);
+    else
+      qc::detail::atan2_4_x(y, x, r);
     for (int i = 0; i < 4; ++i) {
       if (perturb) perturb(r[i]);
       const LD t = std::atan2(LD(y[i]), LD(x[i]));
@@ -127,6 +134,9 @@ TEST(Trig, SinCosWithinTwoUlps) {
   const LD w = worst_sincos(xs);
   EXPECT_LE(w, kBar);
   std::printf("sincos4_x worst %.3Lf ulp over %zu arguments\n", w, xs.size());
+  const LD w1 = worst_sincos(xs, {}, true);
+  EXPECT_LE(w1, kBar);
+  std::printf("sincos_x worst %.3Lf ulp\n", w1);
 }
 
 TEST(Trig, SinCosNegativeControl) {
@@ -167,6 +177,9 @@ TEST(Trig, Atan2WithinTwoUlps) {
   const LD w = worst_atan2(ys, xs);
   EXPECT_LE(w, kBar);
   std::printf("atan2_4_x worst %.3Lf ulp over %zu pairs\n", w, xs.size());
+  const LD w1 = worst_atan2(ys, xs, {}, true);
+  EXPECT_LE(w1, kBar);
+  std::printf("atan2_x worst %.3Lf ulp\n", w1);
 }
 
 TEST(Trig, Atan2NegativeControl) {
@@ -188,10 +201,13 @@ TEST(Trig, FallbackIsLibmBitForBit) {
     qc::detail::sincos4_x(x, s, c);
     qc::detail::atan2_4_x(x, {1.0, -1.0, 0.5, 3.0}, r);
     const double xr[4] = {1.0, -1.0, 0.5, 3.0};
-    for (int i = 0; i < 4; ++i)
-      same = same && std::bit_cast<std::uint64_t>(s[i]) == std::bit_cast<std::uint64_t>(std::sin(x[i])) &&
-             std::bit_cast<std::uint64_t>(c[i]) == std::bit_cast<std::uint64_t>(std::cos(x[i])) &&
-             std::bit_cast<std::uint64_t>(r[i]) == std::bit_cast<std::uint64_t>(std::atan2(x[i], xr[i]));
+    auto eq = [](double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); };
+    for (int i = 0; i < 4; ++i) {
+      double s1, c1;
+      qc::detail::sincos_x(x[i], s1, c1);
+      same = same && eq(s[i], std::sin(x[i])) && eq(c[i], std::cos(x[i])) && eq(s1, s[i]) && eq(c1, c[i]) &&
+             eq(r[i], std::atan2(x[i], xr[i])) && eq(qc::detail::atan2_x(x[i], xr[i]), r[i]);
+    }
   }
 #if defined(__GNUC__) && defined(__x86_64__)
   qc::detail::trig::use_kernels() = true;
