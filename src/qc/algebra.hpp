@@ -50,7 +50,11 @@ template <class T>
 inline Quat<T> mul(const Quat<T>& p, const Quat<T>& q) {
   if constexpr (detail::have_sse2 && std::is_same_v<T, float>) {
     Quat<T> r;
+#if defined(__GNUC__) && defined(__x86_64__)
+    const int s = detail::cpu_has_fma() ? detail::mul_avx2(p, q, r) : detail::mul_ps(p, q, r);
+#else
     const int s = detail::mul_ps(p, q, r);
+#endif
     if (s > 0) [[likely]]
       return r;
     if (s < 0) [[unlikely]]

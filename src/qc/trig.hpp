@@ -26,6 +26,8 @@
 #include <cstdint>
 #include <cstring>
 
+#include "qc/fma.hpp"
+
 namespace qc::detail {
 
 inline long double sin_x(long double x) { return std::sin(x); }
@@ -150,10 +152,6 @@ __attribute__((target("avx2,fma"))) inline int atan2_4(double y0, double y1, dou
   return lanes((b > 0x1p-1000) & (b < 0x1p1000));
 }
 
-inline bool have_avx2_fma() {
-  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return has;
-}
 // The fast path can be switched off (tests compare both paths on one machine).
 inline bool& use_kernels() {
   static bool on = true;
@@ -167,7 +165,7 @@ inline bool& use_kernels() {
 inline void sincos4_x(const double (&x)[4], double (&s)[4], double (&c)[4]) {
   int ok = 0;
 #if defined(__GNUC__) && defined(__x86_64__)
-  if (trig::have_avx2_fma() && trig::use_kernels()) ok = trig::sincos4(x[0], x[1], x[2], x[3], s, c);
+  if (cpu_has_fma() && trig::use_kernels()) ok = trig::sincos4(x[0], x[1], x[2], x[3], s, c);
 #endif
   if (ok != 0xF) [[unlikely]]
     for (int i = 0; i < 4; ++i)
@@ -176,7 +174,7 @@ inline void sincos4_x(const double (&x)[4], double (&s)[4], double (&c)[4]) {
 inline void atan2_4_x(const double (&y)[4], const double (&x)[4], double (&r)[4]) {
   int ok = 0;
 #if defined(__GNUC__) && defined(__x86_64__)
-  if (trig::have_avx2_fma() && trig::use_kernels()) ok = trig::atan2_4(y[0], y[1], y[2], y[3], x[0], x[1], x[2], x[3], r);
+  if (cpu_has_fma() && trig::use_kernels()) ok = trig::atan2_4(y[0], y[1], y[2], y[3], x[0], x[1], x[2], x[3], r);
 #endif
   if (ok != 0xF) [[unlikely]]
     for (int i = 0; i < 4; ++i)
@@ -187,7 +185,7 @@ inline void atan2_4_x(const double (&y)[4], const double (&x)[4], double (&r)[4]
 inline void sincos_x(double x, double& s, double& c) {
 #if defined(__GNUC__) && defined(__x86_64__)
   double s4[4], c4[4];
-  if (trig::have_avx2_fma() && trig::use_kernels() && (trig::sincos4(x, x, x, x, s4, c4) & 1)) {
+  if (cpu_has_fma() && trig::use_kernels() && (trig::sincos4(x, x, x, x, s4, c4) & 1)) {
     s = s4[0], c = c4[0];
     return;
   }
@@ -197,7 +195,7 @@ inline void sincos_x(double x, double& s, double& c) {
 inline double atan2_x(double y, double x) {
 #if defined(__GNUC__) && defined(__x86_64__)
   double r[4];
-  if (trig::have_avx2_fma() && trig::use_kernels() && (trig::atan2_4(y, y, y, y, x, x, x, x, r) & 1)) return r[0];
+  if (cpu_has_fma() && trig::use_kernels() && (trig::atan2_4(y, y, y, y, x, x, x, x, r) & 1)) return r[0];
 #endif
   return std::atan2(y, x);
 }

@@ -1,5 +1,7 @@
 #include "test_common.hpp"
 
+#include <cstring>
+
 using namespace qct;
 
 template <class T>
@@ -188,3 +190,58 @@ TEST(AlgebraNorm, SubnormalResultCorrectlyRounded) {
   }
   EXPECT_EQ(qc::norm(qc::Quat<double>{0x1p-1074, 0, 0, 0}), 0x1p-1074);
 }
+
+#if defined(__SSE2__) && defined(__GNUC__) && defined(__x86_64__)
+// The two float mul kernels (mul_avx2 where the CPU has AVX2+FMA, mul_ps
+// otherwise) on inputs that make them hard: exact zeros of both signs, small
+// integers (exact cancellations), wide exponents, NaN and Inf. Where both
+// decide they must agree bit for bit; a decided result must equal the
+// certified product; both must flag the same non-finite inputs. Returns the
+// number of violations; `kernel` is the one under test.
+template <class K>
+long mul_kernel_violations(K kernel) {
+  std::mt19937 g(3);
+  std::normal_distribution<float> u;
+  std::uniform_int_distribution<int> e(-140, 120), pick(0, 9);
+  auto val = [&]() -> float {
+    switch (pick(g)) {
+      case 0: return 0.f;
+      case 1: return -0.f;
+      case 2: return std::ldexp(u(g), e(g));
+      case 3: return float(int(u(g) * 4));
+      default: return u(g);
+    }
+  };
+  auto bits_equal = [](const qc::Quat<float>& a, const qc::Quat<float>& b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  long bad = 0;
+  for (int i = 0; i < 400000; ++i) {
+    qc::Quat<float> p{val(), val(), val(), val()}, q{val(), val(), val(), val()};
+    if (i % 1000 == 0) p.x = std::numeric_limits<float>::infinity();
+    if (i % 1777 == 0) q.y = std::numeric_limits<float>::quiet_NaN();
+    qc::Quat<float> r1, r2;
+    const int s1 = qc::detail::mul_ps(p, q, r1), s2 = kernel(p, q, r2);
+    if ((s1 < 0) != (s2 < 0)) ++bad;
+    if (s1 < 0 || s2 < 0) continue;
+    if (s1 > 0 && s2 > 0 && !bits_equal(r1, r2)) ++bad;
+    if (s2 > 0 && !(r2 == qc::detail::mul_certified(p, q))) ++bad;
+  }
+  return bad;
+}
+
+TEST(AlgebraMul, Avx2KernelAgreesWithSse2AndCertified) {
+  if (!qc::detail::cpu_has_fma()) GTEST_SKIP() << "no AVX2+FMA on this CPU";
+  EXPECT_EQ(mul_kernel_violations(qc::detail::mul_avx2), 0);
+}
+
+TEST(AlgebraMul, KernelComparisonNegativeControl) {
+  if (!qc::detail::cpu_has_fma()) GTEST_SKIP() << "no AVX2+FMA on this CPU";
+  // A kernel one ulp off in w now and then must be caught.
+  int n = 0;
+  const long bad = mul_kernel_violations([&n](const qc::Quat<float>& p, const qc::Quat<float>& q, qc::Quat<float>& r) {
+    const int s = qc::detail::mul_avx2(p, q, r);
+    if (s > 0 && ++n % 1000 == 0) r.w = std::nextafter(r.w, std::numeric_limits<float>::infinity());
+    return s;
+  });
+  EXPECT_GT(bad, 0);
+}
+#endif

@@ -117,7 +117,7 @@ std::vector<double> sincos_args() {
 
 TEST(Trig, KernelPathIsTakenWhereTheCpuHasIt) {
 #if defined(__GNUC__) && defined(__x86_64__)
-  if (!qc::detail::trig::have_avx2_fma()) GTEST_SKIP() << "no AVX2+FMA: only the libm path runs here";
+  if (!qc::detail::cpu_has_fma()) GTEST_SKIP() << "no AVX2+FMA: only the libm path runs here";
   double s[4], c[4], r[4];
   EXPECT_EQ(qc::detail::trig::sincos4(0.1, -1.2, 2.5, 1e4, s, c), 0xF);
   EXPECT_EQ(qc::detail::trig::atan2_4(0.1, -1.2, 2.5, 1e4, 3.0, 0.5, -7.0, -1e-3, r), 0xF);
