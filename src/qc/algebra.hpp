@@ -50,11 +50,7 @@ template <class T>
 inline Quat<T> mul(const Quat<T>& p, const Quat<T>& q) {
   if constexpr (detail::have_sse2 && std::is_same_v<T, float>) {
     Quat<T> r;
-#if defined(__GNUC__) && defined(__x86_64__)
-    const int s = detail::cpu_has_fma() ? detail::mul_avx2(p, q, r) : detail::mul_ps(p, q, r);
-#else
-    const int s = detail::mul_ps(p, q, r);
-#endif
+    const int s = detail::have_fma_kernel && detail::use_fma_kernels() ? detail::mul_avx2(p, q, r) : detail::mul_ps(p, q, r);
     if (s > 0) [[likely]]
       return r;
     if (s < 0) [[unlikely]]
@@ -63,7 +59,7 @@ inline Quat<T> mul(const Quat<T>& p, const Quat<T>& q) {
   }
   if constexpr (detail::have_fma_kernel && std::is_same_v<T, double>) {
     Quat<T> r;
-    if (detail::cpu_has_fma() && detail::mul_fma(p, q, r)) [[likely]]
+    if (detail::use_fma_kernels() && detail::mul_fma(p, q, r)) [[likely]]
       return r;
   }
   if (!detail::finite(p, q)) [[unlikely]]
@@ -326,7 +322,12 @@ template <class T>
 inline Quat<T> normalize(const Quat<T>& q) {
   if constexpr (detail::have_fma_kernel && std::is_same_v<T, double>) {
     Quat<T> r;  // double-double by FMA (qc/fma.hpp); declines NaN/Inf, zero, undecided
-    if (detail::cpu_has_fma() && detail::normalize_fma(q, r)) [[likely]]
+    if (detail::use_fma_kernels() && detail::normalize_fma(q, r)) [[likely]]
+      return r;
+  }
+  if constexpr (detail::have_sse2 && detail::have_fma_kernel && std::is_same_v<T, float>) {
+    Quat<T> r;  // four double lanes (qc/simd.hpp); declines NaN/Inf, zero, undecided
+    if (detail::use_fma_kernels() && detail::quotients_avx2(q, false, r)) [[likely]]
       return r;
   }
   if (!detail::finite(q)) [[unlikely]]
@@ -349,7 +350,12 @@ template <class T>
 inline Quat<T> inverse(const Quat<T>& q) {
   if constexpr (detail::have_fma_kernel && std::is_same_v<T, double>) {
     Quat<T> r;  // double-double by FMA (qc/fma.hpp); declines NaN/Inf, zero, undecided
-    if (detail::cpu_has_fma() && detail::inverse_fma(q, r)) [[likely]]
+    if (detail::use_fma_kernels() && detail::inverse_fma(q, r)) [[likely]]
+      return r;
+  }
+  if constexpr (detail::have_sse2 && detail::have_fma_kernel && std::is_same_v<T, float>) {
+    Quat<T> r;  // four double lanes (qc/simd.hpp); declines NaN/Inf, zero, undecided
+    if (detail::use_fma_kernels() && detail::quotients_avx2(q, true, r)) [[likely]]
       return r;
   }
   if (!detail::finite(q)) [[unlikely]]

@@ -27,6 +27,14 @@ inline bool cpu_has_fma() {
   static const bool has = __builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2");
   return has;
 }
+// The ops take the AVX2+FMA kernels (these, and those of qc/simd.hpp and
+// qc/trig.hpp) where the CPU has them, unless switched off: the tests switch
+// them off to compare both paths on one machine.
+inline bool& fma_kernels_switch() {
+  static bool on = true;
+  return on;
+}
+inline bool use_fma_kernels() { return cpu_has_fma() && fma_kernels_switch(); }
 
 static_assert(sizeof(Quat<double>) == 4 * sizeof(double), "Quat<double> must be four packed doubles");
 
@@ -279,6 +287,11 @@ __attribute__((target("avx2,fma"))) inline bool normalize_fma(const Quat<double>
 #else
 inline constexpr bool have_fma_kernel = false;
 inline bool cpu_has_fma() { return false; }
+inline bool& fma_kernels_switch() {
+  static bool on = true;
+  return on;
+}
+inline bool use_fma_kernels() { return false; }
 inline bool mul_fma(const Quat<double>&, const Quat<double>&, Quat<double>&) { return false; }
 inline bool inverse_fma(const Quat<double>&, Quat<double>&) { return false; }
 inline bool normalize_fma(const Quat<double>&, Quat<double>&) { return false; }

@@ -188,7 +188,7 @@ inline Mat3<T> to_matrix(const Quat<T>& q) {
   if constexpr (detail::have_fma_kernel && std::is_same_v<T, double>) {
     // Column by column as forward/up/right (detail::column_dd), so they agree.
     detail::RotationDD m;
-    if (detail::cpu_has_fma() && detail::rotation_dd(q, m)) {
+    if (detail::use_fma_kernels() && detail::rotation_dd(q, m)) {
       Vec3<T> c[3];
       const bool ok[3] = {detail::column_dd(m, 0, c[0]), detail::column_dd(m, 1, c[1]), detail::column_dd(m, 2, c[2])};
       if (!(ok[0] && ok[1] && ok[2])) [[unlikely]] {

@@ -111,7 +111,7 @@ inline Vec3<T> column(const Quat<T>& q) {
   if constexpr (have_fma_kernel && std::is_same_v<T, double>) {
     RotationDD m;
     Vec3<T> out;
-    if (cpu_has_fma() && rotation_dd(q, m) && column_dd(m, J, out)) [[likely]]
+    if (use_fma_kernels() && rotation_dd(q, m) && column_dd(m, J, out)) [[likely]]
       return out;
   }
   const auto a = widen<wide_t<T>>(q);
@@ -179,7 +179,7 @@ struct RotationW {
 template <class T>
 struct Rotation {
   explicit Rotation(const Quat<T>& qq) : q(qq) {
-    if constexpr (have_fma_kernel && std::is_same_v<T, double>) use_dd = cpu_has_fma() && rotation_dd(q, dd);
+    if constexpr (have_fma_kernel && std::is_same_v<T, double>) use_dd = use_fma_kernels() && rotation_dd(q, dd);
   }
   const RotationW<T>& wide() const {
     if (!w) w.emplace(q);

@@ -4,8 +4,8 @@
 // double, one rounding to float), two double lanes at a time. SSE2 is the
 // x86-64 baseline, so no target flags are needed; elsewhere have_sse2 is false
 // and the ops take their scalar path. Where the CPU has AVX2+FMA (checked at
-// run time, cpu_has_fma) mul takes four double lanes at once instead
-// (mul_avx2). Internal to the op headers.
+// run time, use_fma_kernels) mul, normalize and inverse take four double lanes at
+// once instead (mul_avx2, quotients_avx2). Internal to the op headers.
 #pragma once
 
 #include <cstring>
@@ -109,7 +109,7 @@ inline int mul_ps(const Quat<float>& p, const Quat<float>& q, Quat<float>& r) {
 // each fused multiply-add rounding once, so |r - X| <= 3u S (S as mul_ps:
 // the same products of |p| and |q|); the same Ziv test with err = 8u S and
 // the same results: the correctly rounded product, 0 when undecided, -1 when
-// not finite. 8.6 -> 5.4 ns a call on the bench machine (the lane shuffles
+// not finite. 7.0 -> 3.8 ns a call on the bench machine (the lane shuffles
 // of the two-lane form were the bottleneck).
 __attribute__((target("avx2,fma"))) inline int mul_avx2(const Quat<float>& p, const Quat<float>& q, Quat<float>& r) {
   const __m256d pd = _mm256_cvtps_pd(load(p)), qd = _mm256_cvtps_pd(load(q));
@@ -140,6 +140,42 @@ __attribute__((target("avx2,fma"))) inline int mul_avx2(const Quat<float>& p, co
   r = store(down);
   return 1;
 }
+
+// normalize (q / |q|) and inverse (q* / |q|^2) of a float quaternion in four
+// double lanes: float squares are exact in double and float inputs can
+// neither overflow nor underflow |q|^2 there (no scaling needed), so each
+// lane is a quotient with the relative error of algebra.hpp's quotient_err
+// (|q|^2 <= 3u, sqrt 1.5u, division u; bound 8u). Ziv's test per
+// lane as certify_quotients, a zero lane being exact; returns false (the
+// caller takes the scalar path) for a zero, NaN or Inf input or an undecided
+// lane. Decided lanes are the correctly rounded quotients, so the results are
+// the scalar path's (but where that rounds a small component normwise).
+// inverse 5.7 -> 5.0 ns, normalize 8.1 -> 6.1 ns on the bench machine.
+__attribute__((target("avx2,fma"))) inline bool quotients_avx2(const Quat<float>& q, bool inverse, Quat<float>& r) {
+  const __m256d v = _mm256_cvtps_pd(load(q));
+  const __m256d sq = _mm256_mul_pd(v, v);
+  const __m128d h = _mm_add_pd(_mm256_castpd256_pd128(sq), _mm256_extractf128_pd(sq, 1));  // (x2 + z2, y2 + w2)
+  const __m128d n2_1 = _mm_add_sd(h, _mm_unpackhi_pd(h, h));
+  const double n2 = _mm_cvtsd_f64(n2_1);
+  if (!(n2 > 0.0 && n2 < __builtin_inf())) [[unlikely]]
+    return false;
+  const __m256d den = _mm256_set1_pd(inverse ? n2 : __builtin_sqrt(n2));
+  const __m256d num = inverse ? _mm256_xor_pd(v, _mm256_set_pd(0.0, -0.0, -0.0, -0.0)) : v;
+  const __m256d x = _mm256_div_pd(num, den);
+  const __m256d mag = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+  const __m256d e = _mm256_mul_pd(_mm256_and_pd(x, mag), _mm256_set1_pd(0x1p-50));  // 8u |x|
+  // e < |x|, so both bounds have the sign of x and a value comparison decides
+  // (a zero lane is exact: e == 0); the result is x rounded, between them.
+  const __m128 down = _mm256_cvtpd_ps(_mm256_sub_pd(x, e)), up = _mm256_cvtpd_ps(_mm256_add_pd(x, e));
+  if (_mm_movemask_ps(_mm_cmpeq_ps(down, up)) != 0xF) [[unlikely]]
+    return false;
+  r = store(_mm256_cvtpd_ps(x));
+  return true;
+}
+#else
+// Only keep the discarded branches well-formed (have_fma_kernel is false).
+int mul_avx2(const Quat<float>& p, const Quat<float>& q, Quat<float>& r);
+bool quotients_avx2(const Quat<float>& q, bool inverse, Quat<float>& r);
 #endif
 
 // p . q: the four exact products in double, their sum s = (t0 + t2) + (t1 + t3)
@@ -165,6 +201,7 @@ inline Quat<float> conjugate_ps(const Quat<float>& q) {
 inline constexpr bool have_sse2 = false;
 int mul_ps(const Quat<float>& p, const Quat<float>& q, Quat<float>& r);
 int mul_avx2(const Quat<float>& p, const Quat<float>& q, Quat<float>& r);
+bool quotients_avx2(const Quat<float>& q, bool inverse, Quat<float>& r);
 void dot_terms_ps(const Quat<float>& p, const Quat<float>& q, double& s, double& abs_sum);
 Quat<float> conjugate_ps(const Quat<float>& q);
 #endif

@@ -152,11 +152,6 @@ __attribute__((target("avx2,fma"))) inline int atan2_4(double y0, double y1, dou
   return lanes((b > 0x1p-1000) & (b < 0x1p1000));
 }
 
-// The fast path can be switched off (tests compare both paths on one machine).
-inline bool& use_kernels() {
-  static bool on = true;
-  return on;
-}
 #endif
 
 }  // namespace trig
@@ -165,7 +160,7 @@ inline bool& use_kernels() {
 inline void sincos4_x(const double (&x)[4], double (&s)[4], double (&c)[4]) {
   int ok = 0;
 #if defined(__GNUC__) && defined(__x86_64__)
-  if (cpu_has_fma() && trig::use_kernels()) ok = trig::sincos4(x[0], x[1], x[2], x[3], s, c);
+  if (use_fma_kernels()) ok = trig::sincos4(x[0], x[1], x[2], x[3], s, c);
 #endif
   if (ok != 0xF) [[unlikely]]
     for (int i = 0; i < 4; ++i)
@@ -174,7 +169,7 @@ inline void sincos4_x(const double (&x)[4], double (&s)[4], double (&c)[4]) {
 inline void atan2_4_x(const double (&y)[4], const double (&x)[4], double (&r)[4]) {
   int ok = 0;
 #if defined(__GNUC__) && defined(__x86_64__)
-  if (cpu_has_fma() && trig::use_kernels()) ok = trig::atan2_4(y[0], y[1], y[2], y[3], x[0], x[1], x[2], x[3], r);
+  if (use_fma_kernels()) ok = trig::atan2_4(y[0], y[1], y[2], y[3], x[0], x[1], x[2], x[3], r);
 #endif
   if (ok != 0xF) [[unlikely]]
     for (int i = 0; i < 4; ++i)
@@ -185,7 +180,7 @@ inline void atan2_4_x(const double (&y)[4], const double (&x)[4], double (&r)[4]
 inline void sincos_x(double x, double& s, double& c) {
 #if defined(__GNUC__) && defined(__x86_64__)
   double s4[4], c4[4];
-  if (cpu_has_fma() && trig::use_kernels() && (trig::sincos4(x, x, x, x, s4, c4) & 1)) {
+  if (use_fma_kernels() && (trig::sincos4(x, x, x, x, s4, c4) & 1)) {
     s = s4[0], c = c4[0];
     return;
   }
@@ -195,7 +190,7 @@ inline void sincos_x(double x, double& s, double& c) {
 inline double atan2_x(double y, double x) {
 #if defined(__GNUC__) && defined(__x86_64__)
   double r[4];
-  if (cpu_has_fma() && trig::use_kernels() && (trig::atan2_4(y, y, y, y, x, x, x, x, r) & 1)) return r[0];
+  if (use_fma_kernels() && (trig::atan2_4(y, y, y, y, x, x, x, x, r) & 1)) return r[0];
 #endif
   return std::atan2(y, x);
 }

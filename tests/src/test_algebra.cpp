@@ -1,6 +1,7 @@
 #include "test_common.hpp"
 
 #include <cstring>
+#include <functional>
 
 using namespace qct;
 
@@ -191,57 +192,74 @@ TEST(AlgebraNorm, SubnormalResultCorrectlyRounded) {
   EXPECT_EQ(qc::norm(qc::Quat<double>{0x1p-1074, 0, 0, 0}), 0x1p-1074);
 }
 
-#if defined(__SSE2__) && defined(__GNUC__) && defined(__x86_64__)
-// The two float mul kernels (mul_avx2 where the CPU has AVX2+FMA, mul_ps
-// otherwise) on inputs that make them hard: exact zeros of both signs, small
-// integers (exact cancellations), wide exponents, NaN and Inf. Where both
-// decide they must agree bit for bit; a decided result must equal the
-// certified product; both must flag the same non-finite inputs. Returns the
-// number of violations; `kernel` is the one under test.
-template <class K>
-long mul_kernel_violations(K kernel) {
+// The AVX2+FMA kernels against the paths taken without them (the SSE2 and
+// scalar certified ones), on inputs that make them hard: exact zeros of both
+// signs, small integers (exact cancellations), wide exponents, NaN and Inf.
+// The kernels round every component correctly; the paths without them do
+// too, except that a component below half the largest may be rounded
+// normwise (qc/exact.hpp, Rounded: within a quarter ulp of the largest
+// component). So the two agree bit for bit but in such small components,
+// where they may differ by up to half an ulp of the largest; mul must also
+// agree so with the certified product (in value). Returns the number of disagreements; `edit` may
+// alter the kernel-path result before the comparison (negative control).
+template <class T>
+long kernel_disagreements(const std::function<void(qc::Quat<T>&)>& edit = {}) {
   std::mt19937 g(3);
-  std::normal_distribution<float> u;
-  std::uniform_int_distribution<int> e(-140, 120), pick(0, 9);
-  auto val = [&]() -> float {
+  std::normal_distribution<T> u;
+  std::uniform_int_distribution<int> e(std::numeric_limits<T>::min_exponent - 20, std::numeric_limits<T>::max_exponent - 8),
+      pick(0, 9);
+  auto val = [&]() -> T {
     switch (pick(g)) {
-      case 0: return 0.f;
-      case 1: return -0.f;
+      case 0: return T(0);
+      case 1: return -T(0);
       case 2: return std::ldexp(u(g), e(g));
-      case 3: return float(int(u(g) * 4));
+      case 3: return T(int(u(g) * 4));
       default: return u(g);
     }
   };
-  auto bits_equal = [](const qc::Quat<float>& a, const qc::Quat<float>& b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  // values: equal values suffice (the certified product's zeros may differ
+  // in sign from the kernels', which follow IEEE sums of the products).
+  auto same = [](const qc::Quat<T>& a, const qc::Quat<T>& b, bool values = false) {
+    if (std::isnan(a.x) && std::isnan(b.x)) return true;  // the NaN contract: all NaN
+    const T av[4] = {a.x, a.y, a.z, a.w}, bv[4] = {b.x, b.y, b.z, b.w};
+    T big = 0;
+    for (T v : bv) big = std::max(big, std::abs(v));
+    for (int i = 0; i < 4; ++i) {
+      if (std::memcmp(&av[i], &bv[i], sizeof(T)) == 0 || (values && av[i] == bv[i])) continue;
+      const T half_ulp_big = (std::nextafter(big, std::numeric_limits<T>::infinity()) - big) / 2;
+      if (!(std::abs(bv[i]) < big / 2 && std::abs(av[i] - bv[i]) <= half_ulp_big)) return false;
+    }
+    return true;
+  };
   long bad = 0;
-  for (int i = 0; i < 400000; ++i) {
-    qc::Quat<float> p{val(), val(), val(), val()}, q{val(), val(), val(), val()};
-    if (i % 1000 == 0) p.x = std::numeric_limits<float>::infinity();
-    if (i % 1777 == 0) q.y = std::numeric_limits<float>::quiet_NaN();
-    qc::Quat<float> r1, r2;
-    const int s1 = qc::detail::mul_ps(p, q, r1), s2 = kernel(p, q, r2);
-    if ((s1 < 0) != (s2 < 0)) ++bad;
-    if (s1 < 0 || s2 < 0) continue;
-    if (s1 > 0 && s2 > 0 && !bits_equal(r1, r2)) ++bad;
-    if (s2 > 0 && !(r2 == qc::detail::mul_certified(p, q))) ++bad;
+  for (int i = 0; i < 200000; ++i) {
+    qc::Quat<T> p{val(), val(), val(), val()}, q{val(), val(), val(), val()};
+    if (i % 1000 == 0) p.x = std::numeric_limits<T>::infinity();
+    if (i % 1777 == 0) q.y = std::numeric_limits<T>::quiet_NaN();
+    qc::Quat<T> on[3] = {qc::mul(p, q), qc::normalize(q), qc::inverse(q)};
+    qc::detail::fma_kernels_switch() = false;
+    const qc::Quat<T> off[3] = {qc::mul(p, q), qc::normalize(q), qc::inverse(q)};
+    qc::detail::fma_kernels_switch() = true;
+    for (int k = 0; k < 3; ++k) {
+      if (edit) edit(on[k]);
+      bad += !same(on[k], off[k]);
+    }
+    if (qc::detail::finite(p, q)) bad += !same(on[0], qc::detail::mul_certified(p, q), true);
   }
   return bad;
 }
 
-TEST(AlgebraMul, Avx2KernelAgreesWithSse2AndCertified) {
-  if (!qc::detail::cpu_has_fma()) GTEST_SKIP() << "no AVX2+FMA on this CPU";
-  EXPECT_EQ(mul_kernel_violations(qc::detail::mul_avx2), 0);
+TYPED_TEST(Algebra, KernelsAgreeWithThePathsWithoutThem) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";
+  EXPECT_EQ(kernel_disagreements<TypeParam>(), 0);
 }
 
-TEST(AlgebraMul, KernelComparisonNegativeControl) {
-  if (!qc::detail::cpu_has_fma()) GTEST_SKIP() << "no AVX2+FMA on this CPU";
-  // A kernel one ulp off in w now and then must be caught.
-  int n = 0;
-  const long bad = mul_kernel_violations([&n](const qc::Quat<float>& p, const qc::Quat<float>& q, qc::Quat<float>& r) {
-    const int s = qc::detail::mul_avx2(p, q, r);
-    if (s > 0 && ++n % 1000 == 0) r.w = std::nextafter(r.w, std::numeric_limits<float>::infinity());
-    return s;
-  });
-  EXPECT_GT(bad, 0);
+TYPED_TEST(Algebra, KernelComparisonNegativeControl) {
+  using T = TypeParam;
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";
+  int n = 0;  // one result in 1000 one ulp off in w
+  EXPECT_GT(kernel_disagreements<T>([&n](qc::Quat<T>& r) {
+              if (++n % 1000 == 0) r.w = std::nextafter(r.w, std::numeric_limits<T>::infinity());
+            }),
+            0);
 }
-#endif

@@ -190,9 +190,7 @@ TEST(Trig, Atan2NegativeControl) {
 }
 
 TEST(Trig, FallbackIsLibmBitForBit) {
-#if defined(__GNUC__) && defined(__x86_64__)
-  qc::detail::trig::use_kernels() = false;
-#endif
+  qc::detail::fma_kernels_switch() = false;
   const auto xs = sincos_args();
   bool same = true;
   for (std::size_t k = 0; k + 4 <= xs.size() && same; k += 4) {
@@ -209,9 +207,7 @@ TEST(Trig, FallbackIsLibmBitForBit) {
              eq(r[i], std::atan2(x[i], xr[i])) && eq(qc::detail::atan2_x(x[i], xr[i]), r[i]);
     }
   }
-#if defined(__GNUC__) && defined(__x86_64__)
-  qc::detail::trig::use_kernels() = true;
-#endif
+  qc::detail::fma_kernels_switch() = true;
   EXPECT_TRUE(same);
 }
 
