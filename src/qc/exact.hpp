@@ -60,6 +60,20 @@ using float128_t = long double;
 template <class T>
 using wider_t = float128_t;
 
+// Epsilon and digits of every working type: std::numeric_limits is not
+// specialised for __float128 in standard C++ (epsilon() is 0 and digits 0
+// there, which made the slow paths' error bounds vanish).
+template <class X>
+inline constexpr X eps_x = std::numeric_limits<X>::epsilon();
+template <class X>
+inline constexpr int digits_x = std::numeric_limits<X>::digits;
+#if defined(__SIZEOF_FLOAT128__) && defined(__x86_64__) && __has_include(<quadmath.h>)
+template <>
+inline constexpr __float128 eps_x<__float128> = __float128(0x1p-112);
+template <>
+inline constexpr int digits_x<__float128> = 113;
+#endif
+
 template <class T>
 inline constexpr bool have_exact = std::numeric_limits<exact_t>::max_exponent >= 16384 &&
                                    std::numeric_limits<exact_t>::digits >= std::numeric_limits<T>::digits + 2;

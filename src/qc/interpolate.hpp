@@ -48,10 +48,57 @@ inline std::array<Expansion<5>, 4> nlerp_exact_blend(const Quat<T>& q0, const Qu
   for (std::size_t j = 0; j < 4; ++j) c[j] = ex(at(q0, j)) - prod(t, at(q0, j)) + prod(t, f * at(q1, j));
   return c;
 }
-// Exact slow path of nlerp: the blend c_j = q0_j - t q0_j + t q1'_j exactly
-// (an expansion of five terms) and component i = c_i / sqrt(sum c_j^2).
+// The nlerp evaluation in a working type X with its error bound per
+// component (the bound of nlerp below, with u that of X); false when the
+// blend rounds to zero in X.
+template <class X, class T>
+[[gnu::always_inline]] inline bool nlerp_x(const Quat<T>& q0, const Quat<T>& q1, T t, std::array<X, 4>& r, std::array<X, 4>& err) {
+  // std::abs where the type has it (a mask, where the comparison below would
+  // be a mispredicted branch on random signs: it doubled nlerp<float>'s time).
+  auto abs_x = [](X v) {
+    if constexpr (std::is_floating_point_v<X>) return std::abs(v);
+    else return v < X(0) ? -v : v;
+  };
+  const auto a = widen<X>(q0);
+  auto b = widen<X>(q1);
+  if (dot_sign(q0, q1) < 0) b = {-b.x, -b.y, -b.z, -b.w};
+  const X s = X(1) - X(t), u = X(t);
+  const QuatW<X> c{s * a.x + u * b.x, s * a.y + u * b.y, s * a.z + u * b.z, s * a.w + u * b.w};
+  const X n2 = norm2_w(c);
+  if (n2 == X(0)) return false;
+  const X n = sqrt_x(n2);
+  constexpr X eps = eps_x<X>;
+  const X as = abs_x(s), au = abs_x(u);
+  const std::array<X, 4> d{X(2) * eps * (as * abs_x(a.x) + au * abs_x(b.x)),
+                           X(2) * eps * (as * abs_x(a.y) + au * abs_x(b.y)),
+                           X(2) * eps * (as * abs_x(a.z) + au * abs_x(b.z)),
+                           X(2) * eps * (as * abs_x(a.w) + au * abs_x(b.w))};
+  const X d1 = (d[0] + d[1]) + (d[2] + d[3]);
+  r = {c.x / n, c.y / n, c.z / n, c.w / n};
+  for (std::size_t i = 0; i < 4; ++i) err[i] = (d[i] + d1) / n + X(4) * eps;
+  return true;
+}
+
+// Slow path of nlerp, in two stages. First the same evaluation in the wider
+// type (__float128 where available): for qc<double>, whose long double fast
+// path leaves several per cent of the results undecided, it decides all but
+// ~2^-50 of them at a fraction of the exact stage's cost (nlerp<double>
+// 450 -> 290 ns a call on the bench machine; most of the rest is the long
+// double evaluation itself). Then, for what is still open, exactly: the
+// blend c_j = q0_j - t q0_j + t q1'_j as an expansion of five terms and
+// component i = c_i / sqrt(sum c_j^2).
 template <class T>
 [[gnu::noinline]] inline void nlerp_settle(Rounded<T, 4>& g, const Quat<T>& q0, const Quat<T>& q1, T t) {
+  using X = wider_t<T>;
+  if constexpr (digits_x<X> > digits_x<wide_t<T>>) {
+    std::array<X, 4> r, err;
+    if (nlerp_x<X>(q0, q1, t, r, err))
+      for (std::size_t i = 0; i < 4; ++i) {
+        T lo, hi;
+        if ((g.open >> i & 1u) && ziv_bounds(r[i], err[i], lo, hi)) g.v[i] = lo, g.open &= ~(1u << i);
+      }
+    if (g.open == 0) return;
+  }
   const auto c = nlerp_exact_blend(q0, q1, t);
   const auto d = c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3];
   settle(g, [&](std::size_t i, exact_t m) { return sign_sqrt_quotient_minus(c[i], d, m); });
@@ -92,28 +139,17 @@ inline Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
   if (!(detail::finite(q0, q1) && detail::finite(t))) [[unlikely]]
     return detail::nan_quat<T>();
   using W = detail::wide_t<T>;
-  const auto a = detail::widen<W>(q0);
-  const auto b = detail::shorter_arc(q0, q1);
-  const W s = W(1) - W(t), u = W(t);
-  const detail::QuatW<W> c{s * a.x + u * b.x, s * a.y + u * b.y, s * a.z + u * b.z, s * a.w + u * b.w};
   if constexpr (detail::certified<T>) {
-    const W n2 = detail::norm2_w(c);
-    if (n2 == W(0)) [[unlikely]]
+    std::array<W, 4> r, err;
+    if (!detail::nlerp_x<W>(q0, q1, t, r, err)) [[unlikely]]
       return detail::nlerp_zero_blend(q0, q1, t);
-    const W n = std::sqrt(n2);
-    constexpr W eps = std::numeric_limits<W>::epsilon();
-    const W as = std::abs(s), au = std::abs(u);
-    const std::array<W, 4> d{W(2) * eps * (as * std::abs(a.x) + au * std::abs(b.x)),
-                             W(2) * eps * (as * std::abs(a.y) + au * std::abs(b.y)),
-                             W(2) * eps * (as * std::abs(a.z) + au * std::abs(b.z)),
-                             W(2) * eps * (as * std::abs(a.w) + au * std::abs(b.w))};
-    const W d1 = (d[0] + d[1]) + (d[2] + d[3]);
-    const std::array<W, 4> r{c.x / n, c.y / n, c.z / n, c.w / n};
-    std::array<W, 4> err{};
-    for (std::size_t i = 0; i < 4; ++i) err[i] = (d[i] + d1) / n + W(4) * eps;
     const auto v = detail::certify<T>(r, err, [&](detail::Rounded<T, 4>& g) { detail::nlerp_settle(g, q0, q1, t); });
     return {v[0], v[1], v[2], v[3]};
   } else {
+    const auto a = detail::widen<W>(q0);
+    const auto b = detail::shorter_arc(q0, q1);
+    const W s = W(1) - W(t), u = W(t);
+    const detail::QuatW<W> c{s * a.x + u * b.x, s * a.y + u * b.y, s * a.z + u * b.z, s * a.w + u * b.w};
     return detail::narrow<T>(detail::normalize_w(c));
   }
 }
@@ -212,12 +248,12 @@ template <class T>
   const auto r = slerp_x<X>(q0, q1, t, c0, c1);
   const auto a = unit_x(widen<X>(q0));
   const X rr[4] = {r.x, r.y, r.z, r.w}, aa[4] = {a.x, a.y, a.z, a.w};
-  const X scale = X(slerp_err_eps) * std::numeric_limits<X>::epsilon() * (X(1) + (t < 0 ? -X(t) : X(t)));
+  const X scale = X(slerp_err_eps) * eps_x<X> * (X(1) + (t < 0 ? -X(t) : X(t)));
   for (std::size_t i = 0; i < 4; ++i) {
     if (!(g.open >> i & 1u)) continue;
     const X bi = (rr[i] - c0 * aa[i]);
     const X mag = (c0 < 0 ? -c0 : c0) * (aa[i] < 0 ? -aa[i] : aa[i]) + (bi < 0 ? -bi : bi);
-    const X e = scale * mag + X(2) * std::numeric_limits<X>::epsilon() * (rr[i] < 0 ? -rr[i] : rr[i]);
+    const X e = scale * mag + X(2) * eps_x<X> * (rr[i] < 0 ? -rr[i] : rr[i]);
     T lo, hi;
     g.v[i] = ziv_bounds(rr[i], e, lo, hi) ? lo : T(rr[i]);
   }

@@ -136,7 +136,7 @@ template <class T, class W>
   const X kxw = m(2, 1) - m(1, 2), kyw = m(0, 2) - m(2, 0), kzw = m(1, 0) - m(0, 1);
   QuatW<X> c{X(c0.x), X(c0.y), X(c0.z), X(c0.w)};
   auto absx = [](X v) { return v < 0 ? -v : v; };
-  const X tol = X(4) * std::numeric_limits<X>::epsilon();
+  const X tol = X(4) * eps_x<X>;
   X prev = X(1);
   for (int it = 0; it < 16; ++it) {
     const QuatW<X> p{kxx * c.x + kxy * c.y + kxz * c.z + kxw * c.w, kxy * c.x + kyy * c.y + kyz * c.z + kyw * c.w,
@@ -151,7 +151,7 @@ template <class T, class W>
     prev = delta;
   }
   const X r[4] = {c.x, c.y, c.z, c.w};
-  const X e = X(from_matrix_err_eps) * std::numeric_limits<X>::epsilon();
+  const X e = X(from_matrix_err_eps) * eps_x<X>;
   for (std::size_t i = 0; i < 4; ++i) {
     if (!(g.open >> i & 1u)) continue;
     T lo, hi;

@@ -478,3 +478,15 @@ TEST(Certified, ReviewEdgeCases) {
   }
 }
 }  // namespace
+
+// The slow paths' error bounds in the wider type scale with its epsilon;
+// std::numeric_limits<__float128> is not specialised in standard C++ and
+// says 0 (which made those bounds vanish: every slow-path component counted
+// as decided). eps_x / digits_x must hold the real values.
+TEST(Exact, WiderTypeEpsilonAndDigits) {
+  using X = qc::detail::float128_t;
+  EXPECT_GT(double(qc::detail::eps_x<X>), 0.0);
+  EXPECT_EQ(X(1) + qc::detail::eps_x<X> / 2 == X(1), true);  // half of it is lost next to 1 (round to even)
+  EXPECT_EQ(X(1) + qc::detail::eps_x<X> > X(1), true);       // it is not
+  EXPECT_GE(qc::detail::digits_x<X>, std::numeric_limits<long double>::digits);
+}
