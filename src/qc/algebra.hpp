@@ -50,7 +50,11 @@ template <class T>
 inline Quat<T> mul(const Quat<T>& p, const Quat<T>& q) {
   if constexpr (detail::have_sse2 && std::is_same_v<T, float>) {
     Quat<T> r;
-    const int s = detail::have_fma_kernel && detail::use_fma_kernels() ? detail::mul_avx2(p, q, r) : detail::mul_ps(p, q, r);
+    int s = 0;
+    if constexpr (detail::have_fma_kernel)
+      s = detail::use_fma_kernels() ? detail::mul_avx2(p, q, r) : detail::mul_ps(p, q, r);
+    else
+      s = detail::mul_ps(p, q, r);
     if (s > 0) [[likely]]
       return r;
     if (s < 0) [[unlikely]]

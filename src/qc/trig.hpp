@@ -128,13 +128,18 @@ __attribute__((target("avx2,fma"))) inline int sincos4(double x0, double x1, dou
 // interval), so t carries only the roundings of the denominator and the
 // quotient. Then the octant as K + sigma angle: pi/2 - angle when |y| > |x|,
 // pi minus that when x < 0, the sign of y. Declined outside 2^-1000 < b <
-// 2^1000 (zeros, infinities, NaN, and c b or b + c a leaving the normal range).
+// 2^1000 (zeros, infinities, a NaN x, and c b or b + c a leaving the normal
+// range); a NaN y with x in range is kept and gives NaN, as it should.
 __attribute__((target("avx2,fma"))) inline int atan2_4(double y0, double y1, double y2, double y3, double x0,
                                                         double x1, double x2, double x3, double (&out)[4]) {
   const f64x4 y = {y0, y1, y2, y3}, x = {x0, x1, x2, x3};
   const f64x4 ax = abs(x), ay = abs(y);
   const i64x4 steep = ay > ax, neg = x < 0.0;
-  const f64x4 a = select(steep, ax, ay), b = select(steep, ay, ax);  // min and max
+  const f64x4 a_in = select(steep, ax, ay), b_in = select(steep, ay, ax);  // min and max
+  // Declined lanes compute atan2(0, 1) instead: 0/0 or Inf arithmetic there
+  // would raise FE_INVALID where libm's atan2 raises nothing (atan2(0, 0)).
+  const i64x4 ok = (b_in > 0x1p-1000) & (b_in < 0x1p1000);
+  const f64x4 a = select(ok, a_in, f64x4{}), b = select(ok, b_in, splat(1.0));
   const i64x4 half = a >= 0.4375 * b, one = a >= 0.6875 * b;
   const f64x4 c = select(one, splat(1.0), select(half, splat(0.5), f64x4{}));
   const f64x4 t = (a - c * b) / (b + c * a);
@@ -149,7 +154,7 @@ __attribute__((target("avx2,fma"))) inline int atan2_4(double y0, double y1, dou
   const f64x4 signed_ang = from_bits(bits(ang) ^ ((steep ^ neg) & sign_bit));
   const f64x4 r = k_hi + (k_lo + signed_ang);
   store(from_bits((bits(r) & ~sign_bit) | (bits(y) & sign_bit)), out);
-  return lanes((b > 0x1p-1000) & (b < 0x1p1000));
+  return lanes(ok);
 }
 
 #endif

@@ -10,6 +10,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cfenv>
 #include <cstdio>
 #include <functional>
 #include <limits>
@@ -24,12 +25,12 @@ using LD = long double;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kBar = 2.0;  // double ulps, the bar trig.hpp states
 
-// |got - truth| in ulps of the double nearest the truth; exact agreement on
+// |got - truth| in double ulps of the truth's binade (taken from the long
+// double truth itself: the spacing above double(truth) would be twice too
+// large for a truth just below a power of two, cos x ~ 1); exact agreement on
 // NaN, infinities and zeros (sign included) is required separately.
 LD ulps(double got, LD truth) {
-  const double t = double(truth);
-  const double mag = std::abs(t);
-  const LD ulp = mag > 0 ? LD(std::nextafter(mag, kInf)) - LD(mag) : LD(std::numeric_limits<double>::denorm_min());
+  const LD ulp = std::max(std::ldexp(LD(1), std::ilogb(truth) - 52), LD(std::numeric_limits<double>::denorm_min()));
   return std::abs(LD(got) - truth) / ulp;
 }
 bool same_special(double got, double want) {
@@ -187,6 +188,24 @@ TEST(Trig, Atan2NegativeControl) {
   const auto [ys, xs] = atan2_args();
   int n = 0;
   EXPECT_GT(worst_atan2(ys, xs, [&n](double& v) { v = ++n % 4096 ? v : -v; }), kBar);
+}
+
+// Declined lanes must not raise FE_INVALID where libm raises nothing
+// (to_euler asks for atan2(0, 0) when the middle angle locks). A 0/0 in the
+// same check shows it can fail.
+bool raises_invalid(const std::function<void()>& f) {
+  std::feclearexcept(FE_ALL_EXCEPT);
+  f();
+  return std::fetestexcept(FE_INVALID) != 0;
+}
+TEST(Trig, Atan2DeclinedLanesRaiseNothing) {
+  volatile double zero = 0.0, inf = kInf;
+  double r[4];
+  EXPECT_FALSE(raises_invalid([&] { r[0] = std::atan2(double(zero), double(zero)) + std::atan2(1.0, double(inf)); }));
+  EXPECT_FALSE(raises_invalid([&] { qc::detail::atan2_4_x({zero, 1.0, inf, zero}, {zero, inf, inf, -zero}, r); }));
+  EXPECT_FALSE(raises_invalid([&] { r[0] = qc::detail::atan2_x(zero, zero) + qc::detail::atan2_x(1.0, inf); }));
+  EXPECT_EQ(r[0], 0.0);
+  EXPECT_TRUE(raises_invalid([&] { r[0] = zero / zero; }));  // negative control
 }
 
 TEST(Trig, FallbackIsLibmBitForBit) {
