@@ -183,11 +183,11 @@ inline QuatW<X> unit_x(const QuatW<X>& q) {
 }
 
 template <class X, class T>
-inline QuatW<X> slerp_x(const Quat<T>& q0, const Quat<T>& q1, T t, X& c0, X& c1) {
-  const auto a = unit_x(widen<X>(q0));
+inline QuatW<X> slerp_x(const Quat<T>& q0, const Quat<T>& q1, T t, X& c0, X& c1, QuatW<X>& a, QuatW<X>& b) {
+  a = unit_x(widen<X>(q0));
   auto b1 = widen<X>(q1);
   if (dot_sign(q0, q1) < 0) b1 = {-b1.x, -b1.y, -b1.z, -b1.w};
-  const auto b = unit_x(b1);
+  b = unit_x(b1);
   const QuatW<X> d{a.x - b.x, a.y - b.y, a.z - b.z, a.w - b.w};
   const QuatW<X> s{a.x + b.x, a.y + b.y, a.z + b.z, a.w + b.w};
   const X ang = X(2) * atan2_x(sqrt_x(norm2_w(d)), sqrt_x(norm2_w(s)));
@@ -219,6 +219,15 @@ inline QuatW<X> slerp_x(const Quat<T>& q0, const Quat<T>& q1, T t, X& c0, X& c1)
 // functions): tests/harness/test_certified_bounds.cpp requires the observed
 // error to stay within half of this allowance against the MPFR reference.
 inline constexpr int slerp_err_eps = 12;
+// The angle's own error, which the allowance above does not carry when |t|
+// is large: the angle a is computed with an absolute error of about 4 eps a
+// (two norms and atan2), and sin(t a) moves by up to |t| times that, divided
+// by sin a (a / sin a <= pi/2 for a <= pi/2) -- an absolute error of
+// 4 (pi/2) eps |t| |b_i| (and |1 - t| |a_i| for the other sine), not
+// proportional to |c1 b_i| when sin(t a) is near a zero. Found by an
+// independent review: t = 0x1.7bdcc4p+19 gave a wrongly decided component
+// at 7.7 times the old allowance (tests/src/test_interpolate.cpp).
+inline constexpr int slerp_angle_err_eps = 8;
 
 // The fast evaluation in W and its error bound per component.
 template <class T>
@@ -226,16 +235,16 @@ inline void slerp_wide(const Quat<T>& q0, const Quat<T>& q1, T t, std::array<wid
                        std::array<wide_t<T>, 4>& err) {
   using W = wide_t<T>;
   W c0, c1;
-  const auto s = slerp_x<W>(q0, q1, t, c0, c1);
-  const auto a = unitize<T>(widen<W>(q0));
+  QuatW<W> a, b;
+  const auto s = slerp_x<W>(q0, q1, t, c0, c1, a, b);
   constexpr W eps = std::numeric_limits<W>::epsilon();
   const W scale = W(slerp_err_eps) * eps * (W(1) + std::abs(W(t)));
-  const W ac0 = std::abs(c0);
+  const W ac0 = std::abs(c0), ac1 = std::abs(c1), asw = std::abs(W(1) - W(t)), atw = std::abs(W(t));
   r = {s.x, s.y, s.z, s.w};
-  const W av[4] = {a.x, a.y, a.z, a.w};
-  // |c1 b_i| from r_i - c0 a_i (b is not kept): within rounding of the bound.
+  const W av[4] = {a.x, a.y, a.z, a.w}, bv[4] = {b.x, b.y, b.z, b.w};
   for (std::size_t i = 0; i < 4; ++i)
-    err[i] = scale * (ac0 * std::abs(av[i]) + std::abs(r[i] - c0 * av[i])) + W(2) * eps * std::abs(r[i]);
+    err[i] = scale * (ac0 * std::abs(av[i]) + ac1 * std::abs(bv[i])) +
+             W(slerp_angle_err_eps) * eps * (asw * std::abs(av[i]) + atw * std::abs(bv[i])) + W(2) * eps * std::abs(r[i]);
 }
 
 // Slow path: the same formula in the wider type (__float128 for double,
@@ -245,15 +254,17 @@ template <class T>
 [[gnu::noinline]] inline void slerp_settle(Rounded<T, 4>& g, const Quat<T>& q0, const Quat<T>& q1, T t) {
   using X = std::conditional_t<std::is_same_v<T, float>, long double, wider_t<T>>;
   X c0, c1;
-  const auto r = slerp_x<X>(q0, q1, t, c0, c1);
-  const auto a = unit_x(widen<X>(q0));
-  const X rr[4] = {r.x, r.y, r.z, r.w}, aa[4] = {a.x, a.y, a.z, a.w};
-  const X scale = X(slerp_err_eps) * eps_x<X> * (X(1) + (t < 0 ? -X(t) : X(t)));
+  QuatW<X> a, b;
+  const auto r = slerp_x<X>(q0, q1, t, c0, c1, a, b);
+  auto abs_x = [](X v) { return v < X(0) ? -v : v; };
+  const X rr[4] = {r.x, r.y, r.z, r.w}, aa[4] = {a.x, a.y, a.z, a.w}, bb[4] = {b.x, b.y, b.z, b.w};
+  const X scale = X(slerp_err_eps) * eps_x<X> * (X(1) + abs_x(X(t)));
+  const X asw = abs_x(X(1) - X(t)), atw = abs_x(X(t));
   for (std::size_t i = 0; i < 4; ++i) {
     if (!(g.open >> i & 1u)) continue;
-    const X bi = (rr[i] - c0 * aa[i]);
-    const X mag = (c0 < 0 ? -c0 : c0) * (aa[i] < 0 ? -aa[i] : aa[i]) + (bi < 0 ? -bi : bi);
-    const X e = scale * mag + X(2) * eps_x<X> * (rr[i] < 0 ? -rr[i] : rr[i]);
+    const X mag = abs_x(c0) * abs_x(aa[i]) + abs_x(c1) * abs_x(bb[i]);
+    const X e = scale * mag + X(slerp_angle_err_eps) * eps_x<X> * (asw * abs_x(aa[i]) + atw * abs_x(bb[i])) +
+                X(2) * eps_x<X> * abs_x(rr[i]);
     T lo, hi;
     g.v[i] = ziv_bounds(rr[i], e, lo, hi) ? lo : T(rr[i]);
   }

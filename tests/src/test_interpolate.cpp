@@ -127,3 +127,51 @@ TEST(InterpShorterArc, ExactSignOfTinyDot) {
   const qc::Quat<float> f1n{0.5f, 0x1p-140f, -0.5f, 0};
   EXPECT_EQ(qc::nlerp(f0, f1, 0.5f), qc::nlerp(f0, f1n, 0.5f));
 }
+
+// slerp's fast-path bound (detail::slerp_wide) must hold for any t,
+// extrapolation included: against the same formula in __float128 (where the
+// error is ~2^60 times smaller than the bound), |r_i - X_i| <= err_i. For
+// large |t| the angle's error times |t| dominates (slerp_angle_err_eps; an
+// independent review found the bound 23 times too small at t ~ 2^19).
+// angle_term false: the bound without that term (negative control).
+template <class T>
+long slerp_bound_violations(bool angle_term) {
+  using X = qc::detail::float128_t;
+  if constexpr (std::is_same_v<X, long double> && std::is_same_v<T, double>)
+    return -1;  // no truth wider than the wide type here (no __float128)
+  Rng rng;
+  std::uniform_real_distribution<double> e(-2, 20);
+  long bad = 0;
+  for (int n = 0; n < 20000; ++n) {
+    const auto q0 = rng.quat<T>(), q1 = rng.quat<T>();
+    const T t = T((n & 1 ? 1 : -1) * std::exp2(e(rng.g)));
+    std::array<qc::detail::wide_t<T>, 4> r, err;
+    qc::detail::slerp_wide(q0, q1, t, r, err);
+    X c0, c1;
+    qc::detail::QuatW<X> a, b;
+    const auto x = qc::detail::slerp_x<X>(q0, q1, t, c0, c1, a, b);
+    const X xv[4] = {x.x, x.y, x.z, x.w}, av[4] = {a.x, a.y, a.z, a.w}, bv[4] = {b.x, b.y, b.z, b.w};
+    for (int i = 0; i < 4; ++i) {
+      X bound = X(err[i]);
+      if (!angle_term) {  // what the bound was without the angle term
+        auto ab = [](X v) { return v < 0 ? -v : v; };
+        const X eps = X(std::numeric_limits<qc::detail::wide_t<T>>::epsilon());
+        bound -= X(qc::detail::slerp_angle_err_eps) * eps * (ab(X(1) - X(t)) * ab(av[i]) + ab(X(t)) * ab(bv[i]));
+      }
+      const X d = X(r[i]) - xv[i];
+      bad += (d < 0 ? -d : d) > bound;
+    }
+  }
+  return bad;
+}
+
+TYPED_TEST(Interp, SlerpBoundHoldsForAnyT) {
+  const long bad = slerp_bound_violations<TypeParam>(true);
+  if (bad < 0) GTEST_SKIP() << "no type wider than long double here";
+  EXPECT_EQ(bad, 0);
+}
+TYPED_TEST(Interp, SlerpBoundNegativeControl) {
+  const long bad = slerp_bound_violations<TypeParam>(false);
+  if (bad < 0) GTEST_SKIP() << "no type wider than long double here";
+  EXPECT_GT(bad, 0);
+}
