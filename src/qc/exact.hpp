@@ -74,6 +74,16 @@ template <>
 inline constexpr int digits_x<__float128> = 113;
 #endif
 
+// |v| in every working type: std::abs where the type has it (a mask; the
+// comparison would be a mispredicted branch on random signs), else by sign.
+template <class X>
+inline X abs_x(X v) {
+  if constexpr (std::is_floating_point_v<X>)
+    return std::abs(v);
+  else
+    return v < X(0) ? -v : v;
+}
+
 template <class T>
 inline constexpr bool have_exact = std::numeric_limits<exact_t>::max_exponent >= 16384 &&
                                    std::numeric_limits<exact_t>::digits >= std::numeric_limits<T>::digits + 2;

@@ -20,9 +20,9 @@ namespace detail {
 // (detail::dot_sign): near dot == 0 the two arcs give rotations a half turn
 // apart, so a rounded dot that cancels to 0 next to a tiny negative term (a
 // fuzz finding: qc<double> nlerp off by pi) must not decide.
-template <class T>
-inline QuatW<wide_t<T>> shorter_arc(const Quat<T>& q0, const Quat<T>& q1) {
-  using W = wide_t<T>;
+template <class X = void, class T>
+inline auto shorter_arc(const Quat<T>& q0, const Quat<T>& q1) {
+  using W = std::conditional_t<std::is_void_v<X>, wide_t<T>, X>;  // the working type, W by default
   auto b = widen<W>(q1);
   if (dot_sign(q0, q1) < 0) b = {-b.x, -b.y, -b.z, -b.w};
   return b;
@@ -53,15 +53,8 @@ inline std::array<Expansion<5>, 4> nlerp_exact_blend(const Quat<T>& q0, const Qu
 // blend rounds to zero in X.
 template <class X, class T>
 [[gnu::always_inline]] inline bool nlerp_x(const Quat<T>& q0, const Quat<T>& q1, T t, std::array<X, 4>& r, std::array<X, 4>& err) {
-  // std::abs where the type has it (a mask, where the comparison below would
-  // be a mispredicted branch on random signs: it doubled nlerp<float>'s time).
-  auto abs_x = [](X v) {
-    if constexpr (std::is_floating_point_v<X>) return std::abs(v);
-    else return v < X(0) ? -v : v;
-  };
   const auto a = widen<X>(q0);
-  auto b = widen<X>(q1);
-  if (dot_sign(q0, q1) < 0) b = {-b.x, -b.y, -b.z, -b.w};
+  const auto b = shorter_arc<X>(q0, q1);
   const X s = X(1) - X(t), u = X(t);
   const QuatW<X> c{s * a.x + u * b.x, s * a.y + u * b.y, s * a.z + u * b.z, s * a.w + u * b.w};
   const X n2 = norm2_w(c);
@@ -185,9 +178,7 @@ inline QuatW<X> unit_x(const QuatW<X>& q) {
 template <class X, class T>
 inline QuatW<X> slerp_x(const Quat<T>& q0, const Quat<T>& q1, T t, X& c0, X& c1, QuatW<X>& a, QuatW<X>& b) {
   a = unit_x(widen<X>(q0));
-  auto b1 = widen<X>(q1);
-  if (dot_sign(q0, q1) < 0) b1 = {-b1.x, -b1.y, -b1.z, -b1.w};
-  b = unit_x(b1);
+  b = unit_x(shorter_arc<X>(q0, q1));
   const QuatW<X> d{a.x - b.x, a.y - b.y, a.z - b.z, a.w - b.w};
   const QuatW<X> s{a.x + b.x, a.y + b.y, a.z + b.z, a.w + b.w};
   const X ang = X(2) * atan2_x(sqrt_x(norm2_w(d)), sqrt_x(norm2_w(s)));
@@ -256,7 +247,6 @@ template <class T>
   X c0, c1;
   QuatW<X> a, b;
   const auto r = slerp_x<X>(q0, q1, t, c0, c1, a, b);
-  auto abs_x = [](X v) { return v < X(0) ? -v : v; };
   const X rr[4] = {r.x, r.y, r.z, r.w}, aa[4] = {a.x, a.y, a.z, a.w}, bb[4] = {b.x, b.y, b.z, b.w};
   const X scale = X(slerp_err_eps) * eps_x<X> * (X(1) + abs_x(X(t)));
   const X asw = abs_x(X(1) - X(t)), atw = abs_x(X(t));

@@ -4,11 +4,11 @@
 //
 // long double (the working type of the double ops): libm.
 // double (the working type of the float ops): sincos_x, atan2_x and the
-// four-lane forms are the AVX2+FMA kernels below
-// (one value: the other lanes repeat it), because glibc's double sincos and
-// atan2 cost 9 and 17 ns a call on the bench machine and were most of the time
-// of from_euler, euler_to_matrix, to_euler and slerp<float>, which need three
-// of them each. The kernels cost about one call for four lanes. The float ops
+// four-lane forms are the AVX2+FMA kernels below (one value: the other lanes
+// repeat it), because glibc's double sin plus cos and atan2 cost 9 and 17 ns
+// a call on the 2026-12-13 Xeon bench machine (20 and 24 on the AMD EPYC one)
+// and were most of the time of from_euler, euler_to_matrix, to_euler and
+// slerp<float>, which need three of them each. The kernels cost about one call for four lanes. The float ops
 // need a value a few double ulps (2^-52) from the true one, 2^29 times finer
 // than float's ulp; the kernels give that (<= 2 ulps; tests/src/test_trig.cpp
 // measures them against long double libm) and hand to libm the lanes where

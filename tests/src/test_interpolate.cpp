@@ -154,12 +154,12 @@ long slerp_bound_violations(bool angle_term) {
     for (int i = 0; i < 4; ++i) {
       X bound = X(err[i]);
       if (!angle_term) {  // what the bound was without the angle term
-        auto ab = [](X v) { return v < 0 ? -v : v; };
+        const auto ab = qc::detail::abs_x<X>;
         const X eps = X(std::numeric_limits<qc::detail::wide_t<T>>::epsilon());
         bound -= X(qc::detail::slerp_angle_err_eps) * eps * (ab(X(1) - X(t)) * ab(av[i]) + ab(X(t)) * ab(bv[i]));
       }
       const X d = X(r[i]) - xv[i];
-      bad += (d < 0 ? -d : d) > bound;
+      bad += qc::detail::abs_x(d) > bound;
     }
   }
   return bad;
