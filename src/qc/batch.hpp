@@ -77,35 +77,75 @@ inline void settle_lanes(const RotationW<float>& r, __m128 fx, __m128 fy, __m128
 // conversions, which bound the SSE2 kernel. Same operations in the same order
 // (no FMA), so still bitwise equal to the scalar loop.
 inline constexpr bool have_avx_kernel = true;
-__attribute__((target("avx"))) inline void rotate_soa_avx(const RotationW<float>& r, Vec3SoaConst<float> v,
-                                                          Vec3Soa<float> out, std::size_t n) {
+// Elements (fx, fy, fz) rotated into (ox, oy, oz); returns the lanes Ziv's
+// test left open (bits), which the caller settles with settle_lanes.
+__attribute__((target("avx"), always_inline)) inline int rotate4_avx(const RotationW<float>& r, __m128 fx, __m128 fy,
+                                                                      __m128 fz, __m128& ox, __m128& oy, __m128& oz) {
   const __m256d m00 = _mm256_set1_pd(r.m00), m01 = _mm256_set1_pd(r.m01), m02 = _mm256_set1_pd(r.m02),
                 m10 = _mm256_set1_pd(r.m10), m11 = _mm256_set1_pd(r.m11), m12 = _mm256_set1_pd(r.m12),
                 m20 = _mm256_set1_pd(r.m20), m21 = _mm256_set1_pd(r.m21), m22 = _mm256_set1_pd(r.m22);
   const __m256d k = _mm256_set1_pd(RotationW<float>::err_per_l1);
   const __m256d abs = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+  const __m256d s = _mm256_cvtps_pd(_mm_add_ps(_mm_add_ps(_mm_sub_ps(fx, fx), _mm_sub_ps(fy, fy)), _mm_sub_ps(fz, fz)));
+  const __m256d x = _mm256_cvtps_pd(fx), y = _mm256_cvtps_pd(fy), z = _mm256_cvtps_pd(fz);
+  // (No lambda: it would not inherit the target attribute.)
+  const __m256d tx = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m00, x), _mm256_mul_pd(m01, y)), _mm256_mul_pd(m02, z)), s);
+  const __m256d ty = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m10, x), _mm256_mul_pd(m11, y)), _mm256_mul_pd(m12, z)), s);
+  const __m256d tz = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m20, x), _mm256_mul_pd(m21, y)), _mm256_mul_pd(m22, z)), s);
+  // Ziv's test of RotationW::apply, lane by lane: err = k |v|_1.
+  const __m256d e = _mm256_mul_pd(k, _mm256_add_pd(_mm256_add_pd(_mm256_and_pd(x, abs), _mm256_and_pd(y, abs)),
+                                                   _mm256_and_pd(z, abs)));
+  ox = _mm256_cvtpd_ps(_mm256_sub_pd(tx, e)), oy = _mm256_cvtpd_ps(_mm256_sub_pd(ty, e)),
+  oz = _mm256_cvtpd_ps(_mm256_sub_pd(tz, e));
+  const __m128 same = _mm_and_ps(_mm_and_ps(same_bits_ps(ox, _mm256_cvtpd_ps(_mm256_add_pd(tx, e))),
+                                            same_bits_ps(oy, _mm256_cvtpd_ps(_mm256_add_pd(ty, e)))),
+                                 same_bits_ps(oz, _mm256_cvtpd_ps(_mm256_add_pd(tz, e))));
+  return ~_mm_movemask_ps(same) & 0xF;
+}
+__attribute__((target("avx"))) inline void rotate_soa_avx(const RotationW<float>& r, Vec3SoaConst<float> v,
+                                                          Vec3Soa<float> out, std::size_t n) {
   for (std::size_t i = 0; i < n; i += 4) {
     const __m128 fx = _mm_loadu_ps(v.x + i), fy = _mm_loadu_ps(v.y + i), fz = _mm_loadu_ps(v.z + i);
-    const __m256d s = _mm256_cvtps_pd(_mm_add_ps(_mm_add_ps(_mm_sub_ps(fx, fx), _mm_sub_ps(fy, fy)), _mm_sub_ps(fz, fz)));
-    const __m256d x = _mm256_cvtps_pd(fx), y = _mm256_cvtps_pd(fy), z = _mm256_cvtps_pd(fz);
-    // (No lambda: it would not inherit the target attribute.)
-    const __m256d tx = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m00, x), _mm256_mul_pd(m01, y)), _mm256_mul_pd(m02, z)), s);
-    const __m256d ty = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m10, x), _mm256_mul_pd(m11, y)), _mm256_mul_pd(m12, z)), s);
-    const __m256d tz = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m20, x), _mm256_mul_pd(m21, y)), _mm256_mul_pd(m22, z)), s);
-    // Ziv's test of RotationW::apply, lane by lane: err = k |v|_1.
-    const __m256d e = _mm256_mul_pd(k, _mm256_add_pd(_mm256_add_pd(_mm256_and_pd(x, abs), _mm256_and_pd(y, abs)),
-                                                     _mm256_and_pd(z, abs)));
-    const __m128 ox = _mm256_cvtpd_ps(_mm256_sub_pd(tx, e)), oy = _mm256_cvtpd_ps(_mm256_sub_pd(ty, e)),
-                 oz = _mm256_cvtpd_ps(_mm256_sub_pd(tz, e));
-    const __m128 same = _mm_and_ps(_mm_and_ps(same_bits_ps(ox, _mm256_cvtpd_ps(_mm256_add_pd(tx, e))),
-                                              same_bits_ps(oy, _mm256_cvtpd_ps(_mm256_add_pd(ty, e)))),
-                                   same_bits_ps(oz, _mm256_cvtpd_ps(_mm256_add_pd(tz, e))));
+    __m128 ox, oy, oz;
+    const int open = rotate4_avx(r, fx, fy, fz, ox, oy, oz);
     _mm_storeu_ps(out.x + i, ox);
     _mm_storeu_ps(out.y + i, oy);
     _mm_storeu_ps(out.z + i, oz);
-    const int open = ~_mm_movemask_ps(same) & 0xF;
     if (open != 0) [[unlikely]]
       settle_lanes(r, fx, fy, fz, open, out, i);
+  }
+}
+// The AoS form of the same kernel: four Vec3<float> (three 16-byte loads)
+// transposed to x, y, z lanes and back -- seven shuffles each way, against
+// four scalar RotationW::apply calls. n a multiple of 4; out may be v.
+__attribute__((target("avx"))) inline void rotate_aos_avx(const RotationW<float>& r, const Vec3<float>* v,
+                                                          Vec3<float>* out, std::size_t n) {
+  static_assert(sizeof(Vec3<float>) == 3 * sizeof(float), "Vec3<float> must be three packed floats");
+  const float* in = &v[0].x;
+  float* o = &out[0].x;
+  for (std::size_t i = 0; i < n; i += 4) {
+    // a = (x0 y0 z0 x1), b = (y1 z1 x2 y2), c = (z2 x3 y3 z3)
+    const __m128 a = _mm_loadu_ps(in + 3 * i), b = _mm_loadu_ps(in + 3 * i + 4), c = _mm_loadu_ps(in + 3 * i + 8);
+    const __m128 t0 = _mm_shuffle_ps(b, c, 0x4E);  // (x2 y2 z2 x3)
+    const __m128 t1 = _mm_shuffle_ps(a, b, 0x49);  // (y0 z0 y1 z1)
+    const __m128 t2 = _mm_shuffle_ps(b, c, 0xE3);  // (y2 . y3 z3)
+    const __m128 fx = _mm_shuffle_ps(a, t0, 0xCC);  // (x0 x1 x2 x3)
+    const __m128 fy = _mm_shuffle_ps(t1, t2, 0x88);  // (y0 y1 y2 y3)
+    const __m128 fz = _mm_shuffle_ps(t1, _mm_shuffle_ps(t0, t2, 0xF2), 0x8D);  // (z0 z1 z2 z3)
+    __m128 ox, oy, oz;
+    const int open = rotate4_avx(r, fx, fy, fz, ox, oy, oz);
+    const __m128 xy_lo = _mm_unpacklo_ps(ox, oy), xy_hi = _mm_unpackhi_ps(ox, oy);  // (x0 y0 x1 y1), (x2 y2 x3 y3)
+    const __m128 u = _mm_shuffle_ps(oz, xy_lo, 0xE4);                               // (z0 z1 x1 y1)
+    const __m128 w = _mm_shuffle_ps(oz, xy_hi, 0xEE);                               // (z2 z3 x3 y3)
+    _mm_storeu_ps(o + 3 * i, _mm_shuffle_ps(xy_lo, u, 0x84));      // (x0 y0 z0 x1)
+    _mm_storeu_ps(o + 3 * i + 4, _mm_shuffle_ps(u, xy_hi, 0x47));  // (y1 z1 x2 y2)
+    _mm_storeu_ps(o + 3 * i + 8, _mm_shuffle_ps(w, w, 0x78));      // (z2 x3 y3 z3)
+    if (open != 0) [[unlikely]] {
+      float xs[4], ys[4], zs[4];
+      _mm_storeu_ps(xs, fx), _mm_storeu_ps(ys, fy), _mm_storeu_ps(zs, fz);
+      for (int j = 0; j < 4; ++j)
+        if (open >> j & 1) out[i + std::size_t(j)] = r.apply(xs[j], ys[j], zs[j]);
+    }
   }
 }
 inline bool cpu_has_avx() {
@@ -137,41 +177,89 @@ __attribute__((target("avx512f"))) inline __m512d add8(__m512d a, __m512d b) {
 __attribute__((target("avx512f"))) inline __m512d sub8(__m512d a, __m512d b) {
   return _mm512_maskz_sub_pd(0xFF, a, b);
 }
-__attribute__((target("avx512f,avx2"))) inline void rotate_soa_avx512(const RotationW<float>& r,
-                                                                      Vec3SoaConst<float> v, Vec3Soa<float> out,
-                                                                      std::size_t n) {
+// Elements (fx, fy, fz) rotated into (ox, oy, oz); returns the open lanes.
+__attribute__((target("avx512f,avx2"), always_inline)) inline int rotate8_avx512(const RotationW<float>& r, __m256 fx,
+                                                                                  __m256 fy, __m256 fz, __m256& ox,
+                                                                                  __m256& oy, __m256& oz) {
   const __m512d m00 = _mm512_set1_pd(r.m00), m01 = _mm512_set1_pd(r.m01), m02 = _mm512_set1_pd(r.m02),
                 m10 = _mm512_set1_pd(r.m10), m11 = _mm512_set1_pd(r.m11), m12 = _mm512_set1_pd(r.m12),
                 m20 = _mm512_set1_pd(r.m20), m21 = _mm512_set1_pd(r.m21), m22 = _mm512_set1_pd(r.m22);
   const __m512d k = _mm512_set1_pd(RotationW<float>::err_per_l1);
+  const __m512d s =
+      cvt8_pd(_mm256_add_ps(_mm256_add_ps(_mm256_sub_ps(fx, fx), _mm256_sub_ps(fy, fy)), _mm256_sub_ps(fz, fz)));
+  const __m512d x = cvt8_pd(fx), y = cvt8_pd(fy), z = cvt8_pd(fz);
+  const __m512d tx = add8(add8(add8(mul8(m00, x), mul8(m01, y)), mul8(m02, z)), s);
+  const __m512d ty = add8(add8(add8(mul8(m10, x), mul8(m11, y)), mul8(m12, z)), s);
+  const __m512d tz = add8(add8(add8(mul8(m20, x), mul8(m21, y)), mul8(m22, z)), s);
+  const __m512d e = mul8(k, add8(add8(_mm512_abs_pd(x), _mm512_abs_pd(y)), _mm512_abs_pd(z)));
+  ox = cvt8_ps(sub8(tx, e)), oy = cvt8_ps(sub8(ty, e)), oz = cvt8_ps(sub8(tz, e));
+  // Bitwise lane compare of the two roundings (no lambda: it would not
+  // inherit the target attribute).
+  const __m256i ux = _mm256_castps_si256(cvt8_ps(add8(tx, e))), uy = _mm256_castps_si256(cvt8_ps(add8(ty, e))),
+                uz = _mm256_castps_si256(cvt8_ps(add8(tz, e)));
+  const __m256i all = _mm256_and_si256(_mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(ox), ux),
+                                                        _mm256_cmpeq_epi32(_mm256_castps_si256(oy), uy)),
+                                       _mm256_cmpeq_epi32(_mm256_castps_si256(oz), uz));
+  return ~_mm256_movemask_ps(_mm256_castsi256_ps(all)) & 0xFF;
+}
+__attribute__((target("avx512f,avx2"))) inline void rotate_soa_avx512(const RotationW<float>& r,
+                                                                      Vec3SoaConst<float> v, Vec3Soa<float> out,
+                                                                      std::size_t n) {
   for (std::size_t i = 0; i < n; i += 8) {
     const __m256 fx = _mm256_loadu_ps(v.x + i), fy = _mm256_loadu_ps(v.y + i), fz = _mm256_loadu_ps(v.z + i);
-    const __m512d s =
-        cvt8_pd(_mm256_add_ps(_mm256_add_ps(_mm256_sub_ps(fx, fx), _mm256_sub_ps(fy, fy)), _mm256_sub_ps(fz, fz)));
-    const __m512d x = cvt8_pd(fx), y = cvt8_pd(fy), z = cvt8_pd(fz);
-    const __m512d tx = add8(add8(add8(mul8(m00, x), mul8(m01, y)), mul8(m02, z)), s);
-    const __m512d ty = add8(add8(add8(mul8(m10, x), mul8(m11, y)), mul8(m12, z)), s);
-    const __m512d tz = add8(add8(add8(mul8(m20, x), mul8(m21, y)), mul8(m22, z)), s);
-    const __m512d e = mul8(k, add8(add8(_mm512_abs_pd(x), _mm512_abs_pd(y)), _mm512_abs_pd(z)));
-    const __m256 ox = cvt8_ps(sub8(tx, e)), oy = cvt8_ps(sub8(ty, e)),
-                 oz = cvt8_ps(sub8(tz, e));
-    // Bitwise lane compare of the two roundings (no lambda: it would not
-    // inherit the target attribute).
-    const __m256i ux = _mm256_castps_si256(cvt8_ps(add8(tx, e))),
-                  uy = _mm256_castps_si256(cvt8_ps(add8(ty, e))),
-                  uz = _mm256_castps_si256(cvt8_ps(add8(tz, e)));
-    const __m256i all = _mm256_and_si256(_mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(ox), ux),
-                                                          _mm256_cmpeq_epi32(_mm256_castps_si256(oy), uy)),
-                                         _mm256_cmpeq_epi32(_mm256_castps_si256(oz), uz));
+    __m256 ox, oy, oz;
+    const int open = rotate8_avx512(r, fx, fy, fz, ox, oy, oz);
     _mm256_storeu_ps(out.x + i, ox);
     _mm256_storeu_ps(out.y + i, oy);
     _mm256_storeu_ps(out.z + i, oz);
-    const int open = ~_mm256_movemask_ps(_mm256_castsi256_ps(all)) & 0xFF;
     if (open != 0) [[unlikely]] {
       settle_lanes(r, _mm256_castps256_ps128(fx), _mm256_castps256_ps128(fy), _mm256_castps256_ps128(fz), open & 0xF,
                    out, i);
       settle_lanes(r, _mm256_extractf128_ps(fx, 1), _mm256_extractf128_ps(fy, 1), _mm256_extractf128_ps(fz, 1),
                    open >> 4, out, i + 4);
+    }
+  }
+}
+// The low eight floats, and two sets of eight as one register (through the
+// zero-masked forms, as cvt8_pd: GCC bug 105593).
+__attribute__((target("avx512f"))) inline __m256 lo8(__m512 a) {
+  return _mm256_castpd_ps(_mm512_maskz_extractf64x4_pd(0xF, _mm512_castps_pd(a), 0));
+}
+__attribute__((target("avx512f"))) inline __m512 join8(__m256 lo, __m256 hi) {
+  return _mm512_castpd_ps(
+      _mm512_maskz_insertf64x4(0xFF, _mm512_castpd256_pd512(_mm256_castps_pd(lo)), _mm256_castps_pd(hi), 1));
+}
+// AoS, eight Vec3<float> (24 floats: a 64- and a 32-byte load) at a time:
+// each component gathered by one two-source permute (vpermt2ps) and the
+// results interleaved back by two. n a multiple of 8; out may be v.
+__attribute__((target("avx512f,avx2"))) inline void rotate_aos_avx512(const RotationW<float>& r, const Vec3<float>* v,
+                                                                      Vec3<float>* out, std::size_t n) {
+  const float* in = &v[0].x;
+  float* o = &out[0].x;
+  // Component c of element i is float 3i + c; indices >= 16 pick the second source.
+  const __m512i gx = _mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m512i gy = _mm512_setr_epi32(1, 4, 7, 10, 13, 16, 19, 22, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m512i gz = _mm512_setr_epi32(2, 5, 8, 11, 14, 17, 20, 23, 0, 0, 0, 0, 0, 0, 0, 0);
+  // Back: float k of the output is x_i (lane i of xy), y_i (lane 8 + i of xy)
+  // or z_i (lane i of the second source, index 16 + i), i = k / 3.
+  const __m512i s0 = _mm512_setr_epi32(0, 8, 16, 1, 9, 17, 2, 10, 18, 3, 11, 19, 4, 12, 20, 5);
+  const __m512i s1 = _mm512_setr_epi32(13, 21, 6, 14, 22, 7, 15, 23, 0, 0, 0, 0, 0, 0, 0, 0);
+  for (std::size_t i = 0; i < n; i += 8) {
+    const __m512 a = _mm512_loadu_ps(in + 3 * i);
+    const __m256 b8 = _mm256_loadu_ps(in + 3 * i + 16);
+    const __m512 b = join8(b8, b8);
+    const __m256 fx = lo8(_mm512_permutex2var_ps(a, gx, b)), fy = lo8(_mm512_permutex2var_ps(a, gy, b)),
+                 fz = lo8(_mm512_permutex2var_ps(a, gz, b));
+    __m256 ox, oy, oz;
+    const int open = rotate8_avx512(r, fx, fy, fz, ox, oy, oz);
+    const __m512 xy = join8(ox, oy), zz = join8(oz, oz);
+    _mm512_storeu_ps(o + 3 * i, _mm512_permutex2var_ps(xy, s0, zz));
+    _mm256_storeu_ps(o + 3 * i + 16, lo8(_mm512_permutex2var_ps(xy, s1, zz)));
+    if (open != 0) [[unlikely]] {
+      float xs[8], ys[8], zs[8];
+      _mm256_storeu_ps(xs, fx), _mm256_storeu_ps(ys, fy), _mm256_storeu_ps(zs, fz);
+      for (int j = 0; j < 8; ++j)
+        if (open >> j & 1) out[i + std::size_t(j)] = r.apply(xs[j], ys[j], zs[j]);
     }
   }
 }
@@ -182,8 +270,10 @@ inline bool cpu_has_avx512() {
 #else
 inline constexpr bool have_avx_kernel = false;
 inline void rotate_soa_avx(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t) {}
+inline void rotate_aos_avx(const RotationW<float>&, const Vec3<float>*, Vec3<float>*, std::size_t) {}
 inline bool cpu_has_avx() { return false; }
 inline void rotate_soa_avx512(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t) {}
+inline void rotate_aos_avx512(const RotationW<float>&, const Vec3<float>*, Vec3<float>*, std::size_t) {}
 inline bool cpu_has_avx512() { return false; }
 #endif
 
@@ -242,9 +332,24 @@ inline void rotate_soa_f4(const RotationW<float>& r, Vec3SoaConst<float> v, Vec3
   else
     rotate_soa_sse2(r, vr, outr, n - done);
 }
+// The AoS kernels where the CPU has AVX (AVX-512 for blocks of 8, then AVX;
+// on SSE2 alone the shuffles cost more than they save); returns how many
+// elements they did (a multiple of 4).
+inline std::size_t rotate_aos_f4(const RotationW<float>& r, const Vec3<float>* v, Vec3<float>* out, std::size_t n) {
+  if (!(have_avx_kernel && cpu_has_avx())) return 0;
+  std::size_t done = 0;
+  if (cpu_has_avx512()) {
+    done = n & ~std::size_t(7);
+    rotate_aos_avx512(r, v, out, done);
+  }
+  const std::size_t head = n - n % 4;
+  rotate_aos_avx(r, v + done, out + done, head - done);
+  return head;
+}
 #else
 inline constexpr bool have_soa_kernel = false;
 inline void rotate_soa_f4(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t) {}
+inline std::size_t rotate_aos_f4(const RotationW<float>&, const Vec3<float>*, Vec3<float>*, std::size_t) { return 0; }
 #endif
 }  // namespace detail
 
@@ -258,7 +363,9 @@ inline void rotate_batch(const Quat<T>& q, std::span<const Vec3<T>> v, std::span
     return;
   }
   const detail::Rotation<T> r(q);  // as qc::rotate: bitwise its results
-  for (std::size_t i = 0; i < n; ++i) out[i] = r.apply(v[i].x, v[i].y, v[i].z);
+  std::size_t head = 0;  // elements done by the vector kernel (a multiple of 4)
+  if constexpr (detail::have_soa_kernel && std::is_same_v<T, float>) head = detail::rotate_aos_f4(r.wide(), v.data(), out.data(), n);
+  for (std::size_t i = head; i < n; ++i) out[i] = r.apply(v[i].x, v[i].y, v[i].z);
 }
 
 // SoA form: out.x[i], out.y[i], out.z[i] = rotate(q, (v.x[i], v.y[i], v.z[i])).

@@ -185,6 +185,10 @@ inline Mat3<T> to_matrix(const Quat<T>& q) {
     for (auto& row : r.m) row.fill(detail::nan<T>());
     return r;
   }
+  if constexpr (detail::have_rotation_kernel && std::is_same_v<T, float>) {
+    if (detail::use_fma_kernels() && detail::to_matrix_avx2(q, r)) [[likely]]
+      return r;
+  }
   if constexpr (detail::have_fma_kernel && std::is_same_v<T, double>) {
     // Column by column as forward/up/right (detail::column_dd), so they agree.
     detail::RotationDD m;

@@ -19,6 +19,7 @@
 #include "qc/detail.hpp"
 #include "qc/exact.hpp"
 #include "qc/fma.hpp"
+#include "qc/simd_rotation.hpp"
 #include "qc/types.hpp"
 
 namespace qc {
@@ -108,6 +109,11 @@ inline bool column_dd(const RotationDD& m, int j, Vec3<double>& out) {
 }
 template <int J, class T>
 inline Vec3<T> column(const Quat<T>& q) {
+  if constexpr (have_rotation_kernel && std::is_same_v<T, float>) {
+    Vec3<T> out;
+    if (use_fma_kernels() && column_avx2<J>(q, out)) [[likely]]
+      return out;
+  }
   if constexpr (have_fma_kernel && std::is_same_v<T, double>) {
     RotationDD m;
     Vec3<T> out;
@@ -211,6 +217,11 @@ template <class T>
 inline Vec3<T> rotate(const Quat<T>& q, const Vec3<T>& v) {
   if (!(detail::finite(q) && detail::finite(v))) [[unlikely]]
     return detail::nan_vec<T>();
+  if constexpr (detail::have_rotation_kernel && std::is_same_v<T, float>) {
+    Vec3<T> out;
+    if (detail::use_fma_kernels() && detail::rotate_avx2(q, v, detail::RotationW<T>::err_per_l1, out)) [[likely]]
+      return out;
+  }
   return detail::Rotation<T>(q).apply(v.x, v.y, v.z);
 }
 

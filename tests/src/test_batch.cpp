@@ -148,7 +148,8 @@ TYPED_TEST(Batch, rotate_1xN_negative_zero_in_every_lane) {
 }
 
 // Every SoA kernel (AVX-512 and AVX where the CPU has them, and the SSE2 one,
-// which the dispatch skips on such a CPU) is bitwise equal to the scalar loop,
+// which the dispatch skips on such a CPU) and the AoS kernels (AVX-512 and
+// AVX, lanes transposed in and out) are bitwise equal to the scalar loop,
 // non-finite lanes and -0 results included. n = 68: the dispatch runs 64
 // elements in AVX-512 blocks of 8 and the last 4 in AVX.
 TEST(BatchKernels, avx_and_sse2_equal_scalar_bitwise) {
@@ -169,14 +170,25 @@ TEST(BatchKernels, avx_and_sse2_equal_scalar_bitwise) {
       std::vector<float> vx(n), vy(n), vz(n);
       qc::detail::rotate_soa_sse2(r, in, qc::Vec3Soa<float>{sx.data(), sy.data(), sz.data(), n}, n);
       qc::detail::rotate_soa_f4(r, in, qc::Vec3Soa<float>{ax.data(), ay.data(), az.data(), n}, n);
-      if (qc::detail::cpu_has_avx())
+      std::vector<qc::Vec3<float>> aos(n), aos_out(n), aos_disp(n), aos512(n);
+      for (std::size_t i = 0; i < n; ++i) aos[i] = {x[i], y[i], z[i]};
+      EXPECT_EQ(qc::detail::rotate_aos_f4(r, aos.data(), aos_disp.data(), n), qc::detail::cpu_has_avx() ? n : 0);
+      if (qc::detail::cpu_has_avx512()) qc::detail::rotate_aos_avx512(r, aos.data(), aos512.data(), 64);
+      if (qc::detail::cpu_has_avx()) {
         qc::detail::rotate_soa_avx(r, in, qc::Vec3Soa<float>{vx.data(), vy.data(), vz.data(), n}, n);
+        qc::detail::rotate_aos_avx(r, aos.data(), aos_out.data(), n);
+      }
       for (std::size_t i = 0; i < n; ++i) {
         const auto e = r.apply(x[i], y[i], z[i]);
         ASSERT_TRUE(same_bits(qc::Vec3<float>{sx[i], sy[i], sz[i]}, e)) << "sse2 trial " << trial << " i " << i;
         ASSERT_TRUE(same_bits(qc::Vec3<float>{ax[i], ay[i], az[i]}, e)) << "dispatched trial " << trial << " i " << i;
         if (qc::detail::cpu_has_avx()) {
           ASSERT_TRUE(same_bits(qc::Vec3<float>{vx[i], vy[i], vz[i]}, e)) << "avx trial " << trial << " i " << i;
+          ASSERT_TRUE(same_bits(aos_out[i], e)) << "avx aos trial " << trial << " i " << i;
+          ASSERT_TRUE(same_bits(aos_disp[i], e)) << "dispatched aos trial " << trial << " i " << i;
+        }
+        if (qc::detail::cpu_has_avx512() && i < 64) {
+          ASSERT_TRUE(same_bits(aos512[i], e)) << "avx-512 aos trial " << trial << " i " << i;
         }
       }
     }
@@ -201,6 +213,11 @@ TEST(BatchKernels, open_lanes_settled_in_every_position) {
                        qc::Vec3Soa<float>{ox.data(), oy.data(), oz.data(), 16});
       EXPECT_EQ(oy[pos], 3.0f) << pos;
       EXPECT_EQ(oz[pos], 4.0f) << pos;
+      std::vector<qc::Vec3<float>> aos(16), aos_out(16);
+      for (std::size_t i = 0; i < 16; ++i) aos[i] = {x[i], y[i], z[i]};
+      qc::rotate_batch(q, std::span<const qc::Vec3<float>>(aos), std::span<qc::Vec3<float>>(aos_out));
+      EXPECT_EQ(aos_out[pos].y, 3.0f) << "aos " << pos;
+      EXPECT_EQ(aos_out[pos].z, 4.0f) << "aos " << pos;
       for (std::size_t i = 0; i < 16; ++i)
         EXPECT_TRUE(same_bits(qc::Vec3<float>{ox[i], oy[i], oz[i]}, qc::rotate(q, qc::Vec3<float>{x[i], y[i], z[i]})))
             << pos << " " << i;

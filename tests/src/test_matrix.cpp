@@ -1,5 +1,9 @@
 #include "test_common.hpp"
 
+#include <cstdio>
+#include <cstring>
+#include <functional>
+
 using namespace qct;
 
 template <class T>
@@ -162,4 +166,101 @@ TYPED_TEST(Matrix, RotateAndBasisDirections) {
   const auto s = qc::rotate(qc::Quat<T>{0, 0, 2, 2}, qc::Vec3<T>{1, 0, 0});
   EXPECT_NEAR(s.y, T(1), 2 * std::numeric_limits<T>::epsilon());
   EXPECT_EQ(qc::rotate(qc::Quat<T>{}, qc::Vec3<T>{1, 2, 3}), (qc::Vec3<T>{1, 2, 3}));
+}
+
+// The AVX2 kernels of the float matrix ops (qc/simd_rotation.hpp: to_matrix,
+// forward/up/right, rotate) do the scalar path's arithmetic lane for lane and
+// hand what their Ziv test leaves open to it, so with the kernels on and off
+// the results agree bit for bit (NaN contract: all NaN both ways) -- on
+// inputs that make them hard: zeros of both signs, small integers, wide
+// exponents (small entries the kernel's uniform bound leaves open), NaN, Inf.
+// Counts the disagreements; `edit` may alter one kernel-path result first
+// (negative control). `declined` counts inputs the kernels left open.
+namespace {
+struct KernelCount {
+  long bad = 0, decided = 0, declined = 0;
+};
+KernelCount matrix_kernel_disagreements(const std::function<void(qc::Mat3<float>&, qc::Vec3<float>&)>& edit = {}) {
+  std::mt19937 g(5);
+  std::normal_distribution<float> u;
+  std::uniform_int_distribution<int> e(-150, 120), pick(0, 9);
+  auto val = [&]() -> float {
+    switch (pick(g)) {
+      case 0: return 0.0f;
+      case 1: return -0.0f;
+      case 2: return std::ldexp(u(g), e(g));
+      case 3: return float(int(u(g) * 4));
+      default: return u(g);
+    }
+  };
+  auto same = [](const float* a, const float* b, int n) {
+    if (std::isnan(a[0]) && std::isnan(b[0])) return true;
+    return std::memcmp(a, b, sizeof(float) * std::size_t(n)) == 0;
+  };
+  KernelCount c;
+  for (int i = 0; i < 200000; ++i) {
+    qc::Quat<float> q{val(), val(), val(), val()};
+    qc::Vec3<float> v{val(), val(), val()};
+    if (i % 1000 == 0) q.z = std::numeric_limits<float>::infinity();
+    if (i % 1777 == 0) v.y = std::numeric_limits<float>::quiet_NaN();
+    qc::Mat3<float> m_on = qc::to_matrix(q);
+    qc::Vec3<float> r_on = qc::rotate(q, v);
+    const qc::Vec3<float> c_on[3] = {qc::right(q), qc::up(q), qc::forward(q)};
+    if (qc::detail::finite(q) && qc::detail::finite(v)) {
+      qc::Mat3<float> m;
+      qc::Vec3<float> o;
+      const bool d = qc::detail::to_matrix_avx2(q, m) && qc::detail::rotate_avx2(q, v, qc::detail::RotationW<float>::err_per_l1, o);
+      ++(d ? c.decided : c.declined);
+    }
+    qc::detail::fma_kernels_switch() = false;
+    const qc::Mat3<float> m_off = qc::to_matrix(q);
+    const qc::Vec3<float> r_off = qc::rotate(q, v);
+    const qc::Vec3<float> c_off[3] = {qc::right(q), qc::up(q), qc::forward(q)};
+    qc::detail::fma_kernels_switch() = true;
+    if (edit) edit(m_on, r_on);
+    c.bad += !same(&m_on(0, 0), &m_off(0, 0), 9) + !same(&r_on.x, &r_off.x, 3);
+    for (int j = 0; j < 3; ++j) c.bad += !same(&c_on[j].x, &c_off[j].x, 3);
+  }
+  return c;
+}
+}  // namespace
+
+TEST(MatrixKernels, EqualThePathsWithoutThemBitwise) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2 on this CPU: only one path";
+  const auto c = matrix_kernel_disagreements();
+  EXPECT_EQ(c.bad, 0);
+  // Both ways through the kernels are exercised.
+  EXPECT_GT(c.decided, 100000);
+  EXPECT_GT(c.declined, 1000);
+  std::printf("kernels decided %ld, left %ld open to the scalar path\n", c.decided, c.declined);
+}
+
+TEST(MatrixKernels, ComparisonNegativeControl) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2 on this CPU: only one path";
+  int n = 0;  // one matrix and one rotated vector in 1000 one ulp off
+  const auto c = matrix_kernel_disagreements([&n](qc::Mat3<float>& m, qc::Vec3<float>& r) {
+    if (++n % 1000 != 0) return;
+    m(1, 2) = std::nextafter(m(1, 2), std::numeric_limits<float>::infinity());
+    r.z = std::nextafter(r.z, -std::numeric_limits<float>::infinity());
+  });
+  EXPECT_GE(c.bad, 2 * 150);
+}
+
+// A tie the kernel must leave open: q = (1, 0, 0, 2) turns (0, 5, 5 * 2^-25)
+// into (0, 3 - 2^-23, 4 + 3 * 2^-25) exactly, and 3 - 2^-23 is the midpoint
+// between 3 - 2^-22 and 3 (ties to the even 3, decided exactly). And an
+// entry of 2^-29 (below the kernel's uniform bound's reach): left open, then
+// rounded by column()'s own bound.
+TEST(MatrixKernels, OpenCasesGoToTheScalarPath) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2 on this CPU: only one path";
+  const qc::Quat<float> q{1, 0, 0, 2};
+  const qc::Vec3<float> v{0, 5, 0x5p-25f};
+  qc::Vec3<float> o;
+  EXPECT_FALSE(qc::detail::rotate_avx2(q, v, qc::detail::RotationW<float>::err_per_l1, o));
+  EXPECT_EQ(qc::rotate(q, v), (qc::Vec3<float>{0, 3, 4}));
+  const qc::Quat<float> p{0x1p-30f, 0, 0, 1};
+  qc::Mat3<float> m;
+  EXPECT_FALSE(qc::detail::to_matrix_avx2(p, m));
+  EXPECT_EQ(qc::to_matrix(p)(2, 1), 0x1p-29f);  // 2 x w / (1 + 2^-60), correctly rounded
+  EXPECT_EQ(qc::up(p).z, 0x1p-29f);
 }
