@@ -18,18 +18,29 @@ template <class T> T norm(Quat<T> q) { return ::qc::norm(q); }
 template <class T> Quat<T> normalize(Quat<T> q) { return ::qc::normalize(q); }
 template <class T> T dot(Quat<T> p, Quat<T> q) { return ::qc::dot(p, q); }
 template <class T> Vec3<T> rotate(Quat<T> q, Vec3<T> v) { return ::qc::rotate(q, v); }
-// The batch kernels of src/qc/batch.hpp on one vector, so the gate, the
-// fuzzers and the report measure them against the reference like any entry:
-// AoS (the scalar matrix loop) and SoA with 4 lanes (the SSE2 kernel for float).
+// The batch kernels of src/qc/batch.hpp on one (q, v), repeated over 8
+// elements so that the vector kernels run (AoS and SoA: AVX-512 blocks of 8
+// or AVX blocks of 4 where the CPU has them, else SSE2 (SoA) or the scalar
+// loop; N x N: AVX-512 blocks of 8), and the gate, the fuzzers and the report
+// measure them against the reference like any entry.
 template <class T> Vec3<T> rotate_batch(Quat<T> q, Vec3<T> v) {
-  Vec3<T> o;
-  ::qc::rotate_batch(q, std::span<const Vec3<T>>(&v, 1), std::span<Vec3<T>>(&o, 1));
-  return o;
+  Vec3<T> in[8], o[8];
+  std::fill_n(in, 8, v);
+  ::qc::rotate_batch(q, std::span<const Vec3<T>>(in), std::span<Vec3<T>>(o));
+  return o[0];
 }
 template <class T> Vec3<T> rotate_batch_soa(Quat<T> q, Vec3<T> v) {
-  T x[4] = {v.x, v.x, v.x, v.x}, y[4] = {v.y, v.y, v.y, v.y}, z[4] = {v.z, v.z, v.z, v.z}, ox[4], oy[4], oz[4];
-  ::qc::rotate_batch(q, ::qc::Vec3SoaConst<T>{x, y, z, 4}, ::qc::Vec3Soa<T>{ox, oy, oz, 4});
+  T x[8], y[8], z[8], ox[8], oy[8], oz[8];
+  std::fill_n(x, 8, v.x), std::fill_n(y, 8, v.y), std::fill_n(z, 8, v.z);
+  ::qc::rotate_batch(q, ::qc::Vec3SoaConst<T>{x, y, z, 8}, ::qc::Vec3Soa<T>{ox, oy, oz, 8});
   return {ox[0], oy[0], oz[0]};
+}
+template <class T> Vec3<T> rotate_batch_nxn(Quat<T> q, Vec3<T> v) {
+  Quat<T> qs[8];
+  Vec3<T> in[8], o[8];
+  std::fill_n(qs, 8, q), std::fill_n(in, 8, v);
+  ::qc::rotate_batch(std::span<const Quat<T>>(qs), std::span<const Vec3<T>>(in), std::span<Vec3<T>>(o));
+  return o[0];
 }
 template <class T> Mat3<T> to_matrix(Quat<T> q) { return ::qc::to_matrix(q); }
 template <class T> Mat4<T> to_matrix4(Quat<T> q) { return ::qc::to_matrix4(q); }
@@ -65,9 +76,11 @@ Subject make(harness::Precision precision) {
               entry<Op::normalize, &normalize<T>>("qc::normalize(q)"),
               entry<Op::dot, &dot<T>>("qc::dot(p, q)"),
               entry<Op::rotate, &rotate<T>>("qc::rotate(q, v)"),
-              entry<Op::rotate, &rotate_batch<T>>("qc::rotate_batch(q, span v, span out)", {.variant = "batch"}),
-              entry<Op::rotate, &rotate_batch_soa<T>>("qc::rotate_batch(q, Vec3SoaConst v, Vec3Soa out), 4 lanes",
+              entry<Op::rotate, &rotate_batch<T>>("qc::rotate_batch(q, span v, span out), 8 elements", {.variant = "batch"}),
+              entry<Op::rotate, &rotate_batch_soa<T>>("qc::rotate_batch(q, Vec3SoaConst v, Vec3Soa out), 8 lanes",
                                                       {.variant = "batch_soa"}),
+              entry<Op::rotate, &rotate_batch_nxn<T>>("qc::rotate_batch(span q, span v, span out), 8 elements",
+                                                      {.variant = "batch_nxn"}),
               entry<Op::to_matrix, &to_matrix<T>>("qc::to_matrix(q)"),
               entry<Op::to_matrix4, &to_matrix4<T>>("qc::to_matrix4(q)"),
               entry<Op::from_matrix, &from_matrix<T>>("qc::from_matrix(m)"),

@@ -177,6 +177,13 @@ __attribute__((target("avx512f"))) inline __m512d add8(__m512d a, __m512d b) {
 __attribute__((target("avx512f"))) inline __m512d sub8(__m512d a, __m512d b) {
   return _mm512_maskz_sub_pd(0xFF, a, b);
 }
+// a * b + c and a * b - c, rounded once.
+__attribute__((target("avx512f"))) inline __m512d fma8(__m512d a, __m512d b, __m512d c) {
+  return _mm512_maskz_fmadd_pd(0xFF, a, b, c);
+}
+__attribute__((target("avx512f"))) inline __m512d fms8(__m512d a, __m512d b, __m512d c) {
+  return _mm512_maskz_fmsub_pd(0xFF, a, b, c);
+}
 // Elements (fx, fy, fz) rotated into (ox, oy, oz); returns the open lanes.
 __attribute__((target("avx512f,avx2"), always_inline)) inline int rotate8_avx512(const RotationW<float>& r, __m256 fx,
                                                                                   __m256 fy, __m256 fz, __m256& ox,
@@ -263,6 +270,78 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_aos_avx512(const Rota
     }
   }
 }
+// rotate(q[i], v[i]) for eight elements at a time: each lane forms its own
+// RotationW<float> matrix (to_matrix_w's products, sums and quotient in the
+// order, rounding alike) and applies it as rotate8_avx512 does, so decided
+// lanes are RotationW::apply's results bit for bit. A lane with a NaN or Inf
+// input, or which Ziv's test leaves open, is done by qc::rotate. n a
+// multiple of 8; out may be v.
+__attribute__((target("avx512f,avx2"))) inline void rotate_nxn_avx512(const Quat<float>* q, const Vec3<float>* v,
+                                                                      Vec3<float>* out, std::size_t n) {
+  static_assert(sizeof(Quat<float>) == 4 * sizeof(float), "Quat<float> must be four packed floats");
+  const float* qf = &q[0].x;
+  const float* in = &v[0].x;
+  float* o = &out[0].x;
+  const __m512i gx = _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m512i one = _mm512_set1_epi32(1);
+  const __m512i vx = _mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m512i s0 = _mm512_setr_epi32(0, 8, 16, 1, 9, 17, 2, 10, 18, 3, 11, 19, 4, 12, 20, 5);
+  const __m512i s1 = _mm512_setr_epi32(13, 21, 6, 14, 22, 7, 15, 23, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m512d k = _mm512_set1_pd(RotationW<float>::err_per_l1), c1 = _mm512_set1_pd(1.0), c2 = _mm512_set1_pd(2.0),
+                inf = _mm512_set1_pd(__builtin_inf());
+  for (std::size_t i = 0; i < n; i += 8) {
+    const __m512 qa = _mm512_loadu_ps(qf + 4 * i), qb = _mm512_loadu_ps(qf + 4 * i + 16);
+    const __m256 fqx = lo8(_mm512_permutex2var_ps(qa, gx, qb)),
+                 fqy = lo8(_mm512_permutex2var_ps(qa, _mm512_add_epi32(gx, one), qb)),
+                 fqz = lo8(_mm512_permutex2var_ps(qa, _mm512_add_epi32(gx, _mm512_add_epi32(one, one)), qb)),
+                 fqw = lo8(_mm512_permutex2var_ps(qa, _mm512_add_epi32(gx, _mm512_set1_epi32(3)), qb));
+    const __m512d X = cvt8_pd(fqx), Y = cvt8_pd(fqy), Z = cvt8_pd(fqz), W = cvt8_pd(fqw);
+    // Products of floats are exact in double, so a sum with one of them
+    // rounds as the fused a * b + c does: fma8 below gives to_matrix_w's
+    // sums bit for bit in fewer operations.
+    const __m512d yy = mul8(Y, Y), zz = mul8(Z, Z), xw = mul8(X, W), yw = mul8(Y, W), zw = mul8(Z, W);
+    const __m512d xx_yy = fma8(X, X, yy), xx_zz = fma8(X, X, zz), yy_zz = fma8(Y, Y, zz);
+    const __m512d n2 = fma8(W, W, fma8(Z, Z, xx_yy));  // ((xx + yy) + zz) + ww
+    // A quaternion with NaN or Inf has n2 NaN or Inf (float squares cannot
+    // overflow double): qc::rotate does that lane.
+    const int bad_q = _mm512_cmp_pd_mask(n2, inf, _CMP_NLT_UQ);
+    const __m512d sc = _mm512_maskz_div_pd(_mm512_cmp_pd_mask(n2, _mm512_setzero_pd(), _CMP_NEQ_UQ), c2, n2);
+    const __m512d m00 = sub8(c1, mul8(sc, yy_zz)), m01 = mul8(sc, fms8(X, Y, zw)), m02 = mul8(sc, fma8(X, Z, yw)),
+                  m10 = mul8(sc, fma8(X, Y, zw)), m11 = sub8(c1, mul8(sc, xx_zz)), m12 = mul8(sc, fms8(Y, Z, xw)),
+                  m20 = mul8(sc, fms8(X, Z, yw)), m21 = mul8(sc, fma8(Y, Z, xw)), m22 = sub8(c1, mul8(sc, xx_yy));
+    const __m512 a = _mm512_loadu_ps(in + 3 * i);
+    const __m256 b8 = _mm256_loadu_ps(in + 3 * i + 16);
+    const __m512 b = join8(b8, b8);
+    const __m256 fx = lo8(_mm512_permutex2var_ps(a, vx, b)), fy = lo8(_mm512_permutex2var_ps(a, _mm512_add_epi32(vx, one), b)),
+                 fz = lo8(_mm512_permutex2var_ps(a, _mm512_add_epi32(vx, _mm512_add_epi32(one, one)), b));
+    const __m512d x = cvt8_pd(fx), y = cvt8_pd(fy), z = cvt8_pd(fz);
+    // RotationW::apply's sums; its finiteness term is +0 for a finite v (which
+    // turns -0 into +0, hence the + 0), and a v with NaN or Inf (e is then NaN
+    // or Inf) goes to qc::rotate.
+    const __m512d zero = _mm512_setzero_pd();
+    const __m512d tx = add8(add8(add8(mul8(m00, x), mul8(m01, y)), mul8(m02, z)), zero);
+    const __m512d ty = add8(add8(add8(mul8(m10, x), mul8(m11, y)), mul8(m12, z)), zero);
+    const __m512d tz = add8(add8(add8(mul8(m20, x), mul8(m21, y)), mul8(m22, z)), zero);
+    const __m512d e = mul8(k, add8(add8(_mm512_abs_pd(x), _mm512_abs_pd(y)), _mm512_abs_pd(z)));
+    const int bad_v = _mm512_cmp_pd_mask(e, inf, _CMP_NLT_UQ);
+    const __m256 ox = cvt8_ps(sub8(tx, e)), oy = cvt8_ps(sub8(ty, e)), oz = cvt8_ps(sub8(tz, e));
+    const __m256i ux = _mm256_castps_si256(cvt8_ps(add8(tx, e))), uy = _mm256_castps_si256(cvt8_ps(add8(ty, e))),
+                  uz = _mm256_castps_si256(cvt8_ps(add8(tz, e)));
+    const __m256i all = _mm256_and_si256(_mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(ox), ux),
+                                                          _mm256_cmpeq_epi32(_mm256_castps_si256(oy), uy)),
+                                         _mm256_cmpeq_epi32(_mm256_castps_si256(oz), uz));
+    const int open = (~_mm256_movemask_ps(_mm256_castsi256_ps(all)) | bad_q | bad_v) & 0xFF;
+    const __m512 rxy = join8(ox, oy), rzz = join8(oz, oz);
+    _mm512_storeu_ps(o + 3 * i, _mm512_permutex2var_ps(rxy, s0, rzz));
+    _mm256_storeu_ps(o + 3 * i + 16, lo8(_mm512_permutex2var_ps(rxy, s1, rzz)));
+    if (open != 0) [[unlikely]] {
+      float xs[8], ys[8], zs[8];  // v's lanes: out may be v
+      _mm256_storeu_ps(xs, fx), _mm256_storeu_ps(ys, fy), _mm256_storeu_ps(zs, fz);
+      for (int j = 0; j < 8; ++j)
+        if (open >> j & 1) out[i + std::size_t(j)] = rotate(q[i + std::size_t(j)], Vec3<float>{xs[j], ys[j], zs[j]});
+    }
+  }
+}
 inline bool cpu_has_avx512() {
   static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2");
   return has;
@@ -274,6 +353,7 @@ inline void rotate_aos_avx(const RotationW<float>&, const Vec3<float>*, Vec3<flo
 inline bool cpu_has_avx() { return false; }
 inline void rotate_soa_avx512(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t) {}
 inline void rotate_aos_avx512(const RotationW<float>&, const Vec3<float>*, Vec3<float>*, std::size_t) {}
+inline void rotate_nxn_avx512(const Quat<float>*, const Vec3<float>*, Vec3<float>*, std::size_t) {}
 inline bool cpu_has_avx512() { return false; }
 #endif
 
@@ -346,8 +426,17 @@ inline std::size_t rotate_aos_f4(const RotationW<float>& r, const Vec3<float>* v
   rotate_aos_avx(r, v + done, out + done, head - done);
   return head;
 }
+// The N x N kernel where the CPU has AVX-512; returns how many elements it
+// did (a multiple of 8).
+inline std::size_t rotate_nxn_f8(const Quat<float>* q, const Vec3<float>* v, Vec3<float>* out, std::size_t n) {
+  if (!(have_avx_kernel && cpu_has_avx512())) return 0;
+  const std::size_t head = n & ~std::size_t(7);
+  rotate_nxn_avx512(q, v, out, head);
+  return head;
+}
 #else
 inline constexpr bool have_soa_kernel = false;
+inline std::size_t rotate_nxn_f8(const Quat<float>*, const Vec3<float>*, Vec3<float>*, std::size_t) { return 0; }
 inline void rotate_soa_f4(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t) {}
 inline std::size_t rotate_aos_f4(const RotationW<float>&, const Vec3<float>*, Vec3<float>*, std::size_t) { return 0; }
 #endif
@@ -396,7 +485,9 @@ inline void rotate_batch(const Quat<T>& q, Vec3SoaConst<T> v, Vec3Soa<T> out) {
 template <class T>
 inline void rotate_batch(std::span<const Quat<T>> q, std::span<const Vec3<T>> v, std::span<Vec3<T>> out) {
   const std::size_t n = std::min({q.size(), v.size(), out.size()});
-  for (std::size_t i = 0; i < n; ++i) out[i] = rotate(q[i], v[i]);
+  std::size_t head = 0;  // elements done by the vector kernel
+  if constexpr (detail::have_soa_kernel && std::is_same_v<T, float>) head = detail::rotate_nxn_f8(q.data(), v.data(), out.data(), n);
+  for (std::size_t i = head; i < n; ++i) out[i] = rotate(q[i], v[i]);
 }
 
 // out[i] = mul(p[i], q[i]).

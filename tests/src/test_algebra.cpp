@@ -204,19 +204,7 @@ TEST(AlgebraNorm, SubnormalResultCorrectlyRounded) {
 // alter the kernel-path result before the comparison (negative control).
 template <class T>
 long kernel_disagreements(const std::function<void(qc::Quat<T>&)>& edit = {}) {
-  std::mt19937 g(3);
-  std::normal_distribution<T> u;
-  std::uniform_int_distribution<int> e(std::numeric_limits<T>::min_exponent - 20, std::numeric_limits<T>::max_exponent - 8),
-      pick(0, 9);
-  auto val = [&]() -> T {
-    switch (pick(g)) {
-      case 0: return T(0);
-      case 1: return -T(0);
-      case 2: return std::ldexp(u(g), e(g));
-      case 3: return T(int(u(g) * 4));
-      default: return u(g);
-    }
-  };
+  qct::HardValues<T> val(3);
   // values: equal values suffice (the certified product's zeros may differ
   // in sign from the kernels', which follow IEEE sums of the products).
   auto same = [](const qc::Quat<T>& a, const qc::Quat<T>& b, bool values = false) {

@@ -1,13 +1,14 @@
 // qc/batch.hpp: the batch forms give exactly the per-element results they
-// promise (bitwise, including the SSE2 SoA kernel against its scalar tail), the
-// same accuracy class as qc::rotate, and the per-element bad-input contract.
-// (Accuracy against the MPFR reference: the gate's rotate:batch and
-// rotate:batch_soa cells, subjects/qc.cpp.)
+// promise (bitwise, every SIMD kernel against the scalar loop), the same
+// accuracy class as qc::rotate, and the per-element bad-input contract.
+// (Accuracy against the MPFR reference: the gate's rotate:batch,
+// rotate:batch_soa and rotate:batch_nxn cells, subjects/qc.cpp.)
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <random>
 #include <vector>
@@ -223,6 +224,50 @@ TEST(BatchKernels, open_lanes_settled_in_every_position) {
             << pos << " " << i;
     }
   }
+}
+
+// The N x N kernel (AVX-512, blocks of 8) against qc::rotate element by
+// element, bitwise, on inputs that make it hard: zeros of both signs (a zero
+// q is the identity), small integers, wide exponents, non-unit q, NaN and Inf
+// in q or v (those lanes go to qc::rotate), in place too. Returns the
+// disagreements; `edit` may alter the batch results first (negative control).
+long nxn_disagreements(const std::function<void(std::vector<qc::Vec3<float>>&)>& edit = {}) {
+  qct::HardValues<float> val(23);
+
+  long bad = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const std::size_t n = 8 * std::size_t(1 + trial % 7) + std::size_t(trial % 5);
+    std::vector<qc::Quat<float>> q(n);
+    std::vector<qc::Vec3<float>> v(n), out(n);
+    for (std::size_t i = 0; i < n; ++i) q[i] = {val(), val(), val(), val()}, v[i] = {val(), val(), val()};
+    if (trial % 3 == 0) q[std::size_t(trial) % n].y = std::numeric_limits<float>::infinity();
+    if (trial % 4 == 0) v[std::size_t(trial * 7) % n].z = std::numeric_limits<float>::quiet_NaN();
+    if (trial % 5 == 0) q[std::size_t(trial * 3) % n] = qc::Quat<float>{0, 0, 0, 0};
+    auto in_place = v;
+    qc::rotate_batch(std::span<const qc::Quat<float>>(q), std::span<const qc::Vec3<float>>(v),
+                     std::span<qc::Vec3<float>>(out));
+    qc::rotate_batch(std::span<const qc::Quat<float>>(q), std::span<const qc::Vec3<float>>(in_place),
+                     std::span<qc::Vec3<float>>(in_place));
+    if (edit) edit(out);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto r = qc::rotate(q[i], v[i]);
+      bad += !same_bits(out[i], r) + !same_bits(in_place[i], r);
+    }
+  }
+  return bad;
+}
+
+TEST(BatchKernels, nxn_kernel_equals_rotate_bitwise) {
+  if (!qc::detail::cpu_has_avx512()) std::printf("no AVX-512: the N x N form is the per-element loop here\n");
+  EXPECT_EQ(nxn_disagreements(), 0);
+}
+
+TEST(BatchKernels, nxn_comparison_negative_control) {
+  int calls = 0;  // one batch in 10 has one element 1 ulp off in y
+  EXPECT_GE(nxn_disagreements([&calls](std::vector<qc::Vec3<float>>& out) {
+              if (++calls % 10 == 0) out[1].y = std::nextafter(out[1].y, std::numeric_limits<float>::infinity());
+            }),
+            30);
 }
 
 // The N-element forms are the per-element ops, bitwise.

@@ -33,6 +33,32 @@ VL ld(const qc::Vec3<T>& v) {
   return {LD(v.x), LD(v.y), LD(v.z)};
 }
 
+// Values that make a certified kernel work (the kernel-versus-scalar-path
+// tests): exact zeros of both signs, small integers (exact cancellations),
+// wide exponents (tiny components, subnormals, huge ones) and ordinary
+// normals, from a fixed seed.
+template <class T>
+class HardValues {
+ public:
+  explicit HardValues(unsigned seed) : g_(seed) {}
+  T operator()() {
+    switch (pick_(g_)) {
+      case 0: return T(0);
+      case 1: return -T(0);
+      case 2: return std::ldexp(u_(g_), e_(g_));
+      case 3: return T(int(u_(g_) * 4));
+      default: return u_(g_);
+    }
+  }
+
+ private:
+  std::mt19937 g_;
+  std::normal_distribution<T> u_;
+  std::uniform_int_distribution<int> e_{std::numeric_limits<T>::min_exponent - 20,
+                                        std::numeric_limits<T>::max_exponent - 8};
+  std::uniform_int_distribution<int> pick_{0, 9};
+};
+
 inline LD pi_l() { return 3.14159265358979323846264338327950288L; }
 
 // ulp of a positive magnitude, in T.

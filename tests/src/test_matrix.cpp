@@ -181,18 +181,8 @@ struct KernelCount {
   long bad = 0, decided = 0, declined = 0;
 };
 KernelCount matrix_kernel_disagreements(const std::function<void(qc::Mat3<float>&, qc::Vec3<float>&)>& edit = {}) {
-  std::mt19937 g(5);
-  std::normal_distribution<float> u;
-  std::uniform_int_distribution<int> e(-150, 120), pick(0, 9);
-  auto val = [&]() -> float {
-    switch (pick(g)) {
-      case 0: return 0.0f;
-      case 1: return -0.0f;
-      case 2: return std::ldexp(u(g), e(g));
-      case 3: return float(int(u(g) * 4));
-      default: return u(g);
-    }
-  };
+  qct::HardValues<float> val(5);
+
   auto same = [](const float* a, const float* b, int n) {
     if (std::isnan(a[0]) && std::isnan(b[0])) return true;
     return std::memcmp(a, b, sizeof(float) * std::size_t(n)) == 0;
