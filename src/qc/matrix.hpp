@@ -244,9 +244,16 @@ inline Mat4<T> to_matrix4(const Quat<T>& q) {
 //     it is a deterministic unit quaternion with no further guarantee.
 template <class T>
 inline Quat<T> from_matrix(const Mat3<T>& m) {
+  using W = detail::wide_t<T>;
+  if constexpr (detail::have_rotation_kernel && std::is_same_v<T, float> && detail::certified<T>) {
+    Quat<T> q;  // (the kernel declines non-finite m)
+    if (detail::use_fma_kernels() &&
+        detail::from_matrix_avx2(m, detail::fast_orthonormal_gap<W>,
+                                 W(detail::from_matrix_err_eps) * std::numeric_limits<W>::epsilon(), q)) [[likely]]
+      return q;
+  }
   if (!detail::finite(m)) [[unlikely]]
     return detail::nan_quat<T>();
-  using W = detail::wide_t<T>;
   std::array<std::array<W, 3>, 3> mw;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) mw[i][j] = W(m(i, j));

@@ -1,6 +1,6 @@
 // AVX2 kernels of the float rotation-matrix ops: to_matrix, forward / up /
-// right (one column) and rotate. Each is column()'s and RotationW's
-// arithmetic of qc/rotate.hpp, lane for lane: the same products, sums and
+// right (one column), rotate and from_matrix. Each is column()'s, RotationW's
+// or from_matrix_w's arithmetic (qc/rotate.hpp, qc/matrix.hpp), lane for lane: the same products, sums and
 // quotient in the same order, in double, without FMA (the target is "avx2"
 // alone, so the compiler cannot contract a product and a sum either). So the
 // values and error bounds are the scalar path's bit for bit, Ziv's test
@@ -125,6 +125,71 @@ __attribute__((target("avx2"))) inline bool rotate_avx2(const Quat<float>& q, co
   return true;
 }
 
+// from_matrix(m)'s fast path (m within gap of orthonormal):
+// from_matrix_w's arithmetic in four lanes, K's columns as vectors -- the
+// orthonormality gap as three column norms and three column dot products,
+// each power step as ((K0 c_x + K1 c_y) + K2 c_z) + K3 c_w (K is symmetric,
+// so lane i is from_matrix_w's row i in its order), the normalisation and
+// Ziv's test with the uniform err, and canonical_sign. False (the caller
+// runs from_matrix_w and its certified rounding) where m is not finite or
+// farther from orthonormal (the gap test fails on NaN and Inf), where a lane
+// is undecided or w rounds to 0; otherwise out is what that path returns.
+__attribute__((target("avx2"))) inline bool from_matrix_avx2(const Mat3<float>& mt, double gap, double err,
+                                                            Quat<float>& out) {
+  const double m00 = mt(0, 0), m01 = mt(0, 1), m02 = mt(0, 2), m10 = mt(1, 0), m11 = mt(1, 1), m12 = mt(1, 2),
+               m20 = mt(2, 0), m21 = mt(2, 1), m22 = mt(2, 2);
+  {
+    const __m256d r0 = _mm256_setr_pd(m00, m01, m02, 0.0), r1 = _mm256_setr_pd(m10, m11, m12, 0.0),
+                  r2 = _mm256_setr_pd(m20, m21, m22, 0.0);
+    // Lane i: column i's squared norm - 1, and column i . column i+1.
+    const __m256d d = _mm256_sub_pd(
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r0, r0), _mm256_mul_pd(r1, r1)), _mm256_mul_pd(r2, r2)),
+        _mm256_set1_pd(1.0));
+    const __m256d o = _mm256_add_pd(
+        _mm256_add_pd(_mm256_mul_pd(r0, _mm256_permute4x64_pd(r0, 0xC9)), _mm256_mul_pd(r1, _mm256_permute4x64_pd(r1, 0xC9))),
+        _mm256_mul_pd(r2, _mm256_permute4x64_pd(r2, 0xC9)));
+    const __m256d mag = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL)), g = _mm256_set1_pd(gap);
+    const int near = _mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(d, mag), g, _CMP_LE_OQ)) &
+                     _mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(o, mag), g, _CMP_LE_OQ));
+    if ((near & 7) != 7) return false;
+  }
+  const double tr = m00 + m11 + m22;
+  const double kxx = 1.0 + m00 - m11 - m22, kyy = 1.0 - m00 + m11 - m22, kzz = 1.0 - m00 - m11 + m22, kww = 1.0 + tr;
+  const double kxy = m01 + m10, kxz = m02 + m20, kyz = m12 + m21;
+  const double kxw = m21 - m12, kyw = m02 - m20, kzw = m10 - m01;
+  const __m256d K0 = _mm256_setr_pd(kxx, kxy, kxz, kxw), K1 = _mm256_setr_pd(kxy, kyy, kyz, kyw),
+                K2 = _mm256_setr_pd(kxz, kyz, kzz, kzw), K3 = _mm256_setr_pd(kxw, kyw, kzw, kww);
+  // Shepperd's column, selected by 0/1 weights as from_matrix_w does.
+  const int t_max = int(tr >= m00) & int(tr >= m11) & int(tr >= m22);
+  const int x_max = (1 - t_max) & int(m00 >= m11) & int(m00 >= m22);
+  const int y_max = (1 - t_max) & (1 - x_max) & int(m11 >= m22);
+  __m256d c = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(K3, _mm256_set1_pd(double(t_max))),
+                                                        _mm256_mul_pd(K0, _mm256_set1_pd(double(x_max)))),
+                                          _mm256_mul_pd(K1, _mm256_set1_pd(double(y_max)))),
+                            _mm256_mul_pd(K2, _mm256_set1_pd(double(1 - t_max - x_max - y_max))));
+  for (int it = 0; it < 2; ++it)
+    c = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(K0, _mm256_permute4x64_pd(c, 0x00)),
+                                                  _mm256_mul_pd(K1, _mm256_permute4x64_pd(c, 0x55))),
+                                    _mm256_mul_pd(K2, _mm256_permute4x64_pd(c, 0xAA))),
+                      _mm256_mul_pd(K3, _mm256_permute4x64_pd(c, 0xFF)));
+  // normalize_w: |c|^2 summed x, y, z, w in order; 0 -> the identity.
+  alignas(32) double sq[4];
+  _mm256_store_pd(sq, _mm256_mul_pd(c, c));
+  const double n2 = ((sq[0] + sq[1]) + sq[2]) + sq[3];
+  const __m256d u = n2 == 0.0 ? _mm256_setr_pd(0.0, 0.0, 0.0, 1.0) : _mm256_div_pd(c, _mm256_set1_pd(__builtin_sqrt(n2)));
+  const __m256d e = _mm256_set1_pd(err);
+  const __m128 lo = _mm256_cvtpd_ps(_mm256_sub_pd(u, e));
+  if (_mm_movemask_ps(same_bits_ps(lo, _mm256_cvtpd_ps(_mm256_add_pd(u, e)))) != 0xF) [[unlikely]]
+    return false;
+  // canonical_sign: q times the sign of w (a sign flip), + 0 turning -0 into
+  // +0; w == 0 (exact half turns, whose rule looks at x, y, z) is left to it.
+  const __m128 w = _mm_shuffle_ps(lo, lo, 0xFF);
+  if (_mm_cvtss_f32(w) == 0.0f) [[unlikely]]
+    return false;
+  out = store(_mm_add_ps(_mm_xor_ps(lo, _mm_and_ps(w, _mm_set1_ps(-0.0f))), _mm_setzero_ps()));
+  return true;
+}
+
 #else
 // Only keep the discarded branches well-formed (never called or defined).
 inline constexpr bool have_rotation_kernel = false;
@@ -132,6 +197,7 @@ template <int J>
 bool column_avx2(const Quat<float>& q, Vec3<float>& out);
 bool to_matrix_avx2(const Quat<float>& q, Mat3<float>& m);
 bool rotate_avx2(const Quat<float>& q, const Vec3<float>& v, double k, Vec3<float>& out);
+bool from_matrix_avx2(const Mat3<float>& m, double gap, double err, Quat<float>& out);
 #endif
 
 }  // namespace qc::detail

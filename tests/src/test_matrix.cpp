@@ -169,18 +169,23 @@ TYPED_TEST(Matrix, RotateAndBasisDirections) {
 }
 
 // The AVX2 kernels of the float matrix ops (qc/simd_rotation.hpp: to_matrix,
-// forward/up/right, rotate) do the scalar path's arithmetic lane for lane and
+// forward/up/right, rotate, from_matrix) do the scalar path's arithmetic lane for lane and
 // hand what their Ziv test leaves open to it, so with the kernels on and off
 // the results agree bit for bit (NaN contract: all NaN both ways) -- on
 // inputs that make them hard: zeros of both signs, small integers, wide
-// exponents (small entries the kernel's uniform bound leaves open), NaN, Inf.
+// exponents (small entries the kernel's uniform bound leaves open), NaN, Inf;
+// for from_matrix, the rotation matrices of those quaternions, some perturbed
+// (within the fast path's orthonormality gap and beyond it), half turns,
+// integer and zero matrices.
 // Counts the disagreements; `edit` may alter one kernel-path result first
 // (negative control). `declined` counts inputs the kernels left open.
 namespace {
 struct KernelCount {
-  long bad = 0, decided = 0, declined = 0;
+  long bad = 0, decided = 0, declined = 0;  // to_matrix and rotate
+  long fm_decided = 0, fm_declined = 0;     // from_matrix
 };
-KernelCount matrix_kernel_disagreements(const std::function<void(qc::Mat3<float>&, qc::Vec3<float>&)>& edit = {}) {
+KernelCount matrix_kernel_disagreements(
+    const std::function<void(qc::Mat3<float>&, qc::Vec3<float>&, qc::Quat<float>&)>& edit = {}) {
   qct::HardValues<float> val(5);
 
   auto same = [](const float* a, const float* b, int n) {
@@ -196,19 +201,32 @@ KernelCount matrix_kernel_disagreements(const std::function<void(qc::Mat3<float>
     qc::Mat3<float> m_on = qc::to_matrix(q);
     qc::Vec3<float> r_on = qc::rotate(q, v);
     const qc::Vec3<float> c_on[3] = {qc::right(q), qc::up(q), qc::forward(q)};
+    qc::Mat3<float> a = m_on;  // from_matrix's input
+    switch (i % 8) {
+      case 1: for (auto& row : a.m) for (float& x : row) x *= 1 + 0x1p-23f * val(); break;  // within the gap
+      case 2: a(0, 1) += 0x1p-12f; break;                                               // beyond it
+      case 3: a = qc::Mat3<float>{{{{1, 0, 0}, {0, -1, 0}, {0, 0, -1}}}}; break;         // half turn
+      case 4: for (auto& row : a.m) for (float& x : row) x = float(int(val())); break;  // integers, zeros
+      default: break;
+    }
+    qc::Quat<float> f_on = qc::from_matrix(a);
     if (qc::detail::finite(q) && qc::detail::finite(v)) {
       qc::Mat3<float> m;
       qc::Vec3<float> o;
       const bool d = qc::detail::to_matrix_avx2(q, m) && qc::detail::rotate_avx2(q, v, qc::detail::RotationW<float>::err_per_l1, o);
       ++(d ? c.decided : c.declined);
+      qc::Quat<float> f;
+      ++(qc::detail::from_matrix_avx2(a, qc::detail::fast_orthonormal_gap<double>, 6 * 0x1p-52, f) ? c.fm_decided
+                                                                                                : c.fm_declined);
     }
     qc::detail::fma_kernels_switch() = false;
     const qc::Mat3<float> m_off = qc::to_matrix(q);
     const qc::Vec3<float> r_off = qc::rotate(q, v);
     const qc::Vec3<float> c_off[3] = {qc::right(q), qc::up(q), qc::forward(q)};
+    const qc::Quat<float> f_off = qc::from_matrix(a);
     qc::detail::fma_kernels_switch() = true;
-    if (edit) edit(m_on, r_on);
-    c.bad += !same(&m_on(0, 0), &m_off(0, 0), 9) + !same(&r_on.x, &r_off.x, 3);
+    if (edit) edit(m_on, r_on, f_on);
+    c.bad += !same(&m_on(0, 0), &m_off(0, 0), 9) + !same(&r_on.x, &r_off.x, 3) + !same(&f_on.x, &f_off.x, 4);
     for (int j = 0; j < 3; ++j) c.bad += !same(&c_on[j].x, &c_off[j].x, 3);
   }
   return c;
@@ -219,21 +237,29 @@ TEST(MatrixKernels, EqualThePathsWithoutThemBitwise) {
   if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2 on this CPU: only one path";
   const auto c = matrix_kernel_disagreements();
   EXPECT_EQ(c.bad, 0);
+  // The constants from_matrix passes its kernel (the test passes them too).
+  EXPECT_EQ(qc::detail::from_matrix_err_eps * std::numeric_limits<double>::epsilon(), 6 * 0x1p-52);
   // Both ways through the kernels are exercised.
+  // (from_matrix declines exact zeros in the result -- uniform err -- half
+  // turns and matrices beyond the gap, so most of these hard inputs.)
   EXPECT_GT(c.decided, 100000);
   EXPECT_GT(c.declined, 1000);
-  std::printf("kernels decided %ld, left %ld open to the scalar path\n", c.decided, c.declined);
+  EXPECT_GT(c.fm_decided, 20000);
+  EXPECT_GT(c.fm_declined, 20000);
+  std::printf("kernels decided %ld, left %ld open to the scalar path; from_matrix %ld and %ld\n", c.decided,
+              c.declined, c.fm_decided, c.fm_declined);
 }
 
 TEST(MatrixKernels, ComparisonNegativeControl) {
   if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2 on this CPU: only one path";
   int n = 0;  // one matrix and one rotated vector in 1000 one ulp off
-  const auto c = matrix_kernel_disagreements([&n](qc::Mat3<float>& m, qc::Vec3<float>& r) {
+  const auto c = matrix_kernel_disagreements([&n](qc::Mat3<float>& m, qc::Vec3<float>& r, qc::Quat<float>& f) {
     if (++n % 1000 != 0) return;
     m(1, 2) = std::nextafter(m(1, 2), std::numeric_limits<float>::infinity());
     r.z = std::nextafter(r.z, -std::numeric_limits<float>::infinity());
+    f.w = std::nextafter(f.w, -std::numeric_limits<float>::infinity());
   });
-  EXPECT_GE(c.bad, 2 * 150);
+  EXPECT_GE(c.bad, 3 * 150);
 }
 
 // A tie the kernel must leave open: q = (1, 0, 0, 2) turns (0, 5, 5 * 2^-25)
@@ -253,4 +279,22 @@ TEST(MatrixKernels, OpenCasesGoToTheScalarPath) {
   EXPECT_FALSE(qc::detail::to_matrix_avx2(p, m));
   EXPECT_EQ(qc::to_matrix(p)(2, 1), 0x1p-29f);  // 2 x w / (1 + 2^-60), correctly rounded
   EXPECT_EQ(qc::up(p).z, 0x1p-29f);
+  // from_matrix: a half turn (w == 0 and exact zeros), NaN and Inf (the gap
+  // test fails on them), a matrix off orthonormal by 2^-12: all the scalar path's.
+  qc::Quat<float> f;
+  const qc::Mat3<float> half{{{{1, 0, 0}, {0, -1, 0}, {0, 0, -1}}}};
+  EXPECT_FALSE(qc::detail::from_matrix_avx2(half, qc::detail::fast_orthonormal_gap<double>, 6 * 0x1p-52, f));
+  EXPECT_EQ(qc::from_matrix(half), (qc::Quat<float>{1, 0, 0, 0}));
+  for (float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    qc::Mat3<float> m = qc::Mat3<float>::identity();
+    m(2, 1) = bad;
+    EXPECT_FALSE(qc::detail::from_matrix_avx2(m, qc::detail::fast_orthonormal_gap<double>, 6 * 0x1p-52, f));
+    EXPECT_TRUE(std::isnan(qc::from_matrix(m).x) && std::isnan(qc::from_matrix(m).w));
+  }
+  qc::Mat3<float> off = qc::Mat3<float>::identity();
+  off(0, 1) = 0x1p-12f;
+  EXPECT_FALSE(qc::detail::from_matrix_avx2(off, qc::detail::fast_orthonormal_gap<double>, 6 * 0x1p-52, f));
+  EXPECT_TRUE(qc::detail::from_matrix_avx2(qc::to_matrix(qc::Quat<float>{0.5f, -0.5f, 0.5f, 0.5f}),
+                                           qc::detail::fast_orthonormal_gap<double>, 6 * 0x1p-52, f));
+  EXPECT_EQ(f, (qc::Quat<float>{0.5f, -0.5f, 0.5f, 0.5f}));
 }
