@@ -11,6 +11,7 @@
 
 #include "qc/algebra.hpp"
 #include "qc/detail.hpp"
+#include "qc/simd_interpolate.hpp"
 #include "qc/types.hpp"
 
 namespace qc {
@@ -129,6 +130,11 @@ template <class T>
 // t = 2 with q1 = q0/2) -> identity.
 template <class T>
 inline Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
+  if constexpr (detail::have_interpolate_kernel && std::is_same_v<T, float> && detail::certified<T>) {
+    Quat<T> r;  // (the kernel declines NaN and Inf)
+    if (detail::use_fma_kernels() && detail::nlerp_avx2(q0, q1, t, r)) [[likely]]
+      return r;
+  }
   if (!(detail::finite(q0, q1) && detail::finite(t))) [[unlikely]]
     return detail::nan_quat<T>();
   using W = detail::wide_t<T>;

@@ -1,5 +1,9 @@
 #include "test_common.hpp"
 
+#include <cstdio>
+#include <cstring>
+#include <functional>
+
 using namespace qct;
 
 template <class T>
@@ -174,4 +178,62 @@ TYPED_TEST(Interp, SlerpBoundNegativeControl) {
   const long bad = slerp_bound_violations<TypeParam>(false);
   if (bad < 0) GTEST_SKIP() << "no type wider than long double here";
   EXPECT_GT(bad, 0);
+}
+
+// The AVX2 kernel of qc<float> nlerp (qc/simd_interpolate.hpp) does
+// nlerp_x<double>'s arithmetic lane for lane and leaves what it cannot
+// decide to the scalar path, so with the kernels on and off the results
+// agree bit for bit (all NaN both ways for NaN/Inf) -- on hard inputs: zeros
+// of both signs, small integers, wide exponents, near-parallel and
+// near-antipodal pairs (the shorter arc's sign), t in [0, 1], far outside it,
+// 0, 1, tiny. Counts disagreements; `edit` may alter the kernel-path result
+// (negative control). decided / declined: how often the kernel answered.
+namespace {
+struct NlerpCount {
+  long bad = 0, decided = 0, declined = 0;
+};
+NlerpCount nlerp_kernel_disagreements(const std::function<void(qc::Quat<float>&)>& edit = {}) {
+  qct::HardValues<float> val(29);
+  std::mt19937 g(31);
+  std::uniform_real_distribution<float> unit(0, 1), tiny(-1e-6f, 1e-6f);
+  NlerpCount c;
+  for (int i = 0; i < 200000; ++i) {
+    qc::Quat<float> q0{val(), val(), val(), val()}, q1{val(), val(), val(), val()};
+    if (i % 4 == 1) q1 = {q0.x + tiny(g), q0.y, q0.z - tiny(g), q0.w};      // near parallel
+    if (i % 4 == 2) q1 = {-q0.x, -q0.y + tiny(g), -q0.z, -q0.w + tiny(g)};  // near antipodal
+    const float ts[] = {unit(g), val(), 0.0f, 1.0f, 0x1p-30f};
+    const float t = ts[i % 5];
+    if (i % 1000 == 0) q0.y = std::numeric_limits<float>::infinity();
+    if (i % 1777 == 0) q1.w = std::numeric_limits<float>::quiet_NaN();
+    qc::Quat<float> k;
+    ++(qc::detail::nlerp_avx2(q0, q1, t, k) ? c.decided : c.declined);
+    qc::Quat<float> on = qc::nlerp(q0, q1, t);
+    qc::detail::fma_kernels_switch() = false;
+    const qc::Quat<float> off = qc::nlerp(q0, q1, t);
+    qc::detail::fma_kernels_switch() = true;
+    if (edit) edit(on);
+    const bool nan = std::isnan(on.x) && std::isnan(on.y) && std::isnan(on.z) && std::isnan(on.w) &&
+                     std::isnan(off.x) && std::isnan(off.y) && std::isnan(off.z) && std::isnan(off.w);
+    c.bad += !(nan || std::memcmp(&on, &off, sizeof on) == 0);
+  }
+  return c;
+}
+}  // namespace
+
+TEST(InterpKernels, NlerpEqualsThePathWithoutItBitwise) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2 on this CPU: only one path";
+  const auto c = nlerp_kernel_disagreements();
+  EXPECT_EQ(c.bad, 0);
+  EXPECT_GT(c.decided, 50000);
+  EXPECT_GT(c.declined, 1000);
+  std::printf("nlerp kernel decided %ld, left %ld to the scalar path\n", c.decided, c.declined);
+}
+
+TEST(InterpKernels, NlerpComparisonNegativeControl) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2 on this CPU: only one path";
+  int n = 0;  // one result in 1000 one ulp off in z
+  EXPECT_GE(nlerp_kernel_disagreements([&n](qc::Quat<float>& r) {
+              if (++n % 1000 == 0) r.z = std::nextafter(r.z, std::numeric_limits<float>::infinity());
+            }).bad,
+            150);
 }
