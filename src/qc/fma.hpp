@@ -158,40 +158,11 @@ __attribute__((target("fma"))) inline bool round_dd(DD x, double err, double& ou
   return ba == bb;
 }
 
-// The rotation matrix of q/|q| in double-double, as padded columns (lane i of
-// column j is M_ij; lane 3 is 0) for the vector product below; each entry
-// within 96u^2 of the exact one. With n2 = |q|^2 and s = 2/n2 (entries
-// 1 - s(b^2 + c^2) and s(ab -+ cd)):
-//   n2: exact squares, three adds: <= 8u^2 n2; s = div(2, n2): <= 25u^2 s;
-//   off-diagonal ab -+ cd: <= 4u^2 (|ab| + |cd|) <= 2u^2 n2, |ab -+ cd| <=
-//   n2/2, so s(ab -+ cd) (<= 1): <= 2u^2 n2 s + 25u^2 + 8u^2 = 37u^2;
-//   diagonal b^2 + c^2 (<= n2): <= 4u^2 n2, so s(b^2 + c^2) (<= 2): <= 8u^2
-//   + 50u^2 + 16u^2 = 74u^2, and 1 - that: + 4u^2 (1 + 2) = 86u^2;
-// 96u^2 leaves the (1 + O(u)) factors. Requires 2^-800 <= n2 <= 2^800 (false
-// otherwise, NaN included): no overflow, and products that underflow are off
-// by <= 2^-1075 each, < 2^-270 relative to n2.
+// The rotation matrix of q/|q| in double-double as padded columns (lane i of
+// column j is M_ij; lane 3 is 0), formed by rotation_dd (qc/simd_rotation.hpp).
 struct RotationDD {
   alignas(32) double hi[3][4], lo[3][4];
 };
-__attribute__((target("fma"))) inline bool rotation_dd(const Quat<double>& q, RotationDD& r) {
-  const DD xx = two_prod(q.x, q.x), yy = two_prod(q.y, q.y), zz = two_prod(q.z, q.z), ww = two_prod(q.w, q.w);
-  const DD n2 = add(add(ww, xx), add(yy, zz));
-  if (!(n2.hi >= 0x1p-800 && n2.hi <= 0x1p800)) return false;
-  const DD s = div(DD{2, 0}, n2);
-  const DD xy = two_prod(q.x, q.y), xz = two_prod(q.x, q.z), yz = two_prod(q.y, q.z), wx = two_prod(q.w, q.x),
-           wy = two_prod(q.w, q.y), wz = two_prod(q.w, q.z);
-  const DD neg_wx{-wx.hi, -wx.lo}, neg_wy{-wy.hi, -wy.lo}, neg_wz{-wz.hi, -wz.lo};
-  const DD sd0 = mul(add(yy, zz), s), sd1 = mul(add(xx, zz), s), sd2 = mul(add(xx, yy), s);
-  const DD m[3][3] = {{add(DD{1, 0}, DD{-sd0.hi, -sd0.lo}), mul(add(xy, neg_wz), s), mul(add(xz, wy), s)},
-                      {mul(add(xy, wz), s), add(DD{1, 0}, DD{-sd1.hi, -sd1.lo}), mul(add(yz, neg_wx), s)},
-                      {mul(add(xz, neg_wy), s), mul(add(yz, wx), s), add(DD{1, 0}, DD{-sd2.hi, -sd2.lo})}};
-  for (int j = 0; j < 3; ++j) {
-    for (int i = 0; i < 3; ++i) r.hi[j][i] = m[i][j].hi, r.lo[j][i] = m[i][j].lo;
-    r.hi[j][3] = r.lo[j][3] = 0;
-  }
-  return true;
-}
-
 // M v with M from rotation_dd, correctly rounded where decided; the three
 // components in the lanes of one vector. X_i = sum_j M_ij v_j: three DD x
 // double products (<= 3u^2 |v_j| each, |M_ij| <= 1 + 96u^2), two adds
@@ -302,7 +273,6 @@ inline bool round_dd(DD, double, double&) { return false; }
 struct RotationDD {
   double hi[3][4], lo[3][4];
 };
-inline bool rotation_dd(const Quat<double>&, RotationDD&) { return false; }
 inline bool apply_dd(const RotationDD&, double, double, double, Vec3<double>&) { return false; }
 #endif
 

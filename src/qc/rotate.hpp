@@ -98,15 +98,6 @@ inline Vec3<T> column(const Quat<T>& q, const QuatW<wide_t<T>>& a, wide_t<T> s) 
     return {T(r[0]), T(r[1]), T(r[2])};
   }
 }
-// Column j of the double-double matrix (qc/fma.hpp, entries within 96u^2 of
-// the exact ones), each entry certified with err = 2^-99 = 128u^2 (the
-// rounding of lo -+ err adds <= 2u^2). False when one is undecided: the
-// caller takes the x87 column, so to_matrix and forward/up/right decide every
-// column alike and agree bit for bit.
-inline bool column_dd(const RotationDD& m, int j, Vec3<double>& out) {
-  return round_dd(DD{m.hi[j][0], m.lo[j][0]}, 0x1p-99, out.x) && round_dd(DD{m.hi[j][1], m.lo[j][1]}, 0x1p-99, out.y) &&
-         round_dd(DD{m.hi[j][2], m.lo[j][2]}, 0x1p-99, out.z);
-}
 template <int J, class T>
 inline Vec3<T> column(const Quat<T>& q) {
   if constexpr (have_rotation_kernel && std::is_same_v<T, float>) {
@@ -115,9 +106,8 @@ inline Vec3<T> column(const Quat<T>& q) {
       return out;
   }
   if constexpr (have_fma_kernel && std::is_same_v<T, double>) {
-    RotationDD m;
     Vec3<T> out;
-    if (use_fma_kernels() && rotation_dd(q, m) && column_dd(m, J, out)) [[likely]]
+    if (use_fma_kernels() && column_dd<J>(q, out)) [[likely]]
       return out;
   }
   const auto a = widen<wide_t<T>>(q);

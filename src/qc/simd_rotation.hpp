@@ -19,6 +19,8 @@
 // use_fma_kernels() (AVX2 present).
 #pragma once
 
+#include <cstring>
+
 #include "qc/fma.hpp"
 #include "qc/simd.hpp"
 #include "qc/types.hpp"
@@ -190,6 +192,96 @@ __attribute__((target("avx2"))) inline bool from_matrix_avx2(const Mat3<float>& 
   return true;
 }
 
+// The rotation matrix of q/|q| in double-double (qc<double> on a CPU with
+// AVX2 and FMA), as padded columns (lane i of column j is M_ij; lane 3 is 0)
+// for apply_dd (qc/fma.hpp); each entry within 96u^2 of the exact one.
+// Column j lane for lane as the float columns above, each value a
+// double-double of qc/fma.hpp's add and mul (their bounds: FMA here only
+// fuses roundings they count): With n2 = |q|^2 and s = 2/n2 (entries
+// 1 - s(b^2 + c^2) and s(ab -+ cd)):
+//   n2: exact squares, three adds: <= 8u^2 n2; s = div(2, n2): <= 25u^2 s;
+//   off-diagonal ab -+ cd: <= 4u^2 (|ab| + |cd|) <= 2u^2 n2, |ab -+ cd| <=
+//   n2/2, so s(ab -+ cd) (<= 1): <= 2u^2 n2 s + 25u^2 + 8u^2 = 37u^2;
+//   diagonal b^2 + c^2 (<= n2): <= 4u^2 n2, so s(b^2 + c^2) (<= 2): <= 8u^2
+//   + 50u^2 + 16u^2 = 74u^2, and 1 - that: + 4u^2 (1 + 2) = 86u^2;
+// 96u^2 leaves the (1 + O(u)) factors. Requires 2^-800 <= n2 <= 2^800 (false
+// otherwise, NaN included): no overflow, and products that underflow are off
+// by <= 2^-1075 each, < 2^-270 relative to n2.
+// (An exact-product sum a b + c d is add(two_prod(a, b), two_prod(c', d)),
+// c' = -c in lane l.)
+__attribute__((target("avx2,fma"), always_inline)) inline void add_dd4(__m256d xh, __m256d xl, __m256d yh, __m256d yl,
+                                                                       __m256d& h, __m256d& l) {
+  __m256d sh, sl;
+  two_sum4(xh, yh, sh, sl);
+  two_sum4(sh, _mm256_add_pd(sl, _mm256_add_pd(xl, yl)), h, l);
+}
+__attribute__((target("avx2,fma"), always_inline)) inline void mul_dd4(__m256d xh, __m256d xl, __m256d yh, __m256d yl,
+                                                                       __m256d& h, __m256d& l) {
+  const __m256d p = _mm256_mul_pd(xh, yh), e = _mm256_fmsub_pd(xh, yh, p);
+  two_sum4(p, _mm256_add_pd(e, _mm256_fmadd_pd(xh, yl, _mm256_mul_pd(xl, yh))), h, l);
+}
+template <int J>
+__attribute__((target("avx2,fma"), always_inline)) inline void column_dd4(__m256d q, DD s, __m256d& h, __m256d& l) {
+  constexpr int K = (J + 1) % 3, L = (J + 2) % 3;
+  const __m256d a = _mm256_permute4x64_pd(q, column_lanes(J, K, J, J));
+  const __m256d b = _mm256_permute4x64_pd(q, column_lanes(J, K, K, L));
+  const __m256d c = _mm256_xor_pd(_mm256_permute4x64_pd(q, column_lanes(J, L, L, K)),
+                                  _mm256_setr_pd(L == 0 ? -0.0 : 0.0, L == 1 ? -0.0 : 0.0, L == 2 ? -0.0 : 0.0, 0.0));
+  const __m256d d = _mm256_permute4x64_pd(q, column_lanes(J, L, 3, 3));
+  const __m256d p1 = _mm256_mul_pd(a, b), p2 = _mm256_mul_pd(c, d);
+  __m256d sh, sl, th, tl, oh, ol;
+  add_dd4(p1, _mm256_fmsub_pd(a, b, p1), p2, _mm256_fmsub_pd(c, d, p2), sh, sl);
+  mul_dd4(sh, sl, _mm256_set1_pd(s.hi), _mm256_set1_pd(s.lo), th, tl);
+  const __m256d neg = _mm256_set1_pd(-0.0);
+  add_dd4(_mm256_set1_pd(1.0), _mm256_setzero_pd(), _mm256_xor_pd(th, neg), _mm256_xor_pd(tl, neg), oh, ol);
+  h = _mm256_blend_pd(_mm256_blend_pd(th, oh, 1 << J), _mm256_setzero_pd(), 8);
+  l = _mm256_blend_pd(_mm256_blend_pd(tl, ol, 1 << J), _mm256_setzero_pd(), 8);
+}
+// s = 2/|q|^2 in double-double; false outside 2^-800 <= |q|^2 <= 2^800.
+__attribute__((target("avx2,fma"), always_inline)) inline bool two_over_norm2_dd(const Quat<double>& q, DD& s) {
+  const DD n2 = add(add(two_prod(q.w, q.w), two_prod(q.x, q.x)), add(two_prod(q.y, q.y), two_prod(q.z, q.z)));
+  if (!(n2.hi >= 0x1p-800 && n2.hi <= 0x1p800)) return false;
+  s = div(DD{2, 0}, n2);
+  return true;
+}
+__attribute__((target("avx2,fma"))) inline bool rotation_dd(const Quat<double>& q, RotationDD& r) {
+  DD s;
+  if (!two_over_norm2_dd(q, s)) return false;
+  __m256d qd;
+  std::memcpy(&qd, &q, sizeof qd);
+  __m256d h, l;
+  column_dd4<0>(qd, s, h, l);
+  _mm256_store_pd(r.hi[0], h), _mm256_store_pd(r.lo[0], l);
+  column_dd4<1>(qd, s, h, l);
+  _mm256_store_pd(r.hi[1], h), _mm256_store_pd(r.lo[1], l);
+  column_dd4<2>(qd, s, h, l);
+  _mm256_store_pd(r.hi[2], h), _mm256_store_pd(r.lo[2], l);
+  return true;
+}
+// Column j of that matrix rounded to double, each entry certified with err =
+// 2^-99 = 128u^2 (the rounding of lo -+ err adds <= 2u^2); false when one is
+// undecided (the caller takes the x87 column). round_column_dd from a formed
+// matrix (to_matrix), column_dd from q alone (forward, up, right): the same
+// values, so they decide every column alike and agree bit for bit.
+__attribute__((target("avx2,fma"))) inline bool round_column_dd(const RotationDD& m, int j, Vec3<double>& out) {
+  double o[4];
+  if (!round_dd4(_mm256_load_pd(m.hi[j]), _mm256_load_pd(m.lo[j]), _mm256_set1_pd(0x1p-99), 0x7, o)) return false;
+  out = {o[0], o[1], o[2]};
+  return true;
+}
+template <int J>
+__attribute__((target("avx2,fma"))) inline bool column_dd(const Quat<double>& q, Vec3<double>& out) {
+  DD s;
+  if (!two_over_norm2_dd(q, s)) return false;
+  __m256d qd, h, l;
+  std::memcpy(&qd, &q, sizeof qd);
+  column_dd4<J>(qd, s, h, l);
+  double o[4];
+  if (!round_dd4(h, l, _mm256_set1_pd(0x1p-99), 0x7, o)) return false;
+  out = {o[0], o[1], o[2]};
+  return true;
+}
+
 #else
 // Only keep the discarded branches well-formed (never called or defined).
 inline constexpr bool have_rotation_kernel = false;
@@ -198,6 +290,10 @@ bool column_avx2(const Quat<float>& q, Vec3<float>& out);
 bool to_matrix_avx2(const Quat<float>& q, Mat3<float>& m);
 bool rotate_avx2(const Quat<float>& q, const Vec3<float>& v, double k, Vec3<float>& out);
 bool from_matrix_avx2(const Mat3<float>& m, double gap, double err, Quat<float>& out);
+inline bool rotation_dd(const Quat<double>&, RotationDD&) { return false; }
+inline bool round_column_dd(const RotationDD&, int, Vec3<double>&) { return false; }
+template <int J>
+inline bool column_dd(const Quat<double>&, Vec3<double>&) { return false; }
 #endif
 
 }  // namespace qc::detail

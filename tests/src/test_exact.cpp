@@ -402,8 +402,13 @@ TEST(FmaKernel, RotateAcceptsOnlyCorrectlyRounded) {
     for (int j = 0; j < 3; ++j) {
       for (const bool control : {false, true}) {
         qc::Vec3<double> c;
-        if (!column_dd(control ? off : m, j, c)) continue;
+        if (!round_column_dd(control ? off : m, j, c)) continue;
         columns += !control;
+        if (!control) {  // forward/up/right's column straight from q: the same bits
+          qc::Vec3<double> direct;
+          const bool ok = j == 0 ? column_dd<0>(p, direct) : j == 1 ? column_dd<1>(p, direct) : column_dd<2>(p, direct);
+          EXPECT_TRUE(ok && std::memcmp(&direct, &c, sizeof c) == 0) << "column " << j;
+        }
         const double cg[3] = {c.x, c.y, c.z};
         for (int i = 0; i < 3; ++i) {
           const double lo = std::nextafter(cg[i], -HUGE_VAL), hi = std::nextafter(cg[i], HUGE_VAL);
