@@ -14,6 +14,7 @@
 
 #include "qc/detail.hpp"
 #include "qc/matrix.hpp"
+#include "qc/simd_euler.hpp"
 #include "qc/trig.hpp"
 #include "qc/types.hpp"
 
@@ -158,6 +159,11 @@ inline Vec3<T> round_reproducing(const W (&theta)[3], const Quat<T>& qt, EulerOr
 // whatever the product gives (q and -q are the same rotation).
 template <class T>
 inline Quat<T> from_euler(const Vec3<T>& angles, EulerOrder order) {
+  if constexpr (detail::have_euler_kernel && std::is_same_v<T, float>) {
+    Quat<T> q;  // (the kernel declines NaN and Inf)
+    if (detail::use_fma_kernels() && detail::from_euler_avx2(angles, order, q)) [[likely]]
+      return q;
+  }
   if (!detail::finite(angles)) [[unlikely]]
     return detail::nan_quat<T>();
   return detail::narrow<T>(detail::from_euler_w(angles, order));
@@ -168,6 +174,10 @@ inline Quat<T> from_euler(const Vec3<T>& angles, EulerOrder order) {
 template <class T>
 inline Mat3<T> euler_to_matrix(const Vec3<T>& angles, EulerOrder order) {
   Mat3<T> r;
+  if constexpr (detail::have_euler_kernel && std::is_same_v<T, float>) {
+    if (detail::use_fma_kernels() && detail::euler_to_matrix_avx2(angles, order, r)) [[likely]]
+      return r;
+  }
   if (!detail::finite(angles)) [[unlikely]] {
     for (auto& row : r.m) row.fill(detail::nan<T>());
     return r;

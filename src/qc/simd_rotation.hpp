@@ -84,9 +84,20 @@ __attribute__((target("avx2"))) inline bool column_avx2(const Quat<float>& q, Ve
   return true;
 }
 
+// Columns c_j = (m0j, m1j, m2j, .) to the rows' nine floats of m.
+__attribute__((target("avx2"), always_inline)) inline void store_columns(__m128 c0, __m128 c1, __m128 c2,
+                                                                         Mat3<float>& m) {
+  static_assert(sizeof(Mat3<float>) == 9 * sizeof(float), "Mat3<float> must be nine packed floats");
+  const __m128 t0 = _mm_unpacklo_ps(c0, c1), t1 = _mm_unpackhi_ps(c0, c1);  // (m00 m01 m10 m11), (m20 m21 . .)
+  const __m128 u = _mm_shuffle_ps(c2, t0, 0xE4);                            // (m02 m12 m10 m11)
+  float* f = &m(0, 0);
+  _mm_storeu_ps(f, _mm_shuffle_ps(t0, u, 0x84));      // m00 m01 m02 m10
+  _mm_storeu_ps(f + 4, _mm_shuffle_ps(u, t1, 0x47));  // m11 m12 m20 m21
+  _mm_store_ss(f + 8, _mm_movehl_ps(c2, c2));         // m22
+}
+
 // to_matrix(q) (q finite), row-major into m.
 __attribute__((target("avx2"))) inline bool to_matrix_avx2(const Quat<float>& q, Mat3<float>& m) {
-  static_assert(sizeof(Mat3<float>) == 9 * sizeof(float), "Mat3<float> must be nine packed floats");
   __m256d s;
   const __m256d qd = quat_pd(q, s), e = _mm256_set1_pd(column_err);
   __m128 c0, c1, c2;
@@ -94,13 +105,7 @@ __attribute__((target("avx2"))) inline bool to_matrix_avx2(const Quat<float>& q,
              ok2 = ziv3_avx2(column_avx2<2>(qd, s), e, c2);
   if (!(ok0 && ok1 && ok2)) [[unlikely]]
     return false;
-  // Columns c_j = (m0j, m1j, m2j) to the rows' nine floats.
-  const __m128 t0 = _mm_unpacklo_ps(c0, c1), t1 = _mm_unpackhi_ps(c0, c1);  // (m00 m01 m10 m11), (m20 m21 . .)
-  const __m128 u = _mm_shuffle_ps(c2, t0, 0xE4);                            // (m02 m12 m10 m11)
-  float* f = &m(0, 0);
-  _mm_storeu_ps(f, _mm_shuffle_ps(t0, u, 0x84));      // m00 m01 m02 m10
-  _mm_storeu_ps(f + 4, _mm_shuffle_ps(u, t1, 0x47));  // m11 m12 m20 m21
-  _mm_store_ss(f + 8, _mm_movehl_ps(c2, c2));         // m22
+  store_columns(c0, c1, c2, m);
   return true;
 }
 

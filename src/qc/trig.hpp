@@ -101,9 +101,9 @@ __attribute__((target("avx2,fma"))) inline int lanes(i64x4 m) {
 // The inputs come by value, in registers: read from the caller's array of
 // four separately stored doubles as one 32-byte load they would defeat store
 // forwarding (measured: 26 instead of 10 ns a call on the bench machine).
-__attribute__((target("avx2,fma"))) inline int sincos4(double x0, double x1, double x2, double x3, double (&sa)[4],
-                                                        double (&ca)[4]) {
-  const f64x4 x = {x0, x1, x2, x3};
+// (sincos4_v: the same on a vector, results in registers, for kernels that
+// go on computing with them.)
+__attribute__((target("avx2,fma"), always_inline)) inline int sincos4_v(f64x4 x, f64x4& s, f64x4& c) {
   const f64x4 fn = (x * inv_pio2 + round_magic) - round_magic;
   const f64x4 r = (x - fn * pio2_1) - fn * pio2_1t;
   const f64x4 z = r * r;
@@ -115,9 +115,17 @@ __attribute__((target("avx2,fma"))) inline int sincos4(double x0, double x1, dou
   const f64x4 cr = w + (((1.0 - w) - hz) + z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6))))));
   const i64x4 n = bits(fn + round_magic);  // the low bits hold n (two's complement)
   const i64x4 odd = i64x4{} - (n & 1);
-  store(from_bits(bits(select(odd, cr, sr)) ^ ((n & 2) << 62)), sa);
-  store(from_bits(bits(select(odd, sr, cr)) ^ (((n + 1) & 2) << 62)), ca);
+  s = from_bits(bits(select(odd, cr, sr)) ^ ((n & 2) << 62));
+  c = from_bits(bits(select(odd, sr, cr)) ^ (((n + 1) & 2) << 62));
   return lanes((abs(x) <= 0x1p19) & ((fn == 0.0) | (abs(r) >= 0x1p-10)));
+}
+__attribute__((target("avx2,fma"))) inline int sincos4(double x0, double x1, double x2, double x3, double (&sa)[4],
+                                                        double (&ca)[4]) {
+  f64x4 s, c;
+  const int ok = sincos4_v(f64x4{x0, x1, x2, x3}, s, c);
+  store(s, sa);
+  store(c, ca);
+  return ok;
 }
 
 // atan2(y, x) with one division; returns the lanes it covers.

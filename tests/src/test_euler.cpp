@@ -2,6 +2,10 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/mat4x4.hpp>
 
+#include <cstdio>
+#include <cstring>
+#include <functional>
+
 #include "test_common.hpp"
 
 using namespace qct;
@@ -282,4 +286,81 @@ TYPED_TEST(Euler, ZeroAndBadInput) {
     EXPECT_TRUE(all_nan(qc::from_euler(qc::Vec3<T>{inf, 0, 0}, o)));
     EXPECT_TRUE(all_nan(qc::euler_to_matrix(qc::Vec3<T>{0, 0, nan}, o)));
   }
+}
+
+// The AVX2+FMA kernels of qc<float> from_euler and euler_to_matrix
+// (qc/simd_euler.hpp) round a double value within ~2^-48 of the exact one
+// once, so each result is within 0.25 + 2^-20 ulp (normwise: half an ulp of
+// a component below 1 is a quarter of the unit norm's) of the long double
+// reference -- with the kernels and without them -- over all 24
+// orders and angles in +-pi, near 0 and +-pi/2 and pi, large (up to 2^19,
+// the kernel's reach) and beyond (left to the scalar path). Returns the worst
+// error of the kernel path over from_euler and euler_to_matrix; `edit` may
+// alter the quaternion first (negative control). declined: angles the
+// kernels left to the scalar path.
+namespace {
+struct EulerKernelWorst {
+  LD worst = 0, worst_off = 0;
+  long declined = 0, differ = 0;
+};
+EulerKernelWorst euler_kernel_worst(const std::function<void(qc::Quat<float>&)>& edit = {}) {
+  std::mt19937 g(37);
+  std::uniform_real_distribution<float> turn(-3.1415926f, 3.1415926f), small(-1e-3f, 1e-3f), big(-3e6f, 3e6f);
+  EulerKernelWorst w;
+  for (int i = 0; i < 48000; ++i) {
+    const qc::EulerOrder o = qc::euler_order(i % qc::euler_order_count);
+    auto pick = [&](int k) -> float {
+      switch ((i / 24 + k) % 6) {
+        case 0: return small(g);
+        case 1: return 1.5707964f + small(g);
+        case 2: return k == 1 ? 0.0f : 3.1415927f;
+        case 3: return big(g);
+        default: return turn(g);
+      }
+    };
+    const qc::Vec3<float> a{pick(0), pick(1), pick(2)};
+    qc::Quat<float> q;
+    qc::Mat3<float> m;
+    w.declined += !(qc::detail::from_euler_avx2(a, o, q) && qc::detail::euler_to_matrix_avx2(a, o, m));
+    qc::Quat<float> on = qc::from_euler(a, o);
+    const qc::Mat3<float> m_on = qc::euler_to_matrix(a, o);
+    qc::detail::fma_kernels_switch() = false;
+    const qc::Quat<float> off = qc::from_euler(a, o);
+    const qc::Mat3<float> m_off = qc::euler_to_matrix(a, o);
+    qc::detail::fma_kernels_switch() = true;
+    if (edit) edit(on);
+    const ML e = expected_matrix(a, o);
+    const QL eq = quat_of_matrix_l(e);
+    w.worst = std::max({w.worst, qerr_sf(on, eq), merr(m_on, e)});
+    w.worst_off = std::max({w.worst_off, qerr_sf(off, eq), merr(m_off, e)});
+    w.differ += std::memcmp(&on, &off, sizeof on) != 0 || !(m_on == m_off);
+  }
+  return w;
+}
+}  // namespace
+
+TEST(EulerKernels, RoundOnceFromAValueWithin2ToThe48) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";
+  const auto w = euler_kernel_worst();
+  std::printf("kernels worst %.6Lf ulp, without them %.6Lf; %ld of 48000 differ in some bit; %ld declined\n", w.worst,
+              w.worst_off, w.differ, w.declined);
+  EXPECT_LE(w.worst, 0.25L + 0x1p-20L);
+  EXPECT_LE(w.worst_off, 0.25L + 0x1p-20L);
+  // Declined: angles beyond 2^19 and next to nonzero multiples of pi/2.
+  EXPECT_GT(w.declined, 1000);
+  EXPECT_LT(w.declined, 36000);
+}
+
+TEST(EulerKernels, NegativeControl) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";
+  int n = 0;  // one quaternion in 1000: its largest component 2 ulps off
+  const auto w = euler_kernel_worst([&n](qc::Quat<float>& q) {
+    if (++n % 1000 != 0) return;
+    float* c = &q.x;
+    int k = 0;
+    for (int i = 1; i < 4; ++i)
+      if (std::fabs(c[i]) > std::fabs(c[k])) k = i;
+    c[k] = std::nextafter(std::nextafter(c[k], 2.0f), 2.0f);
+  });
+  EXPECT_GT(w.worst, 0.25L + 0x1p-20L);
 }
