@@ -57,8 +57,11 @@ inline constexpr bool have_soa_kernel = true;
 
 // The lanes (bits of `open`) of elements i .. i+3 that Ziv's test left open,
 // by the scalar RotationW::apply, from the loaded inputs fx, fy, fz (out may be
-// the input itself: in place).
-inline void settle_lanes(const RotationW<float>& r, __m128 fx, __m128 fy, __m128 fz, int open, Vec3Soa<float> out,
+// the input itself: in place). Out of line, here and in the two below: inlined
+// into a kernel compiled for AVX-512 (which brings FMA) GCC would contract the
+// scalar path's products and sums into FMAs and round differently from
+// qc::rotate (independent review: 13096 of 400000 N x N results differed).
+[[gnu::noinline]] inline void settle_lanes(const RotationW<float>& r, __m128 fx, __m128 fy, __m128 fz, int open, Vec3Soa<float> out,
                          std::size_t i) {
   float xs[4], ys[4], zs[4];
   _mm_storeu_ps(xs, fx), _mm_storeu_ps(ys, fy), _mm_storeu_ps(zs, fz);
@@ -70,12 +73,26 @@ inline void settle_lanes(const RotationW<float>& r, __m128 fx, __m128 fy, __m128
     }
 }
 
+// The same for AoS: element i + j for bit j of open, from the inputs' lanes.
+[[gnu::noinline]] inline void settle_lanes_aos(const RotationW<float>& r, const float* xs, const float* ys,
+                                               const float* zs, int open, Vec3<float>* out) {
+  for (int j = 0; open >> j; ++j)
+    if (open >> j & 1) out[j] = r.apply(xs[j], ys[j], zs[j]);
+}
+// And for N x N, by qc::rotate.
+[[gnu::noinline]] inline void settle_lanes_nxn(const Quat<float>* q, const float* xs, const float* ys,
+                                               const float* zs, int open, Vec3<float>* out) {
+  for (int j = 0; open >> j; ++j)
+    if (open >> j & 1) out[j] = rotate(q[j], Vec3<float>{xs[j], ys[j], zs[j]});
+}
+
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
 // The same kernel in four-lane AVX doubles, compiled for AVX whatever the
 // build flags (target attribute) and taken when the CPU has AVX (checked once
 // at run time): one conversion per four floats instead of two shuffles and two
 // conversions, which bound the SSE2 kernel. Same operations in the same order
-// (no FMA), so still bitwise equal to the scalar loop.
+// (no FMA in a baseline build, see qc/simd_rotation.hpp), so still bitwise
+// equal to the scalar loop.
 inline constexpr bool have_avx_kernel = true;
 // Elements (fx, fy, fz) rotated into (ox, oy, oz); returns the lanes Ziv's
 // test left open (bits), which the caller settles with settle_lanes.
@@ -121,8 +138,8 @@ __attribute__((target("avx"))) inline void rotate_soa_avx(const RotationW<float>
 __attribute__((target("avx"))) inline void rotate_aos_avx(const RotationW<float>& r, const Vec3<float>* v,
                                                           Vec3<float>* out, std::size_t n) {
   static_assert(sizeof(Vec3<float>) == 3 * sizeof(float), "Vec3<float> must be three packed floats");
-  const float* in = &v[0].x;
-  float* o = &out[0].x;
+  const float* in = reinterpret_cast<const float*>(v);  // (not &v[0].x: v may be null for n = 0)
+  float* o = reinterpret_cast<float*>(out);
   for (std::size_t i = 0; i < n; i += 4) {
     // a = (x0 y0 z0 x1), b = (y1 z1 x2 y2), c = (z2 x3 y3 z3)
     const __m128 a = _mm_loadu_ps(in + 3 * i), b = _mm_loadu_ps(in + 3 * i + 4), c = _mm_loadu_ps(in + 3 * i + 8);
@@ -143,8 +160,7 @@ __attribute__((target("avx"))) inline void rotate_aos_avx(const RotationW<float>
     if (open != 0) [[unlikely]] {
       float xs[4], ys[4], zs[4];
       _mm_storeu_ps(xs, fx), _mm_storeu_ps(ys, fy), _mm_storeu_ps(zs, fz);
-      for (int j = 0; j < 4; ++j)
-        if (open >> j & 1) out[i + std::size_t(j)] = r.apply(xs[j], ys[j], zs[j]);
+      settle_lanes_aos(r, xs, ys, zs, open, out + i);
     }
   }
 }
@@ -241,8 +257,8 @@ __attribute__((target("avx512f"))) inline __m512 join8(__m256 lo, __m256 hi) {
 // results interleaved back by two. n a multiple of 8; out may be v.
 __attribute__((target("avx512f,avx2"))) inline void rotate_aos_avx512(const RotationW<float>& r, const Vec3<float>* v,
                                                                       Vec3<float>* out, std::size_t n) {
-  const float* in = &v[0].x;
-  float* o = &out[0].x;
+  const float* in = reinterpret_cast<const float*>(v);  // (not &v[0].x: v may be null for n = 0)
+  float* o = reinterpret_cast<float*>(out);
   // Component c of element i is float 3i + c; indices >= 16 pick the second source.
   const __m512i gx = _mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 0, 0, 0, 0, 0, 0, 0, 0);
   const __m512i gy = _mm512_setr_epi32(1, 4, 7, 10, 13, 16, 19, 22, 0, 0, 0, 0, 0, 0, 0, 0);
@@ -265,8 +281,7 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_aos_avx512(const Rota
     if (open != 0) [[unlikely]] {
       float xs[8], ys[8], zs[8];
       _mm256_storeu_ps(xs, fx), _mm256_storeu_ps(ys, fy), _mm256_storeu_ps(zs, fz);
-      for (int j = 0; j < 8; ++j)
-        if (open >> j & 1) out[i + std::size_t(j)] = r.apply(xs[j], ys[j], zs[j]);
+      settle_lanes_aos(r, xs, ys, zs, open, out + i);
     }
   }
 }
@@ -279,9 +294,9 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_aos_avx512(const Rota
 __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_avx512(const Quat<float>* q, const Vec3<float>* v,
                                                                       Vec3<float>* out, std::size_t n) {
   static_assert(sizeof(Quat<float>) == 4 * sizeof(float), "Quat<float> must be four packed floats");
-  const float* qf = &q[0].x;
-  const float* in = &v[0].x;
-  float* o = &out[0].x;
+  const float* qf = reinterpret_cast<const float*>(q);
+  const float* in = reinterpret_cast<const float*>(v);  // (not &v[0].x: v may be null for n = 0)
+  float* o = reinterpret_cast<float*>(out);
   const __m512i gx = _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 0, 0, 0, 0, 0, 0, 0, 0);
   const __m512i one = _mm512_set1_epi32(1);
   const __m512i vx = _mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 0, 0, 0, 0, 0, 0, 0, 0);
@@ -337,8 +352,7 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_avx512(const Quat
     if (open != 0) [[unlikely]] {
       float xs[8], ys[8], zs[8];  // v's lanes: out may be v
       _mm256_storeu_ps(xs, fx), _mm256_storeu_ps(ys, fy), _mm256_storeu_ps(zs, fz);
-      for (int j = 0; j < 8; ++j)
-        if (open >> j & 1) out[i + std::size_t(j)] = rotate(q[i + std::size_t(j)], Vec3<float>{xs[j], ys[j], zs[j]});
+      settle_lanes_nxn(q + i, xs, ys, zs, open, out + i);
     }
   }
 }

@@ -7,9 +7,10 @@
 // from the exact one, 2^-29 of a float ulp); the kernels' double value
 // differs from the scalar path's only in those last bits, so the two agree
 // but where it lies within ~2^-50 of a float rounding boundary
-// (tests/src/test_euler.cpp counts it). A lane sincos4_v declines (NaN, Inf,
-// |angle| > 2^20) makes the kernel return false and the op take the scalar
-// path. Internal to the op headers; callers check have_euler_kernel and
+// (tests/src/test_euler.cpp counts it; the columns' products and sums may be
+// fused here, which only moves those last bits). A lane sincos4_v declines
+// (NaN, Inf, |angle| > 2^20, a half angle within 2^-10 of a nonzero multiple
+// of pi/2) makes the kernel return false and the op take the scalar path. Internal to the op headers; callers check have_euler_kernel and
 // use_fma_kernels().
 #pragma once
 
@@ -134,10 +135,10 @@ __attribute__((target("avx2,fma"))) inline bool euler_to_matrix_avx2(const Vec3<
   return true;
 }
 #else
-// Only keep the discarded branches well-formed (never called or defined).
+// Elsewhere the ops take their scalar paths (the tests call these directly).
 inline constexpr bool have_euler_kernel = false;
-bool from_euler_avx2(const Vec3<float>& a, EulerOrder o, Quat<float>& out);
-bool euler_to_matrix_avx2(const Vec3<float>& a, EulerOrder o, Mat3<float>& m);
+inline bool from_euler_avx2(const Vec3<float>&, EulerOrder, Quat<float>&) { return false; }
+inline bool euler_to_matrix_avx2(const Vec3<float>&, EulerOrder, Mat3<float>&) { return false; }
 #endif
 
 }  // namespace qc::detail

@@ -1,8 +1,9 @@
 // AVX2 kernel of qc<float> nlerp: nlerp_x<double>'s arithmetic (qc/
 // interpolate.hpp) in four double lanes -- the blend, |c|^2 summed in its
 // order, the quotients and the per-component error bounds -- without FMA
-// (the target is "avx2" alone), so the values and bounds are the scalar
-// path's bit for bit and Ziv's test decides the same components. Where it
+// (the target is "avx2" alone; in a build for the x86-64 baseline nothing
+// can be contracted, see qc/simd_rotation.hpp), so the values and bounds are
+// the scalar path's bit for bit and Ziv's test decides the same components. Where it
 // cannot decide (the shorter arc's sign not settled by the fast dot test, a
 // blend that is zero or not finite -- NaN and Inf inputs land here -- or an
 // undecided component) it returns false and nlerp takes the scalar path:
@@ -57,9 +58,9 @@ __attribute__((target("avx2"))) inline bool nlerp_avx2(const Quat<float>& q0, co
   return true;
 }
 #else
-// Only keep the discarded branches well-formed (never called or defined).
+// Elsewhere nlerp takes its scalar path (the tests call this directly).
 inline constexpr bool have_interpolate_kernel = false;
-bool nlerp_avx2(const Quat<float>& q0, const Quat<float>& q1, float t, Quat<float>& out);
+inline bool nlerp_avx2(const Quat<float>&, const Quat<float>&, float, Quat<float>&) { return false; }
 #endif
 
 }  // namespace qc::detail

@@ -1,12 +1,17 @@
 // AVX2 kernels of the float rotation-matrix ops: to_matrix, forward / up /
 // right (one column), rotate and from_matrix. Each is column()'s, RotationW's
-// or from_matrix_w's arithmetic (qc/rotate.hpp, qc/matrix.hpp), lane for lane: the same products, sums and
-// quotient in the same order, in double, without FMA (the target is "avx2"
-// alone, so the compiler cannot contract a product and a sum either). So the
-// values and error bounds are the scalar path's bit for bit, Ziv's test
-// decides the same components, and a kernel that leaves one undecided
-// returns false for the caller to take the scalar path: the results are the
-// scalar path's exactly (tests/src/test_matrix.cpp compares both).
+// or from_matrix_w's arithmetic (qc/rotate.hpp, qc/matrix.hpp), lane for
+// lane: the same products, sums and quotient in the same order, in double.
+// The target is "avx2" alone, so in a build for the x86-64 baseline (as
+// ours) nothing can be contracted into an FMA: the values and error bounds
+// are the scalar path's bit for bit, Ziv's test decides the same components,
+// and a kernel that leaves one undecided returns false for the caller to
+// take the scalar path -- the results are the scalar path's exactly
+// (tests/src/test_matrix.cpp compares both). Built with FMA enabled
+// throughout (-mfma, -march=native), GCC may contract the two paths
+// differently; they then still agree wherever Ziv's test decides (both are
+// correctly rounded there) and may differ only in a component rounded
+// normwise (within a quarter ulp of the largest, either way).
 //
 // Column j of the matrix has, lane i (k = j+1, l = j+2 cyclic, s = 2/|q|^2):
 //   i = j:  1 - s (q_k q_k + q_l q_l)
@@ -47,10 +52,11 @@ inline constexpr double column_err = 0x1p-48;
 template <int J>
 __attribute__((target("avx2"), always_inline)) inline __m256d column_avx2(__m256d q, __m256d s) {
   constexpr int K = (J + 1) % 3, L = (J + 2) % 3;
-  const __m256d a = _mm256_permute4x64_pd(q, column_lanes(J, K, J, J));
-  const __m256d b = _mm256_permute4x64_pd(q, column_lanes(J, K, K, L));
-  const __m256d c = _mm256_permute4x64_pd(q, column_lanes(J, L, L, K));
-  const __m256d d = _mm256_permute4x64_pd(q, column_lanes(J, L, 3, 3));
+  // (Immediates as constants: GCC's -O0 macro form of the intrinsic takes no call.)
+  constexpr int pa = column_lanes(J, K, J, J), pb = column_lanes(J, K, K, L), pc = column_lanes(J, L, L, K),
+                pd = column_lanes(J, L, 3, 3);
+  const __m256d a = _mm256_permute4x64_pd(q, pa), b = _mm256_permute4x64_pd(q, pb);
+  const __m256d c = _mm256_permute4x64_pd(q, pc), d = _mm256_permute4x64_pd(q, pd);
   const __m256d neg_l = _mm256_setr_pd(L == 0 ? -0.0 : 0.0, L == 1 ? -0.0 : 0.0, L == 2 ? -0.0 : 0.0, 0.0);
   const __m256d A = _mm256_mul_pd(s, _mm256_add_pd(_mm256_mul_pd(a, b), _mm256_mul_pd(_mm256_xor_pd(c, neg_l), d)));
   return _mm256_blend_pd(A, _mm256_sub_pd(_mm256_set1_pd(1.0), A), 1 << J);
@@ -228,11 +234,12 @@ __attribute__((target("avx2,fma"), always_inline)) inline void mul_dd4(__m256d x
 template <int J>
 __attribute__((target("avx2,fma"), always_inline)) inline void column_dd4(__m256d q, DD s, __m256d& h, __m256d& l) {
   constexpr int K = (J + 1) % 3, L = (J + 2) % 3;
-  const __m256d a = _mm256_permute4x64_pd(q, column_lanes(J, K, J, J));
-  const __m256d b = _mm256_permute4x64_pd(q, column_lanes(J, K, K, L));
-  const __m256d c = _mm256_xor_pd(_mm256_permute4x64_pd(q, column_lanes(J, L, L, K)),
+  constexpr int pa = column_lanes(J, K, J, J), pb = column_lanes(J, K, K, L), pc = column_lanes(J, L, L, K),
+                pd = column_lanes(J, L, 3, 3);
+  const __m256d a = _mm256_permute4x64_pd(q, pa), b = _mm256_permute4x64_pd(q, pb);
+  const __m256d c = _mm256_xor_pd(_mm256_permute4x64_pd(q, pc),
                                   _mm256_setr_pd(L == 0 ? -0.0 : 0.0, L == 1 ? -0.0 : 0.0, L == 2 ? -0.0 : 0.0, 0.0));
-  const __m256d d = _mm256_permute4x64_pd(q, column_lanes(J, L, 3, 3));
+  const __m256d d = _mm256_permute4x64_pd(q, pd);
   const __m256d p1 = _mm256_mul_pd(a, b), p2 = _mm256_mul_pd(c, d);
   __m256d sh, sl, th, tl, oh, ol;
   add_dd4(p1, _mm256_fmsub_pd(a, b, p1), p2, _mm256_fmsub_pd(c, d, p2), sh, sl);
@@ -288,13 +295,13 @@ __attribute__((target("avx2,fma"))) inline bool column_dd(const Quat<double>& q,
 }
 
 #else
-// Only keep the discarded branches well-formed (never called or defined).
+// Elsewhere the ops take their scalar paths (the tests call these directly).
 inline constexpr bool have_rotation_kernel = false;
 template <int J>
-bool column_avx2(const Quat<float>& q, Vec3<float>& out);
-bool to_matrix_avx2(const Quat<float>& q, Mat3<float>& m);
-bool rotate_avx2(const Quat<float>& q, const Vec3<float>& v, double k, Vec3<float>& out);
-bool from_matrix_avx2(const Mat3<float>& m, double gap, double err, Quat<float>& out);
+inline bool column_avx2(const Quat<float>&, Vec3<float>&) { return false; }
+inline bool to_matrix_avx2(const Quat<float>&, Mat3<float>&) { return false; }
+inline bool rotate_avx2(const Quat<float>&, const Vec3<float>&, double, Vec3<float>&) { return false; }
+inline bool from_matrix_avx2(const Mat3<float>&, double, double, Quat<float>&) { return false; }
 inline bool rotation_dd(const Quat<double>&, RotationDD&) { return false; }
 inline bool round_column_dd(const RotationDD&, int, Vec3<double>&) { return false; }
 template <int J>

@@ -231,15 +231,37 @@ TEST(BatchKernels, open_lanes_settled_in_every_position) {
 // q is the identity), small integers, wide exponents, non-unit q, NaN and Inf
 // in q or v (those lanes go to qc::rotate), in place too. Returns the
 // disagreements; `edit` may alter the batch results first (negative control).
+// A vector nearly perpendicular to row `row` of q's matrix: component `row`
+// of the rotated vector is then tiny (2^-40 .. 2^-5 of |v|), which Ziv's
+// test leaves open and the normwise rounding decides -- where a path that
+// rounded its products and sums differently (an FMA) would show (review
+// finding: the scalar fallback inlined into the AVX-512 kernel did).
+qc::Vec3<float> near_perpendicular(const qc::Quat<float>& q, int row, std::mt19937& g) {
+  std::normal_distribution<double> u;
+  std::uniform_int_distribution<int> ex(-40, -5);
+  const qc::detail::RotationW<float> r(q);
+  const double R[3][3] = {{r.m00, r.m01, r.m02}, {r.m10, r.m11, r.m12}, {r.m20, r.m21, r.m22}};
+  const double* w = R[row];
+  const double a[3] = {u(g), u(g), u(g)}, t = std::ldexp(u(g), ex(g));
+  return {float(w[1] * a[2] - w[2] * a[1] + t * w[0]), float(w[2] * a[0] - w[0] * a[2] + t * w[1]),
+          float(w[0] * a[1] - w[1] * a[0] + t * w[2])};
+}
+
 long nxn_disagreements(const std::function<void(std::vector<qc::Vec3<float>>&)>& edit = {}) {
   qct::HardValues<float> val(23);
+  std::mt19937 gp(41);
+  std::normal_distribution<float> nd;
 
   long bad = 0;
   for (int trial = 0; trial < 400; ++trial) {
     const std::size_t n = 8 * std::size_t(1 + trial % 7) + std::size_t(trial % 5);
     std::vector<qc::Quat<float>> q(n);
     std::vector<qc::Vec3<float>> v(n), out(n);
-    for (std::size_t i = 0; i < n; ++i) q[i] = {val(), val(), val(), val()}, v[i] = {val(), val(), val()};
+    for (std::size_t i = 0; i < n; ++i) {
+      q[i] = {val(), val(), val(), val()}, v[i] = {val(), val(), val()};
+      if (trial % 2 == 1)  // random q, v nearly perpendicular to a row of its matrix
+        q[i] = {nd(gp), nd(gp), nd(gp), nd(gp)}, v[i] = near_perpendicular(q[i], int(i % 3), gp);
+    }
     if (trial % 3 == 0) q[std::size_t(trial) % n].y = std::numeric_limits<float>::infinity();
     if (trial % 4 == 0) v[std::size_t(trial * 7) % n].z = std::numeric_limits<float>::quiet_NaN();
     if (trial % 5 == 0) q[std::size_t(trial * 3) % n] = qc::Quat<float>{0, 0, 0, 0};
@@ -258,8 +280,39 @@ long nxn_disagreements(const std::function<void(std::vector<qc::Vec3<float>>&)>&
 }
 
 TEST(BatchKernels, nxn_kernel_equals_rotate_bitwise) {
-  if (!qc::detail::cpu_has_avx512()) std::printf("no AVX-512: the N x N form is the per-element loop here\n");
   EXPECT_EQ(nxn_disagreements(), 0);
+  // The kernel is what ran (where the CPU has AVX-512).
+  std::mt19937 g(43);
+  std::normal_distribution<float> nd;
+  std::vector<qc::Quat<float>> q(20);
+  std::vector<qc::Vec3<float>> v(20), out(20);
+  for (std::size_t i = 0; i < 20; ++i) q[i] = {nd(g), nd(g), nd(g), nd(g)}, v[i] = {nd(g), nd(g), nd(g)};
+  if (qc::detail::cpu_has_avx512())
+    EXPECT_EQ(qc::detail::rotate_nxn_f8(q.data(), v.data(), out.data(), 20), 16u);
+  else
+    std::printf("no AVX-512: the N x N form is the per-element loop here\n");
+}
+
+// The 1 x N kernels (AoS and SoA) on the same nearly perpendicular vectors:
+// bitwise the scalar loop.
+TEST(BatchKernels, open_lanes_rounded_normwise_as_the_scalar_loop) {
+  std::mt19937 g(47);
+  std::normal_distribution<float> nd;
+  long bad = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const qc::Quat<float> q{nd(g), nd(g), nd(g), nd(g)};
+    std::vector<qc::Vec3<float>> v(24), aos(24);
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = near_perpendicular(q, int(i % 3), g);
+    qc::rotate_batch(q, std::span<const qc::Vec3<float>>(v), std::span<qc::Vec3<float>>(aos));
+    std::vector<qc::Vec3<float>> soa;
+    Soa::run(q, v, soa);
+    const qc::detail::RotationW<float> r(q);
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const auto e = r.apply(v[i].x, v[i].y, v[i].z);
+      bad += !same_bits(aos[i], e) + !same_bits(soa[i], e);
+    }
+  }
+  EXPECT_EQ(bad, 0);
 }
 
 TEST(BatchKernels, nxn_comparison_negative_control) {

@@ -303,7 +303,7 @@ struct EulerKernelWorst {
   LD worst = 0, worst_off = 0;
   long declined = 0, differ = 0;
 };
-EulerKernelWorst euler_kernel_worst(const std::function<void(qc::Quat<float>&)>& edit = {}) {
+EulerKernelWorst euler_kernel_worst(const std::function<void(qc::Quat<float>&, qc::Mat3<float>&)>& edit = {}) {
   std::mt19937 g(37);
   std::uniform_real_distribution<float> turn(-3.1415926f, 3.1415926f), small(-1e-3f, 1e-3f), big(-3e6f, 3e6f);
   EulerKernelWorst w;
@@ -323,12 +323,12 @@ EulerKernelWorst euler_kernel_worst(const std::function<void(qc::Quat<float>&)>&
     qc::Mat3<float> m;
     w.declined += !(qc::detail::from_euler_avx2(a, o, q) && qc::detail::euler_to_matrix_avx2(a, o, m));
     qc::Quat<float> on = qc::from_euler(a, o);
-    const qc::Mat3<float> m_on = qc::euler_to_matrix(a, o);
+    qc::Mat3<float> m_on = qc::euler_to_matrix(a, o);
     qc::detail::fma_kernels_switch() = false;
     const qc::Quat<float> off = qc::from_euler(a, o);
     const qc::Mat3<float> m_off = qc::euler_to_matrix(a, o);
     qc::detail::fma_kernels_switch() = true;
-    if (edit) edit(on);
+    if (edit) edit(on, m_on);
     const ML e = expected_matrix(a, o);
     const QL eq = quat_of_matrix_l(e);
     w.worst = std::max({w.worst, qerr_sf(on, eq), merr(m_on, e)});
@@ -353,14 +353,19 @@ TEST(EulerKernels, RoundOnceFromAValueWithin2ToThe48) {
 
 TEST(EulerKernels, NegativeControl) {
   if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";
-  int n = 0;  // one quaternion in 1000: its largest component 2 ulps off
-  const auto w = euler_kernel_worst([&n](qc::Quat<float>& q) {
-    if (++n % 1000 != 0) return;
-    float* c = &q.x;
-    int k = 0;
-    for (int i = 1; i < 4; ++i)
-      if (std::fabs(c[i]) > std::fabs(c[k])) k = i;
-    c[k] = std::nextafter(std::nextafter(c[k], 2.0f), 2.0f);
-  });
-  EXPECT_GT(w.worst, 0.25L + 0x1p-20L);
+  // One result in 1000: the largest component of the quaternion, or of the
+  // matrix's first column, 2 ulps off (each alone must be caught).
+  for (const bool matrix : {false, true}) {
+    int n = 0;
+    const auto w = euler_kernel_worst([&n, matrix](qc::Quat<float>& q, qc::Mat3<float>& m) {
+      if (++n % 1000 != 0) return;
+      float* c[4] = {&q.x, &q.y, &q.z, &q.w};
+      if (matrix) c[0] = &m(0, 0), c[1] = &m(1, 0), c[2] = &m(2, 0), c[3] = &m(0, 0);
+      int k = 0;
+      for (int i = 1; i < 4; ++i)
+        if (std::fabs(*c[i]) > std::fabs(*c[k])) k = i;
+      *c[k] = std::nextafter(std::nextafter(*c[k], 2.0f), 2.0f);
+    });
+    EXPECT_GT(w.worst, 0.25L + 0x1p-20L) << (matrix ? "matrix" : "quaternion");
+  }
 }

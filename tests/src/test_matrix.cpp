@@ -189,8 +189,9 @@ KernelCount matrix_kernel_disagreements(
   qct::HardValues<float> val(5);
 
   auto same = [](const float* a, const float* b, int n) {
-    if (std::isnan(a[0]) && std::isnan(b[0])) return true;
-    return std::memcmp(a, b, sizeof(float) * std::size_t(n)) == 0;
+    bool all_nan = true;  // the NaN contract: every component NaN, both ways
+    for (int k = 0; k < n; ++k) all_nan &= std::isnan(a[k]) && std::isnan(b[k]);
+    return all_nan || std::memcmp(a, b, sizeof(float) * std::size_t(n)) == 0;
   };
   KernelCount c;
   for (int i = 0; i < 200000; ++i) {
