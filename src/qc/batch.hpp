@@ -200,21 +200,19 @@ __attribute__((target("avx512f"))) inline __m512d fma8(__m512d a, __m512d b, __m
 __attribute__((target("avx512f"))) inline __m512d fms8(__m512d a, __m512d b, __m512d c) {
   return _mm512_maskz_fmsub_pd(0xFF, a, b, c);
 }
-// Elements (fx, fy, fz) rotated into (ox, oy, oz); returns the open lanes.
-__attribute__((target("avx512f,avx2"), always_inline)) inline int rotate8_avx512(const RotationW<float>& r, __m256 fx,
-                                                                                  __m256 fy, __m256 fz, __m256& ox,
-                                                                                  __m256& oy, __m256& oz) {
-  const __m512d m00 = _mm512_set1_pd(r.m00), m01 = _mm512_set1_pd(r.m01), m02 = _mm512_set1_pd(r.m02),
-                m10 = _mm512_set1_pd(r.m10), m11 = _mm512_set1_pd(r.m11), m12 = _mm512_set1_pd(r.m12),
-                m20 = _mm512_set1_pd(r.m20), m21 = _mm512_set1_pd(r.m21), m22 = _mm512_set1_pd(r.m22);
-  const __m512d k = _mm512_set1_pd(RotationW<float>::err_per_l1);
-  const __m512d s =
-      cvt8_pd(_mm256_add_ps(_mm256_add_ps(_mm256_sub_ps(fx, fx), _mm256_sub_ps(fy, fy)), _mm256_sub_ps(fz, fz)));
+// (fx, fy, fz) times the matrix m (row-major) with RotationW::apply's sums,
+// plus `add` (its finiteness term); ox, oy, oz the roundings of t - e with
+// e = err_per_l1 |v|_1 (returned too); returns the lanes where t + e rounds
+// otherwise (Ziv's test: open).
+__attribute__((target("avx512f,avx2"), always_inline)) inline int apply8_avx512(const __m512d (&m)[9], __m256 fx,
+                                                                                 __m256 fy, __m256 fz, __m512d add,
+                                                                                 __m256& ox, __m256& oy, __m256& oz,
+                                                                                 __m512d& e) {
   const __m512d x = cvt8_pd(fx), y = cvt8_pd(fy), z = cvt8_pd(fz);
-  const __m512d tx = add8(add8(add8(mul8(m00, x), mul8(m01, y)), mul8(m02, z)), s);
-  const __m512d ty = add8(add8(add8(mul8(m10, x), mul8(m11, y)), mul8(m12, z)), s);
-  const __m512d tz = add8(add8(add8(mul8(m20, x), mul8(m21, y)), mul8(m22, z)), s);
-  const __m512d e = mul8(k, add8(add8(_mm512_abs_pd(x), _mm512_abs_pd(y)), _mm512_abs_pd(z)));
+  const __m512d tx = add8(add8(add8(mul8(m[0], x), mul8(m[1], y)), mul8(m[2], z)), add);
+  const __m512d ty = add8(add8(add8(mul8(m[3], x), mul8(m[4], y)), mul8(m[5], z)), add);
+  const __m512d tz = add8(add8(add8(mul8(m[6], x), mul8(m[7], y)), mul8(m[8], z)), add);
+  e = mul8(_mm512_set1_pd(RotationW<float>::err_per_l1), add8(add8(_mm512_abs_pd(x), _mm512_abs_pd(y)), _mm512_abs_pd(z)));
   ox = cvt8_ps(sub8(tx, e)), oy = cvt8_ps(sub8(ty, e)), oz = cvt8_ps(sub8(tz, e));
   // Bitwise lane compare of the two roundings (no lambda: it would not
   // inherit the target attribute).
@@ -224,6 +222,18 @@ __attribute__((target("avx512f,avx2"), always_inline)) inline int rotate8_avx512
                                                         _mm256_cmpeq_epi32(_mm256_castps_si256(oy), uy)),
                                        _mm256_cmpeq_epi32(_mm256_castps_si256(oz), uz));
   return ~_mm256_movemask_ps(_mm256_castsi256_ps(all)) & 0xFF;
+}
+// Elements (fx, fy, fz) rotated by r into (ox, oy, oz); returns the open lanes.
+__attribute__((target("avx512f,avx2"), always_inline)) inline int rotate8_avx512(const RotationW<float>& r, __m256 fx,
+                                                                                  __m256 fy, __m256 fz, __m256& ox,
+                                                                                  __m256& oy, __m256& oz) {
+  const __m512d m[9] = {_mm512_set1_pd(r.m00), _mm512_set1_pd(r.m01), _mm512_set1_pd(r.m02),
+                        _mm512_set1_pd(r.m10), _mm512_set1_pd(r.m11), _mm512_set1_pd(r.m12),
+                        _mm512_set1_pd(r.m20), _mm512_set1_pd(r.m21), _mm512_set1_pd(r.m22)};
+  const __m512d s =
+      cvt8_pd(_mm256_add_ps(_mm256_add_ps(_mm256_sub_ps(fx, fx), _mm256_sub_ps(fy, fy)), _mm256_sub_ps(fz, fz)));
+  __m512d e;
+  return apply8_avx512(m, fx, fy, fz, s, ox, oy, oz, e);
 }
 __attribute__((target("avx512f,avx2"))) inline void rotate_soa_avx512(const RotationW<float>& r,
                                                                       Vec3SoaConst<float> v, Vec3Soa<float> out,
@@ -252,32 +262,41 @@ __attribute__((target("avx512f"))) inline __m512 join8(__m256 lo, __m256 hi) {
   return _mm512_castpd_ps(
       _mm512_maskz_insertf64x4(0xFF, _mm512_castpd256_pd512(_mm256_castps_pd(lo)), _mm256_castps_pd(hi), 1));
 }
-// AoS, eight Vec3<float> (24 floats: a 64- and a 32-byte load) at a time:
-// each component gathered by one two-source permute (vpermt2ps) and the
-// results interleaved back by two. n a multiple of 8; out may be v.
+// Eight Vec3<float> (24 floats: a 64- and a 32-byte load) as x, y, z lanes,
+// each component gathered by one two-source permute (vpermt2ps: component c
+// of element i is float 3i + c; indices >= 16 pick the second source), and
+// back, interleaved by two.
+__attribute__((target("avx512f,avx2"), always_inline)) inline void load_aos8(const float* in, __m256& fx, __m256& fy,
+                                                                             __m256& fz) {
+  const __m512i gx = _mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m512i gy = _mm512_setr_epi32(1, 4, 7, 10, 13, 16, 19, 22, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m512i gz = _mm512_setr_epi32(2, 5, 8, 11, 14, 17, 20, 23, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m512 a = _mm512_loadu_ps(in);
+  const __m256 b8 = _mm256_loadu_ps(in + 16);
+  const __m512 b = join8(b8, b8);
+  fx = lo8(_mm512_permutex2var_ps(a, gx, b)), fy = lo8(_mm512_permutex2var_ps(a, gy, b)),
+  fz = lo8(_mm512_permutex2var_ps(a, gz, b));
+}
+__attribute__((target("avx512f,avx2"), always_inline)) inline void store_aos8(float* o, __m256 ox, __m256 oy,
+                                                                              __m256 oz) {
+  // Float k of the output is x_i (lane i of xy), y_i (lane 8 + i of xy) or
+  // z_i (lane i of the second source, index 16 + i), i = k / 3.
+  const __m512i s0 = _mm512_setr_epi32(0, 8, 16, 1, 9, 17, 2, 10, 18, 3, 11, 19, 4, 12, 20, 5);
+  const __m512i s1 = _mm512_setr_epi32(13, 21, 6, 14, 22, 7, 15, 23, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m512 xy = join8(ox, oy), zz = join8(oz, oz);
+  _mm512_storeu_ps(o, _mm512_permutex2var_ps(xy, s0, zz));
+  _mm256_storeu_ps(o + 16, lo8(_mm512_permutex2var_ps(xy, s1, zz)));
+}
+// AoS, eight Vec3<float> at a time. n a multiple of 8; out may be v.
 __attribute__((target("avx512f,avx2"))) inline void rotate_aos_avx512(const RotationW<float>& r, const Vec3<float>* v,
                                                                       Vec3<float>* out, std::size_t n) {
   const float* in = reinterpret_cast<const float*>(v);  // (not &v[0].x: v may be null for n = 0)
   float* o = reinterpret_cast<float*>(out);
-  // Component c of element i is float 3i + c; indices >= 16 pick the second source.
-  const __m512i gx = _mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 0, 0, 0, 0, 0, 0, 0, 0);
-  const __m512i gy = _mm512_setr_epi32(1, 4, 7, 10, 13, 16, 19, 22, 0, 0, 0, 0, 0, 0, 0, 0);
-  const __m512i gz = _mm512_setr_epi32(2, 5, 8, 11, 14, 17, 20, 23, 0, 0, 0, 0, 0, 0, 0, 0);
-  // Back: float k of the output is x_i (lane i of xy), y_i (lane 8 + i of xy)
-  // or z_i (lane i of the second source, index 16 + i), i = k / 3.
-  const __m512i s0 = _mm512_setr_epi32(0, 8, 16, 1, 9, 17, 2, 10, 18, 3, 11, 19, 4, 12, 20, 5);
-  const __m512i s1 = _mm512_setr_epi32(13, 21, 6, 14, 22, 7, 15, 23, 0, 0, 0, 0, 0, 0, 0, 0);
   for (std::size_t i = 0; i < n; i += 8) {
-    const __m512 a = _mm512_loadu_ps(in + 3 * i);
-    const __m256 b8 = _mm256_loadu_ps(in + 3 * i + 16);
-    const __m512 b = join8(b8, b8);
-    const __m256 fx = lo8(_mm512_permutex2var_ps(a, gx, b)), fy = lo8(_mm512_permutex2var_ps(a, gy, b)),
-                 fz = lo8(_mm512_permutex2var_ps(a, gz, b));
-    __m256 ox, oy, oz;
+    __m256 fx, fy, fz, ox, oy, oz;
+    load_aos8(in + 3 * i, fx, fy, fz);
     const int open = rotate8_avx512(r, fx, fy, fz, ox, oy, oz);
-    const __m512 xy = join8(ox, oy), zz = join8(oz, oz);
-    _mm512_storeu_ps(o + 3 * i, _mm512_permutex2var_ps(xy, s0, zz));
-    _mm256_storeu_ps(o + 3 * i + 16, lo8(_mm512_permutex2var_ps(xy, s1, zz)));
+    store_aos8(o + 3 * i, ox, oy, oz);
     if (open != 0) [[unlikely]] {
       float xs[8], ys[8], zs[8];
       _mm256_storeu_ps(xs, fx), _mm256_storeu_ps(ys, fy), _mm256_storeu_ps(zs, fz);
@@ -299,11 +318,7 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_avx512(const Quat
   float* o = reinterpret_cast<float*>(out);
   const __m512i gx = _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 0, 0, 0, 0, 0, 0, 0, 0);
   const __m512i one = _mm512_set1_epi32(1);
-  const __m512i vx = _mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 0, 0, 0, 0, 0, 0, 0, 0);
-  const __m512i s0 = _mm512_setr_epi32(0, 8, 16, 1, 9, 17, 2, 10, 18, 3, 11, 19, 4, 12, 20, 5);
-  const __m512i s1 = _mm512_setr_epi32(13, 21, 6, 14, 22, 7, 15, 23, 0, 0, 0, 0, 0, 0, 0, 0);
-  const __m512d k = _mm512_set1_pd(RotationW<float>::err_per_l1), c1 = _mm512_set1_pd(1.0), c2 = _mm512_set1_pd(2.0),
-                inf = _mm512_set1_pd(__builtin_inf());
+  const __m512d c1 = _mm512_set1_pd(1.0), c2 = _mm512_set1_pd(2.0), inf = _mm512_set1_pd(__builtin_inf());
   for (std::size_t i = 0; i < n; i += 8) {
     const __m512 qa = _mm512_loadu_ps(qf + 4 * i), qb = _mm512_loadu_ps(qf + 4 * i + 16);
     const __m256 fqx = lo8(_mm512_permutex2var_ps(qa, gx, qb)),
@@ -321,34 +336,19 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_avx512(const Quat
     // overflow double): qc::rotate does that lane.
     const int bad_q = _mm512_cmp_pd_mask(n2, inf, _CMP_NLT_UQ);
     const __m512d sc = _mm512_maskz_div_pd(_mm512_cmp_pd_mask(n2, _mm512_setzero_pd(), _CMP_NEQ_UQ), c2, n2);
-    const __m512d m00 = sub8(c1, mul8(sc, yy_zz)), m01 = mul8(sc, fms8(X, Y, zw)), m02 = mul8(sc, fma8(X, Z, yw)),
-                  m10 = mul8(sc, fma8(X, Y, zw)), m11 = sub8(c1, mul8(sc, xx_zz)), m12 = mul8(sc, fms8(Y, Z, xw)),
-                  m20 = mul8(sc, fms8(X, Z, yw)), m21 = mul8(sc, fma8(Y, Z, xw)), m22 = sub8(c1, mul8(sc, xx_yy));
-    const __m512 a = _mm512_loadu_ps(in + 3 * i);
-    const __m256 b8 = _mm256_loadu_ps(in + 3 * i + 16);
-    const __m512 b = join8(b8, b8);
-    const __m256 fx = lo8(_mm512_permutex2var_ps(a, vx, b)), fy = lo8(_mm512_permutex2var_ps(a, _mm512_add_epi32(vx, one), b)),
-                 fz = lo8(_mm512_permutex2var_ps(a, _mm512_add_epi32(vx, _mm512_add_epi32(one, one)), b));
-    const __m512d x = cvt8_pd(fx), y = cvt8_pd(fy), z = cvt8_pd(fz);
-    // RotationW::apply's sums; its finiteness term is +0 for a finite v (which
-    // turns -0 into +0, hence the + 0), and a v with NaN or Inf (e is then NaN
-    // or Inf) goes to qc::rotate.
-    const __m512d zero = _mm512_setzero_pd();
-    const __m512d tx = add8(add8(add8(mul8(m00, x), mul8(m01, y)), mul8(m02, z)), zero);
-    const __m512d ty = add8(add8(add8(mul8(m10, x), mul8(m11, y)), mul8(m12, z)), zero);
-    const __m512d tz = add8(add8(add8(mul8(m20, x), mul8(m21, y)), mul8(m22, z)), zero);
-    const __m512d e = mul8(k, add8(add8(_mm512_abs_pd(x), _mm512_abs_pd(y)), _mm512_abs_pd(z)));
+    const __m512d m[9] = {sub8(c1, mul8(sc, yy_zz)), mul8(sc, fms8(X, Y, zw)), mul8(sc, fma8(X, Z, yw)),
+                          mul8(sc, fma8(X, Y, zw)), sub8(c1, mul8(sc, xx_zz)), mul8(sc, fms8(Y, Z, xw)),
+                          mul8(sc, fms8(X, Z, yw)), mul8(sc, fma8(Y, Z, xw)), sub8(c1, mul8(sc, xx_yy))};
+    __m256 fx, fy, fz, ox, oy, oz;
+    load_aos8(in + 3 * i, fx, fy, fz);
+    // RotationW::apply's finiteness term is +0 for a finite v (which turns -0
+    // into +0, hence the + 0), and a v with NaN or Inf (e is then NaN or Inf)
+    // goes to qc::rotate.
+    __m512d e;
+    const int ziv_open = apply8_avx512(m, fx, fy, fz, _mm512_setzero_pd(), ox, oy, oz, e);
     const int bad_v = _mm512_cmp_pd_mask(e, inf, _CMP_NLT_UQ);
-    const __m256 ox = cvt8_ps(sub8(tx, e)), oy = cvt8_ps(sub8(ty, e)), oz = cvt8_ps(sub8(tz, e));
-    const __m256i ux = _mm256_castps_si256(cvt8_ps(add8(tx, e))), uy = _mm256_castps_si256(cvt8_ps(add8(ty, e))),
-                  uz = _mm256_castps_si256(cvt8_ps(add8(tz, e)));
-    const __m256i all = _mm256_and_si256(_mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(ox), ux),
-                                                          _mm256_cmpeq_epi32(_mm256_castps_si256(oy), uy)),
-                                         _mm256_cmpeq_epi32(_mm256_castps_si256(oz), uz));
-    const int open = (~_mm256_movemask_ps(_mm256_castsi256_ps(all)) | bad_q | bad_v) & 0xFF;
-    const __m512 rxy = join8(ox, oy), rzz = join8(oz, oz);
-    _mm512_storeu_ps(o + 3 * i, _mm512_permutex2var_ps(rxy, s0, rzz));
-    _mm256_storeu_ps(o + 3 * i + 16, lo8(_mm512_permutex2var_ps(rxy, s1, rzz)));
+    const int open = (ziv_open | bad_q | bad_v) & 0xFF;
+    store_aos8(o + 3 * i, ox, oy, oz);
     if (open != 0) [[unlikely]] {
       float xs[8], ys[8], zs[8];  // v's lanes: out may be v
       _mm256_storeu_ps(xs, fx), _mm256_storeu_ps(ys, fy), _mm256_storeu_ps(zs, fz);

@@ -141,6 +141,13 @@ __attribute__((target("avx2,fma"))) inline int mul_avx2(const Quat<float>& p, co
   return 1;
 }
 
+// |c|^2 of four double lanes summed x, y, z, w in order (norm2_w's order).
+__attribute__((target("avx2"), always_inline)) inline double norm2_pd(__m256d c) {
+  alignas(32) double sq[4];
+  _mm256_store_pd(sq, _mm256_mul_pd(c, c));
+  return ((sq[0] + sq[1]) + sq[2]) + sq[3];
+}
+
 // normalize (q / |q|) and inverse (q* / |q|^2) of a float quaternion in four
 // double lanes: float squares are exact in double and float inputs can
 // neither overflow nor underflow |q|^2 there (no scaling needed), so each

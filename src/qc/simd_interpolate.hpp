@@ -40,9 +40,7 @@ __attribute__((target("avx2"))) inline bool nlerp_avx2(const Quat<float>& q0, co
   const __m256d b = s_dot < 0 ? _mm256_xor_pd(b1, _mm256_set1_pd(-0.0)) : b1;
   const double s = 1.0 - double(t), u = double(t);
   const __m256d c = _mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(s), a), _mm256_mul_pd(_mm256_set1_pd(u), b));
-  alignas(32) double sq[4];
-  _mm256_store_pd(sq, _mm256_mul_pd(c, c));
-  const double n2 = ((sq[0] + sq[1]) + sq[2]) + sq[3];
+  const double n2 = norm2_pd(c);
   if (!(n2 > 0.0 && n2 < __builtin_inf())) return false;
   const __m256d n = _mm256_set1_pd(__builtin_sqrt(n2));
   const __m256d d = _mm256_mul_pd(_mm256_set1_pd(2 * eps),

@@ -75,19 +75,21 @@ __attribute__((target("avx2"), always_inline)) inline bool ziv3_avx2(__m256d r, 
   v = _mm256_cvtpd_ps(_mm256_sub_pd(r, err));
   return (_mm_movemask_ps(same_bits_ps(v, _mm256_cvtpd_ps(_mm256_add_pd(r, err)))) & 7) == 7;
 }
+__attribute__((target("avx2"), always_inline)) inline bool ziv3_avx2(__m256d r, __m256d err, Vec3<float>& out) {
+  __m128 v;
+  if (!ziv3_avx2(r, err, v)) return false;
+  float o[4];
+  _mm_storeu_ps(o, v);
+  out = {o[0], o[1], o[2]};
+  return true;
+}
 
 // Column J of to_matrix(q) (q finite), as detail::column<J> rounds it.
 template <int J>
 __attribute__((target("avx2"))) inline bool column_avx2(const Quat<float>& q, Vec3<float>& out) {
   __m256d s;
   const __m256d qd = quat_pd(q, s);
-  __m128 v;
-  if (!ziv3_avx2(column_avx2<J>(qd, s), _mm256_set1_pd(column_err), v)) [[unlikely]]
-    return false;
-  float o[4];
-  _mm_storeu_ps(o, v);
-  out = {o[0], o[1], o[2]};
-  return true;
+  return ziv3_avx2(column_avx2<J>(qd, s), _mm256_set1_pd(column_err), out);
 }
 
 // Columns c_j = (m0j, m1j, m2j, .) to the rows' nine floats of m.
@@ -129,13 +131,7 @@ __attribute__((target("avx2"))) inline bool rotate_avx2(const Quat<float>& q, co
                     _mm256_mul_pd(m2, _mm256_set1_pd(z))),
       _mm256_setzero_pd());
   const double l1 = (__builtin_fabs(x) + __builtin_fabs(y)) + __builtin_fabs(z);
-  __m128 o;
-  if (!ziv3_avx2(r, _mm256_set1_pd(k * l1), o)) [[unlikely]]
-    return false;
-  float f[4];
-  _mm_storeu_ps(f, o);
-  out = {f[0], f[1], f[2]};
-  return true;
+  return ziv3_avx2(r, _mm256_set1_pd(k * l1), out);
 }
 
 // from_matrix(m)'s fast path (m within gap of orthonormal):
@@ -185,10 +181,8 @@ __attribute__((target("avx2"))) inline bool from_matrix_avx2(const Mat3<float>& 
                                                   _mm256_mul_pd(K1, _mm256_permute4x64_pd(c, 0x55))),
                                     _mm256_mul_pd(K2, _mm256_permute4x64_pd(c, 0xAA))),
                       _mm256_mul_pd(K3, _mm256_permute4x64_pd(c, 0xFF)));
-  // normalize_w: |c|^2 summed x, y, z, w in order; 0 -> the identity.
-  alignas(32) double sq[4];
-  _mm256_store_pd(sq, _mm256_mul_pd(c, c));
-  const double n2 = ((sq[0] + sq[1]) + sq[2]) + sq[3];
+  // normalize_w: 0 -> the identity.
+  const double n2 = norm2_pd(c);
   const __m256d u = n2 == 0.0 ? _mm256_setr_pd(0.0, 0.0, 0.0, 1.0) : _mm256_div_pd(c, _mm256_set1_pd(__builtin_sqrt(n2)));
   const __m256d e = _mm256_set1_pd(err);
   const __m128 lo = _mm256_cvtpd_ps(_mm256_sub_pd(u, e));
@@ -275,11 +269,14 @@ __attribute__((target("avx2,fma"))) inline bool rotation_dd(const Quat<double>& 
 // undecided (the caller takes the x87 column). round_column_dd from a formed
 // matrix (to_matrix), column_dd from q alone (forward, up, right): the same
 // values, so they decide every column alike and agree bit for bit.
-__attribute__((target("avx2,fma"))) inline bool round_column_dd(const RotationDD& m, int j, Vec3<double>& out) {
+__attribute__((target("avx2,fma"), always_inline)) inline bool round_column_dd4(__m256d h, __m256d l, Vec3<double>& out) {
   double o[4];
-  if (!round_dd4(_mm256_load_pd(m.hi[j]), _mm256_load_pd(m.lo[j]), _mm256_set1_pd(0x1p-99), 0x7, o)) return false;
+  if (!round_dd4(h, l, _mm256_set1_pd(0x1p-99), 0x7, o)) return false;
   out = {o[0], o[1], o[2]};
   return true;
+}
+__attribute__((target("avx2,fma"))) inline bool round_column_dd(const RotationDD& m, int j, Vec3<double>& out) {
+  return round_column_dd4(_mm256_load_pd(m.hi[j]), _mm256_load_pd(m.lo[j]), out);
 }
 template <int J>
 __attribute__((target("avx2,fma"))) inline bool column_dd(const Quat<double>& q, Vec3<double>& out) {
@@ -288,10 +285,7 @@ __attribute__((target("avx2,fma"))) inline bool column_dd(const Quat<double>& q,
   __m256d qd, h, l;
   std::memcpy(&qd, &q, sizeof qd);
   column_dd4<J>(qd, s, h, l);
-  double o[4];
-  if (!round_dd4(h, l, _mm256_set1_pd(0x1p-99), 0x7, o)) return false;
-  out = {o[0], o[1], o[2]};
-  return true;
+  return round_column_dd4(h, l, out);
 }
 
 #else
