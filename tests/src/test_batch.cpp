@@ -294,8 +294,10 @@ TEST(BatchKernels, nxn_kernel_equals_rotate_bitwise) {
 }
 
 // The 1 x N kernels (AoS and SoA) on the same nearly perpendicular vectors:
-// bitwise the scalar loop.
-TEST(BatchKernels, open_lanes_rounded_normwise_as_the_scalar_loop) {
+// bitwise the scalar loop. With `nudge` the scalar loop's matrix entries are
+// moved by one double ulp each -- what rounding them differently (an FMA)
+// amounts to -- and these inputs must show it (negative control).
+long normwise_disagreements(bool nudge) {
   std::mt19937 g(47);
   std::normal_distribution<float> nd;
   long bad = 0;
@@ -306,13 +308,24 @@ TEST(BatchKernels, open_lanes_rounded_normwise_as_the_scalar_loop) {
     qc::rotate_batch(q, std::span<const qc::Vec3<float>>(v), std::span<qc::Vec3<float>>(aos));
     std::vector<qc::Vec3<float>> soa;
     Soa::run(q, v, soa);
-    const qc::detail::RotationW<float> r(q);
+    qc::detail::RotationW<float> r(q);
+    if (nudge)
+      for (double* m : {&r.m00, &r.m01, &r.m02, &r.m10, &r.m11, &r.m12, &r.m20, &r.m21, &r.m22})
+        *m = std::nextafter(*m, 2.0);
     for (std::size_t i = 0; i < v.size(); ++i) {
       const auto e = r.apply(v[i].x, v[i].y, v[i].z);
       bad += !same_bits(aos[i], e) + !same_bits(soa[i], e);
     }
   }
-  EXPECT_EQ(bad, 0);
+  return bad;
+}
+
+TEST(BatchKernels, open_lanes_rounded_normwise_as_the_scalar_loop) { EXPECT_EQ(normwise_disagreements(false), 0); }
+
+TEST(BatchKernels, normwise_comparison_negative_control) {
+  const long caught = normwise_disagreements(true);
+  std::printf("one-ulp matrix entries: %ld of 144000 comparisons differ\n", caught);
+  EXPECT_GT(caught, 100);
 }
 
 TEST(BatchKernels, nxn_comparison_negative_control) {
