@@ -48,8 +48,14 @@ namespace detail {
 template <class W>
 inline constexpr W fast_orthonormal_gap = std::numeric_limits<W>::digits >= 64 ? W(0x1p-25) : W(0x1p-22);
 
+// K's ten distinct entries and Shepperd's column c of a row-major matrix.
 template <class W>
-inline QuatW<W> from_matrix_w(const std::array<std::array<W, 3>, 3>& m) {
+struct ShepperdW {
+  W kxx, kyy, kzz, kww, kxy, kxz, kyz, kxw, kyw, kzw;
+  QuatW<W> c;
+};
+template <class W>
+inline ShepperdW<W> shepperd_w(const std::array<std::array<W, 3>, 3>& m) {
   const W m00 = m[0][0], m11 = m[1][1], m22 = m[2][2];
   const W tr = m00 + m11 + m22;
   const W kxx = W(1) + m00 - m11 - m22, kyy = W(1) - m00 + m11 - m22, kzz = W(1) - m00 - m11 + m22,
@@ -65,8 +71,14 @@ inline QuatW<W> from_matrix_w(const std::array<std::array<W, 3>, 3>& m) {
   const int x_max = (1 - t_max) & int(m00 >= m11) & int(m00 >= m22);
   const int y_max = (1 - t_max) & (1 - x_max) & int(m11 >= m22);
   const W wt = W(t_max), wx = W(x_max), wy = W(y_max), wz = W(1 - t_max - x_max - y_max);
-  QuatW<W> c{wt * kxw + wx * kxx + wy * kxy + wz * kxz, wt * kyw + wx * kxy + wy * kyy + wz * kyz,
-             wt * kzw + wx * kxz + wy * kyz + wz * kzz, wt * kww + wx * kxw + wy * kyw + wz * kzw};
+  return {kxx, kyy, kzz, kww, kxy, kxz, kyz, kxw, kyw, kzw,
+          QuatW<W>{wt * kxw + wx * kxx + wy * kxy + wz * kxz, wt * kyw + wx * kxy + wy * kyy + wz * kyz,
+                   wt * kzw + wx * kxz + wy * kyz + wz * kzz, wt * kww + wx * kxw + wy * kyw + wz * kzw}};
+}
+
+template <class W>
+inline QuatW<W> from_matrix_w(const std::array<std::array<W, 3>, 3>& m) {
+  auto [kxx, kyy, kzz, kww, kxy, kxz, kyz, kxw, kyw, kzw, c] = shepperd_w(m);
   // Fast path: m within g of orthonormal, g = max |(m^T m - I)_ij| <= g_fast.
   // For det(m) > 0, K's other eigenvalues are then O(g) next to ~4, so the
   // column's direction error (O(g)) shrinks by O(g) per power step: two
@@ -111,6 +123,18 @@ inline QuatW<W> from_matrix_w(const std::array<std::array<W, 3>, 3>& m) {
     prev = delta;
   }
   return c;
+}
+
+// Quaternion of a matrix orthonormal by construction (within d of a rotation
+// R, d a few eps_W: look_rotation's normalised, mutually orthogonal columns),
+// unit, not sign-canonicalised: Shepperd's column normalised, with no power
+// step. K(m) = 4 q q^T + K(m - R), each entry of the second term at most 3 d,
+// and the selected column has |c| = 4 |q_i| >= 2, so c / |c| is within about
+// 3 d (plus its own roundings, a few eps_W) of q -- as close as m's nearest
+// rotation, which the power iteration would converge to, is to R itself.
+template <class W>
+inline QuatW<W> from_orthonormal_w(const std::array<std::array<W, 3>, 3>& m) {
+  return normalize_w(shepperd_w(m).c);
 }
 
 // Absolute error allowance of from_matrix_w's unit result, in eps_W. The

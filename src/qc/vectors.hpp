@@ -105,11 +105,15 @@ inline Quat<T> look_rotation(const Vec3<T>& forward_in, const Vec3<T>& up_in) {
   if (detail::is_zero(r)) [[unlikely]]
     return from_two_vectors(Vec3<T>{T(0), T(0), T(1)}, forward_in);
   const Vec3<W> fw = detail::widen3(f);
-  const W nf = std::sqrt(detail::dot3(fw, fw)), nr = std::sqrt(detail::dot3(r, r));
-  const Vec3<W> fn{fw.x / nf, fw.y / nf, fw.z / nf}, rn{r.x / nr, r.y / nr, r.z / nr};
+  // Reciprocal norms (two divisions, not six): the columns are then unit to
+  // ~2 eps_W, and m orthonormal to a few eps_W -- which is all
+  // from_orthonormal_w needs: ~2^-27 of a float ulp, ~2^-9 of a double's
+  // (eps_W of x87 long double is 2^-63).
+  const W rf = W(1) / std::sqrt(detail::dot3(fw, fw)), rr = W(1) / std::sqrt(detail::dot3(r, r));
+  const Vec3<W> fn{fw.x * rf, fw.y * rf, fw.z * rf}, rn{r.x * rr, r.y * rr, r.z * rr};
   const Vec3<W> un = detail::cross3(fn, rn);
   const std::array<std::array<W, 3>, 3> m{{{rn.x, un.x, fn.x}, {rn.y, un.y, fn.y}, {rn.z, un.z, fn.z}}};
-  return detail::canonical_sign(detail::narrow<T>(detail::from_matrix_w(m)));
+  return detail::canonical_sign(detail::narrow<T>(detail::from_orthonormal_w(m)));
 }
 
 }  // namespace qc

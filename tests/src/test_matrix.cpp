@@ -128,6 +128,46 @@ TYPED_TEST(Matrix, NonOrthonormalInput) {
   }
 }
 
+// from_orthonormal_w (look_rotation's Shepperd column without power steps)
+// on rotation matrices rounded to W, within d ~ eps_W / 2 of orthonormal: the
+// unit result is within 8 eps_W of the quaternion, as from_matrix_w's is.
+// Negative control: the same check on matrices 2^-30 off orthonormal (a
+// symmetric stretch, which keeps the nearest rotation) fails for
+// from_orthonormal_w, which has no power step to remove it, and passes for
+// from_matrix_w.
+TYPED_TEST(Matrix, FromOrthonormalWithinItsPrecondition) {
+  using W = qc::detail::wide_t<TypeParam>;
+  Rng rng;
+  const LD tol = 8 * LD(std::numeric_limits<W>::epsilon());
+  auto err = [](const qc::detail::QuatW<W>& c, const QL& e) {
+    const LD s = LD(c.x) * e.x + LD(c.y) * e.y + LD(c.z) * e.z + LD(c.w) * e.w < 0 ? -1 : 1;
+    return std::max(std::max(std::abs(LD(c.x) - s * e.x), std::abs(LD(c.y) - s * e.y)),
+                    std::max(std::abs(LD(c.z) - s * e.z), std::abs(LD(c.w) - s * e.w)));
+  };
+  auto to_w = [](const ML& m) {
+    std::array<std::array<W, 3>, 3> r;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) r[i][j] = W(m[i][j]);
+    return r;
+  };
+  const LD d = std::ldexp(1.0L, -30);
+  const ML stretch{{{1 + d, d / 2, 0}, {d / 2, 1 - d, d / 3}, {0, d / 3, 1 + d / 4}}};
+  LD worst = 0, worst_stretched = 0, worst_power = 0;
+  for (int n = 0; n < 20000; ++n) {
+    const QL e = rng.quat_l();
+    worst = std::max(worst, err(qc::detail::from_orthonormal_w(to_w(quat_matrix(e))), e));
+    const auto ms = to_w(mmul(quat_matrix(e), stretch));
+    worst_stretched = std::max(worst_stretched, err(qc::detail::from_orthonormal_w(ms), e));
+    worst_power = std::max(worst_power, err(qc::detail::from_matrix_w(ms), e));
+  }
+  EXPECT_LE(worst, tol);
+  EXPECT_GT(worst_stretched, tol);  // the check fails off its precondition
+  EXPECT_LE(worst_power, tol);
+  std::printf("from_orthonormal_w: worst %.3Lg eps_W; 2^-30 off orthonormal %.3Lg eps_W (from_matrix_w %.3Lg)\n",
+              worst / LD(std::numeric_limits<W>::epsilon()), worst_stretched / LD(std::numeric_limits<W>::epsilon()),
+              worst_power / LD(std::numeric_limits<W>::epsilon()));
+}
+
 TYPED_TEST(Matrix, Matrix4Layout) {
   using T = TypeParam;
   Rng rng;
