@@ -81,10 +81,10 @@ __attribute__((target("avx2,fma"))) inline f64x4 select(i64x4 m, f64x4 a, f64x4 
 }
 __attribute__((target("avx2,fma"))) inline f64x4 abs(f64x4 x) { return from_bits(bits(x) & ~sign_bit); }
 __attribute__((target("avx2,fma"))) inline void store(f64x4 v, double (&a)[4]) { std::memcpy(a, &v, sizeof v); }
-// Bit i of the result: lane i of the mask is set.
-__attribute__((target("avx2,fma"))) inline int lanes(i64x4 m) {
-  return int(m[0] & 1) | int(m[1] & 2) | int(m[2] & 4) | int(m[3] & 8);
-}
+// Bit i of the result: lane i of the mask is set (its sign bit: one
+// vmovmskpd, where reading the lanes one by one took a third of from_euler's
+// kernel).
+__attribute__((target("avx2,fma"))) inline int lanes(i64x4 m) { return _mm256_movemask_pd(__m256d(m)); }
 
 // sin x and cos x; returns the lanes whose error analysis holds.
 // Reduction x = n pi/2 + r: for |x| <= 2^19, |n| < 2^19, so n pio2_1 is exact
