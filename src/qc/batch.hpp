@@ -200,19 +200,12 @@ __attribute__((target("avx512f"))) inline __m512d fma8(__m512d a, __m512d b, __m
 __attribute__((target("avx512f"))) inline __m512d fms8(__m512d a, __m512d b, __m512d c) {
   return _mm512_maskz_fmsub_pd(0xFF, a, b, c);
 }
-// (fx, fy, fz) times the matrix m (row-major) with RotationW::apply's sums,
-// plus `add` (its finiteness term); ox, oy, oz the roundings of t - e with
-// e = err_per_l1 |v|_1 (returned too); returns the lanes where t + e rounds
-// otherwise (Ziv's test: open).
-__attribute__((target("avx512f,avx2"), always_inline)) inline int apply8_avx512(const __m512d (&m)[9], __m256 fx,
-                                                                                 __m256 fy, __m256 fz, __m512d add,
-                                                                                 __m256& ox, __m256& oy, __m256& oz,
-                                                                                 __m512d& e) {
-  const __m512d x = cvt8_pd(fx), y = cvt8_pd(fy), z = cvt8_pd(fz);
-  const __m512d tx = add8(add8(add8(mul8(m[0], x), mul8(m[1], y)), mul8(m[2], z)), add);
-  const __m512d ty = add8(add8(add8(mul8(m[3], x), mul8(m[4], y)), mul8(m[5], z)), add);
-  const __m512d tz = add8(add8(add8(mul8(m[6], x), mul8(m[7], y)), mul8(m[8], z)), add);
-  e = mul8(_mm512_set1_pd(RotationW<float>::err_per_l1), add8(add8(_mm512_abs_pd(x), _mm512_abs_pd(y)), _mm512_abs_pd(z)));
+// Ziv's test on eight lanes of (tx, ty, tz), each within e of the exact
+// value: ox, oy, oz the roundings of t - e; returns the lanes where t + e
+// rounds otherwise (open).
+__attribute__((target("avx512f,avx2"), always_inline)) inline int ziv8_avx512(__m512d tx, __m512d ty, __m512d tz,
+                                                                               __m512d e, __m256& ox, __m256& oy,
+                                                                               __m256& oz) {
   ox = cvt8_ps(sub8(tx, e)), oy = cvt8_ps(sub8(ty, e)), oz = cvt8_ps(sub8(tz, e));
   // Bitwise lane compare of the two roundings (no lambda: it would not
   // inherit the target attribute).
@@ -222,6 +215,24 @@ __attribute__((target("avx512f,avx2"), always_inline)) inline int apply8_avx512(
                                                         _mm256_cmpeq_epi32(_mm256_castps_si256(oy), uy)),
                                        _mm256_cmpeq_epi32(_mm256_castps_si256(oz), uz));
   return ~_mm256_movemask_ps(_mm256_castsi256_ps(all)) & 0xFF;
+}
+// |x| + |y| + |z| in RotationW::apply's order.
+__attribute__((target("avx512f,avx2"), always_inline)) inline __m512d l1_8(__m512d x, __m512d y, __m512d z) {
+  return add8(add8(_mm512_abs_pd(x), _mm512_abs_pd(y)), _mm512_abs_pd(z));
+}
+// (fx, fy, fz) times the matrix m (row-major) with RotationW::apply's sums,
+// plus `add` (its finiteness term), and Ziv's test with its bound e =
+// err_per_l1 |v|_1 (returned too).
+__attribute__((target("avx512f,avx2"), always_inline)) inline int apply8_avx512(const __m512d (&m)[9], __m256 fx,
+                                                                                 __m256 fy, __m256 fz, __m512d add,
+                                                                                 __m256& ox, __m256& oy, __m256& oz,
+                                                                                 __m512d& e) {
+  const __m512d x = cvt8_pd(fx), y = cvt8_pd(fy), z = cvt8_pd(fz);
+  const __m512d tx = add8(add8(add8(mul8(m[0], x), mul8(m[1], y)), mul8(m[2], z)), add);
+  const __m512d ty = add8(add8(add8(mul8(m[3], x), mul8(m[4], y)), mul8(m[5], z)), add);
+  const __m512d tz = add8(add8(add8(mul8(m[6], x), mul8(m[7], y)), mul8(m[8], z)), add);
+  e = mul8(_mm512_set1_pd(RotationW<float>::err_per_l1), l1_8(x, y, z));
+  return ziv8_avx512(tx, ty, tz, e, ox, oy, oz);
 }
 // Elements (fx, fy, fz) rotated by r into (ox, oy, oz); returns the open lanes.
 __attribute__((target("avx512f,avx2"), always_inline)) inline int rotate8_avx512(const RotationW<float>& r, __m256 fx,
@@ -304,21 +315,39 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_aos_avx512(const Rota
     }
   }
 }
-// rotate(q[i], v[i]) for eight elements at a time: each lane forms its own
-// RotationW<float> matrix (to_matrix_w's products, sums and quotient in the
-// order, rounding alike) and applies it as rotate8_avx512 does, so decided
-// lanes are RotationW::apply's results bit for bit. A lane with a NaN or Inf
-// input, or which Ziv's test leaves open, is done by qc::rotate. n a
-// multiple of 8; out may be v.
+// rotate(q[i], v[i]) for eight elements at a time, bitwise qc::rotate's
+// results in any build. Each lane evaluates
+//   R v = v + (2/n) S,  S_x = -D_xx x + P_xy y + P_xz z  (and y, z alike),
+// n = |q|^2, D_xx = Y^2 + Z^2, P_xy = XY - ZW, ... (the matrix of
+// qc/rotate.hpp as I - (2/n) D + (2/n) P, applied to v before the scaling):
+// 29 multiplies and FMAs per lane instead of the 35 of forming RotationW's
+// matrix and applying it, the bottleneck (the N x N form cannot share a
+// matrix between elements). Error, u = 2^-53: products of floats and D, P
+// are exact or rounded once (each |P| <= n/2, D <= n); S carries at most
+// gamma_4 n |v|_1, 2/n's computed value 4u relative, so the final
+// fma(2/n, S, v) is within 2 (4u + 4u) |v|_1 + u |v|_1 = 17u |v|_1 of the
+// exact rotation (|R v| <= |v|_1). Ziv's test then uses E = 3 err_per_l1
+// |v|_1 = 96u |v|_1, not the 17u that would suffice: RotationW::apply's value
+// r_s is within 21u |v|_1 (rotate.hpp), so this kernel's r_k is within 38u of
+// it, and [r_s - e_s, r_s + e_s] (e_s = 32u |v|_1, plus both endpoint
+// roundings, ~2u) lies inside [r_k - E, r_k + E]: a lane decided here is
+// decided by RotationW::apply too, with the same (correctly rounded) floats,
+// whatever either's roundings (FMA contraction included). The cost is
+// ~2^-21 of the lanes more left open. A lane with a NaN or Inf input, or
+// which the test leaves open, is done by qc::rotate (counted in *open_lanes
+// if given: the tests check the kernel decides). n a multiple of 8; out may
+// be v.
 __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_avx512(const Quat<float>* q, const Vec3<float>* v,
-                                                                      Vec3<float>* out, std::size_t n) {
+                                                                      Vec3<float>* out, std::size_t n,
+                                                                      std::size_t* open_lanes = nullptr) {
   static_assert(sizeof(Quat<float>) == 4 * sizeof(float), "Quat<float> must be four packed floats");
   const float* qf = reinterpret_cast<const float*>(q);
   const float* in = reinterpret_cast<const float*>(v);  // (not &v[0].x: v may be null for n = 0)
   float* o = reinterpret_cast<float*>(out);
   const __m512i gx = _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 0, 0, 0, 0, 0, 0, 0, 0);
   const __m512i one = _mm512_set1_epi32(1);
-  const __m512d c1 = _mm512_set1_pd(1.0), c2 = _mm512_set1_pd(2.0), inf = _mm512_set1_pd(__builtin_inf());
+  const __m512d c2 = _mm512_set1_pd(2.0), inf = _mm512_set1_pd(__builtin_inf()), zero = _mm512_setzero_pd();
+  const __m512d k = _mm512_set1_pd(3 * RotationW<float>::err_per_l1);
   for (std::size_t i = 0; i < n; i += 8) {
     const __m512 qa = _mm512_loadu_ps(qf + 4 * i), qb = _mm512_loadu_ps(qf + 4 * i + 16);
     const __m256 fqx = lo8(_mm512_permutex2var_ps(qa, gx, qb)),
@@ -326,30 +355,33 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_avx512(const Quat
                  fqz = lo8(_mm512_permutex2var_ps(qa, _mm512_add_epi32(gx, _mm512_add_epi32(one, one)), qb)),
                  fqw = lo8(_mm512_permutex2var_ps(qa, _mm512_add_epi32(gx, _mm512_set1_epi32(3)), qb));
     const __m512d X = cvt8_pd(fqx), Y = cvt8_pd(fqy), Z = cvt8_pd(fqz), W = cvt8_pd(fqw);
-    // Products of floats are exact in double, so a sum with one of them
-    // rounds as the fused a * b + c does: fma8 below gives to_matrix_w's
-    // sums bit for bit in fewer operations.
     const __m512d yy = mul8(Y, Y), zz = mul8(Z, Z), xw = mul8(X, W), yw = mul8(Y, W), zw = mul8(Z, W);
-    const __m512d xx_yy = fma8(X, X, yy), xx_zz = fma8(X, X, zz), yy_zz = fma8(Y, Y, zz);
-    const __m512d n2 = fma8(W, W, fma8(Z, Z, xx_yy));  // ((xx + yy) + zz) + ww
+    const __m512d dxx = fma8(Y, Y, zz), dyy = fma8(X, X, zz), dzz = fma8(X, X, yy);
+    const __m512d n2 = fma8(W, W, fma8(Z, Z, dzz));
     // A quaternion with NaN or Inf has n2 NaN or Inf (float squares cannot
-    // overflow double): qc::rotate does that lane.
+    // overflow double): qc::rotate does that lane; so for q = 0 (s = 0 here,
+    // v returned, as the scalar path's identity matrix gives).
     const int bad_q = _mm512_cmp_pd_mask(n2, inf, _CMP_NLT_UQ);
-    const __m512d sc = _mm512_maskz_div_pd(_mm512_cmp_pd_mask(n2, _mm512_setzero_pd(), _CMP_NEQ_UQ), c2, n2);
-    const __m512d m[9] = {sub8(c1, mul8(sc, yy_zz)), mul8(sc, fms8(X, Y, zw)), mul8(sc, fma8(X, Z, yw)),
-                          mul8(sc, fma8(X, Y, zw)), sub8(c1, mul8(sc, xx_zz)), mul8(sc, fms8(Y, Z, xw)),
-                          mul8(sc, fms8(X, Z, yw)), mul8(sc, fma8(Y, Z, xw)), sub8(c1, mul8(sc, xx_yy))};
+    const __m512d s = _mm512_maskz_div_pd(_mm512_cmp_pd_mask(n2, zero, _CMP_NEQ_UQ), c2, n2);
+    const __m512d pxy = fms8(X, Y, zw), pxz = fma8(X, Z, yw), pyx = fma8(X, Y, zw), pyz = fms8(Y, Z, xw),
+                  pzx = fms8(X, Z, yw), pzy = fma8(Y, Z, xw);
     __m256 fx, fy, fz, ox, oy, oz;
     load_aos8(in + 3 * i, fx, fy, fz);
-    // RotationW::apply's finiteness term is +0 for a finite v (which turns -0
-    // into +0, hence the + 0), and a v with NaN or Inf (e is then NaN or Inf)
-    // goes to qc::rotate.
-    __m512d e;
-    const int ziv_open = apply8_avx512(m, fx, fy, fz, _mm512_setzero_pd(), ox, oy, oz, e);
+    const __m512d x = cvt8_pd(fx), y = cvt8_pd(fy), z = cvt8_pd(fz);
+    const __m512d sx = fma8(pxz, z, fms8(pxy, y, mul8(dxx, x)));
+    const __m512d sy = fma8(pyz, z, fms8(pyx, x, mul8(dyy, y)));
+    const __m512d sz = fma8(pzy, y, fms8(pzx, x, mul8(dzz, z)));
+    // + 0 as RotationW::apply's finiteness term for a finite v (which turns
+    // -0 into +0); a v with NaN or Inf (E is then NaN or Inf) goes to
+    // qc::rotate.
+    const __m512d tx = add8(fma8(s, sx, x), zero), ty = add8(fma8(s, sy, y), zero), tz = add8(fma8(s, sz, z), zero);
+    const __m512d e = mul8(k, l1_8(x, y, z));
+    const int ziv_open = ziv8_avx512(tx, ty, tz, e, ox, oy, oz);
     const int bad_v = _mm512_cmp_pd_mask(e, inf, _CMP_NLT_UQ);
     const int open = (ziv_open | bad_q | bad_v) & 0xFF;
     store_aos8(o + 3 * i, ox, oy, oz);
     if (open != 0) [[unlikely]] {
+      if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
       float xs[8], ys[8], zs[8];  // v's lanes: out may be v
       _mm256_storeu_ps(xs, fx), _mm256_storeu_ps(ys, fy), _mm256_storeu_ps(zs, fz);
       settle_lanes_nxn(q + i, xs, ys, zs, open, out + i);
@@ -367,7 +399,8 @@ inline void rotate_aos_avx(const RotationW<float>&, const Vec3<float>*, Vec3<flo
 inline bool cpu_has_avx() { return false; }
 inline void rotate_soa_avx512(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t) {}
 inline void rotate_aos_avx512(const RotationW<float>&, const Vec3<float>*, Vec3<float>*, std::size_t) {}
-inline void rotate_nxn_avx512(const Quat<float>*, const Vec3<float>*, Vec3<float>*, std::size_t) {}
+inline void rotate_nxn_avx512(const Quat<float>*, const Vec3<float>*, Vec3<float>*, std::size_t,
+                              std::size_t* = nullptr) {}
 inline bool cpu_has_avx512() { return false; }
 #endif
 

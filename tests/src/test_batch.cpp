@@ -293,6 +293,78 @@ TEST(BatchKernels, nxn_kernel_equals_rotate_bitwise) {
     std::printf("no AVX-512: the N x N form is the per-element loop here\n");
 }
 
+// The N x N kernel decides nearly every lane of random rotations (its wider
+// Ziv bound, 3 err_per_l1, leaves ~2^-21 of them open in theory), so the
+// bitwise comparison above compares its own arithmetic, not qc::rotate's
+// with itself; and it leaves open the tiny component of nearly perpendicular
+// vectors (2^-40 .. 2^-5 of |v|, which its 96u |v|_1 bound covers mostly).
+TEST(BatchKernels, nxn_kernel_decides_random_lanes) {
+  if (!qc::detail::cpu_has_avx512()) GTEST_SKIP() << "no AVX-512";
+  std::mt19937 g(53);
+  std::normal_distribution<float> nd;
+  const std::size_t n = 80000;
+  std::vector<qc::Quat<float>> q(n);
+  std::vector<qc::Vec3<float>> v(n), w(n), out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    q[i] = {nd(g), nd(g), nd(g), nd(g)}, v[i] = {nd(g), nd(g), nd(g)};
+    w[i] = near_perpendicular(q[i], int(i % 3), g);
+  }
+  std::size_t open_random = 0, open_perpendicular = 0;
+  qc::detail::rotate_nxn_avx512(q.data(), v.data(), out.data(), n, &open_random);
+  qc::detail::rotate_nxn_avx512(q.data(), w.data(), out.data(), n, &open_perpendicular);
+  std::printf("N x N kernel: %zu of %zu random lanes open, %zu of %zu nearly perpendicular\n", open_random, n,
+              open_perpendicular, n);
+  EXPECT_LE(open_random, n / 1000);
+  EXPECT_GE(open_perpendicular, n / 2);
+}
+
+// The N x N kernel against a scalar path rounded otherwise: RotationW's
+// matrix applied with FMAs (what -mfma makes of RotationW::apply), and that
+// value's own Ziv test with RotationW's bound. Wherever that test decides,
+// the kernel's floats must be the same (its wider bound covers any such
+// path's value). With `sloppy`, the FMA path's plain roundings are compared
+// where its test does not decide too, which these inputs (nearly
+// perpendicular vectors, whose tiny components are open) must catch.
+long fma_path_disagreements(bool sloppy) {
+  std::mt19937 g(59);
+  std::normal_distribution<float> nd;
+  const std::size_t n = 40000;
+  std::vector<qc::Quat<float>> q(n);
+  std::vector<qc::Vec3<float>> v(n), out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    q[i] = {nd(g), nd(g), nd(g), nd(g)};
+    v[i] = i % 2 ? near_perpendicular(q[i], int(i % 3), g) : qc::Vec3<float>{nd(g), nd(g), nd(g)};
+  }
+  qc::detail::rotate_nxn_avx512(q.data(), v.data(), out.data(), n);
+  long bad = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const qc::detail::RotationW<float> r(q[i]);
+    const double x = v[i].x, y = v[i].y, z = v[i].z;
+    const double t[3] = {std::fma(r.m02, z, std::fma(r.m01, y, r.m00 * x)),
+                         std::fma(r.m12, z, std::fma(r.m11, y, r.m10 * x)),
+                         std::fma(r.m22, z, std::fma(r.m21, y, r.m20 * x))};
+    const double e = r.err_per_l1 * ((std::abs(x) + std::abs(y)) + std::abs(z));
+    const float o[3] = {out[i].x, out[i].y, out[i].z};
+    for (int c = 0; c < 3; ++c) {
+      const float lo = float(t[c] - e), hi = float(t[c] + e);
+      if (same_bits(lo, hi) || sloppy) bad += !same_bits(sloppy ? float(t[c]) : lo, o[c]);
+    }
+  }
+  return bad;
+}
+
+TEST(BatchKernels, nxn_kernel_agrees_with_an_fma_scalar_path_where_it_decides) {
+  if (!qc::detail::cpu_has_avx512()) GTEST_SKIP() << "no AVX-512";
+  EXPECT_EQ(fma_path_disagreements(false), 0);
+}
+
+TEST(BatchKernels, fma_path_comparison_negative_control) {
+  if (!qc::detail::cpu_has_avx512()) GTEST_SKIP() << "no AVX-512";
+  const long caught = fma_path_disagreements(true);
+  std::printf("FMA path's undecided roundings: %ld of 120000 components differ\n", caught);
+  EXPECT_GT(caught, 100);
+}
+
 // The 1 x N kernels (AoS and SoA) on the same nearly perpendicular vectors:
 // bitwise the scalar loop. With `nudge` the scalar loop's matrix entries are
 // moved by one double ulp each -- what rounding them differently (an FMA)
