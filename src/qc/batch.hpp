@@ -132,35 +132,100 @@ __attribute__((target("avx"))) inline void rotate_soa_avx(const RotationW<float>
       settle_lanes(r, fx, fy, fz, open, out, i);
   }
 }
-// The AoS form of the same kernel: four Vec3<float> (three 16-byte loads)
-// transposed to x, y, z lanes and back -- seven shuffles each way, against
-// four scalar RotationW::apply calls. n a multiple of 4; out may be v.
+// Four Vec3<float> (three 16-byte loads) transposed to x, y, z lanes, and
+// back: seven shuffles each way.
+__attribute__((target("avx"), always_inline)) inline void load_aos4(const float* in, __m128& fx, __m128& fy,
+                                                                     __m128& fz) {
+  // a = (x0 y0 z0 x1), b = (y1 z1 x2 y2), c = (z2 x3 y3 z3)
+  const __m128 a = _mm_loadu_ps(in), b = _mm_loadu_ps(in + 4), c = _mm_loadu_ps(in + 8);
+  const __m128 t0 = _mm_shuffle_ps(b, c, 0x4E);  // (x2 y2 z2 x3)
+  const __m128 t1 = _mm_shuffle_ps(a, b, 0x49);  // (y0 z0 y1 z1)
+  const __m128 t2 = _mm_shuffle_ps(b, c, 0xE3);  // (y2 . y3 z3)
+  fx = _mm_shuffle_ps(a, t0, 0xCC);                                    // (x0 x1 x2 x3)
+  fy = _mm_shuffle_ps(t1, t2, 0x88);                                   // (y0 y1 y2 y3)
+  fz = _mm_shuffle_ps(t1, _mm_shuffle_ps(t0, t2, 0xF2), 0x8D);         // (z0 z1 z2 z3)
+}
+__attribute__((target("avx"), always_inline)) inline void store_aos4(float* o, __m128 ox, __m128 oy, __m128 oz) {
+  const __m128 xy_lo = _mm_unpacklo_ps(ox, oy), xy_hi = _mm_unpackhi_ps(ox, oy);  // (x0 y0 x1 y1), (x2 y2 x3 y3)
+  const __m128 u = _mm_shuffle_ps(oz, xy_lo, 0xE4);                               // (z0 z1 x1 y1)
+  const __m128 w = _mm_shuffle_ps(oz, xy_hi, 0xEE);                               // (z2 z3 x3 y3)
+  _mm_storeu_ps(o, _mm_shuffle_ps(xy_lo, u, 0x84));      // (x0 y0 z0 x1)
+  _mm_storeu_ps(o + 4, _mm_shuffle_ps(u, xy_hi, 0x47));  // (y1 z1 x2 y2)
+  _mm_storeu_ps(o + 8, _mm_shuffle_ps(w, w, 0x78));      // (z2 x3 y3 z3)
+}
+// The AoS form of the same kernel, four Vec3<float> at a time, against four
+// scalar RotationW::apply calls. n a multiple of 4; out may be v.
 __attribute__((target("avx"))) inline void rotate_aos_avx(const RotationW<float>& r, const Vec3<float>* v,
                                                           Vec3<float>* out, std::size_t n) {
   static_assert(sizeof(Vec3<float>) == 3 * sizeof(float), "Vec3<float> must be three packed floats");
   const float* in = reinterpret_cast<const float*>(v);  // (not &v[0].x: v may be null for n = 0)
   float* o = reinterpret_cast<float*>(out);
   for (std::size_t i = 0; i < n; i += 4) {
-    // a = (x0 y0 z0 x1), b = (y1 z1 x2 y2), c = (z2 x3 y3 z3)
-    const __m128 a = _mm_loadu_ps(in + 3 * i), b = _mm_loadu_ps(in + 3 * i + 4), c = _mm_loadu_ps(in + 3 * i + 8);
-    const __m128 t0 = _mm_shuffle_ps(b, c, 0x4E);  // (x2 y2 z2 x3)
-    const __m128 t1 = _mm_shuffle_ps(a, b, 0x49);  // (y0 z0 y1 z1)
-    const __m128 t2 = _mm_shuffle_ps(b, c, 0xE3);  // (y2 . y3 z3)
-    const __m128 fx = _mm_shuffle_ps(a, t0, 0xCC);  // (x0 x1 x2 x3)
-    const __m128 fy = _mm_shuffle_ps(t1, t2, 0x88);  // (y0 y1 y2 y3)
-    const __m128 fz = _mm_shuffle_ps(t1, _mm_shuffle_ps(t0, t2, 0xF2), 0x8D);  // (z0 z1 z2 z3)
-    __m128 ox, oy, oz;
+    __m128 fx, fy, fz, ox, oy, oz;
+    load_aos4(in + 3 * i, fx, fy, fz);
     const int open = rotate4_avx(r, fx, fy, fz, ox, oy, oz);
-    const __m128 xy_lo = _mm_unpacklo_ps(ox, oy), xy_hi = _mm_unpackhi_ps(ox, oy);  // (x0 y0 x1 y1), (x2 y2 x3 y3)
-    const __m128 u = _mm_shuffle_ps(oz, xy_lo, 0xE4);                               // (z0 z1 x1 y1)
-    const __m128 w = _mm_shuffle_ps(oz, xy_hi, 0xEE);                               // (z2 z3 x3 y3)
-    _mm_storeu_ps(o + 3 * i, _mm_shuffle_ps(xy_lo, u, 0x84));      // (x0 y0 z0 x1)
-    _mm_storeu_ps(o + 3 * i + 4, _mm_shuffle_ps(u, xy_hi, 0x47));  // (y1 z1 x2 y2)
-    _mm_storeu_ps(o + 3 * i + 8, _mm_shuffle_ps(w, w, 0x78));      // (z2 x3 y3 z3)
+    store_aos4(o + 3 * i, ox, oy, oz);
     if (open != 0) [[unlikely]] {
       float xs[4], ys[4], zs[4];
       _mm_storeu_ps(xs, fx), _mm_storeu_ps(ys, fy), _mm_storeu_ps(zs, fz);
       settle_lanes_aos(r, xs, ys, zs, open, out + i);
+    }
+  }
+}
+// The N x N kernel of rotate_nxn_avx512 (below: its formula, error bound and
+// Ziv bound) four lanes at a time, for CPUs with AVX2 and FMA but not
+// AVX-512. Plain products and sums here may be contracted into FMAs by the
+// compiler: that only removes roundings, and the bound holds either way.
+__attribute__((target("avx2,fma"))) inline void rotate_nxn_avx2(const Quat<float>* q, const Vec3<float>* v,
+                                                                Vec3<float>* out, std::size_t n,
+                                                                std::size_t* open_lanes = nullptr) {
+  static_assert(sizeof(Quat<float>) == 4 * sizeof(float), "Quat<float> must be four packed floats");
+  const float* qf = reinterpret_cast<const float*>(q);
+  const float* in = reinterpret_cast<const float*>(v);  // (not &v[0].x: v may be null for n = 0)
+  float* o = reinterpret_cast<float*>(out);
+  const __m256d c2 = _mm256_set1_pd(2.0), inf = _mm256_set1_pd(__builtin_inf()), zero = _mm256_setzero_pd();
+  const __m256d k = _mm256_set1_pd(3 * RotationW<float>::err_per_l1);
+  const __m256d abs = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+  for (std::size_t i = 0; i < n; i += 4) {
+    // Four quaternions transposed to x, y, z, w lanes.
+    const __m128 a = _mm_loadu_ps(qf + 4 * i), b = _mm_loadu_ps(qf + 4 * i + 4), c = _mm_loadu_ps(qf + 4 * i + 8),
+                 d = _mm_loadu_ps(qf + 4 * i + 12);
+    const __m128 ab_lo = _mm_unpacklo_ps(a, b), ab_hi = _mm_unpackhi_ps(a, b), cd_lo = _mm_unpacklo_ps(c, d),
+                 cd_hi = _mm_unpackhi_ps(c, d);  // (x0 x1 y0 y1), (z0 z1 w0 w1), ...
+    const __m256d X = _mm256_cvtps_pd(_mm_movelh_ps(ab_lo, cd_lo)), Y = _mm256_cvtps_pd(_mm_movehl_ps(cd_lo, ab_lo)),
+                  Z = _mm256_cvtps_pd(_mm_movelh_ps(ab_hi, cd_hi)), W = _mm256_cvtps_pd(_mm_movehl_ps(cd_hi, ab_hi));
+    const __m256d yy = _mm256_mul_pd(Y, Y), zz = _mm256_mul_pd(Z, Z), xw = _mm256_mul_pd(X, W),
+                  yw = _mm256_mul_pd(Y, W), zw = _mm256_mul_pd(Z, W);
+    const __m256d dxx = _mm256_fmadd_pd(Y, Y, zz), dyy = _mm256_fmadd_pd(X, X, zz), dzz = _mm256_fmadd_pd(X, X, yy);
+    const __m256d n2 = _mm256_fmadd_pd(W, W, _mm256_fmadd_pd(Z, Z, dzz));
+    const int bad_q = _mm256_movemask_pd(_mm256_cmp_pd(n2, inf, _CMP_NLT_UQ));
+    const __m256d s = _mm256_and_pd(_mm256_cmp_pd(n2, zero, _CMP_NEQ_UQ), _mm256_div_pd(c2, n2));
+    const __m256d pxy = _mm256_fmsub_pd(X, Y, zw), pxz = _mm256_fmadd_pd(X, Z, yw), pyx = _mm256_fmadd_pd(X, Y, zw),
+                  pyz = _mm256_fmsub_pd(Y, Z, xw), pzx = _mm256_fmsub_pd(X, Z, yw), pzy = _mm256_fmadd_pd(Y, Z, xw);
+    __m128 fx, fy, fz;
+    load_aos4(in + 3 * i, fx, fy, fz);
+    const __m256d x = _mm256_cvtps_pd(fx), y = _mm256_cvtps_pd(fy), z = _mm256_cvtps_pd(fz);
+    const __m256d sx = _mm256_fmadd_pd(pxz, z, _mm256_fmsub_pd(pxy, y, _mm256_mul_pd(dxx, x)));
+    const __m256d sy = _mm256_fmadd_pd(pyz, z, _mm256_fmsub_pd(pyx, x, _mm256_mul_pd(dyy, y)));
+    const __m256d sz = _mm256_fmadd_pd(pzy, y, _mm256_fmsub_pd(pzx, x, _mm256_mul_pd(dzz, z)));
+    const __m256d tx = _mm256_add_pd(_mm256_fmadd_pd(s, sx, x), zero),
+                  ty = _mm256_add_pd(_mm256_fmadd_pd(s, sy, y), zero),
+                  tz = _mm256_add_pd(_mm256_fmadd_pd(s, sz, z), zero);
+    const __m256d e = _mm256_mul_pd(
+        k, _mm256_add_pd(_mm256_add_pd(_mm256_and_pd(x, abs), _mm256_and_pd(y, abs)), _mm256_and_pd(z, abs)));
+    const __m128 ox = _mm256_cvtpd_ps(_mm256_sub_pd(tx, e)), oy = _mm256_cvtpd_ps(_mm256_sub_pd(ty, e)),
+                 oz = _mm256_cvtpd_ps(_mm256_sub_pd(tz, e));
+    const __m128 same = _mm_and_ps(_mm_and_ps(same_bits_ps(ox, _mm256_cvtpd_ps(_mm256_add_pd(tx, e))),
+                                              same_bits_ps(oy, _mm256_cvtpd_ps(_mm256_add_pd(ty, e)))),
+                                   same_bits_ps(oz, _mm256_cvtpd_ps(_mm256_add_pd(tz, e))));
+    const int bad_v = _mm256_movemask_pd(_mm256_cmp_pd(e, inf, _CMP_NLT_UQ));
+    const int open = (~_mm_movemask_ps(same) | bad_q | bad_v) & 0xF;
+    store_aos4(o + 3 * i, ox, oy, oz);
+    if (open != 0) [[unlikely]] {
+      if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
+      float xs[4], ys[4], zs[4];  // v's lanes: out may be v
+      _mm_storeu_ps(xs, fx), _mm_storeu_ps(ys, fy), _mm_storeu_ps(zs, fz);
+      settle_lanes_nxn(q + i, xs, ys, zs, open, out + i);
     }
   }
 }
@@ -396,6 +461,8 @@ inline bool cpu_has_avx512() {
 inline constexpr bool have_avx_kernel = false;
 inline void rotate_soa_avx(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t) {}
 inline void rotate_aos_avx(const RotationW<float>&, const Vec3<float>*, Vec3<float>*, std::size_t) {}
+inline void rotate_nxn_avx2(const Quat<float>*, const Vec3<float>*, Vec3<float>*, std::size_t,
+                            std::size_t* = nullptr) {}
 inline bool cpu_has_avx() { return false; }
 inline void rotate_soa_avx512(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t) {}
 inline void rotate_aos_avx512(const RotationW<float>&, const Vec3<float>*, Vec3<float>*, std::size_t) {}
@@ -473,17 +540,22 @@ inline std::size_t rotate_aos_f4(const RotationW<float>& r, const Vec3<float>* v
   rotate_aos_avx(r, v + done, out + done, head - done);
   return head;
 }
-// The N x N kernel where the CPU has AVX-512; returns how many elements it
-// did (a multiple of 8).
-inline std::size_t rotate_nxn_f8(const Quat<float>* q, const Vec3<float>* v, Vec3<float>* out, std::size_t n) {
-  if (!(have_avx_kernel && cpu_has_avx512())) return 0;
-  const std::size_t head = n & ~std::size_t(7);
-  rotate_nxn_avx512(q, v, out, head);
+// The N x N kernels: AVX-512 for blocks of 8, then AVX2+FMA for one of 4
+// (or all blocks of 4 without AVX-512); returns how many elements they did.
+inline std::size_t rotate_nxn_f4(const Quat<float>* q, const Vec3<float>* v, Vec3<float>* out, std::size_t n) {
+  std::size_t done = 0;
+  if (have_avx_kernel && cpu_has_avx512()) {
+    done = n & ~std::size_t(7);
+    rotate_nxn_avx512(q, v, out, done);
+  }
+  if (!(have_avx_kernel && use_fma_kernels())) return done;
+  const std::size_t head = n & ~std::size_t(3);
+  rotate_nxn_avx2(q + done, v + done, out + done, head - done);
   return head;
 }
 #else
 inline constexpr bool have_soa_kernel = false;
-inline std::size_t rotate_nxn_f8(const Quat<float>*, const Vec3<float>*, Vec3<float>*, std::size_t) { return 0; }
+inline std::size_t rotate_nxn_f4(const Quat<float>*, const Vec3<float>*, Vec3<float>*, std::size_t) { return 0; }
 inline void rotate_soa_f4(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t) {}
 inline std::size_t rotate_aos_f4(const RotationW<float>&, const Vec3<float>*, Vec3<float>*, std::size_t) { return 0; }
 #endif
@@ -533,7 +605,7 @@ template <class T>
 inline void rotate_batch(std::span<const Quat<T>> q, std::span<const Vec3<T>> v, std::span<Vec3<T>> out) {
   const std::size_t n = std::min({q.size(), v.size(), out.size()});
   std::size_t head = 0;  // elements done by the vector kernel
-  if constexpr (detail::have_soa_kernel && std::is_same_v<T, float>) head = detail::rotate_nxn_f8(q.data(), v.data(), out.data(), n);
+  if constexpr (detail::have_soa_kernel && std::is_same_v<T, float>) head = detail::rotate_nxn_f4(q.data(), v.data(), out.data(), n);
   for (std::size_t i = head; i < n; ++i) out[i] = rotate(q[i], v[i]);
 }
 

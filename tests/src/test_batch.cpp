@@ -247,7 +247,35 @@ qc::Vec3<float> near_perpendicular(const qc::Quat<float>& q, int row, std::mt199
           float(w[0] * a[1] - w[1] * a[0] + t * w[2])};
 }
 
-long nxn_disagreements(const std::function<void(std::vector<qc::Vec3<float>>&)>& edit = {}) {
+// The N x N paths under test: rotate_batch (whatever kernel the CPU has),
+// and each kernel on its own (the AVX2 one also runs on an AVX-512 CPU).
+using NxN = std::function<void(const std::vector<qc::Quat<float>>&, const std::vector<qc::Vec3<float>>&,
+                               std::vector<qc::Vec3<float>>&, std::size_t*)>;
+void nxn_batch(const std::vector<qc::Quat<float>>& q, const std::vector<qc::Vec3<float>>& v,
+               std::vector<qc::Vec3<float>>& out, std::size_t*) {
+  qc::rotate_batch(std::span<const qc::Quat<float>>(q), std::span<const qc::Vec3<float>>(v),
+                   std::span<qc::Vec3<float>>(out));
+}
+template <int Lanes>
+void nxn_kernel(const std::vector<qc::Quat<float>>& q, const std::vector<qc::Vec3<float>>& v,
+                std::vector<qc::Vec3<float>>& out, std::size_t* open) {
+  const std::size_t n = std::min(q.size(), v.size()), head = n - n % Lanes;
+  if constexpr (Lanes == 8)
+    qc::detail::rotate_nxn_avx512(q.data(), v.data(), out.data(), head, open);
+  else
+    qc::detail::rotate_nxn_avx2(q.data(), v.data(), out.data(), head, open);
+  for (std::size_t i = head; i < n; ++i) out[i] = qc::rotate(q[i], v[i]);
+}
+// The kernels this CPU can run, by name.
+std::vector<std::pair<const char*, NxN>> nxn_kernels() {
+  std::vector<std::pair<const char*, NxN>> k;
+  if (qc::detail::cpu_has_avx512()) k.emplace_back("AVX-512", nxn_kernel<8>);
+  if (qc::detail::use_fma_kernels()) k.emplace_back("AVX2+FMA", nxn_kernel<4>);
+  return k;
+}
+
+long nxn_disagreements(const std::function<void(std::vector<qc::Vec3<float>>&)>& edit = {},
+                       const NxN& run = nxn_batch) {
   qct::HardValues<float> val(23);
   std::mt19937 gp(41);
   std::normal_distribution<float> nd;
@@ -266,10 +294,8 @@ long nxn_disagreements(const std::function<void(std::vector<qc::Vec3<float>>&)>&
     if (trial % 4 == 0) v[std::size_t(trial * 7) % n].z = std::numeric_limits<float>::quiet_NaN();
     if (trial % 5 == 0) q[std::size_t(trial * 3) % n] = qc::Quat<float>{0, 0, 0, 0};
     auto in_place = v;
-    qc::rotate_batch(std::span<const qc::Quat<float>>(q), std::span<const qc::Vec3<float>>(v),
-                     std::span<qc::Vec3<float>>(out));
-    qc::rotate_batch(std::span<const qc::Quat<float>>(q), std::span<const qc::Vec3<float>>(in_place),
-                     std::span<qc::Vec3<float>>(in_place));
+    run(q, v, out, nullptr);
+    run(q, in_place, in_place, nullptr);
     if (edit) edit(out);
     for (std::size_t i = 0; i < n; ++i) {
       const auto r = qc::rotate(q[i], v[i]);
@@ -281,16 +307,18 @@ long nxn_disagreements(const std::function<void(std::vector<qc::Vec3<float>>&)>&
 
 TEST(BatchKernels, nxn_kernel_equals_rotate_bitwise) {
   EXPECT_EQ(nxn_disagreements(), 0);
-  // The kernel is what ran (where the CPU has AVX-512).
+  for (const auto& [name, run] : nxn_kernels()) EXPECT_EQ(nxn_disagreements({}, run), 0) << name;
+  // The kernels are what ran (where the CPU has them).
   std::mt19937 g(43);
   std::normal_distribution<float> nd;
-  std::vector<qc::Quat<float>> q(20);
-  std::vector<qc::Vec3<float>> v(20), out(20);
-  for (std::size_t i = 0; i < 20; ++i) q[i] = {nd(g), nd(g), nd(g), nd(g)}, v[i] = {nd(g), nd(g), nd(g)};
-  if (qc::detail::cpu_has_avx512())
-    EXPECT_EQ(qc::detail::rotate_nxn_f8(q.data(), v.data(), out.data(), 20), 16u);
+  std::vector<qc::Quat<float>> q(22);
+  std::vector<qc::Vec3<float>> v(22), out(22);
+  for (std::size_t i = 0; i < 22; ++i) q[i] = {nd(g), nd(g), nd(g), nd(g)}, v[i] = {nd(g), nd(g), nd(g)};
+  const std::size_t done = qc::detail::rotate_nxn_f4(q.data(), v.data(), out.data(), 22);
+  if (qc::detail::cpu_has_avx512() || qc::detail::use_fma_kernels())
+    EXPECT_EQ(done, 20u);
   else
-    std::printf("no AVX-512: the N x N form is the per-element loop here\n");
+    std::printf("no AVX2+FMA: the N x N form is the per-element loop here\n");
 }
 
 // The N x N kernel decides nearly every lane of random rotations (its wider
@@ -299,7 +327,8 @@ TEST(BatchKernels, nxn_kernel_equals_rotate_bitwise) {
 // with itself; and it leaves open the tiny component of nearly perpendicular
 // vectors (2^-40 .. 2^-5 of |v|, which its 96u |v|_1 bound covers mostly).
 TEST(BatchKernels, nxn_kernel_decides_random_lanes) {
-  if (!qc::detail::cpu_has_avx512()) GTEST_SKIP() << "no AVX-512";
+  const auto kernels = nxn_kernels();
+  if (kernels.empty()) GTEST_SKIP() << "no N x N kernel on this CPU";
   std::mt19937 g(53);
   std::normal_distribution<float> nd;
   const std::size_t n = 80000;
@@ -309,13 +338,15 @@ TEST(BatchKernels, nxn_kernel_decides_random_lanes) {
     q[i] = {nd(g), nd(g), nd(g), nd(g)}, v[i] = {nd(g), nd(g), nd(g)};
     w[i] = near_perpendicular(q[i], int(i % 3), g);
   }
-  std::size_t open_random = 0, open_perpendicular = 0;
-  qc::detail::rotate_nxn_avx512(q.data(), v.data(), out.data(), n, &open_random);
-  qc::detail::rotate_nxn_avx512(q.data(), w.data(), out.data(), n, &open_perpendicular);
-  std::printf("N x N kernel: %zu of %zu random lanes open, %zu of %zu nearly perpendicular\n", open_random, n,
-              open_perpendicular, n);
-  EXPECT_LE(open_random, n / 1000);
-  EXPECT_GE(open_perpendicular, n / 2);
+  for (const auto& [name, run] : kernels) {
+    std::size_t open_random = 0, open_perpendicular = 0;
+    run(q, v, out, &open_random);
+    run(q, w, out, &open_perpendicular);
+    std::printf("N x N %s kernel: %zu of %zu random lanes open, %zu of %zu nearly perpendicular\n", name,
+                open_random, n, open_perpendicular, n);
+    EXPECT_LE(open_random, n / 1000) << name;
+    EXPECT_GE(open_perpendicular, n / 2) << name;
+  }
 }
 
 // The N x N kernel against a scalar path rounded otherwise: RotationW's
@@ -325,7 +356,7 @@ TEST(BatchKernels, nxn_kernel_decides_random_lanes) {
 // path's value). With `sloppy`, the FMA path's plain roundings are compared
 // where its test does not decide too, which these inputs (nearly
 // perpendicular vectors, whose tiny components are open) must catch.
-long fma_path_disagreements(bool sloppy) {
+long fma_path_disagreements(bool sloppy, const NxN& run) {
   std::mt19937 g(59);
   std::normal_distribution<float> nd;
   const std::size_t n = 40000;
@@ -335,7 +366,7 @@ long fma_path_disagreements(bool sloppy) {
     q[i] = {nd(g), nd(g), nd(g), nd(g)};
     v[i] = i % 2 ? near_perpendicular(q[i], int(i % 3), g) : qc::Vec3<float>{nd(g), nd(g), nd(g)};
   }
-  qc::detail::rotate_nxn_avx512(q.data(), v.data(), out.data(), n);
+  run(q, v, out, nullptr);
   long bad = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const qc::detail::RotationW<float> r(q[i]);
@@ -354,15 +385,19 @@ long fma_path_disagreements(bool sloppy) {
 }
 
 TEST(BatchKernels, nxn_kernel_agrees_with_an_fma_scalar_path_where_it_decides) {
-  if (!qc::detail::cpu_has_avx512()) GTEST_SKIP() << "no AVX-512";
-  EXPECT_EQ(fma_path_disagreements(false), 0);
+  const auto kernels = nxn_kernels();
+  if (kernels.empty()) GTEST_SKIP() << "no N x N kernel on this CPU";
+  for (const auto& [name, run] : kernels) EXPECT_EQ(fma_path_disagreements(false, run), 0) << name;
 }
 
 TEST(BatchKernels, fma_path_comparison_negative_control) {
-  if (!qc::detail::cpu_has_avx512()) GTEST_SKIP() << "no AVX-512";
-  const long caught = fma_path_disagreements(true);
-  std::printf("FMA path's undecided roundings: %ld of 120000 components differ\n", caught);
-  EXPECT_GT(caught, 100);
+  const auto kernels = nxn_kernels();
+  if (kernels.empty()) GTEST_SKIP() << "no N x N kernel on this CPU";
+  for (const auto& [name, run] : kernels) {
+    const long caught = fma_path_disagreements(true, run);
+    std::printf("%s: the FMA path's undecided roundings differ in %ld of 120000 components\n", name, caught);
+    EXPECT_GT(caught, 100) << name;
+  }
 }
 
 // The 1 x N kernels (AoS and SoA) on the same nearly perpendicular vectors:
@@ -401,11 +436,18 @@ TEST(BatchKernels, normwise_comparison_negative_control) {
 }
 
 TEST(BatchKernels, nxn_comparison_negative_control) {
-  int calls = 0;  // one batch in 10 has one element 1 ulp off in y
-  EXPECT_GE(nxn_disagreements([&calls](std::vector<qc::Vec3<float>>& out) {
-              if (++calls % 10 == 0) out[1].y = std::nextafter(out[1].y, std::numeric_limits<float>::infinity());
-            }),
-            30);
+  std::vector<std::pair<const char*, NxN>> paths = nxn_kernels();
+  paths.emplace_back("rotate_batch", nxn_batch);
+  for (const auto& [name, run] : paths) {
+    int calls = 0;  // one batch in 10 has one element 1 ulp off in y
+    EXPECT_GE(nxn_disagreements(
+                  [&calls](std::vector<qc::Vec3<float>>& out) {
+                    if (++calls % 10 == 0) out[1].y = std::nextafter(out[1].y, std::numeric_limits<float>::infinity());
+                  },
+                  run),
+              30)
+        << name;
+  }
 }
 
 // The N-element forms are the per-element ops, bitwise.
