@@ -21,7 +21,7 @@ template <class T> Vec3<T> rotate(Quat<T> q, Vec3<T> v) { return ::qc::rotate(q,
 // The batch kernels of src/qc/batch.hpp on one (q, v), repeated over 8
 // elements so that the vector kernels run (AoS and SoA: AVX-512 blocks of 8
 // or AVX blocks of 4 where the CPU has them, else SSE2 (SoA) or the scalar
-// loop; N x N: AVX-512 blocks of 8), and the gate, the fuzzers and the report
+// loop; N x N: AVX-512 blocks of 8, else AVX2+FMA blocks of 4), and the gate, the fuzzers and the report
 // measure them against the reference like any entry.
 template <class T> Vec3<T> rotate_batch(Quat<T> q, Vec3<T> v) {
   Vec3<T> in[8], o[8];
@@ -40,6 +40,14 @@ template <class T> Vec3<T> rotate_batch_nxn(Quat<T> q, Vec3<T> v) {
   Vec3<T> in[8], o[8];
   std::fill_n(qs, 8, q), std::fill_n(in, 8, v);
   ::qc::rotate_batch(std::span<const Quat<T>>(qs), std::span<const Vec3<T>>(in), std::span<Vec3<T>>(o));
+  return o[0];
+}
+// mul_batch on one (p, q) repeated over 8 elements (AVX-512 blocks of 8
+// where the CPU has them, else the loop of qc::mul).
+template <class T> Quat<T> mul_batch(Quat<T> p, Quat<T> q) {
+  Quat<T> ps[8], qs[8], o[8];
+  std::fill_n(ps, 8, p), std::fill_n(qs, 8, q);
+  ::qc::mul_batch(std::span<const Quat<T>>(ps), std::span<const Quat<T>>(qs), std::span<Quat<T>>(o));
   return o[0];
 }
 template <class T> Mat3<T> to_matrix(Quat<T> q) { return ::qc::to_matrix(q); }
@@ -70,6 +78,8 @@ Subject make(harness::Precision precision) {
       .entries =
           {
               entry<Op::mul, &mul<T>>("qc::mul(p, q)"),
+              entry<Op::mul, &mul_batch<T>>("qc::mul_batch(span p, span q, span out), 8 elements",
+                                            {.variant = "batch"}),
               entry<Op::conjugate, &conjugate<T>>("qc::conjugate(q)"),
               entry<Op::inverse, &inverse<T>>("qc::inverse(q)"),
               entry<Op::norm, &norm<T>>("qc::norm(q)"),

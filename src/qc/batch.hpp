@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstring>
 #include <type_traits>
 
 #if defined(__SSE2__)
@@ -453,6 +454,90 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_avx512(const Quat
     }
   }
 }
+// mul(p[i], q[i]) for eight elements at a time: lane for lane mul_avx2's
+// arithmetic (qc/simd.hpp; component c of p q is pw q_c +- px . +- py . +- pz .
+// summed in that order, the first product exact, each FMA rounding once),
+// its bound e = 8u S (S the same sums of |p| and |q|; 2^-50 S is exact, so
+// r -+ e rounds alike fused or not) and its Ziv test, so decided lanes are
+// qc::mul's results bit for bit on a CPU where qc::mul runs mul_avx2 (the
+// caller checks use_fma_kernels()). A lane with a non-finite product or left
+// open is done by qc::mul. n a multiple of 8; out may be p or q.
+// (Bound by its conversions and lane permutes -- 16 conversions and ~20
+// permutes or extracts per 8 elements -- not by the arithmetic: a cheaper
+// bound, one per lane, measured no faster.)
+__attribute__((target("avx512f"))) inline __m512d fnma8(__m512d a, __m512d b, __m512d c) {
+  return _mm512_maskz_fnmadd_pd(0xFF, a, b, c);
+}
+[[gnu::noinline]] inline void settle_lanes_mul(const Quat<float>* p, const Quat<float>* q, int open,
+                                               Quat<float>* out) {
+  for (int j = 0; open >> j; ++j)
+    if (open >> j & 1) out[j] = mul(p[j], q[j]);
+}
+// Eight Quat<float> (32 floats, two 64-byte loads) as x, y, z, w lanes, and
+// back (float k of a quaternion block is component k % 4 of element k / 4).
+__attribute__((target("avx512f,avx2"), always_inline)) inline void load_quat8(const float* in, __m512d (&c)[4]) {
+  const __m512 a = _mm512_loadu_ps(in), b = _mm512_loadu_ps(in + 16);
+  const __m512i gx = _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m512i one = _mm512_set1_epi32(1);
+  __m512i g = gx;
+#pragma GCC unroll 4
+  for (int k = 0; k < 4; ++k, g = _mm512_add_epi32(g, one)) c[k] = cvt8_pd(lo8(_mm512_permutex2var_ps(a, g, b)));
+}
+__attribute__((target("avx512f,avx2"), always_inline)) inline void store_quat8(float* o, __m256 x, __m256 y, __m256 z,
+                                                                               __m256 w) {
+  // Output float k: x_i (lane i of xy), y_i (8 + i), z_i (16 + i: lane i of
+  // zw), w_i (24 + i), i = k / 4.
+  const __m512i lo = _mm512_setr_epi32(0, 8, 16, 24, 1, 9, 17, 25, 2, 10, 18, 26, 3, 11, 19, 27);
+  const __m512i hi = _mm512_setr_epi32(4, 12, 20, 28, 5, 13, 21, 29, 6, 14, 22, 30, 7, 15, 23, 31);
+  const __m512 xy = join8(x, y), zw = join8(z, w);
+  _mm512_storeu_ps(o, _mm512_permutex2var_ps(xy, lo, zw));
+  _mm512_storeu_ps(o + 16, _mm512_permutex2var_ps(xy, hi, zw));
+}
+__attribute__((target("avx512f,avx2"))) inline void mul_n_avx512(const Quat<float>* p, const Quat<float>* q,
+                                                                 Quat<float>* out, std::size_t n,
+                                                                 std::size_t* open_lanes = nullptr) {
+  const float* pf = reinterpret_cast<const float*>(p);
+  const float* qf = reinterpret_cast<const float*>(q);
+  float* o = reinterpret_cast<float*>(out);
+  const __m512d k = _mm512_set1_pd(0x1p-50), inf = _mm512_set1_pd(__builtin_inf());  // 8u
+  for (std::size_t i = 0; i < n; i += 8) {
+    __m512d a[4], b[4];  // p's and q's x, y, z, w lanes
+    load_quat8(pf + 4 * i, a);
+    load_quat8(qf + 4 * i, b);
+    const __m512d px = a[0], py = a[1], pz = a[2], pw = a[3], qx = b[0], qy = b[1], qz = b[2], qw = b[3];
+    const __m512d r[4] = {fnma8(pz, qy, fma8(py, qz, fma8(px, qw, mul8(pw, qx)))),
+                          fma8(pz, qx, fma8(py, qw, fnma8(px, qz, mul8(pw, qy)))),
+                          fma8(pz, qw, fnma8(py, qx, fma8(px, qy, mul8(pw, qz)))),
+                          fnma8(pz, qz, fnma8(py, qy, fnma8(px, qx, mul8(pw, qw))))};
+    const __m512d apx = _mm512_abs_pd(px), apy = _mm512_abs_pd(py), apz = _mm512_abs_pd(pz), apw = _mm512_abs_pd(pw),
+                  aqx = _mm512_abs_pd(qx), aqy = _mm512_abs_pd(qy), aqz = _mm512_abs_pd(qz), aqw = _mm512_abs_pd(qw);
+    const __m512d S[4] = {fma8(apz, aqy, fma8(apy, aqz, fma8(apx, aqw, mul8(apw, aqx)))),
+                          fma8(apz, aqx, fma8(apy, aqw, fma8(apx, aqz, mul8(apw, aqy)))),
+                          fma8(apz, aqw, fma8(apy, aqx, fma8(apx, aqy, mul8(apw, aqz)))),
+                          fma8(apz, aqz, fma8(apy, aqy, fma8(apx, aqx, mul8(apw, aqw))))};
+    __m256 down[4];
+    __m256i same = _mm256_set1_epi32(-1);
+    int bad = 0;
+#pragma GCC unroll 4
+    for (int c = 0; c < 4; ++c) {
+      bad |= _mm512_cmp_pd_mask(_mm512_abs_pd(r[c]), inf, _CMP_NLT_UQ);
+      const __m512d e = mul8(k, S[c]);
+      down[c] = cvt8_ps(sub8(r[c], e));
+      same = _mm256_and_si256(same, _mm256_cmpeq_epi32(_mm256_castps_si256(down[c]),
+                                                       _mm256_castps_si256(cvt8_ps(add8(r[c], e)))));
+    }
+    const int open = (~_mm256_movemask_ps(_mm256_castsi256_ps(same)) | bad) & 0xFF;
+    if (open != 0) [[unlikely]] {
+      if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
+      Quat<float> ps[8], qs[8];  // the inputs, before out (which may be p or q) is written
+      std::memcpy(ps, p + i, sizeof ps), std::memcpy(qs, q + i, sizeof qs);
+      store_quat8(o + 4 * i, down[0], down[1], down[2], down[3]);
+      settle_lanes_mul(ps, qs, open, out + i);
+    } else {
+      store_quat8(o + 4 * i, down[0], down[1], down[2], down[3]);
+    }
+  }
+}
 inline bool cpu_has_avx512() {
   static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2");
   return has;
@@ -469,6 +554,7 @@ inline void rotate_aos_avx512(const RotationW<float>&, const Vec3<float>*, Vec3<
 inline void rotate_nxn_avx512(const Quat<float>*, const Vec3<float>*, Vec3<float>*, std::size_t,
                               std::size_t* = nullptr) {}
 inline bool cpu_has_avx512() { return false; }
+inline void mul_n_avx512(const Quat<float>*, const Quat<float>*, Quat<float>*, std::size_t, std::size_t* = nullptr) {}
 #endif
 
 // n must be a multiple of 4.
@@ -553,9 +639,18 @@ inline std::size_t rotate_nxn_f4(const Quat<float>* q, const Vec3<float>* v, Vec
   rotate_nxn_avx2(q + done, v + done, out + done, head - done);
   return head;
 }
+// The mul_batch kernel where the CPU has AVX-512 and qc::mul runs mul_avx2;
+// returns how many elements it did (a multiple of 8).
+inline std::size_t mul_n_f8(const Quat<float>* p, const Quat<float>* q, Quat<float>* out, std::size_t n) {
+  if (!(have_avx_kernel && cpu_has_avx512() && use_fma_kernels())) return 0;
+  const std::size_t head = n & ~std::size_t(7);
+  mul_n_avx512(p, q, out, head);
+  return head;
+}
 #else
 inline constexpr bool have_soa_kernel = false;
 inline std::size_t rotate_nxn_f4(const Quat<float>*, const Vec3<float>*, Vec3<float>*, std::size_t) { return 0; }
+inline std::size_t mul_n_f8(const Quat<float>*, const Quat<float>*, Quat<float>*, std::size_t) { return 0; }
 inline void rotate_soa_f4(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t) {}
 inline std::size_t rotate_aos_f4(const RotationW<float>&, const Vec3<float>*, Vec3<float>*, std::size_t) { return 0; }
 #endif
@@ -613,7 +708,9 @@ inline void rotate_batch(std::span<const Quat<T>> q, std::span<const Vec3<T>> v,
 template <class T>
 inline void mul_batch(std::span<const Quat<T>> p, std::span<const Quat<T>> q, std::span<Quat<T>> out) {
   const std::size_t n = std::min({p.size(), q.size(), out.size()});
-  for (std::size_t i = 0; i < n; ++i) out[i] = mul(p[i], q[i]);
+  std::size_t head = 0;  // elements done by the vector kernel
+  if constexpr (detail::have_soa_kernel && std::is_same_v<T, float>) head = detail::mul_n_f8(p.data(), q.data(), out.data(), n);
+  for (std::size_t i = head; i < n; ++i) out[i] = mul(p[i], q[i]);
 }
 
 // out[i] = from_matrix(m[i]).

@@ -450,6 +450,67 @@ TEST(BatchKernels, nxn_comparison_negative_control) {
   }
 }
 
+// mul_batch's kernel (AVX-512, blocks of 8) against qc::mul element by
+// element, bitwise, on hard inputs: zeros of both signs, small integers
+// (exact products, ties), exponents across float's range (products that
+// overflow to Inf or fall below the subnormals), NaN and Inf, out = p and
+// out = q. Returns the disagreements; `edit` may alter the results first
+// (negative control). `open` counts the lanes the kernel left to qc::mul.
+long mul_n_disagreements(const std::function<void(std::vector<qc::Quat<float>>&)>& edit = {},
+                         std::size_t* open = nullptr) {
+  qct::HardValues<float> val(29);
+  long bad = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const std::size_t n = 8 * std::size_t(1 + trial % 7);
+    std::vector<qc::Quat<float>> p(n), q(n), out(n);
+    for (std::size_t i = 0; i < n; ++i) p[i] = {val(), val(), val(), val()}, q[i] = {val(), val(), val(), val()};
+    if (trial % 3 == 0) p[std::size_t(trial) % n].z = std::numeric_limits<float>::infinity();
+    if (trial % 4 == 0) q[std::size_t(trial * 7) % n].w = std::numeric_limits<float>::quiet_NaN();
+    auto in_p = p, in_q = q;
+    qc::detail::mul_n_avx512(p.data(), q.data(), out.data(), n, open);
+    qc::detail::mul_n_avx512(in_p.data(), q.data(), in_p.data(), n);
+    qc::detail::mul_n_avx512(p.data(), in_q.data(), in_q.data(), n);
+    if (edit) edit(out);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto r = qc::mul(p[i], q[i]);
+      auto same = [&r](const qc::Quat<float>& a) {
+        return same_bits(a.x, r.x) && same_bits(a.y, r.y) && same_bits(a.z, r.z) && same_bits(a.w, r.w);
+      };
+      bad += !same(out[i]) + !same(in_p[i]) + !same(in_q[i]);
+    }
+  }
+  return bad;
+}
+
+TEST(BatchKernels, mul_n_kernel_equals_mul_bitwise) {
+  if (!(qc::detail::cpu_has_avx512() && qc::detail::use_fma_kernels())) GTEST_SKIP() << "no AVX-512";
+  std::size_t open = 0;
+  EXPECT_EQ(mul_n_disagreements({}, &open), 0);
+  std::printf("mul_n kernel: %zu hard lanes left to qc::mul\n", open);
+  EXPECT_GT(open, 0u);  // the fallback ran too (NaN, Inf, exact ties)
+  // Random unit quaternions: the kernel decides (nearly) every lane, and
+  // mul_batch runs it.
+  std::mt19937 g(61);
+  std::normal_distribution<float> nd;
+  const std::size_t n = 80000;
+  std::vector<qc::Quat<float>> p(n), q(n), out(n);
+  for (std::size_t i = 0; i < n; ++i) p[i] = {nd(g), nd(g), nd(g), nd(g)}, q[i] = {nd(g), nd(g), nd(g), nd(g)};
+  std::size_t open_random = 0;
+  qc::detail::mul_n_avx512(p.data(), q.data(), out.data(), n, &open_random);
+  std::printf("mul_n kernel: %zu of %zu random lanes open\n", open_random, n);
+  EXPECT_LE(open_random, n / 1000);
+  EXPECT_EQ(qc::detail::mul_n_f8(p.data(), q.data(), out.data(), 21), 16u);
+}
+
+TEST(BatchKernels, mul_n_comparison_negative_control) {
+  if (!(qc::detail::cpu_has_avx512() && qc::detail::use_fma_kernels())) GTEST_SKIP() << "no AVX-512";
+  int calls = 0;  // one batch in 10 has one component 1 ulp off
+  EXPECT_GE(mul_n_disagreements([&calls](std::vector<qc::Quat<float>>& out) {
+              if (++calls % 10 == 0) out[3].z = std::nextafter(out[3].z, std::numeric_limits<float>::infinity());
+            }),
+            30);
+}
+
 // The N-element forms are the per-element ops, bitwise.
 TYPED_TEST(Batch, n_forms_equal_per_element_ops) {
   using T = TypeParam;
