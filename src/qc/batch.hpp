@@ -95,6 +95,23 @@ inline constexpr bool have_soa_kernel = true;
 // (no FMA in a baseline build, see qc/simd_rotation.hpp), so still bitwise
 // equal to the scalar loop.
 inline constexpr bool have_avx_kernel = true;
+// |x| + |y| + |z| of four double lanes, in RotationW::apply's order.
+__attribute__((target("avx"), always_inline)) inline __m256d l1_4(__m256d x, __m256d y, __m256d z) {
+  const __m256d abs = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+  return _mm256_add_pd(_mm256_add_pd(_mm256_and_pd(x, abs), _mm256_and_pd(y, abs)), _mm256_and_pd(z, abs));
+}
+// Ziv's test on four lanes of (tx, ty, tz), each within e of the exact
+// value: ox, oy, oz the roundings of t - e; returns the lanes where t + e
+// rounds otherwise (open).
+__attribute__((target("avx"), always_inline)) inline int ziv4_avx(__m256d tx, __m256d ty, __m256d tz, __m256d e,
+                                                                   __m128& ox, __m128& oy, __m128& oz) {
+  ox = _mm256_cvtpd_ps(_mm256_sub_pd(tx, e)), oy = _mm256_cvtpd_ps(_mm256_sub_pd(ty, e)),
+  oz = _mm256_cvtpd_ps(_mm256_sub_pd(tz, e));
+  const __m128 same = _mm_and_ps(_mm_and_ps(same_bits_ps(ox, _mm256_cvtpd_ps(_mm256_add_pd(tx, e))),
+                                            same_bits_ps(oy, _mm256_cvtpd_ps(_mm256_add_pd(ty, e)))),
+                                 same_bits_ps(oz, _mm256_cvtpd_ps(_mm256_add_pd(tz, e))));
+  return ~_mm_movemask_ps(same) & 0xF;
+}
 // Elements (fx, fy, fz) rotated into (ox, oy, oz); returns the lanes Ziv's
 // test left open (bits), which the caller settles with settle_lanes.
 __attribute__((target("avx"), always_inline)) inline int rotate4_avx(const RotationW<float>& r, __m128 fx, __m128 fy,
@@ -103,7 +120,6 @@ __attribute__((target("avx"), always_inline)) inline int rotate4_avx(const Rotat
                 m10 = _mm256_set1_pd(r.m10), m11 = _mm256_set1_pd(r.m11), m12 = _mm256_set1_pd(r.m12),
                 m20 = _mm256_set1_pd(r.m20), m21 = _mm256_set1_pd(r.m21), m22 = _mm256_set1_pd(r.m22);
   const __m256d k = _mm256_set1_pd(RotationW<float>::err_per_l1);
-  const __m256d abs = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
   const __m256d s = _mm256_cvtps_pd(_mm_add_ps(_mm_add_ps(_mm_sub_ps(fx, fx), _mm_sub_ps(fy, fy)), _mm_sub_ps(fz, fz)));
   const __m256d x = _mm256_cvtps_pd(fx), y = _mm256_cvtps_pd(fy), z = _mm256_cvtps_pd(fz);
   // (No lambda: it would not inherit the target attribute.)
@@ -111,14 +127,7 @@ __attribute__((target("avx"), always_inline)) inline int rotate4_avx(const Rotat
   const __m256d ty = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m10, x), _mm256_mul_pd(m11, y)), _mm256_mul_pd(m12, z)), s);
   const __m256d tz = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m20, x), _mm256_mul_pd(m21, y)), _mm256_mul_pd(m22, z)), s);
   // Ziv's test of RotationW::apply, lane by lane: err = k |v|_1.
-  const __m256d e = _mm256_mul_pd(k, _mm256_add_pd(_mm256_add_pd(_mm256_and_pd(x, abs), _mm256_and_pd(y, abs)),
-                                                   _mm256_and_pd(z, abs)));
-  ox = _mm256_cvtpd_ps(_mm256_sub_pd(tx, e)), oy = _mm256_cvtpd_ps(_mm256_sub_pd(ty, e)),
-  oz = _mm256_cvtpd_ps(_mm256_sub_pd(tz, e));
-  const __m128 same = _mm_and_ps(_mm_and_ps(same_bits_ps(ox, _mm256_cvtpd_ps(_mm256_add_pd(tx, e))),
-                                            same_bits_ps(oy, _mm256_cvtpd_ps(_mm256_add_pd(ty, e)))),
-                                 same_bits_ps(oz, _mm256_cvtpd_ps(_mm256_add_pd(tz, e))));
-  return ~_mm_movemask_ps(same) & 0xF;
+  return ziv4_avx(tx, ty, tz, _mm256_mul_pd(k, l1_4(x, y, z)), ox, oy, oz);
 }
 __attribute__((target("avx"))) inline void rotate_soa_avx(const RotationW<float>& r, Vec3SoaConst<float> v,
                                                           Vec3Soa<float> out, std::size_t n) {
@@ -186,7 +195,6 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_avx2(const Quat<float
   float* o = reinterpret_cast<float*>(out);
   const __m256d c2 = _mm256_set1_pd(2.0), inf = _mm256_set1_pd(__builtin_inf()), zero = _mm256_setzero_pd();
   const __m256d k = _mm256_set1_pd(3 * RotationW<float>::err_per_l1);
-  const __m256d abs = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
   for (std::size_t i = 0; i < n; i += 4) {
     // Four quaternions transposed to x, y, z, w lanes.
     const __m128 a = _mm_loadu_ps(qf + 4 * i), b = _mm_loadu_ps(qf + 4 * i + 4), c = _mm_loadu_ps(qf + 4 * i + 8),
@@ -209,18 +217,12 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_avx2(const Quat<float
     const __m256d sx = _mm256_fmadd_pd(pxz, z, _mm256_fmsub_pd(pxy, y, _mm256_mul_pd(dxx, x)));
     const __m256d sy = _mm256_fmadd_pd(pyz, z, _mm256_fmsub_pd(pyx, x, _mm256_mul_pd(dyy, y)));
     const __m256d sz = _mm256_fmadd_pd(pzy, y, _mm256_fmsub_pd(pzx, x, _mm256_mul_pd(dzz, z)));
-    const __m256d tx = _mm256_add_pd(_mm256_fmadd_pd(s, sx, x), zero),
-                  ty = _mm256_add_pd(_mm256_fmadd_pd(s, sy, y), zero),
-                  tz = _mm256_add_pd(_mm256_fmadd_pd(s, sz, z), zero);
-    const __m256d e = _mm256_mul_pd(
-        k, _mm256_add_pd(_mm256_add_pd(_mm256_and_pd(x, abs), _mm256_and_pd(y, abs)), _mm256_and_pd(z, abs)));
-    const __m128 ox = _mm256_cvtpd_ps(_mm256_sub_pd(tx, e)), oy = _mm256_cvtpd_ps(_mm256_sub_pd(ty, e)),
-                 oz = _mm256_cvtpd_ps(_mm256_sub_pd(tz, e));
-    const __m128 same = _mm_and_ps(_mm_and_ps(same_bits_ps(ox, _mm256_cvtpd_ps(_mm256_add_pd(tx, e))),
-                                              same_bits_ps(oy, _mm256_cvtpd_ps(_mm256_add_pd(ty, e)))),
-                                   same_bits_ps(oz, _mm256_cvtpd_ps(_mm256_add_pd(tz, e))));
+    const __m256d tx = _mm256_fmadd_pd(s, sx, x), ty = _mm256_fmadd_pd(s, sy, y), tz = _mm256_fmadd_pd(s, sz, z);
+    const __m256d e = _mm256_mul_pd(k, l1_4(x, y, z));
+    __m128 ox, oy, oz;
+    const int ziv_open = ziv4_avx(tx, ty, tz, e, ox, oy, oz);
     const int bad_v = _mm256_movemask_pd(_mm256_cmp_pd(e, inf, _CMP_NLT_UQ));
-    const int open = (~_mm_movemask_ps(same) | bad_q | bad_v) & 0xF;
+    const int open = (ziv_open | bad_q | bad_v) & 0xF;
     store_aos4(o + 3 * i, ox, oy, oz);
     if (open != 0) [[unlikely]] {
       if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
@@ -393,12 +395,16 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_aos_avx512(const Rota
 // gamma_4 n |v|_1, 2/n's computed value 4u relative, so the final
 // fma(2/n, S, v) is within 2 (4u + 4u) |v|_1 + u |v|_1 = 17u |v|_1 of the
 // exact rotation (|R v| <= |v|_1). Ziv's test then uses E = 3 err_per_l1
-// |v|_1 = 96u |v|_1, not the 17u that would suffice: RotationW::apply's value
-// r_s is within 21u |v|_1 (rotate.hpp), so this kernel's r_k is within 38u of
-// it, and [r_s - e_s, r_s + e_s] (e_s = 32u |v|_1, plus both endpoint
-// roundings, ~2u) lies inside [r_k - E, r_k + E]: a lane decided here is
-// decided by RotationW::apply too, with the same (correctly rounded) floats,
-// whatever either's roundings (FMA contraction included). The cost is
+// |v|_1 = 96u |v|_1, not the 17u that would suffice: the scalar path's value
+// r_s (RotationW::apply's, or rotate_avx2's, which computes it in four lanes
+// with the same bound) is within 21u |v|_1 (rotate.hpp), so this kernel's
+// r_k is within 38u of it, and [r_s - e_s, r_s + e_s] (e_s = 32u |v|_1, plus
+// both endpoint roundings, ~2u) lies inside [r_k - E, r_k + E]: a lane
+// decided here is decided by qc::rotate's fast test too, with the same
+// (correctly rounded) floats, whatever either's roundings (FMA contraction
+// included). No test can see this margin (measured |r_k - r_s| <= 6.4u, the
+// kernel's error <= 10.1u by the independent review): it rests on the
+// analysis. The cost is
 // ~2^-21 of the lanes more left open. A lane with a NaN or Inf input, or
 // which the test leaves open, is done by qc::rotate (counted in *open_lanes
 // if given: the tests check the kernel decides). n a multiple of 8; out may
@@ -425,8 +431,8 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_avx512(const Quat
     const __m512d dxx = fma8(Y, Y, zz), dyy = fma8(X, X, zz), dzz = fma8(X, X, yy);
     const __m512d n2 = fma8(W, W, fma8(Z, Z, dzz));
     // A quaternion with NaN or Inf has n2 NaN or Inf (float squares cannot
-    // overflow double): qc::rotate does that lane; so for q = 0 (s = 0 here,
-    // v returned, as the scalar path's identity matrix gives).
+    // overflow double): qc::rotate does that lane. q = 0 is computed here
+    // with s = 0, so t = v, as the scalar path's identity matrix gives.
     const int bad_q = _mm512_cmp_pd_mask(n2, inf, _CMP_NLT_UQ);
     const __m512d s = _mm512_maskz_div_pd(_mm512_cmp_pd_mask(n2, zero, _CMP_NEQ_UQ), c2, n2);
     const __m512d pxy = fms8(X, Y, zw), pxz = fma8(X, Z, yw), pyx = fma8(X, Y, zw), pyz = fms8(Y, Z, xw),
@@ -437,10 +443,12 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_avx512(const Quat
     const __m512d sx = fma8(pxz, z, fms8(pxy, y, mul8(dxx, x)));
     const __m512d sy = fma8(pyz, z, fms8(pyx, x, mul8(dyy, y)));
     const __m512d sz = fma8(pzy, y, fms8(pzx, x, mul8(dzz, z)));
-    // + 0 as RotationW::apply's finiteness term for a finite v (which turns
-    // -0 into +0); a v with NaN or Inf (E is then NaN or Inf) goes to
-    // qc::rotate.
-    const __m512d tx = add8(fma8(s, sx, x), zero), ty = add8(fma8(s, sy, y), zero), tz = add8(fma8(s, sz, z), zero);
+    // No -0 can come out (RotationW::apply's + 0 turns -0 into +0): with
+    // x = -0 the term -D_xx x is +0 or the sum nonzero, so S_x is +0 or
+    // nonzero, and so is s S_x + x (s S_x is exact-nonzero or +0; s = 0 only
+    // for q = 0, where S_x = +0). A v with NaN or Inf (E is then NaN or Inf)
+    // goes to qc::rotate.
+    const __m512d tx = fma8(s, sx, x), ty = fma8(s, sy, y), tz = fma8(s, sz, z);
     const __m512d e = mul8(k, l1_8(x, y, z));
     const int ziv_open = ziv8_avx512(tx, ty, tz, e, ox, oy, oz);
     const int bad_v = _mm512_cmp_pd_mask(e, inf, _CMP_NLT_UQ);

@@ -226,11 +226,6 @@ TEST(BatchKernels, open_lanes_settled_in_every_position) {
   }
 }
 
-// The N x N kernel (AVX-512, blocks of 8) against qc::rotate element by
-// element, bitwise, on inputs that make it hard: zeros of both signs (a zero
-// q is the identity), small integers, wide exponents, non-unit q, NaN and Inf
-// in q or v (those lanes go to qc::rotate), in place too. Returns the
-// disagreements; `edit` may alter the batch results first (negative control).
 // A vector nearly perpendicular to row `row` of q's matrix: component `row`
 // of the rotated vector is then tiny (2^-40 .. 2^-5 of |v|), which Ziv's
 // test leaves open and the normwise rounding decides -- where a path that
@@ -274,6 +269,11 @@ std::vector<std::pair<const char*, NxN>> nxn_kernels() {
   return k;
 }
 
+// An N x N path against qc::rotate element by element, bitwise, on inputs
+// that make it hard: zeros of both signs (a zero q is the identity), small
+// integers, wide exponents, non-unit q, NaN and +-Inf in q and in v (those
+// lanes must come out all NaN, as qc::rotate's), in place too. Returns the
+// disagreements; `edit` may alter the batch results first (negative control).
 long nxn_disagreements(const std::function<void(std::vector<qc::Vec3<float>>&)>& edit = {},
                        const NxN& run = nxn_batch) {
   qct::HardValues<float> val(23);
@@ -293,6 +293,15 @@ long nxn_disagreements(const std::function<void(std::vector<qc::Vec3<float>>&)>&
     if (trial % 3 == 0) q[std::size_t(trial) % n].y = std::numeric_limits<float>::infinity();
     if (trial % 4 == 0) v[std::size_t(trial * 7) % n].z = std::numeric_limits<float>::quiet_NaN();
     if (trial % 5 == 0) q[std::size_t(trial * 3) % n] = qc::Quat<float>{0, 0, 0, 0};
+    // Every component of v and q non-finite somewhere (an Inf in z of v
+    // once escaped a kernel whose bound left |z| out: the review's mutant).
+    const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+    if (trial % 6 == 1) v[std::size_t(trial * 5) % n] = {inf, 1.0f, 2.0f};
+    if (trial % 6 == 2) v[std::size_t(trial * 5) % n] = {1.0f, -inf, 2.0f};
+    if (trial % 6 == 3) v[std::size_t(trial * 5) % n] = {1.0f, 2.0f, -inf};
+    if (trial % 6 == 4) v[std::size_t(trial * 5) % n].x = nan;
+    if (trial % 7 == 1) q[std::size_t(trial * 11) % n].w = nan;
+    if (trial % 7 == 2) q[std::size_t(trial * 11) % n].x = -inf;
     auto in_place = v;
     run(q, v, out, nullptr);
     run(q, in_place, in_place, nullptr);
@@ -300,6 +309,10 @@ long nxn_disagreements(const std::function<void(std::vector<qc::Vec3<float>>&)>&
     for (std::size_t i = 0; i < n; ++i) {
       const auto r = qc::rotate(q[i], v[i]);
       bad += !same_bits(out[i], r) + !same_bits(in_place[i], r);
+      const bool finite = std::isfinite(q[i].x) && std::isfinite(q[i].y) && std::isfinite(q[i].z) &&
+                          std::isfinite(q[i].w) && std::isfinite(v[i].x) && std::isfinite(v[i].y) &&
+                          std::isfinite(v[i].z);
+      if (!finite) bad += !all_nan(out[i]) + !all_nan(in_place[i]);
     }
   }
   return bad;
@@ -315,10 +328,10 @@ TEST(BatchKernels, nxn_kernel_equals_rotate_bitwise) {
   std::vector<qc::Vec3<float>> v(22), out(22);
   for (std::size_t i = 0; i < 22; ++i) q[i] = {nd(g), nd(g), nd(g), nd(g)}, v[i] = {nd(g), nd(g), nd(g)};
   const std::size_t done = qc::detail::rotate_nxn_f4(q.data(), v.data(), out.data(), 22);
-  if (qc::detail::cpu_has_avx512() || qc::detail::use_fma_kernels())
-    EXPECT_EQ(done, 20u);
-  else
-    std::printf("no AVX2+FMA: the N x N form is the per-element loop here\n");
+  // Blocks of 8 with AVX-512, then of 4 with AVX2+FMA (kernels switched on).
+  const bool avx512 = qc::detail::cpu_has_avx512(), fma = qc::detail::use_fma_kernels();
+  EXPECT_EQ(done, fma ? 20u : avx512 ? 16u : 0u);
+  if (!avx512 && !fma) std::printf("no AVX2+FMA: the N x N form is the per-element loop here\n");
 }
 
 // The N x N kernel decides nearly every lane of random rotations (its wider
