@@ -30,6 +30,11 @@ template <class T>
 bool same_bits(const qc::Vec3<T>& a, const qc::Vec3<T>& b) {
   return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z);
 }
+// Bit for bit, NaNs included (their sign and payload too).
+template <class T>
+bool identical(const T& a, const T& b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
 template <class T>
 bool all_nan(const qc::Vec3<T>& a) {
   return std::isnan(a.x) && std::isnan(a.y) && std::isnan(a.z);
@@ -308,7 +313,7 @@ long nxn_disagreements(const std::function<void(std::vector<qc::Vec3<float>>&)>&
     if (edit) edit(out);
     for (std::size_t i = 0; i < n; ++i) {
       const auto r = qc::rotate(q[i], v[i]);
-      bad += !same_bits(out[i], r) + !same_bits(in_place[i], r);
+      bad += !identical(out[i], r) + !identical(in_place[i], r);
       const bool finite = std::isfinite(q[i].x) && std::isfinite(q[i].y) && std::isfinite(q[i].z) &&
                           std::isfinite(q[i].w) && std::isfinite(v[i].x) && std::isfinite(v[i].y) &&
                           std::isfinite(v[i].z);
@@ -486,10 +491,7 @@ long mul_n_disagreements(const std::function<void(std::vector<qc::Quat<float>>&)
     if (edit) edit(out);
     for (std::size_t i = 0; i < n; ++i) {
       const auto r = qc::mul(p[i], q[i]);
-      auto same = [&r](const qc::Quat<float>& a) {
-        return same_bits(a.x, r.x) && same_bits(a.y, r.y) && same_bits(a.z, r.z) && same_bits(a.w, r.w);
-      };
-      bad += !same(out[i]) + !same(in_p[i]) + !same(in_q[i]);
+      bad += !identical(out[i], r) + !identical(in_p[i], r) + !identical(in_q[i], r);
     }
   }
   return bad;
