@@ -404,8 +404,9 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_aos_avx512(const Rota
 // (correctly rounded) floats, whatever either's roundings (FMA contraction
 // included). No test can see this margin (measured |r_k - r_s| <= 6.4u, the
 // kernel's error <= 10.1u by the independent review): it rests on the
-// analysis. The cost is
-// ~2^-21 of the lanes more left open. A lane with a NaN or Inf input, or
+// analysis. The cost is more lanes left open: none of 80000 random ones in
+// the tests, ~1% of the components of nearly perpendicular vectors (the
+// review's count of those the scalar path decides). A lane with a NaN or Inf input, or
 // which the test leaves open, is done by qc::rotate (counted in *open_lanes
 // if given: the tests check the kernel decides). n a multiple of 8; out may
 // be v.
