@@ -21,7 +21,8 @@ template <class T> Vec3<T> rotate(Quat<T> q, Vec3<T> v) { return ::qc::rotate(q,
 // The batch kernels of src/qc/batch.hpp on one (q, v), repeated over 8
 // elements so that the vector kernels run (AoS and SoA: AVX-512 blocks of 8
 // or AVX blocks of 4 where the CPU has them, else SSE2 (SoA) or the scalar
-// loop; N x N: AVX-512 blocks of 8, else AVX2+FMA blocks of 4), and the gate, the fuzzers and the report
+// loop; double: AVX-512 double-double blocks of 8; N x N: AVX-512 blocks of
+// 8, else AVX2+FMA blocks of 4), and the gate, the fuzzers and the report
 // measure them against the reference like any entry.
 template <class T> Vec3<T> rotate_batch(Quat<T> q, Vec3<T> v) {
   Vec3<T> in[8], o[8];

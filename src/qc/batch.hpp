@@ -547,6 +547,118 @@ __attribute__((target("avx512f,avx2"))) inline void mul_n_avx512(const Quat<floa
     }
   }
 }
+// qc<double> rotate_batch(q, v): apply_dd (qc/fma.hpp) for eight vectors at
+// a time, lane for lane its operations in its order -- per component the
+// three double-double x double products (p exact by FMA, its low part and
+// M_lo v_j added, TwoSum), their sums, then its range test on |v|_1 and its
+// Ziv test with err = 2^-98 |v|_1 (exact: a power of two times l1 >=
+// 2^-900) -- so decided lanes are apply_dd's results bit for bit; the rest
+// (a declined range, an undecided component, NaN/Inf) go to
+// Rotation::apply, element by element. (apply_dd puts the three components
+// in the lanes of one vector, and is bound by its dependent adds; here each
+// lane is an element.)
+__attribute__((target("avx512f"))) inline void two_sum8(__m512d a, __m512d b, __m512d& s, __m512d& e) {
+  s = add8(a, b);
+  const __m512d v = sub8(s, a);
+  e = add8(sub8(a, sub8(s, v)), sub8(b, v));
+}
+[[gnu::noinline]] inline void settle_lanes_dd(const Rotation<double>& r, const double* xs, const double* ys,
+                                              const double* zs, int open, Vec3<double>* out) {
+  for (int j = 0; open >> j; ++j)
+    if (open >> j & 1) out[j] = r.apply(xs[j], ys[j], zs[j]);
+}
+// Eight elements (x, y, z lanes) into (ox, oy, oz); returns the open lanes.
+__attribute__((target("avx512f,avx2"), always_inline)) inline int apply_dd8(const RotationDD& r, __m512d x, __m512d y,
+                                                                             __m512d z, __m512d& ox, __m512d& oy,
+                                                                             __m512d& oz) {
+  const __m512d v[3] = {x, y, z};
+  const __m512d l1 = add8(add8(_mm512_abs_pd(x), _mm512_abs_pd(y)), _mm512_abs_pd(z));
+  int ok = _mm512_cmp_pd_mask(l1, _mm512_set1_pd(0x1p-900), _CMP_GE_OQ) &
+           _mm512_cmp_pd_mask(l1, _mm512_set1_pd(0x1p1000), _CMP_LT_OQ);
+  const __m512d err = mul8(_mm512_set1_pd(0x1p-98), l1);
+  __m512d o[3];
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i) {
+    __m512d shi = _mm512_setzero_pd(), slo = _mm512_setzero_pd();
+#pragma GCC unroll 3
+    for (int j = 0; j < 3; ++j) {
+      const __m512d h = _mm512_set1_pd(r.hi[j][i]), l = _mm512_set1_pd(r.lo[j][i]);
+      const __m512d p = mul8(h, v[j]), pe = fms8(h, v[j], p);
+      __m512d th, te;
+      two_sum8(p, fma8(l, v[j], pe), th, te);
+      if (j == 0) {
+        shi = th, slo = te;
+        continue;
+      }
+      __m512d a, ae;
+      two_sum8(shi, th, a, ae);
+      two_sum8(a, add8(ae, add8(slo, te)), shi, slo);
+    }
+    // round_dd4: hi + (lo -+ err), equal bits.
+    o[i] = add8(shi, sub8(slo, err));
+    ok &= _mm512_cmp_epi64_mask(_mm512_castpd_si512(o[i]), _mm512_castpd_si512(add8(shi, add8(slo, err))),
+                                _MM_CMPINT_EQ);
+  }
+  ox = o[0], oy = o[1], oz = o[2];
+  return ~ok & 0xFF;
+}
+// SoA; n a multiple of 8; out may be v.
+__attribute__((target("avx512f,avx2"))) inline void rotate_soa_dd8(const Rotation<double>& r, const RotationDD& m,
+                                                                   Vec3SoaConst<double> v, Vec3Soa<double> out,
+                                                                   std::size_t n) {
+  for (std::size_t i = 0; i < n; i += 8) {
+    const __m512d x = _mm512_loadu_pd(v.x + i), y = _mm512_loadu_pd(v.y + i), z = _mm512_loadu_pd(v.z + i);
+    __m512d ox, oy, oz;
+    const int open = apply_dd8(m, x, y, z, ox, oy, oz);
+    _mm512_storeu_pd(out.x + i, ox), _mm512_storeu_pd(out.y + i, oy), _mm512_storeu_pd(out.z + i, oz);
+    if (open != 0) [[unlikely]] {
+      double xs[8], ys[8], zs[8];
+      _mm512_storeu_pd(xs, x), _mm512_storeu_pd(ys, y), _mm512_storeu_pd(zs, z);
+      Vec3<double> o8[8];
+      settle_lanes_dd(r, xs, ys, zs, open, o8);
+      for (int j = 0; j < 8; ++j)
+        if (open >> j & 1) out.x[i + j] = o8[j].x, out.y[i + j] = o8[j].y, out.z[i + j] = o8[j].z;
+    }
+  }
+}
+// AoS: eight Vec3<double> (24 doubles, three 64-byte loads) as x, y, z lanes
+// (component c of element i is double 3i + c: indices below 16 from the
+// first two registers, the rest from the third) and back.
+__attribute__((target("avx512f,avx2"))) inline void rotate_aos_dd8(const Rotation<double>& r, const RotationDD& m,
+                                                                   const Vec3<double>* v, Vec3<double>* out,
+                                                                   std::size_t n, std::size_t* open_lanes = nullptr) {
+  static_assert(sizeof(Vec3<double>) == 3 * sizeof(double), "Vec3<double> must be three packed doubles");
+  const double* in = reinterpret_cast<const double*>(v);  // (not &v[0].x: v may be null for n = 0)
+  double* o = reinterpret_cast<double*>(out);
+  const __m512i g0 = _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 2, 5), g1 = _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 3, 6),
+                g2 = _mm512_setr_epi64(2, 5, 8, 11, 14, 1, 4, 7);
+  // Output doubles 0..7, 8..15, 16..23: element k / 3, component k % 3; from
+  // (x | y) pairs (index i or 8 + i) and z (second source of the third).
+  const __m512i s0 = _mm512_setr_epi64(0, 8, 0, 1, 9, 1, 2, 10), s1 = _mm512_setr_epi64(2, 3, 11, 3, 4, 12, 4, 5),
+                s2 = _mm512_setr_epi64(13, 5, 6, 14, 6, 7, 15, 7);
+  for (std::size_t i = 0; i < n; i += 8) {
+    const __m512d a = _mm512_loadu_pd(in + 3 * i), b = _mm512_loadu_pd(in + 3 * i + 8),
+                  c = _mm512_loadu_pd(in + 3 * i + 16);
+    // x: 0 3 6 9 12 15 | 18 21 (c's 2, 5); y: 1 4 7 10 13 | 16 19 22 (c's 0, 3, 6); z: 2 5 8 11 14 | 17 20 23.
+    const __m512d x = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, g0, b), 0xC0, g0, c);
+    const __m512d y = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, g1, b), 0xE0, g1, c);
+    const __m512d z = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, g2, b), 0xE0, g2, c);
+    __m512d ox, oy, oz;
+    const int open = apply_dd8(m, x, y, z, ox, oy, oz);
+    // Output double 3e + c: block 0 is x0 y0 z0 x1 y1 z1 x2 y2, block 1 z2 x3 y3 z3 x4 y4 z4 x5, block 2
+    // y5 z5 x6 y6 z6 x7 y7 z7 (the z lanes, masked, from oz).
+    const __m512d b0 = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(ox, s0, oy), 0x24, s0, oz);
+    const __m512d b1 = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(ox, s1, oy), 0x49, s1, oz);
+    const __m512d b2 = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(ox, s2, oy), 0x92, s2, oz);
+    _mm512_storeu_pd(o + 3 * i, b0), _mm512_storeu_pd(o + 3 * i + 8, b1), _mm512_storeu_pd(o + 3 * i + 16, b2);
+    if (open != 0) [[unlikely]] {
+      if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
+      double xs[8], ys[8], zs[8];  // v's lanes: out may be v
+      _mm512_storeu_pd(xs, x), _mm512_storeu_pd(ys, y), _mm512_storeu_pd(zs, z);
+      settle_lanes_dd(r, xs, ys, zs, open, out + i);
+    }
+  }
+}
 inline bool cpu_has_avx512() {
   static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2");
   return has;
@@ -564,6 +676,8 @@ inline void rotate_nxn_avx512(const Quat<float>*, const Vec3<float>*, Vec3<float
                               std::size_t* = nullptr) {}
 inline bool cpu_has_avx512() { return false; }
 inline void mul_n_avx512(const Quat<float>*, const Quat<float>*, Quat<float>*, std::size_t, std::size_t* = nullptr) {}
+inline void rotate_aos_dd8(const Rotation<double>&, const RotationDD&, const Vec3<double>*, Vec3<double>*, std::size_t,
+                           std::size_t* = nullptr) {}
 #endif
 
 // n must be a multiple of 4.
@@ -656,10 +770,35 @@ inline std::size_t mul_n_f8(const Quat<float>* p, const Quat<float>* q, Quat<flo
   mul_n_avx512(p, q, out, head);
   return head;
 }
+// The double 1 x N kernels where the CPU has AVX-512 and the rotation has
+// its double-double matrix; return how many elements they did (a multiple
+// of 8).
+inline std::size_t rotate_aos_d8(const Rotation<double>& r, const Vec3<double>* v, Vec3<double>* out,
+                                 std::size_t n) {
+  const RotationDD* m = r.dd_matrix();
+  if (!(have_avx_kernel && m && cpu_has_avx512())) return 0;
+  const std::size_t head = n & ~std::size_t(7);
+  rotate_aos_dd8(r, *m, v, out, head);
+  return head;
+}
+inline std::size_t rotate_soa_d8(const Rotation<double>& r, Vec3SoaConst<double> v, Vec3Soa<double> out,
+                                 std::size_t n) {
+  const RotationDD* m = r.dd_matrix();
+  if (!(have_avx_kernel && m && cpu_has_avx512())) return 0;
+  const std::size_t head = n & ~std::size_t(7);
+  rotate_soa_dd8(r, *m, v, out, head);
+  return head;
+}
 #else
 inline constexpr bool have_soa_kernel = false;
 inline std::size_t rotate_nxn_f4(const Quat<float>*, const Vec3<float>*, Vec3<float>*, std::size_t) { return 0; }
 inline std::size_t mul_n_f8(const Quat<float>*, const Quat<float>*, Quat<float>*, std::size_t) { return 0; }
+inline std::size_t rotate_aos_d8(const Rotation<double>&, const Vec3<double>*, Vec3<double>*, std::size_t) {
+  return 0;
+}
+inline std::size_t rotate_soa_d8(const Rotation<double>&, Vec3SoaConst<double>, Vec3Soa<double>, std::size_t) {
+  return 0;
+}
 inline void rotate_soa_f4(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t) {}
 inline std::size_t rotate_aos_f4(const RotationW<float>&, const Vec3<float>*, Vec3<float>*, std::size_t) { return 0; }
 #endif
@@ -677,6 +816,7 @@ inline void rotate_batch(const Quat<T>& q, std::span<const Vec3<T>> v, std::span
   const detail::Rotation<T> r(q);  // as qc::rotate: bitwise its results
   std::size_t head = 0;  // elements done by the vector kernel (a multiple of 4)
   if constexpr (detail::have_soa_kernel && std::is_same_v<T, float>) head = detail::rotate_aos_f4(r.wide(), v.data(), out.data(), n);
+  if constexpr (detail::have_soa_kernel && std::is_same_v<T, double>) head = detail::rotate_aos_d8(r, v.data(), out.data(), n);
   for (std::size_t i = head; i < n; ++i) out[i] = r.apply(v[i].x, v[i].y, v[i].z);
 }
 
@@ -696,6 +836,7 @@ inline void rotate_batch(const Quat<T>& q, Vec3SoaConst<T> v, Vec3Soa<T> out) {
     head = n - n % 4;
     detail::rotate_soa_f4(r.wide(), v, out, head);
   }
+  if constexpr (detail::have_soa_kernel && std::is_same_v<T, double>) head = detail::rotate_soa_d8(r, v, out, n);
   for (std::size_t i = head; i < n; ++i) {
     const Vec3<T> o = r.apply(v.x[i], v.y[i], v.z[i]);
     out.x[i] = o.x;

@@ -181,6 +181,12 @@ struct Rotation {
     if (!w) w.emplace(q);
     return *w;
   }
+  // The double-double matrix apply() tries first, or null (float; no FMA;
+  // q outside rotation_dd's range): for the batch kernels of qc/batch.hpp.
+  const RotationDD* dd_matrix() const {
+    if constexpr (have_fma_kernel && std::is_same_v<T, double>) return use_dd ? &dd : nullptr;
+    return nullptr;
+  }
   Vec3<T> apply(T x, T y, T z) const {
     if constexpr (have_fma_kernel && std::is_same_v<T, double>) {
       Vec3<T> o;

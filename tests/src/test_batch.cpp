@@ -526,6 +526,78 @@ TEST(BatchKernels, mul_n_comparison_negative_control) {
             30);
 }
 
+// qc<double> rotate_batch(q, v): the AVX-512 double-double kernels (AoS and
+// SoA) against qc::rotate element by element, bit for bit, on hard values
+// (zeros of both signs, small integers, exponents across double's range --
+// beyond apply_dd's |v|_1 range those lanes go to Rotation::apply -- NaN and
+// +-Inf in v), in place too; `edit` may alter the AoS results first
+// (negative control); `open` counts the AoS kernel's lanes left to
+// Rotation::apply.
+long dd_1xn_disagreements(const std::function<void(std::vector<qc::Vec3<double>>&)>& edit = {},
+                          std::size_t* open = nullptr) {
+  qct::HardValues<double> val(31);
+  std::mt19937 g(67);
+  std::normal_distribution<double> nd;
+  long bad = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const std::size_t n = 8 * std::size_t(1 + trial % 5) + std::size_t(trial % 3);
+    const qc::Quat<double> q = trial % 4 == 0 ? qc::Quat<double>{val(), val(), val(), val()}
+                                              : qc::Quat<double>{nd(g), nd(g), nd(g), nd(g)};
+    std::vector<qc::Vec3<double>> v(n), aos(n);
+    for (std::size_t i = 0; i < n; ++i)
+      v[i] = trial % 2 ? qc::Vec3<double>{val(), val(), val()} : qc::Vec3<double>{nd(g), nd(g), nd(g)};
+    const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+    if (trial % 5 == 1) v[std::size_t(trial) % n].z = -inf;
+    if (trial % 5 == 2) v[std::size_t(trial) % n].y = nan;
+    const qc::detail::Rotation<double> r(q);
+    if (open && r.dd_matrix())
+      qc::detail::rotate_aos_dd8(r, *r.dd_matrix(), v.data(), aos.data(), n - n % 8, open);
+    qc::rotate_batch(q, std::span<const qc::Vec3<double>>(v), std::span<qc::Vec3<double>>(aos));
+    auto in_place = v;
+    qc::rotate_batch(q, std::span<const qc::Vec3<double>>(in_place), std::span<qc::Vec3<double>>(in_place));
+    std::vector<double> x(n), y(n), z(n), ox(n), oy(n), oz(n);
+    for (std::size_t i = 0; i < n; ++i) x[i] = v[i].x, y[i] = v[i].y, z[i] = v[i].z;
+    qc::rotate_batch(q, qc::Vec3SoaConst<double>{x.data(), y.data(), z.data(), n},
+                     qc::Vec3Soa<double>{ox.data(), oy.data(), oz.data(), n});
+    if (edit) edit(aos);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto e = qc::rotate(q, v[i]);
+      bad += !identical(aos[i], e) + !identical(in_place[i], e) + !identical(qc::Vec3<double>{ox[i], oy[i], oz[i]}, e);
+    }
+  }
+  return bad;
+}
+
+TEST(BatchKernels, dd_1xn_kernels_equal_rotate_bitwise) {
+  std::size_t open = 0;
+  EXPECT_EQ(dd_1xn_disagreements({}, &open), 0);
+  if (!(qc::detail::cpu_has_avx512() && qc::detail::use_fma_kernels())) GTEST_SKIP() << "no AVX-512";
+  std::printf("double 1 x N kernel: %zu hard lanes left to Rotation::apply\n", open);
+  EXPECT_GT(open, 0u);  // the fallback ran too (range, NaN, Inf)
+  // Random vectors: the kernel decides every lane, and rotate_batch runs it.
+  std::mt19937 g(71);
+  std::normal_distribution<double> nd;
+  const qc::Quat<double> q{nd(g), nd(g), nd(g), nd(g)};
+  const qc::detail::Rotation<double> r(q);
+  ASSERT_NE(r.dd_matrix(), nullptr);
+  const std::size_t n = 80000;
+  std::vector<qc::Vec3<double>> v(n), out(n);
+  for (auto& e : v) e = {nd(g), nd(g), nd(g)};
+  std::size_t open_random = 0;
+  qc::detail::rotate_aos_dd8(r, *r.dd_matrix(), v.data(), out.data(), n, &open_random);
+  std::printf("double 1 x N kernel: %zu of %zu random lanes open\n", open_random, n);
+  EXPECT_LE(open_random, n / 1000);
+  EXPECT_EQ(qc::detail::rotate_aos_d8(r, v.data(), out.data(), 21), 16u);
+}
+
+TEST(BatchKernels, dd_1xn_comparison_negative_control) {
+  int calls = 0;  // one batch in 10 has one component 1 ulp off
+  EXPECT_GE(dd_1xn_disagreements([&calls](std::vector<qc::Vec3<double>>& out) {
+              if (++calls % 10 == 0) out[2].x = std::nextafter(out[2].x, std::numeric_limits<double>::infinity());
+            }),
+            25);
+}
+
 // The N-element forms are the per-element ops, bitwise.
 TYPED_TEST(Batch, n_forms_equal_per_element_ops) {
   using T = TypeParam;
