@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <bit>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -483,15 +484,18 @@ long mul_n_disagreements(const std::function<void(std::vector<qc::Quat<float>>&)
     std::vector<qc::Quat<float>> p(n), q(n), out(n);
     for (std::size_t i = 0; i < n; ++i) p[i] = {val(), val(), val(), val()}, q[i] = {val(), val(), val(), val()};
     if (trial % 3 == 0) p[std::size_t(trial) % n].z = std::numeric_limits<float>::infinity();
-    if (trial % 4 == 0) q[std::size_t(trial * 7) % n].w = std::numeric_limits<float>::quiet_NaN();
-    auto in_p = p, in_q = q;
+    if (trial % 4 == 0) q[std::size_t(trial * 7) % n].w = std::bit_cast<float>(0xffc01234u);  // -NaN, payload
+    if (trial % 4 == 1) q = p;  // squares: every product of a component with itself
+    auto in_p = p, in_q = q, both = p;
     qc::detail::mul_n_avx512(p.data(), q.data(), out.data(), n, open);
     qc::detail::mul_n_avx512(in_p.data(), q.data(), in_p.data(), n);
     qc::detail::mul_n_avx512(p.data(), in_q.data(), in_q.data(), n);
+    qc::detail::mul_n_avx512(both.data(), both.data(), both.data(), n);  // out = p = q
     if (edit) edit(out);
     for (std::size_t i = 0; i < n; ++i) {
       const auto r = qc::mul(p[i], q[i]);
-      bad += !identical(out[i], r) + !identical(in_p[i], r) + !identical(in_q[i], r);
+      bad += !identical(out[i], r) + !identical(in_p[i], r) + !identical(in_q[i], r) +
+             !identical(both[i], qc::mul(p[i], p[i]));
     }
   }
   return bad;
@@ -503,8 +507,8 @@ TEST(BatchKernels, mul_n_kernel_equals_mul_bitwise) {
   EXPECT_EQ(mul_n_disagreements({}, &open), 0);
   std::printf("mul_n kernel: %zu hard lanes left to qc::mul\n", open);
   EXPECT_GT(open, 0u);  // the fallback ran too (NaN, Inf, exact ties)
-  // Random unit quaternions: the kernel decides (nearly) every lane, and
-  // mul_batch runs it.
+  // Random (not normalised) quaternions: the kernel decides (nearly) every
+  // lane, and mul_batch runs it.
   std::mt19937 g(61);
   std::normal_distribution<float> nd;
   const std::size_t n = 80000;
@@ -514,7 +518,22 @@ TEST(BatchKernels, mul_n_kernel_equals_mul_bitwise) {
   qc::detail::mul_n_avx512(p.data(), q.data(), out.data(), n, &open_random);
   std::printf("mul_n kernel: %zu of %zu random lanes open\n", open_random, n);
   EXPECT_LE(open_random, n / 1000);
-  EXPECT_EQ(qc::detail::mul_n_f8(p.data(), q.data(), out.data(), 21), 16u);
+  // Squares p p of quarter turns about ~z, pz = pw (w = pw^2 - |p_v|^2
+  // cancels to ~-2e-10 while its bound S_w, a sum of squares, is ~1: Ziv's
+  // test must leave w open; a bound missing pz^2 would decide it, wrongly
+  // for most): bit for bit too.
+  std::vector<qc::Quat<float>> sq(n);
+  for (auto& e : p) {
+    const float c = 0.70710678f * (1 + 1e-4f * nd(g));
+    e = {1e-5f * nd(g), 1e-5f * nd(g), c, c};
+  }
+  qc::detail::mul_n_avx512(p.data(), p.data(), sq.data(), n);
+  long bad_sq = 0;
+  for (std::size_t i = 0; i < n; ++i) bad_sq += !identical(sq[i], qc::mul(p[i], p[i]));
+  EXPECT_EQ(bad_sq, 0);
+  std::vector<qc::Quat<float>> out21(21);
+  EXPECT_EQ(qc::detail::mul_n_f8(p.data(), q.data(), out21.data(), 21), 16u);
+  for (std::size_t i = 0; i < 16; ++i) EXPECT_TRUE(identical(out21[i], qc::mul(p[i], q[i]))) << i;
 }
 
 TEST(BatchKernels, mul_n_comparison_negative_control) {
@@ -527,28 +546,56 @@ TEST(BatchKernels, mul_n_comparison_negative_control) {
 }
 
 // qc<double> rotate_batch(q, v): the AVX-512 double-double kernels (AoS and
-// SoA) against qc::rotate element by element, bit for bit, on hard values
-// (zeros of both signs, small integers, exponents across double's range --
-// beyond apply_dd's |v|_1 range those lanes go to Rotation::apply -- NaN and
-// +-Inf in v), in place too; `edit` may alter the AoS results first
-// (negative control); `open` counts the AoS kernel's lanes left to
-// Rotation::apply.
+// SoA) against qc::rotate element by element, bit for bit, AoS and SoA both
+// also in place. Hard q (wide exponents, zeros, integers, and q = (0, 0, 1, 1)
+// whose matrix is exact, so integer v gives exact zeros and ties that Ziv's
+// test must leave open) paired with hard v; v with |v|_1 just inside and
+// outside apply_dd's range [2^-900, 2^1000) and near DBL_MAX; NaN of either
+// sign with a payload and +-Inf in every component. `edit` may alter the AoS
+// results first (negative control); `open` counts the AoS kernel's lanes
+// left to Rotation::apply.
 long dd_1xn_disagreements(const std::function<void(std::vector<qc::Vec3<double>>&)>& edit = {},
                           std::size_t* open = nullptr) {
   qct::HardValues<double> val(31);
   std::mt19937 g(67);
   std::normal_distribution<double> nd;
+  const double inf = std::numeric_limits<double>::infinity();
+  const double nans[2] = {std::bit_cast<double>(0x7ff8000000001234ULL), std::bit_cast<double>(0xfff80000000abcdeULL)};
   long bad = 0;
-  for (int trial = 0; trial < 300; ++trial) {
+  for (int trial = 0; trial < 600; ++trial) {
     const std::size_t n = 8 * std::size_t(1 + trial % 5) + std::size_t(trial % 3);
-    const qc::Quat<double> q = trial % 4 == 0 ? qc::Quat<double>{val(), val(), val(), val()}
-                                              : qc::Quat<double>{nd(g), nd(g), nd(g), nd(g)};
+    qc::Quat<double> q{nd(g), nd(g), nd(g), nd(g)};
+    if (trial % 4 < 2) q = {val(), val(), val(), val()};
+    if (trial % 8 == 7) q = {0, 0, 1, 1};
     std::vector<qc::Vec3<double>> v(n), aos(n);
-    for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t i = 0; i < n; ++i) {
       v[i] = trial % 2 ? qc::Vec3<double>{val(), val(), val()} : qc::Vec3<double>{nd(g), nd(g), nd(g)};
-    const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
-    if (trial % 5 == 1) v[std::size_t(trial) % n].z = -inf;
-    if (trial % 5 == 2) v[std::size_t(trial) % n].y = nan;
+      if (trial % 8 == 7) v[i] = {double(int(nd(g) * 8)), double(int(nd(g) * 8)), double(int(nd(g) * 8))};
+      switch ((trial + int(i)) % 16) {  // |v|_1 at the range bounds, and near overflow
+        case 0: v[i] = {0x1p-901 * nd(g), 0x1p-903, 0.0}; break;
+        case 1: v[i] = {0x1p-899, -0x1p-902 * nd(g), 0x1p-950}; break;
+        case 2: v[i] = {0x1.fffp999, -0x1p990 * nd(g), 0.0}; break;
+        case 3: v[i] = {0x1p1000, 1.0, -2.0}; break;
+        case 4: v[i] = {0x1.fffffffffffffp1023 * 0.5, -0x1p1020 * nd(g), 0x1p1021}; break;
+        default: break;
+      }
+    }
+    if (trial % 6 == 5) {
+      // Above 2^1000 (outside apply_dd's range) with a tiny rotated x
+      // component: the x87 path rounds it normwise, the double-double one
+      // correctly, so a kernel that took these lanes would differ.
+      const qc::detail::RotationW<double> w(q);
+      const long double m0[3] = {w.m00, w.m01, w.m02};
+      for (std::size_t i = 0; i < n; i += 2) {
+        const long double a[3] = {nd(g), nd(g), nd(g)}, t = 0x1p-30L * nd(g);
+        const long double u[3] = {m0[1] * a[2] - m0[2] * a[1] + t * m0[0], m0[2] * a[0] - m0[0] * a[2] + t * m0[1],
+                                  m0[0] * a[1] - m0[1] * a[0] + t * m0[2]};
+        v[i] = {double(std::ldexp(u[0], 1001)), double(std::ldexp(u[1], 1001)), double(std::ldexp(u[2], 1001))};
+      }
+    }
+    const int c = trial % 3;
+    if (trial % 5 == 1) (c == 0 ? v[std::size_t(trial) % n].x : c == 1 ? v[std::size_t(trial) % n].y : v[std::size_t(trial) % n].z) = trial % 2 ? inf : -inf;
+    if (trial % 5 == 2) (c == 0 ? v[std::size_t(trial) % n].x : c == 1 ? v[std::size_t(trial) % n].y : v[std::size_t(trial) % n].z) = nans[trial % 2];
     const qc::detail::Rotation<double> r(q);
     if (open && r.dd_matrix())
       qc::detail::rotate_aos_dd8(r, *r.dd_matrix(), v.data(), aos.data(), n - n % 8, open);
@@ -559,10 +606,13 @@ long dd_1xn_disagreements(const std::function<void(std::vector<qc::Vec3<double>>
     for (std::size_t i = 0; i < n; ++i) x[i] = v[i].x, y[i] = v[i].y, z[i] = v[i].z;
     qc::rotate_batch(q, qc::Vec3SoaConst<double>{x.data(), y.data(), z.data(), n},
                      qc::Vec3Soa<double>{ox.data(), oy.data(), oz.data(), n});
+    qc::rotate_batch(q, qc::Vec3SoaConst<double>{x.data(), y.data(), z.data(), n},
+                     qc::Vec3Soa<double>{x.data(), y.data(), z.data(), n});  // in place
     if (edit) edit(aos);
     for (std::size_t i = 0; i < n; ++i) {
       const auto e = qc::rotate(q, v[i]);
-      bad += !identical(aos[i], e) + !identical(in_place[i], e) + !identical(qc::Vec3<double>{ox[i], oy[i], oz[i]}, e);
+      bad += !identical(aos[i], e) + !identical(in_place[i], e) + !identical(qc::Vec3<double>{ox[i], oy[i], oz[i]}, e) +
+             !identical(qc::Vec3<double>{x[i], y[i], z[i]}, e);
     }
   }
   return bad;
@@ -587,7 +637,9 @@ TEST(BatchKernels, dd_1xn_kernels_equal_rotate_bitwise) {
   qc::detail::rotate_aos_dd8(r, *r.dd_matrix(), v.data(), out.data(), n, &open_random);
   std::printf("double 1 x N kernel: %zu of %zu random lanes open\n", open_random, n);
   EXPECT_LE(open_random, n / 1000);
-  EXPECT_EQ(qc::detail::rotate_aos_d8(r, v.data(), out.data(), 21), 16u);
+  std::vector<qc::Vec3<double>> out21(21);
+  EXPECT_EQ(qc::detail::rotate_aos_d8(r, v.data(), out21.data(), 21), 16u);
+  for (std::size_t i = 0; i < 16; ++i) EXPECT_TRUE(identical(out21[i], qc::rotate(q, v[i]))) << i;
 }
 
 TEST(BatchKernels, dd_1xn_comparison_negative_control) {
