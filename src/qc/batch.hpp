@@ -383,6 +383,26 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_aos_avx512(const Rota
     }
   }
 }
+// Eight Quat<float> (32 floats, two 64-byte loads) as x, y, z, w lanes, and
+// back (float k of a quaternion block is component k % 4 of element k / 4).
+__attribute__((target("avx512f,avx2"), always_inline)) inline void load_quat8(const float* in, __m512d (&c)[4]) {
+  const __m512 a = _mm512_loadu_ps(in), b = _mm512_loadu_ps(in + 16);
+  const __m512i gx = _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m512i one = _mm512_set1_epi32(1);
+  __m512i g = gx;
+#pragma GCC unroll 4
+  for (int k = 0; k < 4; ++k, g = _mm512_add_epi32(g, one)) c[k] = cvt8_pd(lo8(_mm512_permutex2var_ps(a, g, b)));
+}
+__attribute__((target("avx512f,avx2"), always_inline)) inline void store_quat8(float* o, __m256 x, __m256 y, __m256 z,
+                                                                               __m256 w) {
+  // Output float k: x_i (lane i of xy), y_i (8 + i), z_i (16 + i: lane i of
+  // zw), w_i (24 + i), i = k / 4.
+  const __m512i lo = _mm512_setr_epi32(0, 8, 16, 24, 1, 9, 17, 25, 2, 10, 18, 26, 3, 11, 19, 27);
+  const __m512i hi = _mm512_setr_epi32(4, 12, 20, 28, 5, 13, 21, 29, 6, 14, 22, 30, 7, 15, 23, 31);
+  const __m512 xy = join8(x, y), zw = join8(z, w);
+  _mm512_storeu_ps(o, _mm512_permutex2var_ps(xy, lo, zw));
+  _mm512_storeu_ps(o + 16, _mm512_permutex2var_ps(xy, hi, zw));
+}
 // rotate(q[i], v[i]) for eight elements at a time, bitwise qc::rotate's
 // results in any build. Each lane evaluates
 //   R v = v + (2/n) S,  S_x = -D_xx x + P_xy y + P_xz z  (and y, z alike),
@@ -417,17 +437,12 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_avx512(const Quat
   const float* qf = reinterpret_cast<const float*>(q);
   const float* in = reinterpret_cast<const float*>(v);  // (not &v[0].x: v may be null for n = 0)
   float* o = reinterpret_cast<float*>(out);
-  const __m512i gx = _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 0, 0, 0, 0, 0, 0, 0, 0);
-  const __m512i one = _mm512_set1_epi32(1);
   const __m512d c2 = _mm512_set1_pd(2.0), inf = _mm512_set1_pd(__builtin_inf()), zero = _mm512_setzero_pd();
   const __m512d k = _mm512_set1_pd(3 * RotationW<float>::err_per_l1);
   for (std::size_t i = 0; i < n; i += 8) {
-    const __m512 qa = _mm512_loadu_ps(qf + 4 * i), qb = _mm512_loadu_ps(qf + 4 * i + 16);
-    const __m256 fqx = lo8(_mm512_permutex2var_ps(qa, gx, qb)),
-                 fqy = lo8(_mm512_permutex2var_ps(qa, _mm512_add_epi32(gx, one), qb)),
-                 fqz = lo8(_mm512_permutex2var_ps(qa, _mm512_add_epi32(gx, _mm512_add_epi32(one, one)), qb)),
-                 fqw = lo8(_mm512_permutex2var_ps(qa, _mm512_add_epi32(gx, _mm512_set1_epi32(3)), qb));
-    const __m512d X = cvt8_pd(fqx), Y = cvt8_pd(fqy), Z = cvt8_pd(fqz), W = cvt8_pd(fqw);
+    __m512d qd[4];
+    load_quat8(qf + 4 * i, qd);
+    const __m512d X = qd[0], Y = qd[1], Z = qd[2], W = qd[3];
     const __m512d yy = mul8(Y, Y), zz = mul8(Z, Z), xw = mul8(X, W), yw = mul8(Y, W), zw = mul8(Z, W);
     const __m512d dxx = fma8(Y, Y, zz), dyy = fma8(X, X, zz), dzz = fma8(X, X, yy);
     const __m512d n2 = fma8(W, W, fma8(Z, Z, dzz));
@@ -482,26 +497,6 @@ __attribute__((target("avx512f"))) inline __m512d fnma8(__m512d a, __m512d b, __
   for (int j = 0; open >> j; ++j)
     if (open >> j & 1) out[j] = mul(p[j], q[j]);
 }
-// Eight Quat<float> (32 floats, two 64-byte loads) as x, y, z, w lanes, and
-// back (float k of a quaternion block is component k % 4 of element k / 4).
-__attribute__((target("avx512f,avx2"), always_inline)) inline void load_quat8(const float* in, __m512d (&c)[4]) {
-  const __m512 a = _mm512_loadu_ps(in), b = _mm512_loadu_ps(in + 16);
-  const __m512i gx = _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 0, 0, 0, 0, 0, 0, 0, 0);
-  const __m512i one = _mm512_set1_epi32(1);
-  __m512i g = gx;
-#pragma GCC unroll 4
-  for (int k = 0; k < 4; ++k, g = _mm512_add_epi32(g, one)) c[k] = cvt8_pd(lo8(_mm512_permutex2var_ps(a, g, b)));
-}
-__attribute__((target("avx512f,avx2"), always_inline)) inline void store_quat8(float* o, __m256 x, __m256 y, __m256 z,
-                                                                               __m256 w) {
-  // Output float k: x_i (lane i of xy), y_i (8 + i), z_i (16 + i: lane i of
-  // zw), w_i (24 + i), i = k / 4.
-  const __m512i lo = _mm512_setr_epi32(0, 8, 16, 24, 1, 9, 17, 25, 2, 10, 18, 26, 3, 11, 19, 27);
-  const __m512i hi = _mm512_setr_epi32(4, 12, 20, 28, 5, 13, 21, 29, 6, 14, 22, 30, 7, 15, 23, 31);
-  const __m512 xy = join8(x, y), zw = join8(z, w);
-  _mm512_storeu_ps(o, _mm512_permutex2var_ps(xy, lo, zw));
-  _mm512_storeu_ps(o + 16, _mm512_permutex2var_ps(xy, hi, zw));
-}
 __attribute__((target("avx512f,avx2"))) inline void mul_n_avx512(const Quat<float>* p, const Quat<float>* q,
                                                                  Quat<float>* out, std::size_t n,
                                                                  std::size_t* open_lanes = nullptr) {
@@ -536,14 +531,13 @@ __attribute__((target("avx512f,avx2"))) inline void mul_n_avx512(const Quat<floa
                                                        _mm256_castps_si256(cvt8_ps(add8(r[c], e)))));
     }
     const int open = (~_mm256_movemask_ps(_mm256_castsi256_ps(same)) | bad) & 0xFF;
+    Quat<float> ps[8], qs[8];  // the inputs of open lanes, before out (which may be p or q) is written
+    if (open != 0) [[unlikely]]
+      std::memcpy(ps, p + i, sizeof ps), std::memcpy(qs, q + i, sizeof qs);
+    store_quat8(o + 4 * i, down[0], down[1], down[2], down[3]);
     if (open != 0) [[unlikely]] {
       if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
-      Quat<float> ps[8], qs[8];  // the inputs, before out (which may be p or q) is written
-      std::memcpy(ps, p + i, sizeof ps), std::memcpy(qs, q + i, sizeof qs);
-      store_quat8(o + 4 * i, down[0], down[1], down[2], down[3]);
       settle_lanes_mul(ps, qs, open, out + i);
-    } else {
-      store_quat8(o + 4 * i, down[0], down[1], down[2], down[3]);
     }
   }
 }
