@@ -45,6 +45,19 @@ __attribute__((target("avx2,fma"))) inline void two_sum4(__m256d a, __m256d b, _
   e = _mm256_add_pd(_mm256_sub_pd(a, _mm256_sub_pd(s, v)), _mm256_sub_pd(b, v));
 }
 
+// Double-double add and mul lane by lane, as add and mul below (their
+// bounds; FMA only fuses roundings they count).
+__attribute__((target("avx2,fma"), always_inline)) inline void add_dd4(__m256d xh, __m256d xl, __m256d yh, __m256d yl,
+                                                                       __m256d& h, __m256d& l) {
+  __m256d sh, sl;
+  two_sum4(xh, yh, sh, sl);
+  two_sum4(sh, _mm256_add_pd(sl, _mm256_add_pd(xl, yl)), h, l);
+}
+__attribute__((target("avx2,fma"), always_inline)) inline void mul_dd4(__m256d xh, __m256d xl, __m256d yh, __m256d yl,
+                                                                       __m256d& h, __m256d& l) {
+  const __m256d p = _mm256_mul_pd(xh, yh), e = _mm256_fmsub_pd(xh, yh, p);
+  two_sum4(p, _mm256_add_pd(e, _mm256_fmadd_pd(xh, yl, _mm256_mul_pd(xl, yh))), h, l);
+}
 // Ziv's test lane by lane on double-double values (hi, lo) with bounds err:
 // hi + (lo -+ err) are two correctly rounded additions bracketing X; equal
 // bits in every lane of `lanes` (a bit mask) -> o holds X correctly rounded.

@@ -135,6 +135,11 @@ inline Quat<T> nlerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
     if (detail::use_fma_kernels() && detail::nlerp_avx2(q0, q1, t, r)) [[likely]]
       return r;
   }
+  if constexpr (detail::have_interpolate_kernel && std::is_same_v<T, double> && detail::certified<T>) {
+    Quat<T> r;  // (declines NaN and Inf too)
+    if (detail::use_fma_kernels() && detail::nlerp_fma(q0, q1, t, r)) [[likely]]
+      return r;
+  }
   if (!(detail::finite(q0, q1) && detail::finite(t))) [[unlikely]]
     return detail::nan_quat<T>();
   using W = detail::wide_t<T>;

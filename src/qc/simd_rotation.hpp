@@ -214,17 +214,6 @@ __attribute__((target("avx2"))) inline bool from_matrix_avx2(const Mat3<float>& 
 // by <= 2^-1075 each, < 2^-270 relative to n2.
 // (An exact-product sum a b + c d is add(two_prod(a, b), two_prod(c', d)),
 // c' = -c in lane l.)
-__attribute__((target("avx2,fma"), always_inline)) inline void add_dd4(__m256d xh, __m256d xl, __m256d yh, __m256d yl,
-                                                                       __m256d& h, __m256d& l) {
-  __m256d sh, sl;
-  two_sum4(xh, yh, sh, sl);
-  two_sum4(sh, _mm256_add_pd(sl, _mm256_add_pd(xl, yl)), h, l);
-}
-__attribute__((target("avx2,fma"), always_inline)) inline void mul_dd4(__m256d xh, __m256d xl, __m256d yh, __m256d yl,
-                                                                       __m256d& h, __m256d& l) {
-  const __m256d p = _mm256_mul_pd(xh, yh), e = _mm256_fmsub_pd(xh, yh, p);
-  two_sum4(p, _mm256_add_pd(e, _mm256_fmadd_pd(xh, yl, _mm256_mul_pd(xl, yh))), h, l);
-}
 template <int J>
 __attribute__((target("avx2,fma"), always_inline)) inline void column_dd4(__m256d q, DD s, __m256d& h, __m256d& l) {
   constexpr int K = (J + 1) % 3, L = (J + 2) % 3;

@@ -220,6 +220,83 @@ NlerpCount nlerp_kernel_disagreements(const std::function<void(qc::Quat<float>&)
 }
 }  // namespace
 
+// qc<double>'s nlerp kernel (nlerp_fma: double-double, qc/simd_interpolate.hpp)
+// rounds every component it decides correctly -- componentwise, which the
+// scalar path's normwise acceptance of small components need not be, so the
+// two may differ there by an ulp of the small component (both within half
+// an ulp normwise). Checked exactly: each decided component k must be what
+// round_by_sign picks between k's neighbours with the exact blend's sign
+// test (qc/exact.hpp), on the hard inputs above plus exact zeros and
+// extreme magnitudes (which it must leave to the scalar path); decided and
+// declined counts as above; `edit` alters the kernel's result (negative
+// control).
+namespace {
+NlerpCount nlerp_fma_misroundings(const std::function<void(qc::Quat<double>&)>& edit = {}) {
+  using qc::detail::exact_t;
+  qct::HardValues<double> val(37);
+  std::mt19937 g(41);
+  std::uniform_real_distribution<double> unit(0, 1), tiny(-1e-9, 1e-9);
+  NlerpCount c;
+  for (int i = 0; i < 200000; ++i) {
+    qc::Quat<double> q0{val(), val(), val(), val()}, q1{val(), val(), val(), val()};
+    if (i % 4 == 1) q1 = {q0.x + tiny(g), q0.y, q0.z - tiny(g), q0.w};      // near parallel
+    if (i % 4 == 2) q1 = {-q0.x, -q0.y + tiny(g), -q0.z, -q0.w + tiny(g)};  // near antipodal
+    if (i % 7 == 3) q1 = {q0.x, -q0.y, q0.z, unit(g)};                      // exact zeros in the blend at t = 1/2
+    if (i % 11 == 5) q0 = {std::ldexp(q0.x, 900), q0.y, q0.z, q0.w};      // beyond the kernel's range
+    if (i % 13 == 6) {  // nearly perpendicular: the rounded dot's sign is noise (the kernel must not take it)
+      const double inf = std::numeric_limits<double>::infinity(), dir = unit(g) < 0.5 ? inf : -inf;
+      q1 = {std::nextafter(-q0.y, dir), q0.x, -q0.w, std::nextafter(q0.z, unit(g) < 0.5 ? inf : -inf)};
+    }
+    const double ts[] = {unit(g), val(), 0.0, 1.0, 0x1p-30, 0.5, -0x1p-1074};
+    const double t = i % 19 == 9 ? unit(g) : ts[i % 7];
+    if (i % 19 == 9)  // x cancels in the blend to ~u |(1 - t) x|: d_j's bound decides
+      q1 = {-((1 - t) * q0.x) / t, q0.y, q0.z, q0.w};
+    if (i % 17 == 8)  // tiny: |c|^2 below the kernel's range (1/|c|^2 overflows)
+      for (auto* q : {&q0, &q1}) *q = {std::ldexp(q->x, -515), std::ldexp(q->y, -515), std::ldexp(q->z, -515), std::ldexp(q->w, -515)};
+    if (i % 1000 == 0) q0.y = std::numeric_limits<double>::infinity();
+    if (i % 1777 == 0) q1.w = std::numeric_limits<double>::quiet_NaN();
+    qc::Quat<double> k;
+    if (!qc::detail::nlerp_fma(q0, q1, t, k)) {
+      ++c.declined;
+      continue;
+    }
+    ++c.decided;
+    if (edit) edit(k);
+    const auto e = qc::detail::nlerp_exact_blend(q0, q1, t);
+    const auto d = e[0] * e[0] + e[1] * e[1] + e[2] * e[2] + e[3] * e[3];
+    const double got[4] = {k.x, k.y, k.z, k.w};
+    bool ok = true;
+    for (std::size_t j = 0; j < 4; ++j) {
+      const double lo = std::nextafter(got[j], -std::numeric_limits<double>::infinity()),
+                   hi = std::nextafter(got[j], std::numeric_limits<double>::infinity());
+      const double want = qc::detail::round_by_sign(
+          lo, hi, [&](exact_t m) { return qc::detail::sign_sqrt_quotient_minus(e[j], d, m); });
+      ok &= std::memcmp(&want, &got[j], sizeof want) == 0;
+    }
+    c.bad += !ok;
+  }
+  return c;
+}
+}  // namespace
+
+TEST(InterpKernels, NlerpFmaRoundsEveryComponentCorrectly) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";
+  const auto c = nlerp_fma_misroundings();
+  EXPECT_EQ(c.bad, 0);
+  EXPECT_GT(c.decided, 50000);
+  EXPECT_GT(c.declined, 10000);
+  std::printf("nlerp_fma decided %ld, left %ld to the scalar path\n", c.decided, c.declined);
+}
+
+TEST(InterpKernels, NlerpFmaCheckNegativeControl) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";
+  int n = 0;  // one result in 1000 one ulp off in z
+  EXPECT_GE(nlerp_fma_misroundings([&n](qc::Quat<double>& r) {
+              if (++n % 1000 == 0) r.z = std::nextafter(r.z, std::numeric_limits<double>::infinity());
+            }).bad,
+            50);
+}
+
 TEST(InterpKernels, NlerpEqualsThePathWithoutItBitwise) {
   if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2 on this CPU: only one path";
   const auto c = nlerp_kernel_disagreements();
