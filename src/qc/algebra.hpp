@@ -152,11 +152,18 @@ inline Quat<T> mul_certified(const Quat<T>& p, const Quat<T>& q) {
 // products in wide_t<T> with a rigorous error bound; if rounding s - err and
 // s + err to T gives the same value, that is the correctly rounded result
 // (Ziv's test; fails only when p.q is within err of a rounding boundary, i.e.
-// rarely for ordinary inputs). Otherwise the products are split exactly
+// rarely for ordinary inputs); for double on a CPU with FMA, the same in
+// double-double first (detail::dot_fma), x87 only for what that leaves open.
+// Otherwise the products are split exactly
 // (detail::two_product_w, no FMA) and summed exactly (detail::exact_sum).
 // Contract: NaN/Inf -> NaN.
 template <class T>
 inline T dot(const Quat<T>& p, const Quat<T>& q) {
+  if constexpr (detail::have_fma_kernel && std::is_same_v<T, double>) {
+    T r;  // (declines NaN and Inf)
+    if (detail::use_fma_kernels() && detail::dot_fma(p, q, r)) [[likely]]
+      return r;
+  }
   if (!detail::finite(p, q)) [[unlikely]]
     return detail::nan<T>();
   using W = detail::wide_t<T>;

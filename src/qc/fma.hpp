@@ -171,6 +171,39 @@ __attribute__((target("fma"))) inline bool round_dd(DD x, double err, double& ou
   return ba == bb;
 }
 
+// p.q, the four products exact as P_j + E_j (FMA) lane by lane, s = (P0 + P1)
+// + (P2 + P3) by TwoSum: exactly s + e01 + e23 + e', so X = s + L exactly with
+// L = (E0 + E1) + (E2 + E3) + ((e01 + e23) + e'). With u = 2^-53 and S = sum
+// |P_j|: sum |E_j| <= u S, |e01| + |e23| <= u S, |e'| <= u S (1 + u), so the
+// seven terms of L sum to <= 3u S (1 + u) and their depth-3 sum l is within
+// 3u (1 + 3u) 3u S < 10 u^2 S of L. err = 32 u^2 S_c (S_c the rounded S)
+// covers that and the rounding of l -+ err, as in mul_fma; so do its range
+// (2^-960 <= S_c < 2^1020, false otherwise, NaN and Inf included) and its
+// Ziv test (equal bits -> X correctly rounded). An exact zero is left open
+// (its sign is dot_exact's to decide).
+__attribute__((target("avx2,fma"))) inline bool dot_fma(const Quat<double>& p, const Quat<double>& q, double& r) {
+  __m256d a, b;
+  std::memcpy(&a, &p, sizeof a);
+  std::memcpy(&b, &q, sizeof b);
+  const __m256d P = _mm256_mul_pd(a, b), E = _mm256_fmsub_pd(a, b, P);
+  const __m128d p01 = _mm256_castpd256_pd128(P), p23 = _mm256_extractf128_pd(P, 1);
+  // (P0, P2) + (P1, P3) by TwoSum in two lanes, then the two sums by TwoSum.
+  const __m128d x = _mm_unpacklo_pd(p01, p23), y = _mm_unpackhi_pd(p01, p23);
+  const __m128d s2 = _mm_add_pd(x, y), v = _mm_sub_pd(s2, x);
+  const __m128d e2 = _mm_add_pd(_mm_sub_pd(x, _mm_sub_pd(s2, v)), _mm_sub_pd(y, v));
+  const DD s = two_sum(_mm_cvtsd_f64(s2), _mm_cvtsd_f64(_mm_unpackhi_pd(s2, s2)));
+  const __m128d e01 = _mm256_castpd256_pd128(E), e23 = _mm256_extractf128_pd(E, 1);
+  const __m128d eh = _mm_add_pd(e01, e23);  // (E0 + E2, E1 + E3)
+  const double l = (_mm_cvtsd_f64(eh) + _mm_cvtsd_f64(_mm_unpackhi_pd(eh, eh))) +
+                   ((_mm_cvtsd_f64(e2) + _mm_cvtsd_f64(_mm_unpackhi_pd(e2, e2))) + s.lo);
+  const __m256d abs = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+  const __m256d ap = _mm256_and_pd(P, abs);
+  const __m128d sp = _mm_add_pd(_mm256_castpd256_pd128(ap), _mm256_extractf128_pd(ap, 1));
+  const double S = _mm_cvtsd_f64(sp) + _mm_cvtsd_f64(_mm_unpackhi_pd(sp, sp));
+  if (!(S >= 0x1p-960 && S < 0x1p1020)) return false;
+  return round_dd(DD{s.hi, l}, 0x1p-101 * S, r);
+}
+
 // The rotation matrix of q/|q| in double-double as padded columns (lane i of
 // column j is M_ij; lane 3 is 0), formed by rotation_dd (qc/simd_rotation.hpp).
 struct RotationDD {
@@ -283,6 +316,7 @@ struct DD {
   double hi, lo;
 };
 inline bool round_dd(DD, double, double&) { return false; }
+inline bool dot_fma(const Quat<double>&, const Quat<double>&, double&) { return false; }
 struct RotationDD {
   double hi[3][4], lo[3][4];
 };

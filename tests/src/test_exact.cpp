@@ -320,6 +320,54 @@ TEST(FmaKernel, MulAcceptsOnlyCorrectlyRounded) {
   EXPECT_LE(unit_declined, n / 2 / 1000);  // unit products: the kernel decides (almost) all
 }
 
+// The same for dot<double>'s kernel (dot_fma), against dot_exact (the exact
+// sum of the exact products, correctly rounded): drifted pairs at every scale
+// (where it must decline outside its range), nearly orthogonal pairs (the
+// sum cancels to a few ulps of the products, or to exactly zero, whose sign
+// it must leave open), and the gate's former failures. Negative control:
+// dot_fma of p with x one ulp off, against p's exact dot, must be caught.
+TEST(FmaKernel, DotAcceptsOnlyCorrectlyRounded) {
+  using namespace qc::detail;
+  if (!(have_fma_kernel && cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
+  std::mt19937_64 g(43);
+  int accepted = 0, wrong = 0, unit_declined = 0, control_caught = 0, zeros_decided = 0;
+  const int n = 60000;
+  for (int k = 0; k < n; ++k) {
+    const bool unit = k % 3 == 0;
+    auto p = unit ? drifted<double>(g) : drifted<double>(g, -1100, 1100);
+    auto q = unit ? drifted<double>(g) : drifted<double>(g, -1100, 1100);
+    if (k % 3 == 2) {  // nearly orthogonal: q = (-p.y, p.x, -p.w, p.z), one component nudged (or not)
+      q = {-p.y, p.x, -p.w, p.z};
+      if (k % 6 == 2) q.w = std::nextafter(q.w, (g() & 1) ? HUGE_VAL : -HUGE_VAL);
+    }
+    const qc::Quat<double> p_off{std::nextafter(p.x, HUGE_VAL), p.y, p.z, p.w};
+    const double want = dot_exact(p, q);
+    for (const bool control : {false, true}) {
+      double r;
+      if (!dot_fma(control ? p_off : p, q, r)) {
+        unit_declined += unit && !control;
+        continue;
+      }
+      accepted += !control;
+      zeros_decided += r == 0;
+      if (!(r == want && std::signbit(r) == std::signbit(want))) ++(control ? control_caught : wrong);
+    }
+  }
+  for (const auto& f : gate_failures()) {
+    double r;
+    if (dot_fma(f[0], f[1], r)) {
+      EXPECT_EQ(r, dot_exact(f[0], f[1]));
+    }
+  }
+  std::printf("dot_fma: accepted %d of %d, %d not correctly rounded; declined %d unit pairs; %d zeros decided; "
+              "control (p one ulp off) caught %d\n",
+              accepted, n, wrong, unit_declined, zeros_decided, control_caught);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(zeros_decided, 0);
+  EXPECT_LE(unit_declined, n / 3 / 1000);
+  EXPECT_GT(control_caught, accepted / 10) << "negative control";
+}
+
 // The same for inverse and normalize (double-double quotients by |q|^2 and
 // |q|); negative control: the quotients of q with x one ulp off, checked
 // against q's exact ones, must be caught.
