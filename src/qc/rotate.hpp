@@ -170,8 +170,11 @@ struct RotationW {
 
 // The rotation of q/|q| as qc::rotate and rotate_batch apply it: for double
 // on a CPU with FMA, the double-double matrix and product first (qc/fma.hpp,
-// certified to ~2^-98 |v|_1); RotationW (x87, built only when first needed)
-// for what that leaves open, and for float.
+// certified to ~2^-98 |v|_1), then the double-double cross-product form
+// (rotate_fma); RotationW (x87, built only when first needed) for what those
+// leave open, and for float. The two double-double forms round every
+// component they decide correctly, so in whichever order they are tried
+// (qc::rotate takes rotate_fma first: no matrix) the results are the same.
 template <class T>
 struct Rotation {
   explicit Rotation(const Quat<T>& qq) : q(qq) {
@@ -187,11 +190,13 @@ struct Rotation {
     if constexpr (have_fma_kernel && std::is_same_v<T, double>) return use_dd ? &dd : nullptr;
     return nullptr;
   }
-  Vec3<T> apply(T x, T y, T z) const {
+  // cross_tried: the caller has run rotate_fma on this vector already.
+  Vec3<T> apply(T x, T y, T z, bool cross_tried = false) const {
     if constexpr (have_fma_kernel && std::is_same_v<T, double>) {
       Vec3<T> o;
       if (use_dd && apply_dd(dd, x, y, z, o)) [[likely]]
         return o;
+      if (use_fma_kernels() && !cross_tried && rotate_fma(q, Vec3<T>{x, y, z}, o)) return o;
     }
     return wide().apply(x, y, z);
   }
@@ -208,7 +213,9 @@ struct Rotation {
 // (detail::RotationW): normwise within half an ulp of |v'|, certified by an
 // error bound and decided exactly where the bound cannot (qc/exact.hpp).
 // (The matrix form costs about what v + 2w(u x v) + 2u x (u x v) does and has a
-// simple rigorous bound.)
+// simple rigorous bound -- in wide_t<T>. In double-double, where forming the
+// matrix costs three times its product with v, qc<double> takes the cross
+// product form first: detail::rotate_fma.)
 template <class T>
 inline Vec3<T> rotate(const Quat<T>& q, const Vec3<T>& v) {
   if (!(detail::finite(q) && detail::finite(v))) [[unlikely]]
@@ -217,6 +224,12 @@ inline Vec3<T> rotate(const Quat<T>& q, const Vec3<T>& v) {
     Vec3<T> out;
     if (detail::use_fma_kernels() && detail::rotate_avx2(q, v, detail::RotationW<T>::err_per_l1, out)) [[likely]]
       return out;
+  }
+  if constexpr (detail::have_rotation_kernel && std::is_same_v<T, double>) {
+    Vec3<T> out;
+    if (detail::use_fma_kernels() && detail::rotate_fma(q, v, out)) [[likely]]
+      return out;
+    return detail::Rotation<T>(q).apply(v.x, v.y, v.z, true);
   }
   return detail::Rotation<T>(q).apply(v.x, v.y, v.z);
 }

@@ -277,6 +277,76 @@ __attribute__((target("avx2,fma"))) inline bool column_dd(const Quat<double>& q,
   return round_column_dd4(h, l, out);
 }
 
+// rotate<double> without forming the matrix: R v = v + s (w t + u x t),
+// t = u x v, u = (x, y, z), s = 2/|q|^2 (for unit q, v + 2w(u x v) +
+// 2u x (u x v)), in double-double on three lanes (a cross product is two
+// lane permutations of each side), each component correctly rounded where
+// decided. u = 2^-53, m = max |q_i| (m^2 <= n = |q|^2), L = |v|_1:
+//   t_i = u_j v_k - u_k v_j: exact products (FMA), TwoSum, the low parts
+//   rounded twice: within 3u^2 m L; |t_i| <= m L.
+//   g = w t + u x t from t = th + tl: the hi products exact, summed by
+//   TwoSum; the low parts (their errors, the TwoSum errors, w tl and u x tl)
+//   add to <= 4u M, M = |w th_i| + |u_j th_k| + |u_k th_j| <= 3 m^2 L (1 +
+//   3u), rounded into <= 15u^2 M; t's error adds 9u^2 m^2 L: g within
+//   54u^2 m^2 L; |g| <= sqrt(n) |t| <= n L.
+//   s = div(2, |q|^2) within 25u^2 (two_over_norm2_dd); mul(g, s) 8u^2 more:
+//   s g within (2/n) 54u^2 m^2 L + 25u^2 2L + 8u^2 2L <= 174u^2 L.
+//   v + s g: TwoSum and one rounding of the low parts, 5u^2 L.
+// 179u^2 L in all; err = 2^-97 L = 512u^2 L. Requires 2^-400 <= n <= 2^400 and
+// 2^-500 <= L <= 2^590 (false otherwise): the products stay below 2^1000,
+// and the errors of those that underflow (<= 2^-1075 each, times s <= 2/m^2)
+// below 2^-660, against u^2 L >= 2^-606. False also when a component is
+// undecided (an exact zero, for one): the caller takes the matrix path,
+// whose results are the same where both decide (each rounds correctly).
+__attribute__((target("avx2,fma"))) inline bool rotate_fma(const Quat<double>& q, const Vec3<double>& v,
+                                                          Vec3<double>& out) {
+  const double l1 = (__builtin_fabs(v.x) + __builtin_fabs(v.y)) + __builtin_fabs(v.z);
+  if (!(l1 >= 0x1p-500 && l1 <= 0x1p590)) return false;
+  DD s;
+  {
+    const DD n2 = norm2_dd(q);
+    if (!(n2.hi >= 0x1p-400 && n2.hi <= 0x1p400)) return false;
+    s = div(DD{2, 0}, n2);
+  }
+  __m256d u;
+  std::memcpy(&u, &q, sizeof u);
+  const __m256d w = _mm256_permute4x64_pd(u, 0xFF);
+  u = _mm256_blend_pd(u, _mm256_setzero_pd(), 8);
+  const __m256d vv = _mm256_setr_pd(v.x, v.y, v.z, 0.0);
+  // Lanes (1, 2, 0, 3) and (2, 0, 1, 3): a x b = a_yzx b_zxy - a_zxy b_yzx.
+  constexpr int yzx = 1 | 2 << 2 | 0 << 4 | 3 << 6, zxy = 2 | 0 << 2 | 1 << 4 | 3 << 6;
+  const __m256d u1 = _mm256_permute4x64_pd(u, yzx), u2 = _mm256_permute4x64_pd(u, zxy);
+  __m256d th, tl;
+  {
+    const __m256d b1 = _mm256_permute4x64_pd(vv, zxy), b2 = _mm256_permute4x64_pd(vv, yzx);
+    const __m256d p1 = _mm256_mul_pd(u1, b1), p2 = _mm256_mul_pd(u2, b2);
+    const __m256d e = _mm256_sub_pd(_mm256_fmsub_pd(u1, b1, p1), _mm256_fmsub_pd(u2, b2, p2));
+    __m256d h, he;
+    two_sum4(p1, _mm256_xor_pd(p2, _mm256_set1_pd(-0.0)), h, he);
+    two_sum4(h, _mm256_add_pd(he, e), th, tl);
+  }
+  __m256d gh, gl;
+  {
+    const __m256d th1 = _mm256_permute4x64_pd(th, zxy), th2 = _mm256_permute4x64_pd(th, yzx);
+    const __m256d tl1 = _mm256_permute4x64_pd(tl, zxy), tl2 = _mm256_permute4x64_pd(tl, yzx);
+    const __m256d a = _mm256_mul_pd(w, th), c1 = _mm256_mul_pd(u1, th1), c2 = _mm256_mul_pd(u2, th2);
+    const __m256d errs = _mm256_add_pd(_mm256_fmsub_pd(w, th, a),
+                                       _mm256_sub_pd(_mm256_fmsub_pd(u1, th1, c1), _mm256_fmsub_pd(u2, th2, c2)));
+    const __m256d lows = _mm256_fmadd_pd(w, tl, _mm256_fmsub_pd(u1, tl1, _mm256_mul_pd(u2, tl2)));
+    __m256d s1, e1, s2, e2;
+    two_sum4(c1, _mm256_xor_pd(c2, _mm256_set1_pd(-0.0)), s1, e1);
+    two_sum4(s1, a, s2, e2);
+    two_sum4(s2, _mm256_add_pd(_mm256_add_pd(e1, e2), _mm256_add_pd(errs, lows)), gh, gl);
+  }
+  __m256d kh, kl, rh, re;
+  mul_dd4(gh, gl, _mm256_set1_pd(s.hi), _mm256_set1_pd(s.lo), kh, kl);
+  two_sum4(vv, kh, rh, re);
+  double o[4];
+  if (!round_dd4(rh, _mm256_add_pd(re, kl), _mm256_set1_pd(0x1p-97 * l1), 0x7, o)) return false;
+  out = {o[0], o[1], o[2]};
+  return true;
+}
+
 #else
 // Elsewhere the ops take their scalar paths (the tests call these directly).
 inline constexpr bool have_rotation_kernel = false;
@@ -287,6 +357,7 @@ inline bool rotate_avx2(const Quat<float>&, const Vec3<float>&, double, Vec3<flo
 inline bool from_matrix_avx2(const Mat3<float>&, double, double, Quat<float>&) { return false; }
 inline bool rotation_dd(const Quat<double>&, RotationDD&) { return false; }
 inline bool round_column_dd(const RotationDD&, int, Vec3<double>&) { return false; }
+inline bool rotate_fma(const Quat<double>&, const Vec3<double>&, Vec3<double>&) { return false; }
 template <int J>
 inline bool column_dd(const Quat<double>&, Vec3<double>&) { return false; }
 #endif

@@ -134,6 +134,15 @@ bool certified_ok(const Case<T>& c, const char* what, int& not_cr, bool verbose)
   return true;
 }
 
+// got is X correctly rounded (sign of zero included): what round_by_sign
+// picks between got's neighbours with the exact test sign_minus(m) = sign(X - m).
+template <class F>
+bool correctly_rounded(double got, const F& sign_minus) {
+  const double lo = std::nextafter(got, -HUGE_VAL), hi = std::nextafter(got, HUGE_VAL);
+  const double cr = qc::detail::round_by_sign(lo, hi, sign_minus);
+  return cr == got && std::signbit(cr) == std::signbit(got);
+}
+
 template <class T>
 qc::Quat<T> drifted(std::mt19937_64& g, double scale_lo = 0, double scale_hi = 0) {
   std::normal_distribution<double> n;
@@ -302,9 +311,7 @@ TEST(FmaKernel, MulAcceptsOnlyCorrectlyRounded) {
     const auto x = qc::detail::mul_exact_terms(p, q);
     const double got[4] = {r.x, r.y, r.z, r.w};
     for (std::size_t i = 0; i < 4; ++i) {
-      const double lo = std::nextafter(got[i], -HUGE_VAL), hi = std::nextafter(got[i], HUGE_VAL);
-      const double cr = qc::detail::round_by_sign(lo, hi, [&](exact_t m) { return sign_minus(x[i], m); });
-      if (!(cr == got[i] && std::signbit(cr) == std::signbit(got[i]))) ++wrong;
+      wrong += !correctly_rounded(got[i], [&](exact_t m) { return sign_minus(x[i], m); });
     }
   }
   for (const auto& f : gate_failures()) {
@@ -401,12 +408,11 @@ TEST(FmaKernel, QuotientsAcceptOnlyCorrectlyRounded) {
         accepted += !control;
         const double got[4] = {r.x, r.y, r.z, r.w};
         for (std::size_t i = 0; i < 4; ++i) {
-          const double lo = std::nextafter(got[i], -HUGE_VAL), hi = std::nextafter(got[i], HUGE_VAL);
-          const double cr = round_by_sign(lo, hi, [&](exact_t m) {
-            return inv ? sign_quotient_minus(ex(i == 3 ? p.w : -at(p, i)), d, m)
-                       : sign_sqrt_quotient_minus(ex(at(p, i)), d, m);
-          });
-          if (!(cr == got[i] && std::signbit(cr) == std::signbit(got[i]))) ++(control ? control_caught : wrong);
+          if (!correctly_rounded(got[i], [&](exact_t m) {
+                return inv ? sign_quotient_minus(ex(i == 3 ? p.w : -at(p, i)), d, m)
+                           : sign_sqrt_quotient_minus(ex(at(p, i)), d, m);
+              }))
+            ++(control ? control_caught : wrong);
         }
       }
     }
@@ -459,10 +465,9 @@ TEST(FmaKernel, RotateAcceptsOnlyCorrectlyRounded) {
         }
         const double cg[3] = {c.x, c.y, c.z};
         for (int i = 0; i < 3; ++i) {
-          const double lo = std::nextafter(cg[i], -HUGE_VAL), hi = std::nextafter(cg[i], HUGE_VAL);
           const auto num = matrix_numerator(p, i, j);
-          const double cr = round_by_sign(lo, hi, [&](exact_t mm) { return sign_quotient_minus(num, d, mm); });
-          if (!(cr == cg[i] && std::signbit(cr) == std::signbit(cg[i]))) ++(control ? control_caught : wrong_columns);
+          if (!correctly_rounded(cg[i], [&](exact_t mm) { return sign_quotient_minus(num, d, mm); }))
+            ++(control ? control_caught : wrong_columns);
         }
       }
     }
@@ -470,9 +475,7 @@ TEST(FmaKernel, RotateAcceptsOnlyCorrectlyRounded) {
     for (int i = 0; i < 3; ++i) {
       const auto num = matrix_numerator(p, i, 0) * ex(v.x) + matrix_numerator(p, i, 1) * ex(v.y) +
                        matrix_numerator(p, i, 2) * ex(v.z);
-      const double lo = std::nextafter(got[i], -HUGE_VAL), hi = std::nextafter(got[i], HUGE_VAL);
-      const double cr = qc::detail::round_by_sign(lo, hi, [&](exact_t mm) { return sign_quotient_minus(num, d, mm); });
-      if (!(cr == got[i] && std::signbit(cr) == std::signbit(got[i]))) ++wrong;
+      wrong += !correctly_rounded(got[i], [&](exact_t mm) { return sign_quotient_minus(num, d, mm); });
     }
   }
   std::printf("apply_dd: accepted %d of %d rotations, %d components not correctly rounded; declined %d unit ones\n",
@@ -484,6 +487,60 @@ TEST(FmaKernel, RotateAcceptsOnlyCorrectlyRounded) {
   EXPECT_EQ(wrong_columns, 0);
   EXPECT_GT(columns, 2 * accepted);
   EXPECT_LE(unit_declined, n / 2 / 1000);
+}
+
+
+// rotate<double>'s cross-product kernel (rotate_fma, no matrix): every
+// component it accepts correctly rounded, against the exact numerators --
+// drifted q at every scale in and beyond its range, v at every scale, v
+// along an axis of q (u x v = 0: the rotated vector is v, exactly), exact
+// half turns about coordinate axes (components that cancel to exact zeros,
+// which it must leave open), and the gate's former failures through
+// qc::rotate. Negative control: q with x one ulp off against q's exact
+// rotation must be caught.
+TEST(FmaKernel, RotateCrossProductFormAcceptsOnlyCorrectlyRounded) {
+  using namespace qc::detail;
+  if (!(qc::detail::have_rotation_kernel && qc::detail::cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
+  std::mt19937_64 g(47);
+  int accepted = 0, wrong = 0, unit_declined = 0, control_caught = 0, zeros_decided = 0;
+  const int n = 40000;
+  for (int k = 0; k < n; ++k) {
+    const bool unit = k % 2 == 0;
+    auto p = unit ? drifted<double>(g) : drifted<double>(g, -250, 250);
+    const auto w = drifted<double>(g, unit ? 0 : -700, unit ? 0 : 700);
+    qc::Vec3<double> v{w.x, w.y, w.z};
+    if (k % 5 == 1) v = {std::ldexp(p.x, 3), std::ldexp(p.y, 3), std::ldexp(p.z, 3)};  // along the axis
+    if (k % 7 == 3) p = {0.0, 0.0, std::ldexp(1.0, int(g() % 64) - 32), 0.0};         // half turn about z
+    // v rotated back from the z axis: R v is (0, 0, |v|) but for the rounding of v, so x and y cancel to
+    // ~u |v| (below the bound: it must decline them).
+    const bool aligned = k % 11 == 4;
+    if (aligned) v = qc::rotate(qc::conjugate(p), qc::Vec3<double>{0.0, 0.0, 1.0});
+    const qc::Quat<double> p_off{std::nextafter(p.x, HUGE_VAL), p.y, p.z, p.w};
+    const auto d = norm2_exact(p);
+    for (const bool control : {false, true}) {
+      qc::Vec3<double> r;
+      if (!rotate_fma(control ? p_off : p, v, r)) {
+        unit_declined += unit && !control && k % 7 != 3 && !aligned;
+        continue;
+      }
+      accepted += !control;
+      const double got[3] = {r.x, r.y, r.z};
+      for (int i = 0; i < 3; ++i) {
+        zeros_decided += got[i] == 0;
+        const auto num = matrix_numerator(p, i, 0) * ex(v.x) + matrix_numerator(p, i, 1) * ex(v.y) +
+                         matrix_numerator(p, i, 2) * ex(v.z);
+        if (!correctly_rounded(got[i], [&](exact_t mm) { return sign_quotient_minus(num, d, mm); }))
+          ++(control ? control_caught : wrong);
+      }
+    }
+  }
+  std::printf("rotate_fma: accepted %d of %d, %d components not correctly rounded; declined %d unit ones; %d zeros "
+              "decided; control (q one ulp off) caught %d\n",
+              accepted, n, wrong, unit_declined, zeros_decided, control_caught);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(zeros_decided, 0);
+  EXPECT_LE(unit_declined, n / 2 / 100);
+  EXPECT_GT(control_caught, accepted / 10) << "negative control";
 }
 
 }  // namespace
