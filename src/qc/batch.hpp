@@ -618,38 +618,165 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_soa_dd8(const Rotatio
 // AoS: eight Vec3<double> (24 doubles, three 64-byte loads) as x, y, z lanes
 // (component c of element i is double 3i + c: indices below 16 from the
 // first two registers, the rest from the third) and back.
+__attribute__((target("avx512f,avx2"), always_inline)) inline void load_vec8_d(const double* in, __m512d& x, __m512d& y,
+                                                                               __m512d& z) {
+  const __m512i g0 = _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 2, 5), g1 = _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 3, 6),
+                g2 = _mm512_setr_epi64(2, 5, 8, 11, 14, 1, 4, 7);
+  const __m512d a = _mm512_loadu_pd(in), b = _mm512_loadu_pd(in + 8), c = _mm512_loadu_pd(in + 16);
+  // x: 0 3 6 9 12 15 | 18 21 (c's 2, 5); y: 1 4 7 10 13 | 16 19 22 (c's 0, 3, 6); z: 2 5 8 11 14 | 17 20 23.
+  x = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, g0, b), 0xC0, g0, c);
+  y = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, g1, b), 0xE0, g1, c);
+  z = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, g2, b), 0xE0, g2, c);
+}
+__attribute__((target("avx512f,avx2"), always_inline)) inline void store_vec8_d(double* o, __m512d ox, __m512d oy,
+                                                                                __m512d oz) {
+  // Output doubles 0..7, 8..15, 16..23: element k / 3, component k % 3; from
+  // (x | y) pairs (index i or 8 + i) and z (second source of the third).
+  const __m512i s0 = _mm512_setr_epi64(0, 8, 0, 1, 9, 1, 2, 10), s1 = _mm512_setr_epi64(2, 3, 11, 3, 4, 12, 4, 5),
+                s2 = _mm512_setr_epi64(13, 5, 6, 14, 6, 7, 15, 7);
+  // Block 0 is x0 y0 z0 x1 y1 z1 x2 y2, block 1 z2 x3 y3 z3 x4 y4 z4 x5, block 2
+  // y5 z5 x6 y6 z6 x7 y7 z7 (the z lanes, masked, from oz).
+  const __m512d b0 = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(ox, s0, oy), 0x24, s0, oz);
+  const __m512d b1 = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(ox, s1, oy), 0x49, s1, oz);
+  const __m512d b2 = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(ox, s2, oy), 0x92, s2, oz);
+  _mm512_storeu_pd(o, b0), _mm512_storeu_pd(o + 8, b1), _mm512_storeu_pd(o + 16, b2);
+}
 __attribute__((target("avx512f,avx2"))) inline void rotate_aos_dd8(const Rotation<double>& r, const RotationDD& m,
                                                                    const Vec3<double>* v, Vec3<double>* out,
                                                                    std::size_t n, std::size_t* open_lanes = nullptr) {
   static_assert(sizeof(Vec3<double>) == 3 * sizeof(double), "Vec3<double> must be three packed doubles");
   const double* in = reinterpret_cast<const double*>(v);  // (not &v[0].x: v may be null for n = 0)
   double* o = reinterpret_cast<double*>(out);
-  const __m512i g0 = _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 2, 5), g1 = _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 3, 6),
-                g2 = _mm512_setr_epi64(2, 5, 8, 11, 14, 1, 4, 7);
-  // Output doubles 0..7, 8..15, 16..23: element k / 3, component k % 3; from
-  // (x | y) pairs (index i or 8 + i) and z (second source of the third).
-  const __m512i s0 = _mm512_setr_epi64(0, 8, 0, 1, 9, 1, 2, 10), s1 = _mm512_setr_epi64(2, 3, 11, 3, 4, 12, 4, 5),
-                s2 = _mm512_setr_epi64(13, 5, 6, 14, 6, 7, 15, 7);
   for (std::size_t i = 0; i < n; i += 8) {
-    const __m512d a = _mm512_loadu_pd(in + 3 * i), b = _mm512_loadu_pd(in + 3 * i + 8),
-                  c = _mm512_loadu_pd(in + 3 * i + 16);
-    // x: 0 3 6 9 12 15 | 18 21 (c's 2, 5); y: 1 4 7 10 13 | 16 19 22 (c's 0, 3, 6); z: 2 5 8 11 14 | 17 20 23.
-    const __m512d x = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, g0, b), 0xC0, g0, c);
-    const __m512d y = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, g1, b), 0xE0, g1, c);
-    const __m512d z = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, g2, b), 0xE0, g2, c);
-    __m512d ox, oy, oz;
+    __m512d x, y, z, ox, oy, oz;
+    load_vec8_d(in + 3 * i, x, y, z);
     const int open = apply_dd8(m, x, y, z, ox, oy, oz);
-    // Output double 3e + c: block 0 is x0 y0 z0 x1 y1 z1 x2 y2, block 1 z2 x3 y3 z3 x4 y4 z4 x5, block 2
-    // y5 z5 x6 y6 z6 x7 y7 z7 (the z lanes, masked, from oz).
-    const __m512d b0 = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(ox, s0, oy), 0x24, s0, oz);
-    const __m512d b1 = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(ox, s1, oy), 0x49, s1, oz);
-    const __m512d b2 = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(ox, s2, oy), 0x92, s2, oz);
-    _mm512_storeu_pd(o + 3 * i, b0), _mm512_storeu_pd(o + 3 * i + 8, b1), _mm512_storeu_pd(o + 3 * i + 16, b2);
+    store_vec8_d(o + 3 * i, ox, oy, oz);
     if (open != 0) [[unlikely]] {
       if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
       double xs[8], ys[8], zs[8];  // v's lanes: out may be v
       _mm512_storeu_pd(xs, x), _mm512_storeu_pd(ys, y), _mm512_storeu_pd(zs, z);
       settle_lanes_dd(r, xs, ys, zs, open, out + i);
+    }
+  }
+}
+// qc<double> rotate_batch(q[], v[]): rotate_fma (qc/simd_rotation.hpp) on
+// eight elements at a time, lane for lane its operations in its order (its
+// range tests, norm2_dd and div(2, |q|^2) of qc/fma.hpp, the cross products
+// t = u x v and w t + u x t with their TwoSums, the double-double product by
+// s, v + s g, the Ziv test with err = 2^-97 |v|_1), through the unfused
+// mul8/add8 where the scalar form's products feed its FMAs (which keeps
+// compilers from contracting them there): decided lanes are rotate_fma's
+// results; the rest (a declined range, an undecided component, NaN/Inf) go
+// to qc::rotate element by element. Every decided lane is correctly rounded,
+// as qc::rotate's double-double forms are, so the batch is qc::rotate's
+// results bit for bit (tests/src/test_batch.cpp).
+__attribute__((target("avx512f,avx2"), always_inline)) inline void two_prod8(__m512d a, __m512d b, __m512d& p,
+                                                                             __m512d& e) {
+  p = mul8(a, b), e = fms8(a, b, p);
+}
+__attribute__((target("avx512f,avx2"), always_inline)) inline void add_dd8(__m512d xh, __m512d xl, __m512d yh,
+                                                                           __m512d yl, __m512d& h, __m512d& l) {
+  __m512d sh, sl;
+  two_sum8(xh, yh, sh, sl);
+  two_sum8(sh, add8(sl, add8(xl, yl)), h, l);
+}
+// -a, sign bit flipped (zeros included; AVX-512F has no floating-point xor).
+__attribute__((target("avx512f"), always_inline)) inline __m512d neg8(__m512d a) {
+  return _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(a), _mm512_set1_epi64(INT64_MIN)));
+}
+// Eight quaternions (32 doubles, four loads of two) as x, y, z, w lanes.
+__attribute__((target("avx512f,avx2"), always_inline)) inline void load_quat8_d(const double* in, __m512d (&c)[4]) {
+  const __m512d a = _mm512_loadu_pd(in), b = _mm512_loadu_pd(in + 8), d = _mm512_loadu_pd(in + 16),
+                e = _mm512_loadu_pd(in + 24);
+  const __m512i xy = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13), zw = _mm512_setr_epi64(2, 6, 10, 14, 3, 7, 11, 15);
+  const __m512i lo = _mm512_setr_epi64(0, 1, 2, 3, 8, 9, 10, 11), hi = _mm512_setr_epi64(4, 5, 6, 7, 12, 13, 14, 15);
+  // (x0..x3 | y0..y3), (z0..z3 | w0..w3) of elements 0-3, the same of 4-7.
+  const __m512d t0 = _mm512_permutex2var_pd(a, xy, b), t1 = _mm512_permutex2var_pd(a, zw, b),
+                t2 = _mm512_permutex2var_pd(d, xy, e), t3 = _mm512_permutex2var_pd(d, zw, e);
+  c[0] = _mm512_permutex2var_pd(t0, lo, t2), c[1] = _mm512_permutex2var_pd(t0, hi, t2);
+  c[2] = _mm512_permutex2var_pd(t1, lo, t3), c[3] = _mm512_permutex2var_pd(t1, hi, t3);
+}
+[[gnu::noinline]] inline void settle_lanes_nxn_d(const Quat<double>* q, const double* xs, const double* ys,
+                                                 const double* zs, int open, Vec3<double>* out) {
+  for (int j = 0; open >> j; ++j)
+    if (open >> j & 1) out[j] = rotate(q[j], Vec3<double>{xs[j], ys[j], zs[j]});
+}
+__attribute__((target("avx512f,avx2"))) inline void rotate_nxn_dd8(const Quat<double>* q, const Vec3<double>* v,
+                                                                   Vec3<double>* out, std::size_t n,
+                                                                   std::size_t* open_lanes = nullptr) {
+  static_assert(sizeof(Quat<double>) == 4 * sizeof(double), "Quat<double> must be four packed doubles");
+  const double* in = reinterpret_cast<const double*>(v);
+  const double* qin = reinterpret_cast<const double*>(q);
+  double* o = reinterpret_cast<double*>(out);
+  const __m512d zero = _mm512_setzero_pd(), two = _mm512_set1_pd(2.0);
+  for (std::size_t i = 0; i < n; i += 8) {
+    __m512d c[4], vv[3];
+    load_quat8_d(qin + 4 * i, c);
+    load_vec8_d(in + 3 * i, vv[0], vv[1], vv[2]);
+    const __m512d l1 = add8(add8(_mm512_abs_pd(vv[0]), _mm512_abs_pd(vv[1])), _mm512_abs_pd(vv[2]));
+    int ok = _mm512_cmp_pd_mask(l1, _mm512_set1_pd(0x1p-500), _CMP_GE_OQ) &
+             _mm512_cmp_pd_mask(l1, _mm512_set1_pd(0x1p590), _CMP_LE_OQ);
+    // norm2_dd: add(add(w^2, x^2), add(y^2, z^2)), then div(2, n2).
+    __m512d sh, sl;
+    {
+      __m512d p[4], e[4], ah, al, bh, bl, nh, nl;
+#pragma GCC unroll 4
+      for (int k = 0; k < 4; ++k) two_prod8(c[k], c[k], p[k], e[k]);
+      add_dd8(p[3], e[3], p[0], e[0], ah, al);
+      add_dd8(p[1], e[1], p[2], e[2], bh, bl);
+      add_dd8(ah, al, bh, bl, nh, nl);
+      ok &= _mm512_cmp_pd_mask(nh, _mm512_set1_pd(0x1p-400), _CMP_GE_OQ) &
+            _mm512_cmp_pd_mask(nh, _mm512_set1_pd(0x1p400), _CMP_LE_OQ);
+      const __m512d q1 = _mm512_maskz_div_pd(0xFF, two, nh);
+      // (div's "- q1 * y.lo" as one FMA: compilers contract it, GCC under any -std.)
+      const __m512d rem = _mm512_maskz_fnmadd_pd(0xFF, q1, nl, add8(_mm512_maskz_fnmadd_pd(0xFF, q1, nh, two), zero));
+      two_sum8(q1, _mm512_maskz_div_pd(0xFF, rem, nh), sh, sl);
+    }
+    const __m512d w = c[3];
+    // t = u x v: t_i = u_{i+1} v_{i+2} - u_{i+2} v_{i+1} (indices mod 3).
+    __m512d th[3], tl[3];
+#pragma GCC unroll 3
+    for (int k = 0; k < 3; ++k) {
+      const __m512d u1 = c[(k + 1) % 3], b1 = vv[(k + 2) % 3], u2 = c[(k + 2) % 3], b2 = vv[(k + 1) % 3];
+      __m512d p1, p2, h, he;
+      p1 = mul8(u1, b1), p2 = mul8(u2, b2);
+      const __m512d e = sub8(fms8(u1, b1, p1), fms8(u2, b2, p2));
+      two_sum8(p1, neg8(p2), h, he);
+      two_sum8(h, add8(he, e), th[k], tl[k]);
+    }
+    __m512d res[3];
+    int same = 0xFF;
+    const __m512d err = mul8(_mm512_set1_pd(0x1p-97), l1);
+#pragma GCC unroll 3
+    for (int k = 0; k < 3; ++k) {
+      // g = w t + u x t, then s g, then v + s g.
+      const __m512d u1 = c[(k + 1) % 3], u2 = c[(k + 2) % 3];
+      const __m512d th1 = th[(k + 2) % 3], th2 = th[(k + 1) % 3], tl1 = tl[(k + 2) % 3], tl2 = tl[(k + 1) % 3];
+      const __m512d a = mul8(w, th[k]), c1 = mul8(u1, th1), c2 = mul8(u2, th2);
+      const __m512d errs = add8(fms8(w, th[k], a), sub8(fms8(u1, th1, c1), fms8(u2, th2, c2)));
+      const __m512d lows = fma8(w, tl[k], fms8(u1, tl1, mul8(u2, tl2)));
+      __m512d s1, e1, s2, e2, gh, gl, kh, kl, rh, re;
+      two_sum8(c1, neg8(c2), s1, e1);
+      two_sum8(s1, a, s2, e2);
+      two_sum8(s2, add8(add8(e1, e2), add8(errs, lows)), gh, gl);
+      // mul_dd4(gh, gl, sh, sl).
+      const __m512d pp = mul8(gh, sh), pe = fms8(gh, sh, pp);
+      two_sum8(pp, add8(pe, fma8(gh, sl, mul8(gl, sh))), kh, kl);
+      two_sum8(vv[k], kh, rh, re);
+      const __m512d lo = add8(re, kl);
+      res[k] = add8(rh, sub8(lo, err));
+      same &= _mm512_cmp_epi64_mask(_mm512_castpd_si512(res[k]), _mm512_castpd_si512(add8(rh, add8(lo, err))),
+                                    _MM_CMPINT_EQ);
+    }
+    const int open = ~(ok & same) & 0xFF;
+    double xs[8], ys[8], zs[8];  // v's lanes: out may be v
+    if (open != 0) [[unlikely]]
+      _mm512_storeu_pd(xs, vv[0]), _mm512_storeu_pd(ys, vv[1]), _mm512_storeu_pd(zs, vv[2]);
+    store_vec8_d(o + 3 * i, res[0], res[1], res[2]);
+    if (open != 0) [[unlikely]] {
+      if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
+      settle_lanes_nxn_d(q + i, xs, ys, zs, open, out + i);
     }
   }
 }
@@ -671,6 +798,8 @@ inline void rotate_nxn_avx512(const Quat<float>*, const Vec3<float>*, Vec3<float
 inline bool cpu_has_avx512() { return false; }
 inline void mul_n_avx512(const Quat<float>*, const Quat<float>*, Quat<float>*, std::size_t, std::size_t* = nullptr) {}
 inline void rotate_aos_dd8(const Rotation<double>&, const RotationDD&, const Vec3<double>*, Vec3<double>*, std::size_t,
+                           std::size_t* = nullptr) {}
+inline void rotate_nxn_dd8(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t,
                            std::size_t* = nullptr) {}
 #endif
 
@@ -764,6 +893,14 @@ inline std::size_t mul_n_f8(const Quat<float>* p, const Quat<float>* q, Quat<flo
   mul_n_avx512(p, q, out, head);
   return head;
 }
+// The double N x N kernel where the CPU has AVX-512 and qc::rotate runs
+// rotate_fma; returns how many elements it did (a multiple of 8).
+inline std::size_t rotate_nxn_d8(const Quat<double>* q, const Vec3<double>* v, Vec3<double>* out, std::size_t n) {
+  if (!(have_avx_kernel && cpu_has_avx512() && use_fma_kernels())) return 0;
+  const std::size_t head = n & ~std::size_t(7);
+  rotate_nxn_dd8(q, v, out, head);
+  return head;
+}
 // The double 1 x N kernels where the CPU has AVX-512 and the rotation has
 // its double-double matrix; return how many elements they did (a multiple
 // of 8).
@@ -786,6 +923,7 @@ inline std::size_t rotate_soa_d8(const Rotation<double>& r, Vec3SoaConst<double>
 #else
 inline constexpr bool have_soa_kernel = false;
 inline std::size_t rotate_nxn_f4(const Quat<float>*, const Vec3<float>*, Vec3<float>*, std::size_t) { return 0; }
+inline std::size_t rotate_nxn_d8(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t) { return 0; }
 inline std::size_t mul_n_f8(const Quat<float>*, const Quat<float>*, Quat<float>*, std::size_t) { return 0; }
 inline std::size_t rotate_aos_d8(const Rotation<double>&, const Vec3<double>*, Vec3<double>*, std::size_t) {
   return 0;
@@ -845,6 +983,7 @@ inline void rotate_batch(std::span<const Quat<T>> q, std::span<const Vec3<T>> v,
   const std::size_t n = std::min({q.size(), v.size(), out.size()});
   std::size_t head = 0;  // elements done by the vector kernel
   if constexpr (detail::have_soa_kernel && std::is_same_v<T, float>) head = detail::rotate_nxn_f4(q.data(), v.data(), out.data(), n);
+  if constexpr (detail::have_soa_kernel && std::is_same_v<T, double>) head = detail::rotate_nxn_d8(q.data(), v.data(), out.data(), n);
   for (std::size_t i = head; i < n; ++i) out[i] = rotate(q[i], v[i]);
 }
 

@@ -650,6 +650,95 @@ TEST(BatchKernels, dd_1xn_comparison_negative_control) {
             25);
 }
 
+// qc<double> rotate_batch(q[], v[]): the AVX-512 kernel (rotate_nxn_dd8, the
+// lanes of rotate_fma) against qc::rotate element by element, bit for bit,
+// also in place: hard q and v (wide exponents, zeros, integers), q = (0, 0,
+// 1, 1) with integer v (exact zeros and ties Ziv's test must leave open), v
+// rotated back from an axis (two components cancel to ~u |v|), |v|_1 and
+// |q|^2 just inside and outside the kernel's ranges ([2^-500, 2^590] and
+// [2^-400, 2^400]), NaN of either sign and +-Inf in q and v. Through
+// rotate_batch and through the kernel itself (`open` counts the lanes it
+// left to qc::rotate); `edit` may alter the batch results (negative control).
+long dd_nxn_disagreements(const std::function<void(std::vector<qc::Vec3<double>>&)>& edit = {},
+                          std::size_t* open = nullptr) {
+  qct::HardValues<double> val(37);
+  std::mt19937 g(73);
+  std::normal_distribution<double> nd;
+  const double inf = std::numeric_limits<double>::infinity();
+  const double nan = std::bit_cast<double>(0xfff8000000004321ULL);
+  long bad = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const std::size_t n = 8 * std::size_t(1 + trial % 5) + std::size_t(trial % 3);
+    std::vector<qc::Quat<double>> q(n);
+    std::vector<qc::Vec3<double>> v(n), out(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      q[i] = {nd(g), nd(g), nd(g), nd(g)}, v[i] = {nd(g), nd(g), nd(g)};
+      if (trial % 4 == 1) q[i] = {val(), val(), val(), val()}, v[i] = {val(), val(), val()};
+      if (trial % 4 == 2) v[i] = qc::rotate(qc::conjugate(q[i]), qc::Vec3<double>{0.0, 0.0, nd(g)});
+      if (trial % 8 == 3)
+        q[i] = {0, 0, 1, 1}, v[i] = {double(int(nd(g) * 8)), double(int(nd(g) * 8)), double(int(nd(g) * 8))};
+      switch ((trial + int(i)) % 19) {  // the range bounds
+        case 0: v[i] = {0x1p-501, 0x1p-503 * nd(g), 0.0}; break;
+        case 1: v[i] = {0x1p-499, -0x1p-502 * nd(g), 0x1p-560}; break;
+        case 2: v[i] = {0x1.fffp589, -0x1p580 * nd(g), 0.0}; break;
+        case 3: v[i] = {0x1p590, 1.0, -2.0}; break;
+        case 4: q[i] = {0x1p-201, 0x1p-202 * nd(g), 0.0, 0x1p-203}; break;
+        case 5: q[i] = {0x1p199, -0x1p198, 0x1p197 * nd(g), 0.0}; break;
+        case 6: q[i] = {0x1p201, 1.0, 0.0, -1.0}; break;
+        default: break;
+      }
+    }
+    if (trial % 5 == 1) v[std::size_t(trial) % n].y = trial % 2 ? inf : -inf;
+    if (trial % 5 == 2) v[std::size_t(trial) % n].z = nan;
+    if (trial % 5 == 3) q[std::size_t(trial * 3) % n].x = trial % 2 ? inf : nan;
+    if (trial % 5 == 4) q[std::size_t(trial * 3) % n] = {0, 0, 0, 0};
+    if (open && qc::detail::cpu_has_avx512() && qc::detail::use_fma_kernels())
+      qc::detail::rotate_nxn_dd8(q.data(), v.data(), out.data(), n - n % 8, open);
+    qc::rotate_batch(std::span<const qc::Quat<double>>(q), std::span<const qc::Vec3<double>>(v),
+                     std::span<qc::Vec3<double>>(out));
+    auto in_place = v;
+    qc::rotate_batch(std::span<const qc::Quat<double>>(q), std::span<const qc::Vec3<double>>(in_place),
+                     std::span<qc::Vec3<double>>(in_place));
+    if (edit) edit(out);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto e = qc::rotate(q[i], v[i]);
+      bad += !identical(out[i], e) + !identical(in_place[i], e);
+    }
+  }
+  return bad;
+}
+
+TEST(BatchKernels, dd_nxn_kernel_equals_rotate_bitwise) {
+  std::size_t open = 0;
+  EXPECT_EQ(dd_nxn_disagreements({}, &open), 0);
+  if (!(qc::detail::cpu_has_avx512() && qc::detail::use_fma_kernels())) GTEST_SKIP() << "no AVX-512";
+  std::printf("double N x N kernel: %zu hard lanes left to qc::rotate\n", open);
+  EXPECT_GT(open, 0u);  // the fallback ran too (range, NaN, Inf, zeros)
+  // Random q and v: the kernel decides every lane, and rotate_batch runs it.
+  std::mt19937 g(79);
+  std::normal_distribution<double> nd;
+  const std::size_t n = 80000;
+  std::vector<qc::Quat<double>> q(n);
+  std::vector<qc::Vec3<double>> v(n), out(n);
+  for (std::size_t i = 0; i < n; ++i) q[i] = {nd(g), nd(g), nd(g), nd(g)}, v[i] = {nd(g), nd(g), nd(g)};
+  std::size_t open_random = 0;
+  qc::detail::rotate_nxn_dd8(q.data(), v.data(), out.data(), n, &open_random);
+  std::printf("double N x N kernel: %zu of %zu random lanes open\n", open_random, n);
+  EXPECT_LE(open_random, n / 1000);
+  for (std::size_t i = 0; i < n; i += 97) EXPECT_TRUE(identical(out[i], qc::rotate(q[i], v[i]))) << i;
+  std::vector<qc::Vec3<double>> out21(21);
+  EXPECT_EQ(qc::detail::rotate_nxn_d8(q.data(), v.data(), out21.data(), 21), 16u);
+  for (std::size_t i = 0; i < 16; ++i) EXPECT_TRUE(identical(out21[i], qc::rotate(q[i], v[i]))) << i;
+}
+
+TEST(BatchKernels, dd_nxn_comparison_negative_control) {
+  int calls = 0;  // one batch in 10 has one component 1 ulp off
+  EXPECT_GE(dd_nxn_disagreements([&calls](std::vector<qc::Vec3<double>>& out) {
+              if (++calls % 10 == 0) out[3].y = std::nextafter(out[3].y, std::numeric_limits<double>::infinity());
+            }),
+            30);
+}
+
 // The N-element forms are the per-element ops, bitwise.
 TYPED_TEST(Batch, n_forms_equal_per_element_ops) {
   using T = TypeParam;
