@@ -120,7 +120,10 @@ template <class T>
 
 // normalize((1-t) q0 + t q1'), q1' = -q1 if dot(q0, q1) < 0. Computed in
 // wide_t<T> with an error bound and certified (normwise within half an ulp;
-// qc/exact.hpp decides what the bound cannot). nlerp(q0, q1, 0) == normalize(q0).
+// qc/exact.hpp decides what the bound cannot). nlerp(q0, q1, 0) == normalize(q0)
+// but in a component below half the largest that one of them rounds
+// normwise (qc<double>'s nlerp_fma and normalize_fma round componentwise
+// and decline different tiny components).
 // Bound: with s = 1 - t rounded and C_j = |s q0_j| + |t q1_j|, each blend
 // component is within 3u C_j of the exact one (u = 2^-digits(W): s, two
 // products, one sum); dividing by the computed norm n (relative error <= 4u)

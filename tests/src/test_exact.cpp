@@ -343,9 +343,10 @@ TEST(FmaKernel, DotAcceptsOnlyCorrectlyRounded) {
     const bool unit = k % 3 == 0;
     auto p = unit ? drifted<double>(g) : drifted<double>(g, -1100, 1100);
     auto q = unit ? drifted<double>(g) : drifted<double>(g, -1100, 1100);
-    if (k % 3 == 2) {  // nearly orthogonal: q = (-p.y, p.x, -p.w, p.z), one component nudged (or not)
+    if (k % 3 == 2) {  // nearly orthogonal: q = (-p.y, p.x, -p.w, p.z), none, one or two components nudged
       q = {-p.y, p.x, -p.w, p.z};
       if (k % 6 == 2) q.w = std::nextafter(q.w, (g() & 1) ? HUGE_VAL : -HUGE_VAL);
+      if (k % 12 == 2) q.x = std::nextafter(q.x, (g() & 1) ? HUGE_VAL : -HUGE_VAL);  // no pair cancels exactly
     }
     const qc::Quat<double> p_off{std::nextafter(p.x, HUGE_VAL), p.y, p.z, p.w};
     const double want = dot_exact(p, q);
@@ -363,7 +364,8 @@ TEST(FmaKernel, DotAcceptsOnlyCorrectlyRounded) {
   for (const auto& f : gate_failures()) {
     double r;
     if (dot_fma(f[0], f[1], r)) {
-      EXPECT_EQ(r, dot_exact(f[0], f[1]));
+      const double e = dot_exact(f[0], f[1]);
+      EXPECT_TRUE(r == e && std::signbit(r) == std::signbit(e));
     }
   }
   std::printf("dot_fma: accepted %d of %d, %d not correctly rounded; declined %d unit pairs; %d zeros decided; "

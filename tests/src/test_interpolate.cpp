@@ -247,8 +247,14 @@ NlerpCount nlerp_fma_misroundings(const std::function<void(qc::Quat<double>&)>& 
       const double inf = std::numeric_limits<double>::infinity(), dir = unit(g) < 0.5 ? inf : -inf;
       q1 = {std::nextafter(-q0.y, dir), q0.x, -q0.w, std::nextafter(q0.z, unit(g) < 0.5 ? inf : -inf)};
     }
+    if (i % 23 == 10) {  // the dot's products underflow: its rounded sign can be wrong (found by review)
+      const double f = std::ldexp(1.0, -774);
+      q0 = {0x1p-300, 0x1p-300, 0x1p-300, 0.0};
+      q1 = {0.6 * f * (1 + unit(g) * 0x1p-30), -0.45 * f, -0.45 * f, f};
+    }
+    const bool underflowing_dot = i % 23 == 10;
     const double ts[] = {unit(g), val(), 0.0, 1.0, 0x1p-30, 0.5, -0x1p-1074};
-    const double t = i % 19 == 9 ? unit(g) : ts[i % 7];
+    const double t = underflowing_dot ? 0x1p200 : i % 19 == 9 ? unit(g) : ts[i % 7];
     if (i % 19 == 9)  // x cancels in the blend to ~u |(1 - t) x|: d_j's bound decides
       q1 = {-((1 - t) * q0.x) / t, q0.y, q0.z, q0.w};
     if (i % 17 == 8)  // tiny: |c|^2 below the kernel's range (1/|c|^2 overflows)
