@@ -172,7 +172,13 @@ for t in "${targets[@]}"; do
     echo "campaign: $t: crash saved as ${dest#"$root"/} (reproduce: build/default/fuzz/${t}_replay ${dest#"$root"/})"
   done
 
+  # execs/s: libFuzzer's final stat with one worker; with -fork (W > 1) the
+  # parent prints no stats, and its "exec/s" is per job, so the total rate is
+  # the last "#N: ... time: Ts" line's N / T (all workers together).
   execs=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -n 1)
+  [ -n "$execs" ] || execs=$(awk '/^#[0-9]+: .* time: [0-9]+s/ { n = substr($1, 2) + 0
+                                    for (i = 1; i <= NF; i++) if ($i == "time:") t = $(i + 1) + 0 }
+                                  END { if (t > 0) printf "%d", n / t }' "$log")
   [ -n "$execs" ] || execs=$(grep -o 'exec/s: [0-9]*' "$log" | tail -n 1 | cut -d' ' -f2)
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -n 1 | cut -d' ' -f2)
   by_subject=$(cut -f1-3 "$findings" | sort -u | cut -f1 | uniq -c | awk '{printf "%s%s:%s", sep, $2, $1; sep=","}')
