@@ -214,7 +214,7 @@ struct Rotation {
 // error bound and decided exactly where the bound cannot (qc/exact.hpp).
 // (The matrix form costs about what v + 2w(u x v) + 2u x (u x v) does and has a
 // simple rigorous bound -- in wide_t<T>. In double-double, where forming the
-// matrix costs three times its product with v, qc<double> takes the cross
+// matrix costs nearly three times its product with v, qc<double> takes the cross
 // product form first: detail::rotate_fma.)
 template <class T>
 inline Vec3<T> rotate(const Quat<T>& q, const Vec3<T>& v) {
