@@ -84,6 +84,7 @@ inline Quat<T> conjugate(const Quat<T>& q) {
       return detail::nan_quat<T>();
     return detail::conjugate_ps(q);
   }
+  if constexpr (detail::have_sse2 && std::is_same_v<T, double>) return detail::conjugate_pd(q);
   if (!detail::finite(q)) [[unlikely]]
     return detail::nan_quat<T>();
   return {-q.x, -q.y, -q.z, q.w};

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstring>
+#include <limits>
 
 #include "qc/fma.hpp"
 #include "qc/types.hpp"
@@ -201,6 +202,21 @@ inline void dot_terms_ps(const Quat<float>& p, const Quat<float>& q, double& s, 
 inline Quat<float> conjugate_ps(const Quat<float>& q) {
   return store(_mm_xor_ps(load(q), _mm_set_ps(0.0f, -0.0f, -0.0f, -0.0f)));
 }
+// The same for double in two lanes, with the NaN/Inf contract (all NaN)
+// folded in: one vector test instead of the scalar tree of (x - x) sums.
+inline Quat<double> conjugate_pd(const Quat<double>& q) {
+  __m128d a, b;
+  std::memcpy(&a, &q.x, sizeof a);
+  std::memcpy(&b, &q.z, sizeof b);
+  if (!finite_pd(a, b)) [[unlikely]]
+    return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
+            std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  a = _mm_xor_pd(a, _mm_set1_pd(-0.0)), b = _mm_xor_pd(b, _mm_set_pd(0.0, -0.0));
+  Quat<double> r;
+  std::memcpy(static_cast<void*>(&r.x), &a, sizeof a);
+  std::memcpy(static_cast<void*>(&r.z), &b, sizeof b);
+  return r;
+}
 #else
 // Without SSE2 the ops take their scalar path; these declarations only keep
 // the discarded `if constexpr` branches well-formed (qualified names are looked
@@ -211,6 +227,7 @@ int mul_avx2(const Quat<float>& p, const Quat<float>& q, Quat<float>& r);
 bool quotients_avx2(const Quat<float>& q, bool inverse, Quat<float>& r);
 void dot_terms_ps(const Quat<float>& p, const Quat<float>& q, double& s, double& abs_sum);
 Quat<float> conjugate_ps(const Quat<float>& q);
+Quat<double> conjugate_pd(const Quat<double>& q);
 #endif
 
 }  // namespace qc::detail
