@@ -556,6 +556,13 @@ __attribute__((target("avx512f"))) inline void two_sum8(__m512d a, __m512d b, __
   const __m512d v = sub8(s, a);
   e = add8(sub8(a, sub8(s, v)), sub8(b, v));
 }
+// Double-double add lane by lane, as qc/fma.hpp's add.
+__attribute__((target("avx512f,avx2"), always_inline)) inline void add_dd8(__m512d xh, __m512d xl, __m512d yh,
+                                                                           __m512d yl, __m512d& h, __m512d& l) {
+  __m512d sh, sl;
+  two_sum8(xh, yh, sh, sl);
+  two_sum8(sh, add8(sl, add8(xl, yl)), h, l);
+}
 [[gnu::noinline]] inline void settle_lanes_dd(const Rotation<double>& r, const double* xs, const double* ys,
                                               const double* zs, int open, Vec3<double>* out) {
   for (int j = 0; open >> j; ++j)
@@ -584,9 +591,7 @@ __attribute__((target("avx512f,avx2"), always_inline)) inline int apply_dd8(cons
         shi = th, slo = te;
         continue;
       }
-      __m512d a, ae;
-      two_sum8(shi, th, a, ae);
-      two_sum8(a, add8(ae, add8(slo, te)), shi, slo);
+      add_dd8(shi, slo, th, te, shi, slo);
     }
     // round_dd4: hi + (lo -+ err), equal bits.
     o[i] = add8(shi, sub8(slo, err));
@@ -674,12 +679,6 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_aos_dd8(const Rotatio
 __attribute__((target("avx512f,avx2"), always_inline)) inline void two_prod8(__m512d a, __m512d b, __m512d& p,
                                                                              __m512d& e) {
   p = mul8(a, b), e = fms8(a, b, p);
-}
-__attribute__((target("avx512f,avx2"), always_inline)) inline void add_dd8(__m512d xh, __m512d xl, __m512d yh,
-                                                                           __m512d yl, __m512d& h, __m512d& l) {
-  __m512d sh, sl;
-  two_sum8(xh, yh, sh, sl);
-  two_sum8(sh, add8(sl, add8(xl, yl)), h, l);
 }
 // -a, sign bit flipped (zeros included; AVX-512F has no floating-point xor).
 __attribute__((target("avx512f"), always_inline)) inline __m512d neg8(__m512d a) {

@@ -143,6 +143,12 @@ bool correctly_rounded(double got, const F& sign_minus) {
   return cr == got && std::signbit(cr) == std::signbit(got);
 }
 
+// Component i of R(q) v times |q|^2, exactly (rotate_settle's numerator).
+inline auto rotated_numerator(const qc::Quat<double>& q, const qc::Vec3<double>& v, int i) {
+  using qc::detail::matrix_numerator;
+  return matrix_numerator(q, i, 0) * ex(v.x) + matrix_numerator(q, i, 1) * ex(v.y) + matrix_numerator(q, i, 2) * ex(v.z);
+}
+
 template <class T>
 qc::Quat<T> drifted(std::mt19937_64& g, double scale_lo = 0, double scale_hi = 0) {
   std::normal_distribution<double> n;
@@ -475,8 +481,7 @@ TEST(FmaKernel, RotateAcceptsOnlyCorrectlyRounded) {
     }
     const double got[3] = {r.x, r.y, r.z};
     for (int i = 0; i < 3; ++i) {
-      const auto num = matrix_numerator(p, i, 0) * ex(v.x) + matrix_numerator(p, i, 1) * ex(v.y) +
-                       matrix_numerator(p, i, 2) * ex(v.z);
+      const auto num = rotated_numerator(p, v, i);
       wrong += !correctly_rounded(got[i], [&](exact_t mm) { return sign_quotient_minus(num, d, mm); });
     }
   }
@@ -529,8 +534,7 @@ TEST(FmaKernel, RotateCrossProductFormAcceptsOnlyCorrectlyRounded) {
       const double got[3] = {r.x, r.y, r.z};
       for (int i = 0; i < 3; ++i) {
         zeros_decided += got[i] == 0;
-        const auto num = matrix_numerator(p, i, 0) * ex(v.x) + matrix_numerator(p, i, 1) * ex(v.y) +
-                         matrix_numerator(p, i, 2) * ex(v.z);
+        const auto num = rotated_numerator(p, v, i);
         if (!correctly_rounded(got[i], [&](exact_t mm) { return sign_quotient_minus(num, d, mm); }))
           ++(control ? control_caught : wrong);
       }
