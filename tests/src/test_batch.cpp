@@ -597,7 +597,7 @@ long dd_1xn_disagreements(const std::function<void(std::vector<qc::Vec3<double>>
     if (trial % 5 == 1) (c == 0 ? v[std::size_t(trial) % n].x : c == 1 ? v[std::size_t(trial) % n].y : v[std::size_t(trial) % n].z) = trial % 2 ? inf : -inf;
     if (trial % 5 == 2) (c == 0 ? v[std::size_t(trial) % n].x : c == 1 ? v[std::size_t(trial) % n].y : v[std::size_t(trial) % n].z) = nans[trial % 2];
     const qc::detail::Rotation<double> r(q);
-    if (open && r.dd_matrix())
+    if (open && r.dd_matrix() && qc::detail::cpu_has_avx512())  // (the kernel itself is AVX-512)
       qc::detail::rotate_aos_dd8(r, *r.dd_matrix(), v.data(), aos.data(), n - n % 8, open);
     qc::rotate_batch(q, std::span<const qc::Vec3<double>>(v), std::span<qc::Vec3<double>>(aos));
     auto in_place = v;
