@@ -15,8 +15,6 @@
 #pragma once
 
 #include <array>
-#include <cstdint>
-#include <cstring>
 #include <utility>
 
 #include "qc/fma.hpp"
@@ -75,47 +73,64 @@ inline constexpr auto euler_terms_table = [] {
   for (int i = 0; i < 54; ++i) t[std::size_t(i)] = euler_terms(i / 18, i / 6 % 3, i / 2 % 3, i % 2 == 0);
   return t;
 }();
-constexpr const EulerTerms& terms_of(EulerOrder o) {
-  return euler_terms_table[std::size_t(((int(o.a0) * 3 + int(o.a1)) * 3 + int(o.a2)) * 2 + (o.frame == Frame::extrinsic))];
+constexpr std::size_t code_of(EulerOrder o) {
+  return std::size_t(((int(o.a0) * 3 + int(o.a1)) * 3 + int(o.a2)) * 2 + (o.frame == Frame::extrinsic));
 }
+constexpr const EulerTerms& terms_of(EulerOrder o) { return euler_terms_table[code_of(o)]; }
 static_assert(terms_of(euler_order(0)).valid && terms_of(euler_order(23)).valid &&
                   terms_of(EulerOrder{Axis::X, Axis::X, Axis::Y, Frame::intrinsic}).valid &&
                   !terms_of(EulerOrder{Axis::X, Axis::X, Axis::X, Frame::intrinsic}).valid,
               "every Euler order expands into two monomials per component");
 
+// The lanes of term t whose factor k is the sine (a blend immediate).
+constexpr int sine_lanes(const EulerTerms& e, int t, int k) {
+  int m = 0;
+  for (int i = 0; i < 4; ++i) m |= (e.sel[t][i] >> k & 1) << i;
+  return m;
+}
+template <int Code, int T>
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d euler_term(const __m256d (&S)[3],
+                                                                             const __m256d (&C)[3]) {
+  constexpr const EulerTerms& E = euler_terms_table[Code];
+  constexpr int m0 = sine_lanes(E, T, 0), m1 = sine_lanes(E, T, 1), m2 = sine_lanes(E, T, 2);
+  const __m256d f0 = _mm256_blend_pd(C[0], S[0], m0), f1 = _mm256_blend_pd(C[1], S[1], m1),
+                f2 = _mm256_blend_pd(C[2], S[2], m2);
+  const __m256d sign = _mm256_setr_pd(E.neg[T][0] ? -0.0 : 0.0, E.neg[T][1] ? -0.0 : 0.0, E.neg[T][2] ? -0.0 : 0.0,
+                                      E.neg[T][3] ? -0.0 : 0.0);
+  return _mm256_xor_pd(_mm256_mul_pd(_mm256_mul_pd(f0, f1), f2), sign);
+}
 // from_euler_w's quaternion in double: q_i = +-A0 A1 A2 +- B0 B1 B2, each
 // factor the sine or cosine of its half angle (rounded twice in the products,
-// once in the sum: a few double ulps, as from_euler_w's).
-__attribute__((target("avx2,fma"), always_inline)) inline bool from_euler_pd(const Vec3<float>& a, EulerOrder o,
-                                                                             __m256d& q) {
-  const EulerTerms& e = terms_of(o);
-  if (!e.valid) return false;
-  trig::f64x4 s, c;
-  if (trig::sincos4_v(trig::f64x4{double(a.x) / 2, double(a.y) / 2, double(a.z) / 2, 0.0}, s, c) != 0xF) return false;
-  const __m256d S = __m256d(s), C = __m256d(c);
-  const __m256d S0 = _mm256_permute4x64_pd(S, 0x00), S1 = _mm256_permute4x64_pd(S, 0x55),
-                S2 = _mm256_permute4x64_pd(S, 0xAA), C0 = _mm256_permute4x64_pd(C, 0x00),
-                C1 = _mm256_permute4x64_pd(C, 0x55), C2 = _mm256_permute4x64_pd(C, 0xAA);
-  __m256d term[2];
-#pragma GCC unroll 2
-  for (int t = 0; t < 2; ++t) {
-    std::int32_t sel4, neg4;
-    std::memcpy(&sel4, e.sel[t], 4), std::memcpy(&neg4, e.neg[t], 4);
-    const __m256i sel = _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(sel4));
-    // blendv looks at each lane's top bit: bit k of sel shifted up to it.
-    const __m256d f0 = _mm256_blendv_pd(C0, S0, _mm256_castsi256_pd(_mm256_slli_epi64(sel, 63)));
-    const __m256d f1 = _mm256_blendv_pd(C1, S1, _mm256_castsi256_pd(_mm256_slli_epi64(sel, 62)));
-    const __m256d f2 = _mm256_blendv_pd(C2, S2, _mm256_castsi256_pd(_mm256_slli_epi64(sel, 61)));
-    const __m256d sign = _mm256_castsi256_pd(_mm256_slli_epi64(_mm256_cvtepu8_epi64(_mm_cvtsi32_si128(neg4)), 63));
-    term[t] = _mm256_xor_pd(_mm256_mul_pd(_mm256_mul_pd(f0, f1), f2), sign);
+// once in the sum: a few double ulps, as from_euler_w's). One instance per
+// order (Code: terms_of's index), so each choice of sine or cosine is a blend
+// with an immediate and each sign a constant: decoding EulerTerms at run time
+// (widening its bytes, shifts and variable blends, per term) took ~15% of
+// from_euler (bench, min of 7: 20.5 -> 17.8 ns).
+template <int Code>
+__attribute__((target("avx2,fma"), always_inline)) inline bool from_euler_pd(const Vec3<float>& a, __m256d& q) {
+  if constexpr (!euler_terms_table[Code].valid) {
+    (void)a, (void)q;
+    return false;
+  } else {
+    trig::f64x4 s, c;
+    if (trig::sincos4_v(trig::f64x4{double(a.x) / 2, double(a.y) / 2, double(a.z) / 2, 0.0}, s, c) != 0xF)
+      return false;
+    const __m256d Sv = __m256d(s), Cv = __m256d(c);
+    const __m256d S[3] = {_mm256_permute4x64_pd(Sv, 0x00), _mm256_permute4x64_pd(Sv, 0x55),
+                          _mm256_permute4x64_pd(Sv, 0xAA)};
+    const __m256d C[3] = {_mm256_permute4x64_pd(Cv, 0x00), _mm256_permute4x64_pd(Cv, 0x55),
+                          _mm256_permute4x64_pd(Cv, 0xAA)};
+    // (Where a term negates no lane, GCC may fuse its last product into the
+    // sum: one rounding fewer, within the same bound.)
+    q = _mm256_add_pd(euler_term<Code, 0>(S, C), euler_term<Code, 1>(S, C));
+    return true;
   }
-  q = _mm256_add_pd(term[0], term[1]);
-  return true;
 }
 
-__attribute__((target("avx2,fma"))) inline bool from_euler_avx2(const Vec3<float>& a, EulerOrder o, Quat<float>& out) {
+template <int Code>
+__attribute__((target("avx2,fma"))) inline bool from_euler_k(const Vec3<float>& a, Quat<float>& out) {
   __m256d q;
-  if (!from_euler_pd(a, o, q)) return false;
+  if (!from_euler_pd<Code>(a, q)) return false;
   out = store(_mm256_cvtpd_ps(q));
   return true;
 }
@@ -125,14 +140,32 @@ __attribute__((target("avx2,fma"))) inline bool from_euler_avx2(const Vec3<float
 // |q|^2 is 1 to within ~2^-48, which moves the entries by less than that --
 // 2^-24 of a float ulp -- and saves the sum and the division the matrix of
 // a general q needs.
-__attribute__((target("avx2,fma"))) inline bool euler_to_matrix_avx2(const Vec3<float>& a, EulerOrder o,
-                                                                    Mat3<float>& m) {
+template <int Code>
+__attribute__((target("avx2,fma"))) inline bool euler_to_matrix_k(const Vec3<float>& a, Mat3<float>& m) {
   __m256d q;
-  if (!from_euler_pd(a, o, q)) return false;
+  if (!from_euler_pd<Code>(a, q)) return false;
   const __m256d s = _mm256_set1_pd(2.0);
   store_columns(_mm256_cvtpd_ps(column_avx2<0>(q, s)), _mm256_cvtpd_ps(column_avx2<1>(q, s)),
                 _mm256_cvtpd_ps(column_avx2<2>(q, s)), m);
   return true;
+}
+
+// The kernels of all 54 codes, indexed as euler_terms_table.
+template <std::size_t... I>
+constexpr auto euler_kernels(std::index_sequence<I...>) {
+  struct Table {
+    bool (*from_euler[sizeof...(I)])(const Vec3<float>&, Quat<float>&);
+    bool (*to_matrix[sizeof...(I)])(const Vec3<float>&, Mat3<float>&);
+  };
+  return Table{{&from_euler_k<int(I)>...}, {&euler_to_matrix_k<int(I)>...}};
+}
+inline constexpr auto euler_kernel_table = euler_kernels(std::make_index_sequence<euler_terms_table.size()>{});
+
+inline bool from_euler_avx2(const Vec3<float>& a, EulerOrder o, Quat<float>& out) {
+  return euler_kernel_table.from_euler[code_of(o)](a, out);
+}
+inline bool euler_to_matrix_avx2(const Vec3<float>& a, EulerOrder o, Mat3<float>& m) {
+  return euler_kernel_table.to_matrix[code_of(o)](a, m);
 }
 #else
 // Elsewhere the ops take their scalar paths (the tests call these directly).

@@ -106,13 +106,19 @@ __attribute__((target("avx2,fma"))) inline int lanes(i64x4 m) { return _mm256_mo
 __attribute__((target("avx2,fma"), always_inline)) inline int sincos4_v(f64x4 x, f64x4& s, f64x4& c) {
   const f64x4 fn = (x * inv_pio2 + round_magic) - round_magic;
   const f64x4 r = (x - fn * pio2_1) - fn * pio2_1t;
-  const f64x4 z = r * r;
+  const f64x4 z = r * r, z2 = z * z, z4 = z2 * z2;
+  // The tails S(z) and C(z) in Estrin's scheme, three products deep where
+  // Horner's rule is six (fdlibm's own k_sin/k_cos split them in two): the
+  // kernels calling this wait on its latency. Their rounding moves only the
+  // tail, below |r^3| / 6, by a few of its ulps -- the same bound as Horner's.
+  const f64x4 s_tail = ((S1 + z * S2) + z2 * (S3 + z * S4)) + z4 * (S5 + z * S6);
+  const f64x4 c_tail = ((C1 + z * C2) + z2 * (C3 + z * C4)) + z4 * (C5 + z * C6);
   // sin r carries the sign of r, zeros included (sin(-0) = -0, which the sum
   // alone would turn into +0).
-  const f64x4 sr_sum = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
+  const f64x4 sr_sum = r + r * z * s_tail;
   const f64x4 sr = from_bits((bits(sr_sum) & ~sign_bit) | (bits(r) & sign_bit));
   const f64x4 hz = 0.5 * z, w = 1.0 - hz;
-  const f64x4 cr = w + (((1.0 - w) - hz) + z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6))))));
+  const f64x4 cr = w + (((1.0 - w) - hz) + z2 * c_tail);
   const i64x4 n = bits(fn + round_magic);  // the low bits hold n (two's complement)
   const i64x4 odd = i64x4{} - (n & 1);
   s = from_bits(bits(select(odd, cr, sr)) ^ ((n & 2) << 62));
