@@ -98,13 +98,17 @@ inline Vec3<T> column(const Quat<T>& q, const QuatW<wide_t<T>>& a, wide_t<T> s) 
     return {T(r[0]), T(r[1]), T(r[2])};
   }
 }
+// (forward, up, right: q checked here, after column_ps, which declines NaN
+// and Inf itself.)
 template <int J, class T>
 inline Vec3<T> column(const Quat<T>& q) {
   if constexpr (have_rotation_kernel && std::is_same_v<T, float>) {
     Vec3<T> out;
-    if (use_fma_kernels() && column_avx2<J>(q, out)) [[likely]]
+    if (column_ps<J>(q, out)) [[likely]]
       return out;
   }
+  if (!finite(q)) [[unlikely]]
+    return nan_vec<T>();
   if constexpr (have_fma_kernel && std::is_same_v<T, double>) {
     Vec3<T> out;
     if (use_fma_kernels() && column_dd<J>(q, out)) [[likely]]
@@ -241,22 +245,16 @@ inline Vec3<T> rotate(const Quat<T>& q, const Vec3<T>& v) {
 // each normwise within half an ulp (detail::column).
 template <class T>
 inline Vec3<T> forward(const Quat<T>& q) {
-  if (!detail::finite(q)) [[unlikely]]
-    return detail::nan_vec<T>();
   return detail::column<2>(q);
 }
 
 template <class T>
 inline Vec3<T> up(const Quat<T>& q) {
-  if (!detail::finite(q)) [[unlikely]]
-    return detail::nan_vec<T>();
   return detail::column<1>(q);
 }
 
 template <class T>
 inline Vec3<T> right(const Quat<T>& q) {
-  if (!detail::finite(q)) [[unlikely]]
-    return detail::nan_vec<T>();
   return detail::column<0>(q);
 }
 

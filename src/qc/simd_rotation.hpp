@@ -1,5 +1,6 @@
-// AVX2 kernels of the float rotation-matrix ops: to_matrix, forward / up /
-// right (one column), rotate and from_matrix. Each is column()'s, RotationW's
+// Kernels of the float rotation-matrix ops: to_matrix, rotate and
+// from_matrix in AVX2, forward / up / right (one column, column_ps) in SSE2.
+// Each is column()'s, RotationW's
 // or from_matrix_w's arithmetic (qc/rotate.hpp, qc/matrix.hpp), lane for
 // lane: the same products, sums and quotient in the same order, in double.
 // The target is "avx2" alone, so in a build for the x86-64 baseline (as
@@ -84,12 +85,46 @@ __attribute__((target("avx2"), always_inline)) inline bool ziv3_avx2(__m256d r, 
   return true;
 }
 
-// Column J of to_matrix(q) (q finite), as detail::column<J> rounds it.
+
+// Column J of to_matrix(q) in SSE2 alone (the x86-64 baseline, so it
+// inlines into the caller: forward, up and right spent a third of their time
+// calling column_avx2 and passing its result through memory). Lanes (K, L)
+// are one pair, q_J (q_K, q_L) + w (q_L, -q_K), times s; the diagonal is
+// 1 - s (q_K^2 + q_L^2). The same operations as column() -- the products of
+// two floats exact in double, one rounding per sum, s from three sums and a
+// division -- in another order, so column_err bounds them too, and where
+// Ziv's test decides, the result is column()'s (both correctly rounded).
+// q needs no finiteness check: a NaN or Inf component makes |q|^2 NaN or
+// Inf, s NaN or 0, and some off-diagonal lane NaN (every component enters
+// one of their products, and Inf times 0 is NaN), which the float compare
+// declines; so does an exact zero (r -+ err straddle it), left to column().
+// The two bounds never both round to a zero (err = 2^-48 is far above the
+// float range's bottom), so _mm_cmpeq_ps, which declines NaN, is exact here.
 template <int J>
-__attribute__((target("avx2"))) inline bool column_avx2(const Quat<float>& q, Vec3<float>& out) {
-  __m256d s;
-  const __m256d qd = quat_pd(q, s);
-  return ziv3_avx2(column_avx2<J>(qd, s), _mm256_set1_pd(column_err), out);
+inline bool column_ps(const Quat<float>& q, Vec3<float>& out) {
+  constexpr int K = (J + 1) % 3, L = (J + 2) % 3;
+  const __m128 v = load(q);
+  const __m128d xy = lo_pd(v), zw = hi_pd(v);
+  const __m128d sq = _mm_add_pd(_mm_mul_pd(xy, xy), _mm_mul_pd(zw, zw));
+  // max: q == 0 divides by 2^-1000, not by 0 (no FE_DIVBYZERO); its lanes are
+  // exact zeros, declined.
+  const __m128d n2 = _mm_max_pd(_mm_add_pd(sq, swap_pd(sq)), _mm_set1_pd(0x1p-1000));
+  const __m128d s = _mm_div_pd(_mm_set1_pd(2.0), n2);
+  const __m128d kl = _mm_cvtps_pd(_mm_shuffle_ps(v, v, K | L << 2));
+  const __m128d qj = _mm_cvtps_pd(_mm_shuffle_ps(v, v, J * 0x5)), w = _mm_cvtps_pd(_mm_shuffle_ps(v, v, 0xF));
+  const __m128d off = _mm_mul_pd(s, _mm_add_pd(_mm_mul_pd(qj, kl), _mm_mul_pd(w, neg_hi_pd(swap_pd(kl)))));
+  const __m128d kl2 = _mm_mul_pd(kl, kl);
+  const __m128d diag = _mm_sub_pd(_mm_set1_pd(1.0), _mm_mul_pd(s, _mm_add_sd(kl2, swap_pd(kl2))));
+  const __m128d e = _mm_set1_pd(column_err);
+  // Lanes (K, L, J, J) rounded down and up.
+  const __m128 lo = to_ps(_mm_sub_pd(off, e), _mm_sub_pd(diag, e)), hi = to_ps(_mm_add_pd(off, e), _mm_add_pd(diag, e));
+  if ((_mm_movemask_ps(_mm_cmpeq_ps(lo, hi)) & 7) != 7) return false;
+  float f[4];
+  _mm_storeu_ps(f, lo);
+  float c[3];
+  c[K] = f[0], c[L] = f[1], c[J] = f[2];
+  out = {c[0], c[1], c[2]};
+  return true;
 }
 
 // Columns c_j = (m0j, m1j, m2j, .) to the rows' nine floats of m.
@@ -351,7 +386,7 @@ __attribute__((target("avx2,fma"))) inline bool rotate_fma(const Quat<double>& q
 // Elsewhere the ops take their scalar paths (the tests call these directly).
 inline constexpr bool have_rotation_kernel = false;
 template <int J>
-inline bool column_avx2(const Quat<float>&, Vec3<float>&) { return false; }
+inline bool column_ps(const Quat<float>&, Vec3<float>&) { return false; }
 inline bool to_matrix_avx2(const Quat<float>&, Mat3<float>&) { return false; }
 inline bool rotate_avx2(const Quat<float>&, const Vec3<float>&, double, Vec3<float>&) { return false; }
 inline bool from_matrix_avx2(const Mat3<float>&, double, double, Quat<float>&) { return false; }

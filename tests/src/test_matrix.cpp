@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <random>
 
 using namespace qct;
 
@@ -301,6 +302,76 @@ TEST(MatrixKernels, ComparisonNegativeControl) {
     f.w = std::nextafter(f.w, -std::numeric_limits<float>::infinity());
   });
   EXPECT_GE(c.bad, 3 * 150);
+}
+
+// forward/up/right's SSE2 kernel (qc/simd_rotation.hpp column_ps, used with
+// or without the AVX2 switch) against column()'s scalar arithmetic on the
+// same q, bit for bit wherever the kernel decides; it must decline every q
+// with a NaN or Inf (it has no finiteness check of its own) and exact zeros.
+// Hard values (signed zeros, integers, wide exponents) and random unit q.
+// Counts disagreements; `edit` may alter a kernel result (negative control).
+namespace {
+struct ColumnCount {
+  long bad = 0, decided = 0, declined = 0, nonfinite_decided = 0;
+};
+template <int J>
+void count_column(const qc::Quat<float>& q, ColumnCount& c, const std::function<void(qc::Vec3<float>&)>& edit) {
+  qc::Vec3<float> k;
+  if (!qc::detail::column_ps<J>(q, k)) {
+    ++c.declined;
+    return;
+  }
+  if (!qc::detail::finite(q)) {
+    ++c.nonfinite_decided;
+    return;
+  }
+  ++c.decided;
+  if (edit) edit(k);
+  const auto a = qc::detail::widen<double>(q);
+  const qc::Vec3<float> e = qc::detail::column<J>(q, a, qc::detail::two_over_norm2(a));
+  c.bad += std::memcmp(&k, &e, sizeof k) != 0;
+}
+ColumnCount column_kernel_disagreements(const std::function<void(qc::Vec3<float>&)>& edit = {}) {
+  qct::HardValues<float> val(11);
+  std::mt19937 g(12);
+  std::normal_distribution<float> nd;
+  ColumnCount c;
+  for (int i = 0; i < 300000; ++i) {
+    qc::Quat<float> q = i % 2 ? qc::Quat<float>{val(), val(), val(), val()} : qc::Quat<float>{nd(g), nd(g), nd(g), nd(g)};
+    if (i % 4 == 0) q = qc::normalize(q);
+    if (i % 997 == 0) (i % 3 == 0 ? q.x : i % 3 == 1 ? q.w : q.z) = std::numeric_limits<float>::infinity();
+    if (i % 1009 == 0) (i % 2 ? q.y : q.w) = -std::numeric_limits<float>::quiet_NaN();
+    count_column<0>(q, c, edit);
+    count_column<1>(q, c, edit);
+    count_column<2>(q, c, edit);
+  }
+  return c;
+}
+}  // namespace
+
+TEST(MatrixKernels, ColumnKernelEqualsTheScalarColumn) {
+  if (!qc::detail::have_rotation_kernel) GTEST_SKIP() << "no SSE2 kernel here";
+  const auto c = column_kernel_disagreements();
+  std::printf("column_ps decided %ld, declined %ld\n", c.decided, c.declined);
+  EXPECT_EQ(c.bad, 0);
+  EXPECT_EQ(c.nonfinite_decided, 0);
+  EXPECT_GT(c.decided, 500000);   // random q: nearly all
+  EXPECT_GT(c.declined, 100000);  // hard values: zeros, tiny entries
+  const qc::Quat<float> zero{}, inf_w{0, 0, 0, std::numeric_limits<float>::infinity()};
+  qc::Vec3<float> o;
+  EXPECT_FALSE(qc::detail::column_ps<2>(zero, o));
+  EXPECT_FALSE(qc::detail::column_ps<0>(inf_w, o));
+  EXPECT_EQ(qc::forward(zero), (qc::Vec3<float>{0, 0, 1}));
+  EXPECT_TRUE(std::isnan(qc::right(inf_w).x) && std::isnan(qc::right(inf_w).y) && std::isnan(qc::right(inf_w).z));
+}
+
+TEST(MatrixKernels, ColumnKernelComparisonNegativeControl) {
+  if (!qc::detail::have_rotation_kernel) GTEST_SKIP() << "no SSE2 kernel here";
+  int n = 0;  // one accepted column in 1000 one ulp off in one component
+  const auto c = column_kernel_disagreements([&n](qc::Vec3<float>& v) {
+    if (++n % 1000 == 0) v.y = std::nextafter(v.y, std::numeric_limits<float>::infinity());
+  });
+  EXPECT_GE(c.bad, c.decided / 1000);
 }
 
 // A tie the kernel must leave open: q = (1, 0, 0, 2) turns (0, 5, 5 * 2^-25)
