@@ -18,6 +18,8 @@
 #include <unistd.h>
 #include <vector>
 
+#include "qc/batch.hpp"
+
 #ifndef QC_BENCH_FLAGS
 #define QC_BENCH_FLAGS "?"
 #endif
@@ -104,6 +106,10 @@ inline std::string ratio_table(const std::vector<Timing>& ts) {
        "build/bench/bench.json).\n\n"
     << "- date: " << date << "\n"
     << "- CPU: " << cpu_model() << " (" << std::thread::hardware_concurrency() << " logical CPUs)\n"
+    // The batch forms and several ops pick their kernels by these at run
+    // time; the same build is ~2x apart between the two kinds of CPU.
+    << "- SIMD kernels taken (run-time dispatch): AVX2+FMA " << (detail::cpu_has_fma() ? "yes" : "no")
+    << ", AVX-512 " << (detail::cpu_has_avx512() ? "yes" : "no") << "\n"
     << "- compiler: "
 #if defined(__clang__)
     << "clang "
