@@ -108,7 +108,7 @@ inline std::string ratio_table(const std::vector<Timing>& ts) {
     << "- CPU: " << cpu_model() << " (" << std::thread::hardware_concurrency() << " logical CPUs)\n"
     // The batch forms and several ops pick their kernels by these at run
     // time; the same build is ~2x apart between the two kinds of CPU.
-    << "- SIMD kernels taken (run-time dispatch): AVX2+FMA " << (detail::cpu_has_fma() ? "yes" : "no")
+    << "- SIMD kernels taken (run-time dispatch): AVX2+FMA " << (detail::use_fma_kernels() ? "yes" : "no")
     << ", AVX-512 " << (detail::cpu_has_avx512() ? "yes" : "no") << "\n"
     << "- compiler: "
 #if defined(__clang__)

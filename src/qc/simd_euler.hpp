@@ -15,6 +15,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <utility>
 
 #include "qc/fma.hpp"
@@ -161,11 +162,17 @@ constexpr auto euler_kernels(std::index_sequence<I...>) {
 }
 inline constexpr auto euler_kernel_table = euler_kernels(std::make_index_sequence<euler_terms_table.size()>{});
 
+// An order holding values outside its enums (Axis(3), Frame(2): legal for
+// the uint8_t enums) takes the scalar path; its code would index past the
+// table or alias another order.
+constexpr bool in_range(EulerOrder o) {
+  return std::uint8_t(o.a0) <= 2 && std::uint8_t(o.a1) <= 2 && std::uint8_t(o.a2) <= 2 && std::uint8_t(o.frame) <= 1;
+}
 inline bool from_euler_avx2(const Vec3<float>& a, EulerOrder o, Quat<float>& out) {
-  return euler_kernel_table.from_euler[code_of(o)](a, out);
+  return in_range(o) && euler_kernel_table.from_euler[code_of(o)](a, out);
 }
 inline bool euler_to_matrix_avx2(const Vec3<float>& a, EulerOrder o, Mat3<float>& m) {
-  return euler_kernel_table.to_matrix[code_of(o)](a, m);
+  return in_range(o) && euler_kernel_table.to_matrix[code_of(o)](a, m);
 }
 #else
 // Elsewhere the ops take their scalar paths (the tests call these directly).

@@ -21,8 +21,9 @@
 // i.e. s (a_i b_i + c_i d_i) with a, b, c, d lane permutations of q (c's sign
 // flipped in lane l) -- four permutes per column instead of nine scalar
 // products and a shuffle per entry. Lane 3 computes s (w w + w w), unused.
-// Internal to the op headers; callers check have_rotation_kernel and
-// use_fma_kernels() (AVX2 present).
+// Internal to the op headers; callers check have_rotation_kernel, and
+// use_fma_kernels() (AVX2 present) for all but column_ps (SSE2), which the
+// ops take with or without that switch.
 #pragma once
 
 #include <cstring>
@@ -92,23 +93,29 @@ __attribute__((target("avx2"), always_inline)) inline bool ziv3_avx2(__m256d r, 
 // are one pair, q_J (q_K, q_L) + w (q_L, -q_K), times s; the diagonal is
 // 1 - s (q_K^2 + q_L^2). The same operations as column() -- the products of
 // two floats exact in double, one rounding per sum, s from three sums and a
-// division -- in another order, so column_err bounds them too, and where
-// Ziv's test decides, the result is column()'s (both correctly rounded).
+// division -- in another order. Both its error and column()'s are at most
+// ~6 eps of the exact entry X against column_err = 16 eps, so where this
+// kernel's Ziv test decides, X lies more than ~4 eps from every rounding
+// boundary: column()'s fast test decides too and rounds to the same float.
+// An exact zero (r -+ err straddle it) is declined, left to column().
 // q needs no finiteness check: a NaN or Inf component makes |q|^2 NaN or
 // Inf, s NaN or 0, and some off-diagonal lane NaN (every component enters
 // one of their products, and Inf times 0 is NaN), which the float compare
-// declines; so does an exact zero (r -+ err straddle it), left to column().
-// The two bounds never both round to a zero (err = 2^-48 is far above the
-// float range's bottom), so _mm_cmpeq_ps, which declines NaN, is exact here.
+// declines. Only quiet operations touch a NaN (no max, no overflow: s is
+// NaN then), so a NaN q raises no flag. The two bounds never both round to
+// a zero (err = 2^-48 is far above the float range's bottom), so
+// _mm_cmpeq_ps is exact here.
 template <int J>
 inline bool column_ps(const Quat<float>& q, Vec3<float>& out) {
   constexpr int K = (J + 1) % 3, L = (J + 2) % 3;
   const __m128 v = load(q);
   const __m128d xy = lo_pd(v), zw = hi_pd(v);
   const __m128d sq = _mm_add_pd(_mm_mul_pd(xy, xy), _mm_mul_pd(zw, zw));
-  // max: q == 0 divides by 2^-1000, not by 0 (no FE_DIVBYZERO); its lanes are
-  // exact zeros, declined.
-  const __m128d n2 = _mm_max_pd(_mm_add_pd(sq, swap_pd(sq)), _mm_set1_pd(0x1p-1000));
+  // q == 0 divides by 1, not by 0 (no FE_DIVBYZERO; its lanes are exact
+  // zeros, declined), through a quiet compare: max would raise FE_INVALID
+  // on a NaN.
+  const __m128d n2_sum = _mm_add_pd(sq, swap_pd(sq));
+  const __m128d n2 = _mm_add_pd(n2_sum, _mm_and_pd(_mm_cmpeq_pd(n2_sum, _mm_setzero_pd()), _mm_set1_pd(1.0)));
   const __m128d s = _mm_div_pd(_mm_set1_pd(2.0), n2);
   const __m128d kl = _mm_cvtps_pd(_mm_shuffle_ps(v, v, K | L << 2));
   const __m128d qj = _mm_cvtps_pd(_mm_shuffle_ps(v, v, J * 0x5)), w = _mm_cvtps_pd(_mm_shuffle_ps(v, v, 0xF));

@@ -351,6 +351,21 @@ TEST(EulerKernels, RoundOnceFromAValueWithin2ToThe48) {
   EXPECT_LT(w.declined, 36000);
 }
 
+// Orders holding values outside their enums (legal for the uint8_t enums)
+// take the scalar path: the kernels' table index would run past the table
+// or alias another order.
+TEST(EulerKernels, OutOfRangeOrdersTakeTheScalarPath) {
+  const qc::Vec3<float> a{0.3f, -1.1f, 2.0f};
+  for (const qc::EulerOrder o : {qc::EulerOrder{qc::Axis::X, qc::Axis::Y, qc::Axis(3), qc::Frame::intrinsic},
+                                 qc::EulerOrder{qc::Axis::Z, qc::Axis::Z, qc::Axis(4), qc::Frame::extrinsic},
+                                 qc::EulerOrder{qc::Axis::X, qc::Axis::Y, qc::Axis::Z, qc::Frame(2)}}) {
+    qc::Quat<float> q;
+    qc::Mat3<float> m;
+    EXPECT_FALSE(qc::detail::from_euler_avx2(a, o, q));
+    EXPECT_FALSE(qc::detail::euler_to_matrix_avx2(a, o, m));
+  }
+}
+
 TEST(EulerKernels, NegativeControl) {
   if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";
   // One result in 1000: the largest component of the quaternion, or of the

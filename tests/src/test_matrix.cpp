@@ -1,5 +1,6 @@
 #include "test_common.hpp"
 
+#include <cfenv>
 #include <cstdio>
 #include <cstring>
 #include <functional>
@@ -210,7 +211,8 @@ TYPED_TEST(Matrix, RotateAndBasisDirections) {
 }
 
 // The AVX2 kernels of the float matrix ops (qc/simd_rotation.hpp: to_matrix,
-// forward/up/right, rotate, from_matrix) do the scalar path's arithmetic lane for lane and
+// rotate, from_matrix; forward/up/right take the SSE2 column_ps either way,
+// tested against the scalar column below) do the scalar path's arithmetic lane for lane and
 // hand what their Ziv test leaves open to it, so with the kernels on and off
 // the results agree bit for bit (NaN contract: all NaN both ways) -- on
 // inputs that make them hard: zeros of both signs, small integers, wide
@@ -372,6 +374,22 @@ TEST(MatrixKernels, ColumnKernelComparisonNegativeControl) {
     if (++n % 1000 == 0) v.y = std::nextafter(v.y, std::numeric_limits<float>::infinity());
   });
   EXPECT_GE(c.bad, c.decided / 1000);
+}
+
+// forward/up/right raise no floating-point exception for a quiet NaN in q
+// (NaN out) or for q = 0: column_ps meets a NaN with quiet operations only
+// (a max would raise FE_INVALID and, next to 3e38, 2^1001 x 9e76 would
+// overflow). (An Inf raises FE_INVALID in the finiteness check, Inf - Inf,
+// as it always has; not tested here.)
+TEST(MatrixKernels, ColumnOpsRaiseNoFlagsOnNaNOrZeroInput) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (const qc::Quat<float>& q : {qc::Quat<float>{3e38f, 0, 0, nan}, qc::Quat<float>{nan, 1, 1, 0},
+                                   qc::Quat<float>{-3e38f, 3e38f, nan, 2}, qc::Quat<float>{}}) {
+    std::feclearexcept(FE_ALL_EXCEPT);
+    const qc::Vec3<float> c[3] = {qc::forward(q), qc::up(q), qc::right(q)};
+    EXPECT_EQ(std::fetestexcept(FE_INVALID | FE_OVERFLOW | FE_DIVBYZERO), 0) << q.x << " " << q.y << " " << q.z << " " << q.w;
+    for (const auto& v : c) EXPECT_EQ(std::isnan(v.x), !qc::detail::finite(q));
+  }
 }
 
 // A tie the kernel must leave open: q = (1, 0, 0, 2) turns (0, 5, 5 * 2^-25)
