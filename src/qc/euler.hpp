@@ -104,18 +104,26 @@ inline Vec3<T> round_reproducing(const W (&theta)[3], const Quat<T>& qt, EulerOr
   T largest = T(0);
   for (int k = 0; k < 3; ++k) {
     const T nearest = T(theta[k]);
-    const W d = W(nearest) - theta[k];
     cand[k][0] = nearest;
-    // The neighbour on the other side of theta_k (order keys step one T value),
-    // unless it leaves the angle's range: T(pi) of double is below pi, so a
-    // theta in (T(pi), pi] would offer the double above T(pi).
-    cand[k][1] = d == W(0) ? nearest : from_order_key<T>(order_key(nearest) + (d > W(0) ? -1 : 1));
-    const T top = T(k != 1 || proper ? pi<W> : pi<W> / W(2)), bottom = k == 1 && proper ? T(0) : -top;
-    if (!(cand[k][1] >= bottom && cand[k][1] <= top)) cand[k][1] = nearest;
-    delta[k][0] = double(d);
-    delta[k][1] = double(W(cand[k][1]) - theta[k]);
+    delta[k][0] = double(W(nearest) - theta[k]);
     largest = std::max(largest, std::abs(nearest));
   }
+  // The neighbours, formed only when the nearest triple is not kept at once
+  // (below): on most inputs it is, and forming them every time was a third
+  // of qc<float> to_euler (bench: 125.7 -> 82.3 ns, GLM 104.5).
+  const auto neighbours = [&] {
+    for (int k = 0; k < 3; ++k) {
+      const T nearest = cand[k][0];
+      const W d = W(nearest) - theta[k];
+      // The neighbour on the other side of theta_k (order keys step one T
+      // value), unless it leaves the angle's range: T(pi) of double is below
+      // pi, so a theta in (T(pi), pi] would offer the double above T(pi).
+      cand[k][1] = d == W(0) ? nearest : from_order_key<T>(order_key(nearest) + (d > W(0) ? -1 : 1));
+      const T top = T(k != 1 || proper ? pi<W> : pi<W> / W(2)), bottom = k == 1 && proper ? T(0) : -top;
+      if (!(cand[k][1] >= bottom && cand[k][1] <= top)) cand[k][1] = nearest;
+      delta[k][1] = double(W(cand[k][1]) - theta[k]);
+    }
+  };
   const QuatW<double> q{double(qt.x), double(qt.y), double(qt.z), double(qt.w)};
   const int a0 = int(o.a0), a1 = int(o.a1), a2 = int(o.a2);
   const bool intrinsic = o.frame == Frame::intrinsic;
@@ -142,6 +150,7 @@ inline Vec3<T> round_reproducing(const W (&theta)[3], const Quat<T>& qt, EulerOr
   int best = 0;
   double best_err = residual(0);
   if (best_err > 0.6 * unit * qmax) {
+    neighbours();
     for (int c = 1; c < 8; ++c) {
       const double err = residual(c);
       if (err < best_err) {
