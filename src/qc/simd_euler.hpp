@@ -105,8 +105,10 @@ __attribute__((target("avx2,fma"), always_inline)) inline __m256d euler_term(con
 // once in the sum: a few double ulps, as from_euler_w's). One instance per
 // order (Code: terms_of's index), so each choice of sine or cosine is a blend
 // with an immediate and each sign a constant: decoding EulerTerms at run time
-// (widening its bytes, shifts and variable blends, per term) took ~15% of
-// from_euler (bench, min of 7: 20.5 -> 17.8 ns).
+// (widening its bytes, shifts and variable blends, per term) took ~13% of
+// from_euler (min of 7 in a standalone harness calling the XYZ kernel
+// directly: 20.5 -> 17.8 ns; in the bench, with sincos4_v's Estrin tails,
+// 20.5 -> 18.3).
 template <int Code>
 __attribute__((target("avx2,fma"), always_inline)) inline bool from_euler_pd(const Vec3<float>& a, __m256d& q) {
   if constexpr (!euler_terms_table[Code].valid) {

@@ -86,10 +86,11 @@ __attribute__((target("avx2"), always_inline)) inline bool ziv3_avx2(__m256d r, 
   return true;
 }
 
-
 // Column J of to_matrix(q) in SSE2 alone (the x86-64 baseline, so it
-// inlines into the caller: forward, up and right spent a third of their time
-// calling column_avx2 and passing its result through memory). Lanes (K, L)
+// inlines into forward, up and right, where column_avx2 was a call with its
+// result passed through memory; inlined with no finiteness check ahead of
+// it, bench min of 5: forward 7.11 -> 6.42 ns; inlined with the check kept
+// ahead, 7.19, no gain). Lanes (K, L)
 // are one pair, q_J (q_K, q_L) + w (q_L, -q_K), times s; the diagonal is
 // 1 - s (q_K^2 + q_L^2). The same operations as column() -- the products of
 // two floats exact in double, one rounding per sum, s from three sums and a
