@@ -182,6 +182,80 @@ __attribute__((target("avx"))) inline void rotate_aos_avx(const RotationW<float>
     }
   }
 }
+// The same kernels for CPUs with AVX2 and FMA (without AVX-512): RotationW's
+// r and err, with its three products and two sums per component contracted
+// into a product and two FMAs, which only removes roundings: this t is within
+// 21u |v|_1 of M v as RotationW's r is (u = 2^-53). Ziv's test here takes
+// 3 err (err = err_per_l1 |v|_1 = 32u |v|_1, 2 err > 21u + 21u), the N x N
+// kernel's margin: wherever it decides, r -+ err lies inside t -+ 3 err, so
+// the scalar loop's own test decides the same floats, and the results are
+// bitwise the scalar loop's (which would round a small component normwise,
+// not correctly, where its test failed). Without the finiteness term s,
+// non-finite v (err not below Inf) go to the scalar loop, which makes them
+// all NaN. Zeros need no case: v = 0 gives err = 0 and t = +-0, and
+// (-0 - 0, -0 + 0) = (-0, +0) fails the bitwise test where +0 passes, the
+// scalar loop's zero ("+ s" turns -0 into +0); any other zero t is within
+// err > 0 of both signs.
+// Twelve fewer operations per 4 elements than rotate4_avx: rotate_batch of
+// 4096 elements 8.5 -> 7.0 us SoA, 10.6 -> 9.3 us AoS (bench, min of 5, Zen 3).
+__attribute__((target("avx2,fma"), always_inline)) inline int rotate4_fma(const __m256d (&m)[9], __m128 fx,
+                                                                       __m128 fy, __m128 fz, __m128& ox,
+                                                                       __m128& oy, __m128& oz) {
+  const __m256d k = _mm256_set1_pd(3 * RotationW<float>::err_per_l1);
+  const __m256d x = _mm256_cvtps_pd(fx), y = _mm256_cvtps_pd(fy), z = _mm256_cvtps_pd(fz);
+  const __m256d tx = _mm256_fmadd_pd(m[2], z, _mm256_fmadd_pd(m[1], y, _mm256_mul_pd(m[0], x)));
+  const __m256d ty = _mm256_fmadd_pd(m[5], z, _mm256_fmadd_pd(m[4], y, _mm256_mul_pd(m[3], x)));
+  const __m256d tz = _mm256_fmadd_pd(m[8], z, _mm256_fmadd_pd(m[7], y, _mm256_mul_pd(m[6], x)));
+  const __m256d e = _mm256_mul_pd(k, l1_4(x, y, z));
+  const int non_finite = _mm256_movemask_pd(_mm256_cmp_pd(e, _mm256_set1_pd(__builtin_inf()), _CMP_NLT_UQ));
+  return ziv4_avx(tx, ty, tz, e, ox, oy, oz) | non_finite;
+}
+// RotationW's matrix, each entry in four lanes.
+struct MatrixLanes {
+  __m256d m[9];
+  __attribute__((target("avx"))) explicit MatrixLanes(const RotationW<float>& r)
+      : m{_mm256_set1_pd(r.m00), _mm256_set1_pd(r.m01), _mm256_set1_pd(r.m02),
+          _mm256_set1_pd(r.m10), _mm256_set1_pd(r.m11), _mm256_set1_pd(r.m12),
+          _mm256_set1_pd(r.m20), _mm256_set1_pd(r.m21), _mm256_set1_pd(r.m22)} {}
+};
+// open_lanes (tests): adds the number of lanes left to the scalar loop.
+__attribute__((target("avx2,fma"))) inline void rotate_soa_fma(const RotationW<float>& r, Vec3SoaConst<float> v,
+                                                               Vec3Soa<float> out, std::size_t n,
+                                                               std::size_t* open_lanes = nullptr) {
+  const MatrixLanes m(r);
+  for (std::size_t i = 0; i < n; i += 4) {
+    const __m128 fx = _mm_loadu_ps(v.x + i), fy = _mm_loadu_ps(v.y + i), fz = _mm_loadu_ps(v.z + i);
+    __m128 ox, oy, oz;
+    const int open = rotate4_fma(m.m, fx, fy, fz, ox, oy, oz);
+    _mm_storeu_ps(out.x + i, ox);
+    _mm_storeu_ps(out.y + i, oy);
+    _mm_storeu_ps(out.z + i, oz);
+    if (open != 0) [[unlikely]] {
+      if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
+      settle_lanes(r, fx, fy, fz, open, out, i);
+    }
+  }
+}
+// n a multiple of 4; out may be v.
+__attribute__((target("avx2,fma"))) inline void rotate_aos_fma(const RotationW<float>& r, const Vec3<float>* v,
+                                                               Vec3<float>* out, std::size_t n,
+                                                               std::size_t* open_lanes = nullptr) {
+  const MatrixLanes m(r);
+  const float* in = reinterpret_cast<const float*>(v);  // (not &v[0].x: v may be null for n = 0)
+  float* o = reinterpret_cast<float*>(out);
+  for (std::size_t i = 0; i < n; i += 4) {
+    __m128 fx, fy, fz, ox, oy, oz;
+    load_aos4(in + 3 * i, fx, fy, fz);
+    const int open = rotate4_fma(m.m, fx, fy, fz, ox, oy, oz);
+    store_aos4(o + 3 * i, ox, oy, oz);
+    if (open != 0) [[unlikely]] {
+      if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
+      float xs[4], ys[4], zs[4];
+      _mm_storeu_ps(xs, fx), _mm_storeu_ps(ys, fy), _mm_storeu_ps(zs, fz);
+      settle_lanes_aos(r, xs, ys, zs, open, out + i);
+    }
+  }
+}
 // The N x N kernel of rotate_nxn_avx512 (below: its formula, error bound and
 // Ziv bound) four lanes at a time, for CPUs with AVX2 and FMA but not
 // AVX-512. Plain products and sums here may be contracted into FMAs by the
@@ -790,6 +864,10 @@ inline void rotate_aos_avx(const RotationW<float>&, const Vec3<float>*, Vec3<flo
 inline void rotate_nxn_avx2(const Quat<float>*, const Vec3<float>*, Vec3<float>*, std::size_t,
                             std::size_t* = nullptr) {}
 inline bool cpu_has_avx() { return false; }
+inline void rotate_soa_fma(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t,
+                           std::size_t* = nullptr) {}
+inline void rotate_aos_fma(const RotationW<float>&, const Vec3<float>*, Vec3<float>*, std::size_t,
+                           std::size_t* = nullptr) {}
 inline void rotate_soa_avx512(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t) {}
 inline void rotate_aos_avx512(const RotationW<float>&, const Vec3<float>*, Vec3<float>*, std::size_t) {}
 inline void rotate_nxn_avx512(const Quat<float>*, const Vec3<float>*, Vec3<float>*, std::size_t,
@@ -841,8 +919,8 @@ inline void rotate_soa_sse2(const RotationW<float>& r, Vec3SoaConst<float> v, Ve
       settle_lanes(r, fx, fy, fz, open, out, i);
   }
 }
-// The widest kernel the CPU has (AVX-512 for blocks of 8, then AVX, else
-// SSE2); n a multiple of 4.
+// The widest kernel the CPU has (AVX-512 for blocks of 8, then AVX2+FMA,
+// AVX, else SSE2); n a multiple of 4.
 inline void rotate_soa_f4(const RotationW<float>& r, Vec3SoaConst<float> v, Vec3Soa<float> out, std::size_t n) {
   std::size_t done = 0;
   if (have_avx_kernel && cpu_has_avx512()) {
@@ -852,14 +930,16 @@ inline void rotate_soa_f4(const RotationW<float>& r, Vec3SoaConst<float> v, Vec3
   }
   const Vec3SoaConst<float> vr{v.x + done, v.y + done, v.z + done, n - done};
   const Vec3Soa<float> outr{out.x + done, out.y + done, out.z + done, n - done};
-  if (have_avx_kernel && cpu_has_avx())
+  if (have_avx_kernel && use_fma_kernels())
+    rotate_soa_fma(r, vr, outr, n - done);
+  else if (have_avx_kernel && cpu_has_avx())
     rotate_soa_avx(r, vr, outr, n - done);
   else
     rotate_soa_sse2(r, vr, outr, n - done);
 }
-// The AoS kernels where the CPU has AVX (AVX-512 for blocks of 8, then AVX;
-// on SSE2 alone the shuffles cost more than they save); returns how many
-// elements they did (a multiple of 4).
+// The AoS kernels where the CPU has AVX (AVX-512 for blocks of 8, then
+// AVX2+FMA or AVX; on SSE2 alone the shuffles cost more than they save);
+// returns how many elements they did (a multiple of 4).
 inline std::size_t rotate_aos_f4(const RotationW<float>& r, const Vec3<float>* v, Vec3<float>* out, std::size_t n) {
   if (!(have_avx_kernel && cpu_has_avx())) return 0;
   std::size_t done = 0;
@@ -868,7 +948,10 @@ inline std::size_t rotate_aos_f4(const RotationW<float>& r, const Vec3<float>* v
     rotate_aos_avx512(r, v, out, done);
   }
   const std::size_t head = n - n % 4;
-  rotate_aos_avx(r, v + done, out + done, head - done);
+  if (use_fma_kernels())
+    rotate_aos_fma(r, v + done, out + done, head - done);
+  else
+    rotate_aos_avx(r, v + done, out + done, head - done);
   return head;
 }
 // The N x N kernels: AVX-512 for blocks of 8, then AVX2+FMA for one of 4

@@ -158,7 +158,8 @@ TYPED_TEST(Batch, rotate_1xN_negative_zero_in_every_lane) {
 // which the dispatch skips on such a CPU) and the AoS kernels (AVX-512 and
 // AVX, lanes transposed in and out) are bitwise equal to the scalar loop,
 // non-finite lanes and -0 results included. n = 68: the dispatch runs 64
-// elements in AVX-512 blocks of 8 and the last 4 in AVX.
+// elements in AVX-512 blocks of 8 and the last 4 in AVX2+FMA (AVX without
+// FMA). (The AVX2+FMA kernels on their own: fma_1xn_kernels_equal_scalar_bitwise.)
 TEST(BatchKernels, avx_and_sse2_equal_scalar_bitwise) {
   if constexpr (qc::detail::have_soa_kernel) {
     std::mt19937_64 g(17);
@@ -199,9 +200,10 @@ TEST(BatchKernels, avx_and_sse2_equal_scalar_bitwise) {
         }
       }
     }
-    std::printf("SoA kernel dispatched: %s\n", qc::detail::cpu_has_avx512() ? "AVX-512 + AVX"
-                                                 : qc::detail::cpu_has_avx()  ? "AVX"
-                                                                              : "SSE2");
+    std::printf("SoA kernel dispatched: %s\n", qc::detail::cpu_has_avx512()   ? "AVX-512 + AVX2+FMA or AVX"
+                                                 : qc::detail::use_fma_kernels() ? "AVX2+FMA"
+                                                 : qc::detail::cpu_has_avx()     ? "AVX"
+                                                                                 : "SSE2");
   }
 }
 
@@ -246,6 +248,77 @@ qc::Vec3<float> near_perpendicular(const qc::Quat<float>& q, int row, std::mt199
   const double a[3] = {u(g), u(g), u(g)}, t = std::ldexp(u(g), ex(g));
   return {float(w[1] * a[2] - w[2] * a[1] + t * w[0]), float(w[2] * a[0] - w[0] * a[2] + t * w[1]),
           float(w[0] * a[1] - w[1] * a[0] + t * w[2])};
+}
+
+// The AVX2+FMA 1 x N kernels (rotate_soa_fma, rotate_aos_fma), which round
+// their products otherwise than the scalar loop (FMAs) and leave non-finite
+// and zero vectors to it: bitwise RotationW::apply's results, NaNs' bits
+// included, on hard values (zeros of both signs, +-Inf, NaNs of both signs,
+// subnormals, wide exponents), random vectors and nearly perpendicular ones
+// (a tiny component, which the scalar loop rounds normwise where its test
+// fails), in place too; and they decide nearly every random lane themselves
+// (so the comparison is of their arithmetic) and leave tiny components open.
+// `scale` multiplies the kernels' results before the comparison (1: none).
+long fma_1xn_disagreements(float scale, std::size_t& open_random, std::size_t& open_perpendicular) {
+  qct::HardValues<float> val(29);
+  std::mt19937 g(61);
+  std::mt19937_64 gq(67);
+  std::normal_distribution<float> nd;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  long bad = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    const qc::Quat<float> q = trial % 3 ? random_quat<float>(gq, 1.0 + (trial % 5) * 0.25)
+                                        : qc::Quat<float>{val(), val(), val(), val()};
+    if (!(std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) && std::isfinite(q.w))) continue;
+    const qc::detail::RotationW<float> r(q);
+    const std::size_t n = 64;
+    std::vector<qc::Vec3<float>> v(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (trial % 4 == 0) v[i] = {val(), val(), val()};
+      else if (trial % 4 == 1) v[i] = near_perpendicular(q, int(i % 3), g);
+      else v[i] = {nd(g), nd(g), nd(g)};
+    }
+    if (trial % 4 == 0) {
+      v[1] = {0.0f, -0.0f, 0.0f}, v[6] = {-0.0f, -0.0f, -0.0f}, v[11] = {-nan, 1.0f, 2.0f};
+      v[12] = {1.0f, std::numeric_limits<float>::infinity(), 0.0f}, v[17] = {0.5f, 0.25f, nan};
+    }
+    std::vector<float> x(n), y(n), z(n), ox(n), oy(n), oz(n);
+    for (std::size_t i = 0; i < n; ++i) x[i] = v[i].x, y[i] = v[i].y, z[i] = v[i].z;
+    std::vector<qc::Vec3<float>> aos(n), in_place = v;
+    std::size_t* open = trial % 4 == 1 ? &open_perpendicular : trial % 4 >= 2 ? &open_random : nullptr;
+    qc::detail::rotate_soa_fma(r, qc::Vec3SoaConst<float>{x.data(), y.data(), z.data(), n},
+                               qc::Vec3Soa<float>{ox.data(), oy.data(), oz.data(), n}, n, open);
+    qc::detail::rotate_aos_fma(r, v.data(), aos.data(), n, open);
+    qc::detail::rotate_aos_fma(r, in_place.data(), in_place.data(), n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto e = r.apply(v[i].x, v[i].y, v[i].z);
+      const qc::Vec3<float> soa{ox[i] * scale, oy[i] * scale, oz[i] * scale};
+      bad += !identical(soa, e) + !identical(qc::Vec3<float>{aos[i].x * scale, aos[i].y * scale, aos[i].z * scale}, e) +
+             !identical(in_place[i], e);
+    }
+  }
+  return bad;
+}
+
+TEST(BatchKernels, fma_1xn_kernels_equal_scalar_bitwise) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA";
+  std::size_t open_random = 0, open_perpendicular = 0;
+  EXPECT_EQ(fma_1xn_disagreements(1.0f, open_random, open_perpendicular), 0);
+  // 150 trials of each kind, 64 vectors, counted twice (SoA and AoS).
+  const std::size_t lanes = 2 * 150 * 64;
+  std::printf("AVX2+FMA 1 x N kernels: %zu of %zu random lanes open, %zu of %zu nearly perpendicular\n",
+              open_random, 2 * lanes, open_perpendicular, lanes);
+  EXPECT_LE(open_random, 2 * lanes / 1000);
+  EXPECT_GE(open_perpendicular, lanes / 2);
+}
+
+TEST(BatchKernels, fma_1xn_comparison_negative_control) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA";
+  std::size_t open_random = 0, open_perpendicular = 0;
+  // One ulp up in every component of the kernels' results (NaNs stay NaN).
+  const long caught = fma_1xn_disagreements(1.0f + 0x1p-23f, open_random, open_perpendicular);
+  std::printf("one ulp up: %ld of %d comparisons differ\n", caught, 600 * 64 * 3);
+  EXPECT_GT(caught, 10000);
 }
 
 // The N x N paths under test: rotate_batch (whatever kernel the CPU has),
