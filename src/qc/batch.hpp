@@ -163,6 +163,13 @@ __attribute__((target("avx"), always_inline)) inline void store_aos4(float* o, _
   _mm_storeu_ps(o + 4, _mm_shuffle_ps(u, xy_hi, 0x47));  // (y1 z1 x2 y2)
   _mm_storeu_ps(o + 8, _mm_shuffle_ps(w, w, 0x78));      // (z2 x3 y3 z3)
 }
+// (a b c d) x four -> their columns.
+__attribute__((target("avx"), always_inline)) inline void transpose4(__m128& a, __m128& b, __m128& c, __m128& d) {
+  const __m128 ab_lo = _mm_unpacklo_ps(a, b), ab_hi = _mm_unpackhi_ps(a, b), cd_lo = _mm_unpacklo_ps(c, d),
+               cd_hi = _mm_unpackhi_ps(c, d);
+  a = _mm_movelh_ps(ab_lo, cd_lo), b = _mm_movehl_ps(cd_lo, ab_lo), c = _mm_movelh_ps(ab_hi, cd_hi),
+  d = _mm_movehl_ps(cd_hi, ab_hi);
+}
 // The AoS form of the same kernel, four Vec3<float> at a time, against four
 // scalar RotationW::apply calls. n a multiple of 4; out may be v.
 __attribute__((target("avx"))) inline void rotate_aos_avx(const RotationW<float>& r, const Vec3<float>* v,
@@ -271,12 +278,10 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_avx2(const Quat<float
   const __m256d k = _mm256_set1_pd(3 * RotationW<float>::err_per_l1);
   for (std::size_t i = 0; i < n; i += 4) {
     // Four quaternions transposed to x, y, z, w lanes.
-    const __m128 a = _mm_loadu_ps(qf + 4 * i), b = _mm_loadu_ps(qf + 4 * i + 4), c = _mm_loadu_ps(qf + 4 * i + 8),
-                 d = _mm_loadu_ps(qf + 4 * i + 12);
-    const __m128 ab_lo = _mm_unpacklo_ps(a, b), ab_hi = _mm_unpackhi_ps(a, b), cd_lo = _mm_unpacklo_ps(c, d),
-                 cd_hi = _mm_unpackhi_ps(c, d);  // (x0 x1 y0 y1), (z0 z1 w0 w1), ...
-    const __m256d X = _mm256_cvtps_pd(_mm_movelh_ps(ab_lo, cd_lo)), Y = _mm256_cvtps_pd(_mm_movehl_ps(cd_lo, ab_lo)),
-                  Z = _mm256_cvtps_pd(_mm_movelh_ps(ab_hi, cd_hi)), W = _mm256_cvtps_pd(_mm_movehl_ps(cd_hi, ab_hi));
+    __m128 a = _mm_loadu_ps(qf + 4 * i), b = _mm_loadu_ps(qf + 4 * i + 4), c = _mm_loadu_ps(qf + 4 * i + 8),
+           d = _mm_loadu_ps(qf + 4 * i + 12);
+    transpose4(a, b, c, d);
+    const __m256d X = _mm256_cvtps_pd(a), Y = _mm256_cvtps_pd(b), Z = _mm256_cvtps_pd(c), W = _mm256_cvtps_pd(d);
     const __m256d yy = _mm256_mul_pd(Y, Y), zz = _mm256_mul_pd(Z, Z), xw = _mm256_mul_pd(X, W),
                   yw = _mm256_mul_pd(Y, W), zw = _mm256_mul_pd(Z, W);
     const __m256d dxx = _mm256_fmadd_pd(Y, Y, zz), dyy = _mm256_fmadd_pd(X, X, zz), dzz = _mm256_fmadd_pd(X, X, yy);
@@ -310,6 +315,113 @@ inline bool cpu_has_avx() {
   static const bool has = __builtin_cpu_supports("avx");
   return has;
 }
+// from_matrix_batch (float): from_matrix_avx2 (qc/simd_rotation.hpp), the
+// path qc::from_matrix takes first, for four matrices at a time, one per
+// lane, with the same operations in the same order lane for lane (entries,
+// Shepperd's column by 0/1 weights, two power steps, the normalisation,
+// Ziv's test with the uniform err, canonical_sign), compiled without FMA as
+// it is: each lane it decides is from_matrix's result bit for bit. A lane it
+// declines (m not finite or not within the gap of orthonormal, Ziv's test
+// undecided) is done by from_matrix. The per-element form
+// spends its time in lane permutes and scalar conversions; here every
+// operation does four elements. n a multiple of 4; out may not overlap m.
+[[gnu::noinline]] inline void settle_lanes_from_matrix(const Mat3<float>* m, int open, Quat<float>* out) {
+  for (int j = 0; open >> j; ++j)
+    if (open >> j & 1) out[j] = from_matrix(m[j]);
+}
+// Four-lane arithmetic, for the long formulas below (lambdas would not
+// inherit the target attribute).
+__attribute__((target("avx"), always_inline)) inline __m256d mul4(__m256d a, __m256d b) { return _mm256_mul_pd(a, b); }
+__attribute__((target("avx"), always_inline)) inline __m256d add4(__m256d a, __m256d b) { return _mm256_add_pd(a, b); }
+__attribute__((target("avx"), always_inline)) inline __m256d sub4(__m256d a, __m256d b) { return _mm256_sub_pd(a, b); }
+// |x| <= g lane by lane (false for NaN).
+__attribute__((target("avx"), always_inline)) inline __m256d within(__m256d x, __m256d g) {
+  return _mm256_cmp_pd(_mm256_and_pd(x, _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL))), g, _CMP_LE_OQ);
+}
+__attribute__((target("avx2"))) inline void from_matrix_n_avx2(const Mat3<float>* m, Quat<float>* out, std::size_t n,
+                                                              std::size_t* open_lanes = nullptr) {
+  static_assert(sizeof(Mat3<float>) == 9 * sizeof(float), "Mat3<float> must be nine packed floats");
+  const float* f = reinterpret_cast<const float*>(m);  // (not &m[0]: m may be null for n = 0)
+  float* o = reinterpret_cast<float*>(out);
+  const __m256d one = _mm256_set1_pd(1.0);
+  const __m256d gap = _mm256_set1_pd(fast_orthonormal_gap<double>);
+  const __m256d e = _mm256_set1_pd(double(from_matrix_err_eps) * std::numeric_limits<double>::epsilon());
+  for (std::size_t i = 0; i < n; i += 4) {
+    const float* b = f + 9 * i;
+    // Floats 0..3, 3..6 and 5..8 of each matrix (none past its end):
+    // (m00 m01 m02 m10), (m10 m11 m12 m20), (m12 m20 m21 m22).
+    __m128 a0 = _mm_loadu_ps(b), a1 = _mm_loadu_ps(b + 9), a2 = _mm_loadu_ps(b + 18), a3 = _mm_loadu_ps(b + 27);
+    __m128 b0 = _mm_loadu_ps(b + 3), b1 = _mm_loadu_ps(b + 12), b2 = _mm_loadu_ps(b + 21), b3 = _mm_loadu_ps(b + 30);
+    __m128 c0 = _mm_loadu_ps(b + 5), c1 = _mm_loadu_ps(b + 14), c2 = _mm_loadu_ps(b + 23), c3 = _mm_loadu_ps(b + 32);
+    transpose4(a0, a1, a2, a3);
+    transpose4(b0, b1, b2, b3);
+    transpose4(c0, c1, c2, c3);
+    const __m256d m00 = _mm256_cvtps_pd(a0), m01 = _mm256_cvtps_pd(a1), m02 = _mm256_cvtps_pd(a2),
+                  m10 = _mm256_cvtps_pd(a3), m11 = _mm256_cvtps_pd(b1), m12 = _mm256_cvtps_pd(c0),
+                  m20 = _mm256_cvtps_pd(c1), m21 = _mm256_cvtps_pd(c2), m22 = _mm256_cvtps_pd(c3);
+    // The gap: columns' squared norms - 1, and column i . column i+1.
+    const __m256d d0 = sub4(add4(add4(mul4(m00, m00), mul4(m10, m10)), mul4(m20, m20)), one);
+    const __m256d d1 = sub4(add4(add4(mul4(m01, m01), mul4(m11, m11)), mul4(m21, m21)), one);
+    const __m256d d2 = sub4(add4(add4(mul4(m02, m02), mul4(m12, m12)), mul4(m22, m22)), one);
+    const __m256d o0 = add4(add4(mul4(m00, m01), mul4(m10, m11)), mul4(m20, m21));
+    const __m256d o1 = add4(add4(mul4(m01, m02), mul4(m11, m12)), mul4(m21, m22));
+    const __m256d o2 = add4(add4(mul4(m02, m00), mul4(m12, m10)), mul4(m22, m20));
+    const __m256d near = _mm256_and_pd(_mm256_and_pd(_mm256_and_pd(within(d0, gap), within(d1, gap)), within(d2, gap)),
+                                       _mm256_and_pd(_mm256_and_pd(within(o0, gap), within(o1, gap)), within(o2, gap)));
+    const __m256d tr = add4(add4(m00, m11), m22);
+    const __m256d kxx = sub4(sub4(add4(one, m00), m11), m22), kyy = sub4(add4(sub4(one, m00), m11), m22),
+                  kzz = add4(sub4(sub4(one, m00), m11), m22), kww = add4(one, tr);
+    const __m256d kxy = add4(m01, m10), kxz = add4(m02, m20), kyz = add4(m12, m21);
+    const __m256d kxw = sub4(m21, m12), kyw = sub4(m02, m20), kzw = sub4(m10, m01);
+    // Shepperd's column by 0/1 weights.
+    const __m256d t_max = _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(tr, m00, _CMP_GE_OQ), _mm256_cmp_pd(tr, m11, _CMP_GE_OQ)),
+                                        _mm256_cmp_pd(tr, m22, _CMP_GE_OQ));
+    const __m256d x_max = _mm256_andnot_pd(
+        t_max, _mm256_and_pd(_mm256_cmp_pd(m00, m11, _CMP_GE_OQ), _mm256_cmp_pd(m00, m22, _CMP_GE_OQ)));
+    const __m256d y_max = _mm256_andnot_pd(_mm256_or_pd(t_max, x_max), _mm256_cmp_pd(m11, m22, _CMP_GE_OQ));
+    const __m256d wt = _mm256_and_pd(t_max, one), wx = _mm256_and_pd(x_max, one), wy = _mm256_and_pd(y_max, one),
+                  wz = _mm256_andnot_pd(_mm256_or_pd(_mm256_or_pd(t_max, x_max), y_max), one);
+    __m256d cx = add4(add4(add4(mul4(kxw, wt), mul4(kxx, wx)), mul4(kxy, wy)), mul4(kxz, wz));
+    __m256d cy = add4(add4(add4(mul4(kyw, wt), mul4(kxy, wx)), mul4(kyy, wy)), mul4(kyz, wz));
+    __m256d cz = add4(add4(add4(mul4(kzw, wt), mul4(kxz, wx)), mul4(kyz, wy)), mul4(kzz, wz));
+    __m256d cw = add4(add4(add4(mul4(kww, wt), mul4(kxw, wx)), mul4(kyw, wy)), mul4(kzw, wz));
+    for (int it = 0; it < 2; ++it) {
+      const __m256d px = add4(add4(add4(mul4(kxx, cx), mul4(kxy, cy)), mul4(kxz, cz)), mul4(kxw, cw));
+      const __m256d py = add4(add4(add4(mul4(kxy, cx), mul4(kyy, cy)), mul4(kyz, cz)), mul4(kyw, cw));
+      const __m256d pz = add4(add4(add4(mul4(kxz, cx), mul4(kyz, cy)), mul4(kzz, cz)), mul4(kzw, cw));
+      const __m256d pw = add4(add4(add4(mul4(kxw, cx), mul4(kyw, cy)), mul4(kzw, cz)), mul4(kww, cw));
+      cx = px, cy = py, cz = pz, cw = pw;
+    }
+    // normalize_w. (Its case c = 0 cannot arise here: within the gap the
+    // column has |c| = 4 |q_i| >= 2, and each power step multiplies it by
+    // about 4; a NaN lane is declined by the gap test already.)
+    const __m256d n2 = add4(add4(add4(mul4(cx, cx), mul4(cy, cy)), mul4(cz, cz)), mul4(cw, cw));
+    const __m256d r = _mm256_sqrt_pd(n2);
+    const __m256d ux = _mm256_div_pd(cx, r), uy = _mm256_div_pd(cy, r), uz = _mm256_div_pd(cz, r),
+                  uw = _mm256_div_pd(cw, r);
+    __m128 lx = _mm256_cvtpd_ps(sub4(ux, e)), ly = _mm256_cvtpd_ps(sub4(uy, e)), lz = _mm256_cvtpd_ps(sub4(uz, e)),
+           lw = _mm256_cvtpd_ps(sub4(uw, e));
+    const __m128 same = _mm_and_ps(_mm_and_ps(same_bits_ps(lx, _mm256_cvtpd_ps(add4(ux, e))),
+                                              same_bits_ps(ly, _mm256_cvtpd_ps(add4(uy, e)))),
+                                   _mm_and_ps(same_bits_ps(lz, _mm256_cvtpd_ps(add4(uz, e))),
+                                              same_bits_ps(lw, _mm256_cvtpd_ps(add4(uw, e)))));
+    // canonical_sign: times the sign of w, + 0. (w == 0, which
+    // from_matrix_avx2 declines, cannot pass Ziv's test: err = 6 eps_double
+    // is far above float's underflow, so w -+ err round to nonzero floats.)
+    const __m128 sign = _mm_and_ps(lw, _mm_set1_ps(-0.0f));
+    const int open = (~_mm_movemask_ps(same) | ~_mm256_movemask_pd(near)) & 0xF;
+    lx = _mm_add_ps(_mm_xor_ps(lx, sign), _mm_setzero_ps()), ly = _mm_add_ps(_mm_xor_ps(ly, sign), _mm_setzero_ps());
+    lz = _mm_add_ps(_mm_xor_ps(lz, sign), _mm_setzero_ps()), lw = _mm_add_ps(_mm_xor_ps(lw, sign), _mm_setzero_ps());
+    transpose4(lx, ly, lz, lw);
+    _mm_storeu_ps(o + 4 * i, lx), _mm_storeu_ps(o + 4 * i + 4, ly), _mm_storeu_ps(o + 4 * i + 8, lz),
+        _mm_storeu_ps(o + 4 * i + 12, lw);
+    if (open != 0) [[unlikely]] {
+      if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
+      settle_lanes_from_matrix(m + i, open, out + i);
+    }
+  }
+}
+
 
 // Eight lanes in AVX-512 doubles: the AVX kernel's operations, twice as wide
 // (the AVX kernel is bound by its instruction count, about 15 per element).
@@ -874,6 +986,7 @@ inline void rotate_nxn_avx512(const Quat<float>*, const Vec3<float>*, Vec3<float
                               std::size_t* = nullptr) {}
 inline bool cpu_has_avx512() { return false; }
 inline void mul_n_avx512(const Quat<float>*, const Quat<float>*, Quat<float>*, std::size_t, std::size_t* = nullptr) {}
+inline void from_matrix_n_avx2(const Mat3<float>*, Quat<float>*, std::size_t, std::size_t* = nullptr) {}
 inline void rotate_aos_dd8(const Rotation<double>&, const RotationDD&, const Vec3<double>*, Vec3<double>*, std::size_t,
                            std::size_t* = nullptr) {}
 inline void rotate_nxn_dd8(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t,
@@ -975,6 +1088,14 @@ inline std::size_t mul_n_f8(const Quat<float>* p, const Quat<float>* q, Quat<flo
   mul_n_avx512(p, q, out, head);
   return head;
 }
+// The from_matrix_batch kernel where qc::from_matrix runs from_matrix_avx2;
+// returns how many elements it did (a multiple of 4).
+inline std::size_t from_matrix_n_f4(const Mat3<float>* m, Quat<float>* out, std::size_t n) {
+  if (!(have_avx_kernel && use_fma_kernels())) return 0;
+  const std::size_t head = n & ~std::size_t(3);
+  from_matrix_n_avx2(m, out, head);
+  return head;
+}
 // The double N x N kernel where the CPU has AVX-512 and qc::rotate runs
 // rotate_fma; returns how many elements it did (a multiple of 8).
 inline std::size_t rotate_nxn_d8(const Quat<double>* q, const Vec3<double>* v, Vec3<double>* out, std::size_t n) {
@@ -1007,6 +1128,7 @@ inline constexpr bool have_soa_kernel = false;
 inline std::size_t rotate_nxn_f4(const Quat<float>*, const Vec3<float>*, Vec3<float>*, std::size_t) { return 0; }
 inline std::size_t rotate_nxn_d8(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t) { return 0; }
 inline std::size_t mul_n_f8(const Quat<float>*, const Quat<float>*, Quat<float>*, std::size_t) { return 0; }
+inline std::size_t from_matrix_n_f4(const Mat3<float>*, Quat<float>*, std::size_t) { return 0; }
 inline std::size_t rotate_aos_d8(const Rotation<double>&, const Vec3<double>*, Vec3<double>*, std::size_t) {
   return 0;
 }
@@ -1082,7 +1204,9 @@ inline void mul_batch(std::span<const Quat<T>> p, std::span<const Quat<T>> q, st
 template <class T>
 inline void from_matrix_batch(std::span<const Mat3<T>> m, std::span<Quat<T>> out) {
   const std::size_t n = std::min(m.size(), out.size());
-  for (std::size_t i = 0; i < n; ++i) out[i] = from_matrix(m[i]);
+  std::size_t head = 0;  // elements done by the vector kernel
+  if constexpr (detail::have_soa_kernel && std::is_same_v<T, float>) head = detail::from_matrix_n_f4(m.data(), out.data(), n);
+  for (std::size_t i = head; i < n; ++i) out[i] = from_matrix(m[i]);
 }
 
 }  // namespace qc

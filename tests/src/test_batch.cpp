@@ -813,6 +813,90 @@ TEST(BatchKernels, dd_nxn_comparison_negative_control) {
 }
 
 // The N-element forms are the per-element ops, bitwise.
+// The from_matrix_batch kernel (from_matrix_n_avx2) against qc::from_matrix
+// element by element, bitwise (NaNs' bits too), on: random rotations rounded
+// to float (the fast path), the same moved off orthonormal by 1e-9 .. 1e-2
+// (beyond the gap: declined), half turns about random and coordinate axes (w
+// rounds to 0: declined), the identity and near-identity, reflections,
+// matrices of hard values (zeros, wide exponents), NaN (both signs) and Inf
+// entries in every position and lane; n not a multiple of 4. It decides nearly
+// every random rotation itself (so the comparison is of its arithmetic).
+// `edit` may alter the batch results first (negative control).
+long from_matrix_disagreements(std::size_t& open_rotations, std::size_t& rotations,
+                               const std::function<void(std::vector<qc::Quat<float>>&)>& edit = {}) {
+  qct::HardValues<float> val(31);
+  std::mt19937_64 g(71);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::uniform_int_distribution<int> ex(-30, -7);
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  long bad = 0;
+  for (int trial = 0; trial < 700; ++trial) {
+    const std::size_t n = 4 * std::size_t(1 + trial % 9) + std::size_t(trial % 4);
+    std::vector<qc::Mat3<float>> m(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto q = random_quat<float>(g);
+      switch (trial % 7) {
+        case 0:
+        case 1:
+        case 2: m[i] = qc::to_matrix(q); break;
+        case 3:  // off orthonormal
+          m[i] = qc::to_matrix(q);
+          for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) m[i](r, c) += float(std::ldexp(u(g), ex(g)));
+          break;
+        case 4: {  // half turns, some about coordinate axes; the identity; a reflection
+          const qc::Vec3<float> axis = i % 3 == 0 ? qc::Vec3<float>{0, 0, 1} : qc::Vec3<float>{q.x, q.y, q.z};
+          const auto h = qc::from_axis_angle(axis, 3.14159265f);
+          m[i] = i % 5 == 0 ? qc::Mat3<float>::identity() : qc::to_matrix(qc::Quat<float>{h.x, h.y, h.z, i % 2 ? 0.0f : h.w});
+          if (i % 7 == 0) m[i](2, 2) = -m[i](2, 2), m[i](2, 0) = -m[i](2, 0), m[i](2, 1) = -m[i](2, 1);
+          break;
+        }
+        default:
+          for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) m[i](r, c) = val();
+      }
+    }
+    const std::size_t k = std::size_t(trial) % n;
+    const int entry = trial % 9;
+    const bool rounded_rotations = trial % 7 < 3 && trial % 2 == 0;  // the rest get a NaN or Inf
+    if (!rounded_rotations) m[k](entry / 3, entry % 3) = trial % 3 == 0 ? nan : trial % 3 == 1 ? -nan : trial % 2 ? inf : -inf;
+    std::vector<qc::Quat<float>> out(n);
+    std::size_t open = 0;
+    const std::size_t head = n - n % 4;
+    qc::detail::from_matrix_n_avx2(m.data(), out.data(), head, &open);
+    for (std::size_t i = head; i < n; ++i) out[i] = qc::from_matrix(m[i]);
+    if (rounded_rotations) open_rotations += open, rotations += head;
+    if (edit) edit(out);
+    for (std::size_t i = 0; i < n; ++i) bad += !identical(out[i], qc::from_matrix(m[i]));
+  }
+  return bad;
+}
+
+TEST(BatchKernels, from_matrix_kernel_equals_from_matrix_bitwise) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "qc::from_matrix runs no vector kernel here";
+  std::size_t open = 0, rotations = 0;
+  EXPECT_EQ(from_matrix_disagreements(open, rotations), 0);
+  std::printf("from_matrix kernel: %zu of %zu rotations rounded to float left open\n", open, rotations);
+  EXPECT_LE(open, rotations / 100);
+  // rotate_batch's dispatch takes it (all but the last n % 4).
+  std::mt19937_64 g(73);
+  std::vector<qc::Mat3<float>> m(11);
+  std::vector<qc::Quat<float>> out(11);
+  for (auto& e : m) e = qc::to_matrix(random_quat<float>(g));
+  EXPECT_EQ(qc::detail::from_matrix_n_f4(m.data(), out.data(), 11), 8u);
+}
+
+TEST(BatchKernels, from_matrix_comparison_negative_control) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "qc::from_matrix runs no vector kernel here";
+  std::size_t open = 0, rotations = 0;
+  int calls = 0;  // one batch in 10: one element's z one ulp up
+  const long caught = from_matrix_disagreements(open, rotations, [&calls](std::vector<qc::Quat<float>>& out) {
+    if (++calls % 10 == 0) out[1].z = std::nextafter(out[1].z, std::numeric_limits<float>::infinity());
+  });
+  std::printf("one ulp up in 70 results: %ld caught\n", caught);
+  EXPECT_GE(caught, 50);  // (an edit that lands on a NaN result leaves it NaN)
+}
+
 TYPED_TEST(Batch, n_forms_equal_per_element_ops) {
   using T = TypeParam;
   std::mt19937_64 g(13);
