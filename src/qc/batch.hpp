@@ -225,22 +225,63 @@ struct MatrixLanes {
           _mm256_set1_pd(r.m10), _mm256_set1_pd(r.m11), _mm256_set1_pd(r.m12),
           _mm256_set1_pd(r.m20), _mm256_set1_pd(r.m21), _mm256_set1_pd(r.m22)} {}
 };
-// open_lanes (tests): adds the number of lanes left to the scalar loop.
+// Elements i .. i + 4 Blocks - 1 (Blocks 1 or 2): two blocks of four per
+// step share one branch to the settle path, which measured 10% faster (SoA
+// 6.74 -> 6.03 us, AoS 8.70 -> 7.88 for 4096 elements; two branches: no gain,
+// four blocks: 6.57). open_lanes (tests) adds the lanes left to the scalar loop.
+template <int Blocks>
+__attribute__((target("avx2,fma"), always_inline)) inline void rotate_soa_fma_step(const MatrixLanes& m,
+                                                                                  const RotationW<float>& r,
+                                                                                  Vec3SoaConst<float> v,
+                                                                                  Vec3Soa<float> out, std::size_t i,
+                                                                                  std::size_t* open_lanes) {
+  const __m128 fx = _mm_loadu_ps(v.x + i), fy = _mm_loadu_ps(v.y + i), fz = _mm_loadu_ps(v.z + i);
+  __m128 gx = _mm_setzero_ps(), gy = gx, gz = gx, ox, oy, oz, px, py, pz;
+  const int open = rotate4_fma(m.m, fx, fy, fz, ox, oy, oz);
+  int open2 = 0;
+  if constexpr (Blocks == 2) {
+    gx = _mm_loadu_ps(v.x + i + 4), gy = _mm_loadu_ps(v.y + i + 4), gz = _mm_loadu_ps(v.z + i + 4);
+    open2 = rotate4_fma(m.m, gx, gy, gz, px, py, pz);
+  }
+  _mm_storeu_ps(out.x + i, ox), _mm_storeu_ps(out.y + i, oy), _mm_storeu_ps(out.z + i, oz);
+  if constexpr (Blocks == 2) _mm_storeu_ps(out.x + i + 4, px), _mm_storeu_ps(out.y + i + 4, py), _mm_storeu_ps(out.z + i + 4, pz);
+  if ((open | open2) != 0) [[unlikely]] {
+    if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open | open2 << 4)));
+    settle_lanes(r, fx, fy, fz, open, out, i);
+    if constexpr (Blocks == 2) settle_lanes(r, gx, gy, gz, open2, out, i + 4);
+  }
+}
+// n a multiple of 4.
 __attribute__((target("avx2,fma"))) inline void rotate_soa_fma(const RotationW<float>& r, Vec3SoaConst<float> v,
                                                                Vec3Soa<float> out, std::size_t n,
                                                                std::size_t* open_lanes = nullptr) {
   const MatrixLanes m(r);
-  for (std::size_t i = 0; i < n; i += 4) {
-    const __m128 fx = _mm_loadu_ps(v.x + i), fy = _mm_loadu_ps(v.y + i), fz = _mm_loadu_ps(v.z + i);
-    __m128 ox, oy, oz;
-    const int open = rotate4_fma(m.m, fx, fy, fz, ox, oy, oz);
-    _mm_storeu_ps(out.x + i, ox);
-    _mm_storeu_ps(out.y + i, oy);
-    _mm_storeu_ps(out.z + i, oz);
-    if (open != 0) [[unlikely]] {
-      if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
-      settle_lanes(r, fx, fy, fz, open, out, i);
-    }
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) rotate_soa_fma_step<2>(m, r, v, out, i, open_lanes);
+  if (i < n) rotate_soa_fma_step<1>(m, r, v, out, i, open_lanes);
+}
+template <int Blocks>
+__attribute__((target("avx2,fma"), always_inline)) inline void rotate_aos_fma_step(const MatrixLanes& m,
+                                                                                  const RotationW<float>& r,
+                                                                                  const float* in, float* o,
+                                                                                  Vec3<float>* out,
+                                                                                  std::size_t* open_lanes) {
+  __m128 fx, fy, fz, gx = _mm_setzero_ps(), gy = gx, gz = gx, ox, oy, oz, px, py, pz;
+  load_aos4(in, fx, fy, fz);
+  const int open = rotate4_fma(m.m, fx, fy, fz, ox, oy, oz);
+  int open2 = 0;
+  if constexpr (Blocks == 2) {
+    load_aos4(in + 12, gx, gy, gz);
+    open2 = rotate4_fma(m.m, gx, gy, gz, px, py, pz);
+  }
+  store_aos4(o, ox, oy, oz);
+  if constexpr (Blocks == 2) store_aos4(o + 12, px, py, pz);
+  if ((open | open2) != 0) [[unlikely]] {
+    if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open | open2 << 4)));
+    float xs[8], ys[8], zs[8];  // v's lanes: out may be v
+    _mm_storeu_ps(xs, fx), _mm_storeu_ps(ys, fy), _mm_storeu_ps(zs, fz);
+    _mm_storeu_ps(xs + 4, gx), _mm_storeu_ps(ys + 4, gy), _mm_storeu_ps(zs + 4, gz);
+    settle_lanes_aos(r, xs, ys, zs, open | open2 << 4, out);
   }
 }
 // n a multiple of 4; out may be v.
@@ -250,18 +291,9 @@ __attribute__((target("avx2,fma"))) inline void rotate_aos_fma(const RotationW<f
   const MatrixLanes m(r);
   const float* in = reinterpret_cast<const float*>(v);  // (not &v[0].x: v may be null for n = 0)
   float* o = reinterpret_cast<float*>(out);
-  for (std::size_t i = 0; i < n; i += 4) {
-    __m128 fx, fy, fz, ox, oy, oz;
-    load_aos4(in + 3 * i, fx, fy, fz);
-    const int open = rotate4_fma(m.m, fx, fy, fz, ox, oy, oz);
-    store_aos4(o + 3 * i, ox, oy, oz);
-    if (open != 0) [[unlikely]] {
-      if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
-      float xs[4], ys[4], zs[4];
-      _mm_storeu_ps(xs, fx), _mm_storeu_ps(ys, fy), _mm_storeu_ps(zs, fz);
-      settle_lanes_aos(r, xs, ys, zs, open, out + i);
-    }
-  }
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) rotate_aos_fma_step<2>(m, r, in + 3 * i, o + 3 * i, out + i, open_lanes);
+  if (i < n) rotate_aos_fma_step<1>(m, r, in + 3 * i, o + 3 * i, out + i, open_lanes);
 }
 // The N x N kernel of rotate_nxn_avx512 (below: its formula, error bound and
 // Ziv bound) four lanes at a time, for CPUs with AVX2 and FMA but not

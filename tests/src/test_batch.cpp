@@ -271,7 +271,7 @@ long fma_1xn_disagreements(float scale, std::size_t& open_random, std::size_t& o
                                         : qc::Quat<float>{val(), val(), val(), val()};
     if (!(std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) && std::isfinite(q.w))) continue;
     const qc::detail::RotationW<float> r(q);
-    const std::size_t n = 64;
+    const std::size_t n = trial % 8 < 4 ? 64 : 68;  // 68: the kernels' last step is one block of 4
     std::vector<qc::Vec3<float>> v(n);
     for (std::size_t i = 0; i < n; ++i) {
       if (trial % 4 == 0) v[i] = {val(), val(), val()};
@@ -304,8 +304,8 @@ TEST(BatchKernels, fma_1xn_kernels_equal_scalar_bitwise) {
   if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA";
   std::size_t open_random = 0, open_perpendicular = 0;
   EXPECT_EQ(fma_1xn_disagreements(1.0f, open_random, open_perpendicular), 0);
-  // 150 trials of each kind, 64 vectors, counted twice (SoA and AoS).
-  const std::size_t lanes = 2 * 150 * 64;
+  // 150 trials of each kind, 64 or 68 vectors, counted twice (SoA and AoS).
+  const std::size_t lanes = 2 * 75 * (64 + 68);
   std::printf("AVX2+FMA 1 x N kernels: %zu of %zu random lanes open, %zu of %zu nearly perpendicular\n",
               open_random, 2 * lanes, open_perpendicular, lanes);
   EXPECT_LE(open_random, 2 * lanes / 1000);
@@ -317,7 +317,7 @@ TEST(BatchKernels, fma_1xn_comparison_negative_control) {
   std::size_t open_random = 0, open_perpendicular = 0;
   // One ulp up in every component of the kernels' results (NaNs stay NaN).
   const long caught = fma_1xn_disagreements(1.0f + 0x1p-23f, open_random, open_perpendicular);
-  std::printf("one ulp up: %ld of %d comparisons differ\n", caught, 600 * 64 * 3);
+  std::printf("one ulp up: %ld of %d comparisons differ\n", caught, 300 * (64 + 68) * 3);
   EXPECT_GT(caught, 10000);
 }
 
