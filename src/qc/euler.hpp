@@ -166,8 +166,12 @@ inline Vec3<T> round_reproducing(const W (&theta)[3], const Quat<T>& qt, EulerOr
 // Quaternion of the Euler-angle rotation: the product of the three half-angle
 // axis quaternions, with sin/cos and the products in wide_t<T>. The sign is
 // whatever the product gives (q and -q are the same rotation).
+// Any three axes are accepted (a degenerate sequence such as XXY composes
+// as written); an order outside its enums (qc::in_range) gives all NaN.
 template <class T>
 inline Quat<T> from_euler(const Vec3<T>& angles, EulerOrder order) {
+  if (!in_range(order)) [[unlikely]]
+    return detail::nan_quat<T>();
   if constexpr (detail::have_euler_kernel && std::is_same_v<T, float>) {
     Quat<T> q;  // (the kernel declines NaN and Inf)
     if (detail::use_fma_kernels() && detail::from_euler_avx2(angles, order, q)) [[likely]]
@@ -180,6 +184,7 @@ inline Quat<T> from_euler(const Vec3<T>& angles, EulerOrder order) {
 
 // The product of the three axis matrices (e.g. intrinsic "XYZ": Rx(a) Ry(b)
 // Rz(c)), row-major; evaluated as the matrix of from_euler in wide_t<T>.
+// Orders as from_euler's (outside its enums: all NaN).
 template <class T>
 inline Mat3<T> euler_to_matrix(const Vec3<T>& angles, EulerOrder order) {
   Mat3<T> r;
@@ -187,7 +192,7 @@ inline Mat3<T> euler_to_matrix(const Vec3<T>& angles, EulerOrder order) {
     if (detail::use_fma_kernels() && detail::euler_to_matrix_avx2(angles, order, r)) [[likely]]
       return r;
   }
-  if (!detail::finite(angles)) [[unlikely]] {
+  if (!(in_range(order) && detail::finite(angles))) [[unlikely]] {
     for (auto& row : r.m) row.fill(detail::nan<T>());
     return r;
   }
@@ -221,10 +226,12 @@ inline Mat3<T> euler_to_matrix(const Vec3<T>& angles, EulerOrder order) {
 // could underflow where wide_covers_squares<T> is false): each member is one
 // sum or difference of two T values, and a nonzero sum never rounds to zero.
 // Contract: NaN/Inf -> all NaN; zero quaternion -> (0, 0, 0) (the identity, as
-// normalize(0)).
+// normalize(0)); an order outside its enums (qc::in_range) or a degenerate
+// sequence (a repeated adjacent axis, e.g. XXY, which spans only two degrees
+// of freedom: no angles reproduce a general rotation) -> all NaN.
 template <class T>
 inline Vec3<T> to_euler(const Quat<T>& q, EulerOrder order) {
-  if (!detail::finite(q)) [[unlikely]]
+  if (!(in_range(order) && order.a0 != order.a1 && order.a1 != order.a2 && detail::finite(q))) [[unlikely]]
     return detail::nan_vec<T>();
   if (q.x == T(0) && q.y == T(0) && q.z == T(0) && q.w == T(0)) [[unlikely]]
     return {T(0), T(0), T(0)};

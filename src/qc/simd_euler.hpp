@@ -164,12 +164,9 @@ constexpr auto euler_kernels(std::index_sequence<I...>) {
 }
 inline constexpr auto euler_kernel_table = euler_kernels(std::make_index_sequence<euler_terms_table.size()>{});
 
-// An order holding values outside its enums (Axis(3), Frame(2): legal for
-// the uint8_t enums) takes the scalar path; its code would index past the
-// table or alias another order.
-constexpr bool in_range(EulerOrder o) {
-  return std::uint8_t(o.a0) <= 2 && std::uint8_t(o.a1) <= 2 && std::uint8_t(o.a2) <= 2 && std::uint8_t(o.frame) <= 1;
-}
+// An order holding values outside its enums (qc::in_range false) is
+// declined: its code would index past the table or alias another order.
+// (The public ops return all NaN for it before they get here.)
 inline bool from_euler_avx2(const Vec3<float>& a, EulerOrder o, Quat<float>& out) {
   return in_range(o) && euler_kernel_table.from_euler[code_of(o)](a, out);
 }

@@ -288,6 +288,43 @@ TYPED_TEST(Euler, ZeroAndBadInput) {
   }
 }
 
+// Orders outside their enums (any byte is a legal Axis or Frame value) are
+// bad input for all three ops: all NaN, where the scalar paths would index
+// their tables out of bounds (Axis(200)). A degenerate sequence (a repeated
+// adjacent axis) composes as written in from_euler and euler_to_matrix,
+// and has no angles for to_euler: all NaN.
+TYPED_TEST(Euler, OrdersOutsideTheirEnumsAndDegenerateSequences) {
+  using T = TypeParam;
+  using qc::Axis, qc::Frame;
+  const qc::Vec3<T> a{T(0.3), T(-1.1), T(2.0)};
+  const auto q = qc::from_euler(a, qc::euler_order(0));
+  for (const qc::EulerOrder o : {qc::EulerOrder{Axis::X, Axis::Y, Axis(3), Frame::intrinsic},
+                                 qc::EulerOrder{Axis(200), Axis::Y, Axis::Z, Frame::extrinsic},
+                                 qc::EulerOrder{Axis::Z, Axis(255), Axis::X, Frame::intrinsic},
+                                 qc::EulerOrder{Axis::X, Axis::Y, Axis::Z, Frame(2)},
+                                 qc::EulerOrder{Axis::Z, Axis::X, Axis::Z, Frame(255)}}) {
+    EXPECT_TRUE(all_nan(qc::from_euler(a, o)));
+    const auto m = qc::euler_to_matrix(a, o);
+    for (int i = 0; i < 3; ++i) EXPECT_TRUE(all_nan(qc::Vec3<T>{m(i, 0), m(i, 1), m(i, 2)})) << i;
+    EXPECT_TRUE(all_nan(qc::to_euler(q, o)));
+  }
+  for (const qc::EulerOrder o : {qc::EulerOrder{Axis::X, Axis::X, Axis::Y, Frame::intrinsic},
+                                 qc::EulerOrder{Axis::Y, Axis::Z, Axis::Z, Frame::extrinsic},
+                                 qc::EulerOrder{Axis::Z, Axis::Z, Axis::Z, Frame::intrinsic}}) {
+    EXPECT_TRUE(all_nan(qc::to_euler(q, o)));
+    // XXY: Rx(a) Rx(b) Ry(c) = Rx(a + b) Ry(c), and so on.
+    const qc::EulerOrder merged = o.a0 == o.a1 && o.a1 == o.a2
+                                      ? qc::EulerOrder{o.a0, Axis((int(o.a0) + 1) % 3), o.a0, o.frame}
+                                      : o.a0 == o.a1 ? qc::EulerOrder{o.a0, o.a2, Axis(3 - int(o.a0) - int(o.a2)), o.frame}
+                                                     : qc::EulerOrder{o.a0, o.a1, Axis(3 - int(o.a0) - int(o.a1)), o.frame};
+    const qc::Vec3<T> b = o.a0 == o.a1 && o.a1 == o.a2 ? qc::Vec3<T>{a.x + a.y + a.z, 0, 0}
+                          : o.a0 == o.a1                ? qc::Vec3<T>{a.x + a.y, a.z, 0}
+                                                        : qc::Vec3<T>{a.x, a.y + a.z, 0};
+    const auto p = qc::from_euler(a, o), r = qc::from_euler(b, merged);
+    EXPECT_LT(std::fabs(std::fabs(qc::dot(p, r)) - T(1)), T(64) * std::numeric_limits<T>::epsilon());
+  }
+}
+
 // The AVX2+FMA kernels of qc<float> from_euler and euler_to_matrix
 // (qc/simd_euler.hpp) round a double value within ~2^-48 of the exact one
 // once, so each result is within 0.25 + 2^-20 ulp (normwise: half an ulp of
