@@ -51,6 +51,15 @@ template <class T> Quat<T> mul_batch(Quat<T> p, Quat<T> q) {
   ::qc::mul_batch(std::span<const Quat<T>>(ps), std::span<const Quat<T>>(qs), std::span<Quat<T>>(o));
   return o[0];
 }
+// from_matrix_batch on one m repeated over 8 elements (float with AVX2+FMA:
+// blocks of 4, else the loop of qc::from_matrix).
+template <class T> Quat<T> from_matrix_batch(Mat3<T> m) {
+  Mat3<T> ms[8];
+  Quat<T> o[8];
+  std::fill_n(ms, 8, m);
+  ::qc::from_matrix_batch(std::span<const Mat3<T>>(ms), std::span<Quat<T>>(o));
+  return o[0];
+}
 template <class T> Mat3<T> to_matrix(Quat<T> q) { return ::qc::to_matrix(q); }
 template <class T> Mat4<T> to_matrix4(Quat<T> q) { return ::qc::to_matrix4(q); }
 template <class T> Quat<T> from_matrix(Mat3<T> m) { return ::qc::from_matrix(m); }
@@ -95,6 +104,8 @@ Subject make(harness::Precision precision) {
               entry<Op::to_matrix, &to_matrix<T>>("qc::to_matrix(q)"),
               entry<Op::to_matrix4, &to_matrix4<T>>("qc::to_matrix4(q)"),
               entry<Op::from_matrix, &from_matrix<T>>("qc::from_matrix(m)"),
+              entry<Op::from_matrix, &from_matrix_batch<T>>("qc::from_matrix_batch(span m, span out), 8 elements",
+                                                            {.variant = "batch"}),
               entry<Op::from_axis_angle, &from_axis_angle<T>>("qc::from_axis_angle(axis, angle)"),
               entry<Op::to_axis_angle, &to_axis_angle<T>>("qc::to_axis_angle(q)"),
               entry<Op::from_euler, &from_euler<T>>("qc::from_euler(angles, order)"),

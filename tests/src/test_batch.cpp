@@ -2,7 +2,8 @@
 // promise (bitwise, every SIMD kernel against the scalar loop), the same
 // accuracy class as qc::rotate, and the per-element bad-input contract.
 // (Accuracy against the MPFR reference: the gate's rotate:batch,
-// rotate:batch_soa and rotate:batch_nxn cells, subjects/qc.cpp.)
+// rotate:batch_soa, rotate:batch_nxn, mul:batch and from_matrix:batch
+// cells, subjects/qc.cpp.)
 #include <gtest/gtest.h>
 
 #include <cmath>

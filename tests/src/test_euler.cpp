@@ -388,9 +388,10 @@ TEST(EulerKernels, RoundOnceFromAValueWithin2ToThe48) {
   EXPECT_LT(w.declined, 36000);
 }
 
-// Orders holding values outside their enums (legal for the uint8_t enums)
-// take the scalar path: the kernels' table index would run past the table
-// or alias another order.
+// The kernels decline orders holding values outside their enums (legal for
+// the uint8_t enums): their table index would run past the table or alias
+// another order. (The public ops return all NaN for those first:
+// OrdersOutsideTheirEnumsAndDegenerateSequences.)
 TEST(EulerKernels, OutOfRangeOrdersTakeTheScalarPath) {
   const qc::Vec3<float> a{0.3f, -1.1f, 2.0f};
   for (const qc::EulerOrder o : {qc::EulerOrder{qc::Axis::X, qc::Axis::Y, qc::Axis(3), qc::Frame::intrinsic},
