@@ -203,6 +203,9 @@ __attribute__((target("avx"))) inline void rotate_aos_avx(const RotationW<float>
 // (-0 - 0, -0 + 0) = (-0, +0) fails the bitwise test where +0 passes, the
 // scalar loop's zero ("+ s" turns -0 into +0); any other zero t is within
 // err > 0 of both signs.
+// (Near float's overflow t + 3 err can overflow where the scalar loop's
+// r + err does not: FE_OVERFLOW is raised there with the same results, as
+// in the N x N kernel; the batch API makes no promise about flags.)
 // Twelve fewer operations per 4 elements than rotate4_avx: rotate_batch of
 // 4096 elements 8.5 -> 7.0 us SoA, 10.6 -> 9.3 us AoS (bench, min of 5, Zen 3).
 __attribute__((target("avx2,fma"), always_inline)) inline int rotate4_fma(const __m256d (&m)[9], __m128 fx,
@@ -380,16 +383,17 @@ __attribute__((target("avx2"))) inline void from_matrix_n_avx2(const Mat3<float>
   const __m256d e = _mm256_set1_pd(double(from_matrix_err_eps) * std::numeric_limits<double>::epsilon());
   for (std::size_t i = 0; i < n; i += 4) {
     const float* b = f + 9 * i;
-    // Floats 0..3, 3..6 and 5..8 of each matrix (none past its end):
-    // (m00 m01 m02 m10), (m10 m11 m12 m20), (m12 m20 m21 m22).
+    // Floats 0..3, 4..7 and 5..8 of each matrix (none past its end):
+    // (m00 m01 m02 m10), (m11 ...), (m12 m20 m21 m22); of the middle loads
+    // only float 4 (m11) is gathered.
     __m128 a0 = _mm_loadu_ps(b), a1 = _mm_loadu_ps(b + 9), a2 = _mm_loadu_ps(b + 18), a3 = _mm_loadu_ps(b + 27);
-    __m128 b0 = _mm_loadu_ps(b + 3), b1 = _mm_loadu_ps(b + 12), b2 = _mm_loadu_ps(b + 21), b3 = _mm_loadu_ps(b + 30);
     __m128 c0 = _mm_loadu_ps(b + 5), c1 = _mm_loadu_ps(b + 14), c2 = _mm_loadu_ps(b + 23), c3 = _mm_loadu_ps(b + 32);
     transpose4(a0, a1, a2, a3);
-    transpose4(b0, b1, b2, b3);
     transpose4(c0, c1, c2, c3);
+    const __m128 b11 = _mm_movelh_ps(_mm_unpacklo_ps(_mm_loadu_ps(b + 4), _mm_loadu_ps(b + 13)),
+                                     _mm_unpacklo_ps(_mm_loadu_ps(b + 22), _mm_loadu_ps(b + 31)));
     const __m256d m00 = _mm256_cvtps_pd(a0), m01 = _mm256_cvtps_pd(a1), m02 = _mm256_cvtps_pd(a2),
-                  m10 = _mm256_cvtps_pd(a3), m11 = _mm256_cvtps_pd(b1), m12 = _mm256_cvtps_pd(c0),
+                  m10 = _mm256_cvtps_pd(a3), m11 = _mm256_cvtps_pd(b11), m12 = _mm256_cvtps_pd(c0),
                   m20 = _mm256_cvtps_pd(c1), m21 = _mm256_cvtps_pd(c2), m22 = _mm256_cvtps_pd(c3);
     // The gap: columns' squared norms - 1, and column i . column i+1.
     const __m256d d0 = sub4(add4(add4(mul4(m00, m00), mul4(m10, m10)), mul4(m20, m20)), one);
@@ -424,9 +428,11 @@ __attribute__((target("avx2"))) inline void from_matrix_n_avx2(const Mat3<float>
       const __m256d pw = add4(add4(add4(mul4(kxw, cx), mul4(kyw, cy)), mul4(kzw, cz)), mul4(kww, cw));
       cx = px, cy = py, cz = pz, cw = pw;
     }
-    // normalize_w. (Its case c = 0 cannot arise here: within the gap the
-    // column has |c| = 4 |q_i| >= 2, and each power step multiplies it by
-    // about 4; a NaN lane is declined by the gap test already.)
+    // normalize_w. (Its case c = 0 cannot arise here: the column's own
+    // diagonal entry is the largest of K's four, which sum to 4 (trace of
+    // K), so c != 0; within the gap K is within O(gap) of 4 q q^T (or of
+    // 2I - 4 q q^T for a reflection), so K c and K^2 c stay far from 0; a
+    // NaN lane is declined by the gap test already.)
     const __m256d n2 = add4(add4(add4(mul4(cx, cx), mul4(cy, cy)), mul4(cz, cz)), mul4(cw, cw));
     const __m256d r = _mm256_sqrt_pd(n2);
     const __m256d ux = _mm256_div_pd(cx, r), uy = _mm256_div_pd(cy, r), uz = _mm256_div_pd(cz, r),

@@ -153,8 +153,10 @@ struct RotationW {
   }
   // Branch-free contract: s is 0 for finite (x, y, z) and NaN otherwise (x - x
   // is NaN exactly for NaN and +-Inf), so a non-finite vector gives all NaN.
-  // (The vector kernels of qc/batch.hpp compute the same r and err, in the
-  // same order, and hand undecided lanes to this function.)
+  // (The AVX-512, AVX and SSE2 kernels of qc/batch.hpp compute the same r and
+  // err, in the same order; the AVX2+FMA ones contract the products and test
+  // a wider bound, which decides the same floats; all hand undecided lanes
+  // to this function.)
   Vec3<T> apply(T xt, T yt, T zt) const {
     const W x = xt, y = yt, z = zt;
     const W s = (x - x) + (y - y) + (z - z);

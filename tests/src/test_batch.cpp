@@ -253,11 +253,12 @@ qc::Vec3<float> near_perpendicular(const qc::Quat<float>& q, int row, std::mt199
 
 // The AVX2+FMA 1 x N kernels (rotate_soa_fma, rotate_aos_fma), which round
 // their products otherwise than the scalar loop (FMAs) and leave non-finite
-// and zero vectors to it: bitwise RotationW::apply's results, NaNs' bits
-// included, on hard values (zeros of both signs, +-Inf, NaNs of both signs,
-// subnormals, wide exponents), random vectors and nearly perpendicular ones
+// vectors (and zero ones whose t is -0) to it: bitwise RotationW::apply's
+// results, NaNs' bits included, on hard values (zeros of both signs, +-Inf,
+// NaNs of both signs, subnormals, wide exponents, components near FLT_MAX
+// whose rotation overflows), random vectors and nearly perpendicular ones
 // (a tiny component, which the scalar loop rounds normwise where its test
-// fails), in place too; and they decide nearly every random lane themselves
+// fails), in place too (AoS and SoA); and they decide nearly every random lane themselves
 // (so the comparison is of their arithmetic) and leave tiny components open.
 // `scale` multiplies the kernels' results before the comparison (1: none).
 long fma_1xn_disagreements(float scale, std::size_t& open_random, std::size_t& open_perpendicular) {
@@ -282,6 +283,8 @@ long fma_1xn_disagreements(float scale, std::size_t& open_random, std::size_t& o
     if (trial % 4 == 0) {
       v[1] = {0.0f, -0.0f, 0.0f}, v[6] = {-0.0f, -0.0f, -0.0f}, v[11] = {-nan, 1.0f, 2.0f};
       v[12] = {1.0f, std::numeric_limits<float>::infinity(), 0.0f}, v[17] = {0.5f, 0.25f, nan};
+      const float big = std::numeric_limits<float>::max();
+      v[20] = {big, -big * 0.6f, 0.0f}, v[21] = {big * 0.9f, big * 0.9f, -big * 0.9f}, v[22] = {-big, 0.0f, big};
     }
     std::vector<float> x(n), y(n), z(n), ox(n), oy(n), oz(n);
     for (std::size_t i = 0; i < n; ++i) x[i] = v[i].x, y[i] = v[i].y, z[i] = v[i].z;
@@ -291,8 +294,12 @@ long fma_1xn_disagreements(float scale, std::size_t& open_random, std::size_t& o
                                qc::Vec3Soa<float>{ox.data(), oy.data(), oz.data(), n}, n, open);
     qc::detail::rotate_aos_fma(r, v.data(), aos.data(), n, open);
     qc::detail::rotate_aos_fma(r, in_place.data(), in_place.data(), n);
+    std::vector<float> ix = x, iy = y, iz = z;  // SoA in place
+    qc::detail::rotate_soa_fma(r, qc::Vec3SoaConst<float>{ix.data(), iy.data(), iz.data(), n},
+                               qc::Vec3Soa<float>{ix.data(), iy.data(), iz.data(), n}, n);
     for (std::size_t i = 0; i < n; ++i) {
       const auto e = r.apply(v[i].x, v[i].y, v[i].z);
+      bad += !identical(qc::Vec3<float>{ix[i], iy[i], iz[i]}, e);
       const qc::Vec3<float> soa{ox[i] * scale, oy[i] * scale, oz[i] * scale};
       bad += !identical(soa, e) + !identical(qc::Vec3<float>{aos[i].x * scale, aos[i].y * scale, aos[i].z * scale}, e) +
              !identical(in_place[i], e);
@@ -318,7 +325,7 @@ TEST(BatchKernels, fma_1xn_comparison_negative_control) {
   std::size_t open_random = 0, open_perpendicular = 0;
   // One ulp up in every component of the kernels' results (NaNs stay NaN).
   const long caught = fma_1xn_disagreements(1.0f + 0x1p-23f, open_random, open_perpendicular);
-  std::printf("one ulp up: %ld of %d comparisons differ\n", caught, 300 * (64 + 68) * 3);
+  std::printf("one ulp up: %ld of %d scaled SoA and AoS results differ\n", caught, 2 * 300 * (64 + 68));
   EXPECT_GT(caught, 10000);
 }
 
