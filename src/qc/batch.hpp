@@ -357,9 +357,10 @@ inline bool cpu_has_avx() {
 // Ziv's test with the uniform err, canonical_sign), compiled without FMA as
 // it is: each lane it decides is from_matrix's result bit for bit. A lane it
 // declines (m not finite or not within the gap of orthonormal, Ziv's test
-// undecided) is done by from_matrix. The per-element form
-// spends its time in lane permutes and scalar conversions; here every
-// operation does four elements. n a multiple of 4; out may not overlap m.
+// undecided) is done by from_matrix. (The per-element form holds one
+// matrix's values in the lanes of a vector, with scalar conversions and lane
+// permutes between its steps; here each lane is a matrix, with no permutes
+// after the loads.) n a multiple of 4; out may not overlap m.
 [[gnu::noinline]] inline void settle_lanes_from_matrix(const Mat3<float>* m, int open, Quat<float>* out) {
   for (int j = 0; open >> j; ++j)
     if (open >> j & 1) out[j] = from_matrix(m[j]);

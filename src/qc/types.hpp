@@ -66,8 +66,8 @@ struct EulerOrder {
 
 // Every field holds one of its enumerators. Axis and Frame are uint8_t enums,
 // so any byte is a legal value of them (a cast, a byte read from a file);
-// from_euler, euler_to_matrix and to_euler treat any other value as bad
-// input and return all NaN (they index tables by these fields).
+// from_euler, euler_to_matrix and to_euler treat an order holding any other
+// value as bad input and return all NaN (they index tables by these fields).
 constexpr bool in_range(EulerOrder o) {
   return std::uint8_t(o.a0) <= 2 && std::uint8_t(o.a1) <= 2 && std::uint8_t(o.a2) <= 2 && std::uint8_t(o.frame) <= 1;
 }
