@@ -188,11 +188,12 @@ inline Quat<T> from_euler(const Vec3<T>& angles, EulerOrder order) {
 template <class T>
 inline Mat3<T> euler_to_matrix(const Vec3<T>& angles, EulerOrder order) {
   Mat3<T> r;
+  const bool valid = in_range(order);  // checked once, ahead of every path
   if constexpr (detail::have_euler_kernel && std::is_same_v<T, float>) {
-    if (detail::use_fma_kernels() && detail::euler_to_matrix_avx2(angles, order, r)) [[likely]]
+    if (valid && detail::use_fma_kernels() && detail::euler_to_matrix_avx2(angles, order, r)) [[likely]]
       return r;
   }
-  if (!(in_range(order) && detail::finite(angles))) [[unlikely]] {
+  if (!(valid && detail::finite(angles))) [[unlikely]] {
     for (auto& row : r.m) row.fill(detail::nan<T>());
     return r;
   }

@@ -166,8 +166,8 @@ inline constexpr auto euler_kernel_table = euler_kernels(std::make_index_sequenc
 
 // An order holding values outside its enums (qc::in_range false) is
 // declined: its code would index past the table or alias another order.
-// (from_euler returns all NaN for it before calling here; euler_to_matrix
-// calls here first, so this check is what keeps its index in range.)
+// (The public ops return all NaN for it before calling here; this check
+// keeps the kernels safe when called directly, as the tests do.)
 inline bool from_euler_avx2(const Vec3<float>& a, EulerOrder o, Quat<float>& out) {
   return in_range(o) && euler_kernel_table.from_euler[code_of(o)](a, out);
 }
