@@ -19,6 +19,8 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <span>
@@ -45,17 +47,28 @@ inline double round_to_target(double x, Precision p) {
   return p == Precision::f32 ? static_cast<double>(static_cast<float>(x)) : x;
 }
 
+// 2^k for k in [-1074, 1023], exact: built from its bits instead of a
+// libm ldexp call (the metric runs for every checked sample; ldexp and ilogb
+// were ~5% of a to_matrix sample's time, bench --qc_throughput).
+constexpr double pow2(int k) {
+  if (k >= -1022) return std::bit_cast<double>(static_cast<std::uint64_t>(k + 1023) << 52);
+  return std::bit_cast<double>(std::uint64_t{1} << (k + 1074));  // subnormal
+}
+
 // ulp of x (taken in the target format); NaN for NaN or Inf.
 inline double ulp(double x, Precision p) {
   if (!std::isfinite(x)) return std::numeric_limits<double>::quiet_NaN();
   const double r = std::fabs(round_to_target(x, p));
-  if (std::isinf(r)) return std::ldexp(1.0, (p == Precision::f32 ? 128 : 1024) - mantissa_bits(p));
+  if (std::isinf(r)) return pow2((p == Precision::f32 ? 128 : 1024) - mantissa_bits(p));
   const int emin = min_exponent(p);
-  const double smallest = std::ldexp(1.0, emin - mantissa_bits(p) + 1);
-  if (r == 0.0) return smallest;
-  const int e = std::ilogb(r);
+  const double smallest = pow2(emin - mantissa_bits(p) + 1);
+  // The exponent field: r's binary exponent when r is normal in double; a
+  // zero or subnormal double is below emin in either format.
+  const int biased = static_cast<int>(std::bit_cast<std::uint64_t>(r) >> 52);
+  if (biased == 0) return smallest;
+  const int e = biased - 1023;
   if (e < emin) return smallest;
-  return std::ldexp(1.0, e - mantissa_bits(p) + 1);
+  return pow2(e - mantissa_bits(p) + 1);
 }
 
 // |r - e| in double, with e = hi + lo: (r - hi) is exact when r is close to hi

@@ -1,7 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <random>
+#include <vector>
 
 #include "harness/metrics.hpp"
 
@@ -16,6 +20,45 @@ TEST(Metrics, UlpIsGlibcDefinition) {
   EXPECT_EQ(ulp(0.0, Precision::f64), 0x1p-1074);
   EXPECT_EQ(ulp(1 - 0x1p-300, Precision::f32), 0x1p-23);  // rounds to 1 first
   EXPECT_TRUE(std::isnan(ulp(std::numeric_limits<double>::infinity(), Precision::f64)));
+}
+
+// ulp() builds its powers of two from bits; this is the libm definition it
+// replaced (ilogb, ldexp), compared on every binade's edges and on random
+// bit patterns of both signs, in both formats.
+double ulp_libm(double x, Precision p) {
+  if (!std::isfinite(x)) return std::numeric_limits<double>::quiet_NaN();
+  const double r = std::fabs(round_to_target(x, p));
+  if (std::isinf(r)) return std::ldexp(1.0, (p == Precision::f32 ? 128 : 1024) - mantissa_bits(p));
+  const int emin = min_exponent(p);
+  const double smallest = std::ldexp(1.0, emin - mantissa_bits(p) + 1);
+  if (r == 0.0) return smallest;
+  const int e = std::ilogb(r);
+  if (e < emin) return smallest;
+  return std::ldexp(1.0, e - mantissa_bits(p) + 1);
+}
+TEST(Metrics, UlpFromBitsEqualsLibmDefinition) {
+  std::vector<double> xs = {0.0, -0.0, 0x1p-1074, 0x1p-1022, std::numeric_limits<double>::max(), 0x1.fffffep+127,
+                            0x1.ffffffp+127, 0x1p128, 0x1p-149, 0x1p-150, 0x1.8p-150};
+  for (int e = -1074; e <= 1023; ++e) {
+    const double b = std::ldexp(1.0, e);
+    for (const double x : {b, std::nextafter(b, 0.0), std::nextafter(b, INFINITY), 1.5 * b}) xs.push_back(x);
+  }
+  std::mt19937_64 g(12345);
+  for (int i = 0; i < 200000; ++i) xs.push_back(std::bit_cast<double>(g()));
+  int compared = 0;
+  for (const double x : xs)
+    for (const Precision p : {Precision::f32, Precision::f64})
+      for (const double v : {x, -x}) {
+        const double want = ulp_libm(v, p), got = ulp(v, p);
+        if (std::isnan(want)) {
+          EXPECT_TRUE(std::isnan(got)) << std::hexfloat << v;
+          continue;
+        }
+        ++compared;
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(got), std::bit_cast<std::uint64_t>(want))
+            << std::hexfloat << v << " " << (p == Precision::f32 ? "f32" : "f64");
+      }
+  EXPECT_GT(compared, 800000);
 }
 
 TEST(Metrics, UlpErrorAndSpecials) {
