@@ -61,6 +61,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#endif
 
 namespace qc::harness {
 
@@ -116,6 +119,14 @@ bool fast_reference(const Call& call, RefResult& out, FastKernel k) {
 #endif
   (void)k;
   return dekker::evaluate(call, out);
+}
+
+std::array<AccLane, 4> acc4_probe(std::span<const std::array<double, 8>> rows, bool prod, FastKernel k) {
+#if defined(QC_FASTREF_HAVE_FMA_PASS)
+  if (k == FastKernel::automatic && fast_reference_fma()) return hw_fma::acc4_probe(rows, prod);
+#endif
+  (void)k;
+  return dekker::acc4_probe(rows, prod);
 }
 
 std::optional<RefResult> fast_reference(const Call& call, FastKernel k) {
@@ -273,6 +284,72 @@ struct Acc {
   }
 };
 
+// Four Accs side by side (lane i is Acc i), for the ops whose components
+// are independent sums (mul's four, to_matrix's numerators, nlerp's blend,
+// rotate's first sums). In the hardware-fma pass the lanes are one AVX
+// vector and every lane runs Acc's operations in Acc's order; the dekker
+// pass is four scalar Accs. Two differences, neither changes a bit: prod
+// does not skip a zero factor, and add(h, l) adds l even when it is zero.
+// Adding +-0 leaves s, ch, cl, ae and m as they are, because none of them is
+// ever -0: each starts at +0, and a round-to-nearest sum is -0 only when
+// both its terms are, while every term added here is nonzero, +0 (TwoSum's
+// error of an exact sum, fma's of an exact product) or -0 (a product with a
+// zero factor) added to a state that is not -0. tests/harness/test_fastref
+// compares the two passes bit for bit, declines included.
+#if defined(QC_FASTREF_FMA)
+using V4 = __m256d;
+QC_FASTREF_INLINE V4 v4(double a, double b, double c, double d) { return _mm256_setr_pd(a, b, c, d); }
+QC_FASTREF_INLINE V4 v4(double a) { return _mm256_set1_pd(a); }
+struct Acc4 {
+  V4 s, ch, cl, ae, m;  // m counted in doubles (exact small integers)
+  // (a user-provided constructor: an implicit one would not be compiled
+  // under this pass's target pragma)
+  QC_FASTREF_INLINE Acc4() : s(_mm256_setzero_pd()), ch(s), cl(s), ae(s), m(s) {}
+  QC_FASTREF_INLINE static void two_sum(V4 a, V4 b, V4& h, V4& l) {
+    h = _mm256_add_pd(a, b);
+    const V4 bb = _mm256_sub_pd(h, a);
+    l = _mm256_add_pd(_mm256_sub_pd(a, _mm256_sub_pd(h, bb)), _mm256_sub_pd(b, bb));
+  }
+  QC_FASTREF_INLINE void add(V4 x) {
+    V4 al, bl;
+    two_sum(s, x, s, al);
+    two_sum(ch, al, ch, bl);
+    cl = _mm256_add_pd(cl, bl);
+    ae = _mm256_add_pd(ae, _mm256_andnot_pd(_mm256_set1_pd(-0.0), bl));
+    m = _mm256_add_pd(m, _mm256_and_pd(_mm256_cmp_pd(bl, _mm256_setzero_pd(), _CMP_NEQ_UQ), _mm256_set1_pd(1.0)));
+  }
+  QC_FASTREF_INLINE void add(V4 h, V4 l) { add(h), add(l); }
+  QC_FASTREF_INLINE void prod(V4 a, V4 b) {
+    const V4 p = _mm256_mul_pd(a, b);
+    add(p, _mm256_fmsub_pd(a, b, p));
+  }
+  QC_FASTREF_INLINE Comp get(int i) const {
+    alignas(32) double w[5][4];
+    _mm256_store_pd(w[0], s), _mm256_store_pd(w[1], ch), _mm256_store_pd(w[2], cl), _mm256_store_pd(w[3], ae);
+    _mm256_store_pd(w[4], m);
+    Acc a;
+    a.s = w[0][i], a.ch = w[1][i], a.cl = w[2][i], a.ae = w[3][i], a.m = static_cast<int>(w[4][i]);
+    return a.get();
+  }
+};
+#else
+struct V4 {
+  double v[4];
+};
+QC_FASTREF_INLINE V4 v4(double a, double b, double c, double d) { return {{a, b, c, d}}; }
+QC_FASTREF_INLINE V4 v4(double a) { return {{a, a, a, a}}; }
+struct Acc4 {
+  Acc a[4];
+  QC_FASTREF_INLINE void add(V4 h, V4 l) {
+    for (int i = 0; i < 4; ++i) a[i].add(DD{h.v[i], l.v[i]});
+  }
+  QC_FASTREF_INLINE void prod(V4 x, V4 y) {
+    for (int i = 0; i < 4; ++i) a[i].prod(x.v[i], y.v[i]);
+  }
+  QC_FASTREF_INLINE Comp get(int i) const { return a[i].get(); }
+};
+#endif
+
 // Whether every value within E of h + l (normalized: h = RN(h + l)) rounds
 // to h in double.
 QC_FASTREF_INLINE bool certain(DD v, double E) {
@@ -410,13 +487,14 @@ constexpr int seq[4] = {0, 1, 2, 3};
 
 bool f_mul(RefResult& out, const Values& in) {
   const double px = in[0], py = in[1], pz = in[2], pw = in[3], qx = in[4], qy = in[5], qz = in[6], qw = in[7];
-  Acc a[4];
-  a[0].prod(pw, qx), a[0].prod(px, qw), a[0].prod(py, qz), a[0].prod(-pz, qy);
-  a[1].prod(pw, qy), a[1].prod(-px, qz), a[1].prod(py, qw), a[1].prod(pz, qx);
-  a[2].prod(pw, qz), a[2].prod(px, qy), a[2].prod(-py, qx), a[2].prod(pz, qw);
-  a[3].prod(pw, qw), a[3].prod(-px, qx), a[3].prod(-py, qy), a[3].prod(-pz, qz);
+  // Lane k is component k: (pw qx + px qw + py qz - pz qy, ...), in this order.
+  Acc4 a;
+  a.prod(v4(pw), v4(qx, qy, qz, qw));
+  a.prod(v4(px, -px, px, -px), v4(qw, qz, qy, qx));
+  a.prod(v4(py, py, -py, -py), v4(qz, qw, qx, qy));
+  a.prod(v4(-pz, pz, pz, -pz), v4(qy, qx, qw, qz));
   Group g;
-  for (auto& x : a) g.put(x.get());
+  for (int k = 0; k < 4; ++k) g.put(a.get(k));
   if (!g.certify(false)) return false;
   Builder b{out};
   init(out, 4);
@@ -542,30 +620,31 @@ Numerators numerators(const double* q) {
   const DD xx = two_prod(x, x), yy = two_prod(y, y), zz = two_prod(z, z), ww = two_prod(w, w);
   const DD xy = two_prod(x, y), xz = two_prod(x, z), yz = two_prod(y, z);
   const DD wx = two_prod(w, x), wy = two_prod(w, y), wz = two_prod(w, z);
-  auto neg = [](DD a) { return DD{-a.h, -a.l}; };
-  auto sum4 = [](DD a, DD b, DD c, DD d) {
-    Acc s;
-    s.add(a), s.add(b), s.add(c), s.add(d);
-    return s.get();
+  // Each sum's terms in lanes, in this order (lane by lane the sums
+  // n = xx + yy + zz + ww, N0 = ww + xx - yy - zz, ... of the matrix).
+  auto add = [](Acc4& a, DD t0, DD t1, DD t2, DD t3) {
+    a.add(v4(t0.h, t1.h, t2.h, t3.h), v4(t0.l, t1.l, t2.l, t3.l));
   };
-  auto twice = [](DD a, DD b) {
-    Acc s;
-    s.add(a), s.add(b);
-    Comp c = s.get();
+  auto neg = [](DD a) { return DD{-a.h, -a.l}; };
+  const DD zero{};
+  Acc4 d;  // n, N0, N4, N8
+  add(d, xx, ww, ww, ww);
+  add(d, yy, xx, neg(xx), neg(xx));
+  add(d, zz, neg(yy), yy, neg(yy));
+  add(d, ww, neg(zz), neg(zz), zz);
+  Acc4 o1, o2;  // N1, N3, N2, N6 and N5, N7 (halved)
+  add(o1, xy, xy, xz, xz);
+  add(o1, neg(wz), wz, wy, neg(wy));
+  add(o2, yz, yz, zero, zero);
+  add(o2, neg(wx), wx, zero, zero);
+  auto twice = [](Comp c) {
     c.v.h *= 2, c.v.l *= 2, c.err *= 2;
     return c;
   };
   Numerators r;
-  r.n = sum4(xx, yy, zz, ww);
-  r.N[0] = sum4(ww, xx, neg(yy), neg(zz));
-  r.N[4] = sum4(ww, neg(xx), yy, neg(zz));
-  r.N[8] = sum4(ww, neg(xx), neg(yy), zz);
-  r.N[1] = twice(xy, neg(wz));
-  r.N[3] = twice(xy, wz);
-  r.N[2] = twice(xz, wy);
-  r.N[6] = twice(xz, neg(wy));
-  r.N[5] = twice(yz, neg(wx));
-  r.N[7] = twice(yz, wx);
+  r.n = d.get(0), r.N[0] = d.get(1), r.N[4] = d.get(2), r.N[8] = d.get(3);
+  r.N[1] = twice(o1.get(0)), r.N[3] = twice(o1.get(1)), r.N[2] = twice(o1.get(2)), r.N[6] = twice(o1.get(3));
+  r.N[5] = twice(o2.get(0)), r.N[7] = twice(o2.get(1));
   return r;
 }
 
@@ -620,17 +699,19 @@ bool f_to_matrix(RefResult& out, const Values& in, bool four) {
 bool f_rotate(RefResult& out, const double* q, const double* v) {
   const double x = q[0], y = q[1], z = q[2], w = q[3];
   const double uq[3] = {x, y, z};
-  Acc aa, ab, ac[3], an;
-  aa.prod(w, w), aa.prod(-x, x), aa.prod(-y, y), aa.prod(-z, z);
-  ab.prod(x, v[0]), ab.prod(y, v[1]), ab.prod(z, v[2]);
-  ac[0].prod(y, v[2]), ac[0].prod(-z, v[1]);
-  ac[1].prod(z, v[0]), ac[1].prod(-x, v[2]);
-  ac[2].prod(x, v[1]), ac[2].prod(-y, v[0]);
-  an.prod(x, x), an.prod(y, y), an.prod(z, z), an.prod(w, w);
-  const Comp a = aa.get(), n = an.get();
-  Comp b = ab.get();
+  // Lanes (a = w^2 - u.u, |q|^2, u.v, (u x v)_0) and ((u x v)_1, (u x v)_2),
+  // each sum's products in this order (a zero product adds nothing).
+  Acc4 p, pc;
+  p.prod(v4(w, x, x, y), v4(w, x, v[0], v[2]));
+  p.prod(v4(-x, y, y, -z), v4(x, y, v[1], v[1]));
+  p.prod(v4(-y, z, z, 0), v4(y, z, v[2], 0));
+  p.prod(v4(-z, w, 0, 0), v4(z, w, 0, 0));
+  pc.prod(v4(z, x, 0, 0), v4(v[0], v[1], 0, 0));
+  pc.prod(v4(-x, -y, 0, 0), v4(v[2], v[0], 0, 0));
+  const Comp a = p.get(0), n = p.get(1);
+  Comp b = p.get(2);
   b.v.h *= 2, b.v.l *= 2, b.err *= 2;
-  Comp c[3] = {ac[0].get(), ac[1].get(), ac[2].get()};
+  Comp c[3] = {p.get(3), pc.get(0), pc.get(1)};
   if (n.v.h == 0) return false;
   const double w2 = 2 * w;
   const DD inv = div_dd({1.0, 0.0}, n.v);
@@ -695,14 +776,15 @@ bool f_nlerp(RefResult& out, const Values& in) {
   const double tt = flip ? -t : t;
   const DD om = two_sum(1.0, -t);  // 1 - t, exact
   Comp s[4];
+  Acc4 blend;  // lane i: (1 - t) q0_i + t' q1_i as om.h q0_i + om.l q0_i + t' q1_i
+  const V4 a0 = v4(q0[0], q0[1], q0[2], q0[3]);
+  blend.prod(v4(om.h), a0);
+  blend.prod(v4(om.l), a0);
+  blend.prod(v4(tt), v4(q1[0], q1[1], q1[2], q1[3]));
   Acc an;
   double nerr = 0;
   for (int i = 0; i < 4; ++i) {
-    Acc a;
-    a.prod(om.h, q0[i]);
-    a.prod(om.l, q0[i]);
-    a.prod(tt, q1[i]);
-    s[i] = a.get();
+    s[i] = blend.get(i);
     const DD sq = mul_dd(s[i].v, s[i].v);
     an.add(sq);
     nerr += std::fabs(sq.h) * 8 * uu * slack + (2 * std::fabs(s[i].v.h) + s[i].err) * s[i].err * slack;
@@ -750,6 +832,20 @@ bool f_nlerp(RefResult& out, const Values& in) {
 }
 
 }  // namespace
+
+std::array<AccLane, 4> acc4_probe(std::span<const std::array<double, 8>> rows, bool prod) {
+  Acc4 a;
+  for (const auto& r : rows) {
+    const V4 x = v4(r[0], r[1], r[2], r[3]), y = v4(r[4], r[5], r[6], r[7]);
+    prod ? a.prod(x, y) : a.add(x, y);
+  }
+  std::array<AccLane, 4> out;
+  for (int i = 0; i < 4; ++i) {
+    const Comp c = a.get(i);
+    out[static_cast<std::size_t>(i)] = {c.v.h, c.v.l, c.err};
+  }
+  return out;
+}
 
 bool evaluate(const Call& call, RefResult& out) {
   const Values& in = call.in;

@@ -25,7 +25,9 @@
 // Validated against MPFR by tests/harness/test_fastref.cpp.
 #pragma once
 
+#include <array>
 #include <optional>
+#include <span>
 
 #include "harness/reference.hpp"
 
@@ -44,5 +46,15 @@ bool fast_reference_fma();  // whether automatic uses the hardware fma
 std::optional<RefResult> fast_reference(const Call& call, FastKernel k = FastKernel::automatic);
 // The same into `out` (no copy); false = declined (out is then unspecified).
 bool fast_reference(const Call& call, RefResult& out, FastKernel k = FastKernel::automatic);
+
+// Test hook for the four-lane accumulator (fastref.cpp's Acc4): row j of
+// `rows` is added to lanes 0-3 as Acc4::prod(a, b) (prod: rows[j] = a0..a3,
+// b0..b3) or Acc4::add(h, l) (rows[j] = h0..h3, l0..l3); returns each lane's
+// value and error bound, so the two kernels can be compared bit for bit,
+// error bounds included (tests/harness/test_fastref.cpp).
+struct AccLane {
+  double h = 0, l = 0, err = 0;
+};
+std::array<AccLane, 4> acc4_probe(std::span<const std::array<double, 8>> rows, bool prod, FastKernel k);
 
 }  // namespace qc::harness

@@ -236,6 +236,7 @@ void check_one(const Call& c, Precision p, const std::string& cls, Tally& t, boo
   const auto f = fast_reference(c);
   if (!f) {
     ++pc.second;
+    if (fast_reference(c, FastKernel::dekker)) ++t.kernel_mismatch;  // the two kernels decline alike too
     return;
   }
   ++t.fast;
@@ -390,3 +391,37 @@ TEST(FastRefControl, DeclinesOutsideItsDomain) {
 }
 
 }  // namespace
+
+// The four-lane accumulator of the hardware-fma pass against the dekker
+// pass's four scalar accumulators: values and error bounds bit for bit, on
+// sums whose terms span 2^+-60 (so TwoSum's second-level errors are
+// nonzero, and more than one of them, which is where the error bound
+// counts: its m and sum |e2| terms), with zeros and signed zeros mixed in.
+TEST(FastRefAcc4, LanesEqualScalarAccumulatorsBitForBit) {
+  if (!fast_reference_fma()) GTEST_SKIP() << "no hardware fma: both kernels are the dekker one";
+  Rng r(0xacc4);
+  auto term = [&](int span) {
+    const std::uint64_t k = r.next();
+    if (k % 16 == 0) return k & 16 ? -0.0 : 0.0;
+    const int e = static_cast<int>(r.next() % (2 * span + 1)) - span;
+    return (k & 32 ? -1.0 : 1.0) * std::ldexp(1.0 + r.uniform(), e);
+  };
+  std::uint64_t lanes = 0, many_errors = 0;
+  for (const bool prod : {false, true})
+    for (int trial = 0; trial < 20000; ++trial) {
+      std::vector<std::array<double, 8>> rows(1 + r.next() % 6);
+      for (auto& row : rows)
+        for (auto& x : row) x = term(prod ? 30 : 60);
+      const auto a = acc4_probe(rows, prod, FastKernel::automatic), d = acc4_probe(rows, prod, FastKernel::dekker);
+      for (std::size_t i = 0; i < 4; ++i) {
+        ++lanes;
+        many_errors += d[i].err != 0;  // an inexact sum: a dropped bit or several second-level errors
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(a[i].h), std::bit_cast<std::uint64_t>(d[i].h)) << "trial " << trial << " lane " << i;
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(a[i].l), std::bit_cast<std::uint64_t>(d[i].l)) << "trial " << trial << " lane " << i;
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(a[i].err), std::bit_cast<std::uint64_t>(d[i].err)) << "trial " << trial << " lane " << i;
+      }
+    }
+  std::printf("[fastref] Acc4: %llu lanes equal, %llu of them with a nonzero error bound\n",
+              static_cast<unsigned long long>(lanes), static_cast<unsigned long long>(many_errors));
+  EXPECT_GT(many_errors, lanes / 10);
+}
