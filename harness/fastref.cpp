@@ -649,7 +649,7 @@ Numerators numerators(const double* q) {
 }
 
 // entry = N * (1/n): relative 8u^2 (mul_dd) + 16u^2 (div_dd) + the error of n.
-Comp divide(const Comp& N, DD inv, double rel) {
+QC_FASTREF_INLINE Comp divide(const Comp& N, DD inv, double rel) {
   const DD y = mul_dd(N.v, inv);
   return {y, std::fabs(y.h) * rel + N.err * std::fabs(inv.h) * slack};
 }
