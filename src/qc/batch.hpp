@@ -1004,6 +1004,191 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_dd8(const Quat<do
     }
   }
 }
+// The double kernels above in four AVX2 lanes, for CPUs with AVX2 and FMA
+// but not AVX-512: apply_dd4x is apply_dd8 and rotate_nxn_dd4 is
+// rotate_nxn_dd8, lane for lane the same operations in the same order (so,
+// as those are, apply_dd's and rotate_fma's), with AVX2 compares and
+// movemask for the masks. Their results are therefore qc::rotate's bit for
+// bit (tests/src/test_batch.cpp runs both widths against qc::rotate). Plain
+// AVX2 arithmetic has no masked forms to keep GCC from contracting a product
+// into a following add (the AVX-512 kernels' maskz operations); here every
+// inexact product also feeds an FMA or a TwoSum's other operations, which
+// GCC does not contract, and the rest (2^-k |v|_1) are exact.
+// AoS: four Vec3<double> (12 doubles, six 16-byte loads) as x, y, z lanes:
+// a = (x0 y0 | x2 y2), b = (z0 x1 | z2 x3), c = (y1 z1 | y3 z3).
+__attribute__((target("avx2,fma"), always_inline)) inline void load_vec4_d(const double* in, __m256d& x, __m256d& y,
+                                                                          __m256d& z) {
+  const __m256d a = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(in)), _mm_loadu_pd(in + 6), 1);
+  const __m256d b = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(in + 2)), _mm_loadu_pd(in + 8), 1);
+  const __m256d c = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(in + 4)), _mm_loadu_pd(in + 10), 1);
+  x = _mm256_blend_pd(a, b, 0xA), y = _mm256_shuffle_pd(a, c, 0x5), z = _mm256_blend_pd(b, c, 0xA);
+}
+__attribute__((target("avx2,fma"), always_inline)) inline void store_vec4_d(double* o, __m256d x, __m256d y,
+                                                                           __m256d z) {
+  const __m256d a = _mm256_unpacklo_pd(x, y), b = _mm256_blend_pd(z, x, 0xA), c = _mm256_unpackhi_pd(y, z);
+  _mm_storeu_pd(o, _mm256_castpd256_pd128(a)), _mm_storeu_pd(o + 2, _mm256_castpd256_pd128(b));
+  _mm_storeu_pd(o + 4, _mm256_castpd256_pd128(c)), _mm_storeu_pd(o + 6, _mm256_extractf128_pd(a, 1));
+  _mm_storeu_pd(o + 8, _mm256_extractf128_pd(b, 1)), _mm_storeu_pd(o + 10, _mm256_extractf128_pd(c, 1));
+}
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d abs_d4(__m256d a) {
+  return _mm256_and_pd(a, _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL)));
+}
+// Lanes whose a and b have the same bits, as a movemask.
+__attribute__((target("avx2,fma"), always_inline)) inline int same_bits_d4(__m256d a, __m256d b) {
+  return _mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_castpd_si256(a), _mm256_castpd_si256(b))));
+}
+// Four elements (x, y, z lanes) into (ox, oy, oz); returns the open lanes.
+__attribute__((target("avx2,fma"), always_inline)) inline int apply_dd4x(const RotationDD& r, __m256d x, __m256d y,
+                                                                         __m256d z, __m256d& ox, __m256d& oy,
+                                                                         __m256d& oz) {
+  const __m256d v[3] = {x, y, z};
+  const __m256d l1 = _mm256_add_pd(_mm256_add_pd(abs_d4(x), abs_d4(y)), abs_d4(z));
+  int ok = _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(l1, _mm256_set1_pd(0x1p-900), _CMP_GE_OQ),
+                                            _mm256_cmp_pd(l1, _mm256_set1_pd(0x1p1000), _CMP_LT_OQ)));
+  const __m256d err = _mm256_mul_pd(_mm256_set1_pd(0x1p-98), l1);
+  __m256d o[3];
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i) {
+    __m256d shi = _mm256_setzero_pd(), slo = _mm256_setzero_pd();
+#pragma GCC unroll 3
+    for (int j = 0; j < 3; ++j) {
+      const __m256d h = _mm256_set1_pd(r.hi[j][i]), l = _mm256_set1_pd(r.lo[j][i]);
+      const __m256d p = _mm256_mul_pd(h, v[j]), pe = _mm256_fmsub_pd(h, v[j], p);
+      __m256d th, te;
+      two_sum4(p, _mm256_fmadd_pd(l, v[j], pe), th, te);
+      if (j == 0) {
+        shi = th, slo = te;
+        continue;
+      }
+      add_dd4(shi, slo, th, te, shi, slo);
+    }
+    o[i] = _mm256_add_pd(shi, _mm256_sub_pd(slo, err));
+    ok &= same_bits_d4(o[i], _mm256_add_pd(shi, _mm256_add_pd(slo, err)));
+  }
+  ox = o[0], oy = o[1], oz = o[2];
+  return ~ok & 0xF;
+}
+// SoA; n a multiple of 4; out may be v.
+__attribute__((target("avx2,fma"))) inline void rotate_soa_dd4(const Rotation<double>& r, const RotationDD& m,
+                                                               Vec3SoaConst<double> v, Vec3Soa<double> out,
+                                                               std::size_t n) {
+  for (std::size_t i = 0; i < n; i += 4) {
+    const __m256d x = _mm256_loadu_pd(v.x + i), y = _mm256_loadu_pd(v.y + i), z = _mm256_loadu_pd(v.z + i);
+    __m256d ox, oy, oz;
+    const int open = apply_dd4x(m, x, y, z, ox, oy, oz);
+    _mm256_storeu_pd(out.x + i, ox), _mm256_storeu_pd(out.y + i, oy), _mm256_storeu_pd(out.z + i, oz);
+    if (open != 0) [[unlikely]] {
+      double xs[4], ys[4], zs[4];
+      _mm256_storeu_pd(xs, x), _mm256_storeu_pd(ys, y), _mm256_storeu_pd(zs, z);
+      Vec3<double> o4[4];
+      settle_lanes_dd(r, xs, ys, zs, open, o4);
+      for (int j = 0; j < 4; ++j)
+        if (open >> j & 1) out.x[i + j] = o4[j].x, out.y[i + j] = o4[j].y, out.z[i + j] = o4[j].z;
+    }
+  }
+}
+__attribute__((target("avx2,fma"))) inline void rotate_aos_dd4(const Rotation<double>& r, const RotationDD& m,
+                                                               const Vec3<double>* v, Vec3<double>* out,
+                                                               std::size_t n, std::size_t* open_lanes = nullptr) {
+  static_assert(sizeof(Vec3<double>) == 3 * sizeof(double), "Vec3<double> must be three packed doubles");
+  const double* in = reinterpret_cast<const double*>(v);
+  double* o = reinterpret_cast<double*>(out);
+  for (std::size_t i = 0; i < n; i += 4) {
+    __m256d x, y, z, ox, oy, oz;
+    load_vec4_d(in + 3 * i, x, y, z);
+    const int open = apply_dd4x(m, x, y, z, ox, oy, oz);
+    store_vec4_d(o + 3 * i, ox, oy, oz);
+    if (open != 0) [[unlikely]] {
+      if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
+      double xs[4], ys[4], zs[4];  // v's lanes: out may be v
+      _mm256_storeu_pd(xs, x), _mm256_storeu_pd(ys, y), _mm256_storeu_pd(zs, z);
+      settle_lanes_dd(r, xs, ys, zs, open, out + i);
+    }
+  }
+}
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d neg_d4(__m256d a) {
+  return _mm256_xor_pd(a, _mm256_set1_pd(-0.0));
+}
+__attribute__((target("avx2,fma"))) inline void rotate_nxn_dd4(const Quat<double>* q, const Vec3<double>* v,
+                                                               Vec3<double>* out, std::size_t n,
+                                                               std::size_t* open_lanes = nullptr) {
+  static_assert(sizeof(Quat<double>) == 4 * sizeof(double), "Quat<double> must be four packed doubles");
+  const double* in = reinterpret_cast<const double*>(v);
+  const double* qin = reinterpret_cast<const double*>(q);
+  double* o = reinterpret_cast<double*>(out);
+  const __m256d zero = _mm256_setzero_pd(), two = _mm256_set1_pd(2.0);
+  for (std::size_t i = 0; i < n; i += 4) {
+    __m256d c[4], vv[3];
+    {  // four quaternions (one load each) as x, y, z, w lanes
+      const __m256d a = _mm256_loadu_pd(qin + 4 * i), b = _mm256_loadu_pd(qin + 4 * i + 4),
+                    d = _mm256_loadu_pd(qin + 4 * i + 8), e = _mm256_loadu_pd(qin + 4 * i + 12);
+      const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b), t2 = _mm256_unpacklo_pd(d, e),
+                    t3 = _mm256_unpackhi_pd(d, e);
+      c[0] = _mm256_permute2f128_pd(t0, t2, 0x20), c[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+      c[1] = _mm256_permute2f128_pd(t1, t3, 0x20), c[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+    }
+    load_vec4_d(in + 3 * i, vv[0], vv[1], vv[2]);
+    const __m256d l1 = _mm256_add_pd(_mm256_add_pd(abs_d4(vv[0]), abs_d4(vv[1])), abs_d4(vv[2]));
+    __m256d okv = _mm256_and_pd(_mm256_cmp_pd(l1, _mm256_set1_pd(0x1p-500), _CMP_GE_OQ),
+                                _mm256_cmp_pd(l1, _mm256_set1_pd(0x1p590), _CMP_LE_OQ));
+    __m256d sh, sl;
+    {  // norm2_dd, then div(2, n2)
+      __m256d p[4], e[4], ah, al, bh, bl, nh, nl;
+#pragma GCC unroll 4
+      for (int k = 0; k < 4; ++k) p[k] = _mm256_mul_pd(c[k], c[k]), e[k] = _mm256_fmsub_pd(c[k], c[k], p[k]);
+      add_dd4(p[3], e[3], p[0], e[0], ah, al);
+      add_dd4(p[1], e[1], p[2], e[2], bh, bl);
+      add_dd4(ah, al, bh, bl, nh, nl);
+      okv = _mm256_and_pd(okv, _mm256_and_pd(_mm256_cmp_pd(nh, _mm256_set1_pd(0x1p-400), _CMP_GE_OQ),
+                                             _mm256_cmp_pd(nh, _mm256_set1_pd(0x1p400), _CMP_LE_OQ)));
+      const __m256d q1 = _mm256_div_pd(two, nh);
+      const __m256d rem = _mm256_fnmadd_pd(q1, nl, _mm256_add_pd(_mm256_fnmadd_pd(q1, nh, two), zero));
+      two_sum4(q1, _mm256_div_pd(rem, nh), sh, sl);
+    }
+    const __m256d w = c[3];
+    __m256d th[3], tl[3];
+#pragma GCC unroll 3
+    for (int k = 0; k < 3; ++k) {
+      const __m256d u1 = c[(k + 1) % 3], b1 = vv[(k + 2) % 3], u2 = c[(k + 2) % 3], b2 = vv[(k + 1) % 3];
+      const __m256d p1 = _mm256_mul_pd(u1, b1), p2 = _mm256_mul_pd(u2, b2);
+      const __m256d e = _mm256_sub_pd(_mm256_fmsub_pd(u1, b1, p1), _mm256_fmsub_pd(u2, b2, p2));
+      __m256d h, he;
+      two_sum4(p1, neg_d4(p2), h, he);
+      two_sum4(h, _mm256_add_pd(he, e), th[k], tl[k]);
+    }
+    __m256d res[3];
+    int same = 0xF;
+    const __m256d err = _mm256_mul_pd(_mm256_set1_pd(0x1p-97), l1);
+#pragma GCC unroll 3
+    for (int k = 0; k < 3; ++k) {
+      const __m256d u1 = c[(k + 1) % 3], u2 = c[(k + 2) % 3];
+      const __m256d th1 = th[(k + 2) % 3], th2 = th[(k + 1) % 3], tl1 = tl[(k + 2) % 3], tl2 = tl[(k + 1) % 3];
+      const __m256d a = _mm256_mul_pd(w, th[k]), c1 = _mm256_mul_pd(u1, th1), c2 = _mm256_mul_pd(u2, th2);
+      const __m256d errs = _mm256_add_pd(_mm256_fmsub_pd(w, th[k], a),
+                                         _mm256_sub_pd(_mm256_fmsub_pd(u1, th1, c1), _mm256_fmsub_pd(u2, th2, c2)));
+      const __m256d lows = _mm256_fmadd_pd(w, tl[k], _mm256_fmsub_pd(u1, tl1, _mm256_mul_pd(u2, tl2)));
+      __m256d s1, e1, s2, e2, gh, gl, kh, kl, rh, re;
+      two_sum4(c1, neg_d4(c2), s1, e1);
+      two_sum4(s1, a, s2, e2);
+      two_sum4(s2, _mm256_add_pd(_mm256_add_pd(e1, e2), _mm256_add_pd(errs, lows)), gh, gl);
+      const __m256d pp = _mm256_mul_pd(gh, sh), pe = _mm256_fmsub_pd(gh, sh, pp);
+      two_sum4(pp, _mm256_add_pd(pe, _mm256_fmadd_pd(gh, sl, _mm256_mul_pd(gl, sh))), kh, kl);
+      two_sum4(vv[k], kh, rh, re);
+      const __m256d lo = _mm256_add_pd(re, kl);
+      res[k] = _mm256_add_pd(rh, _mm256_sub_pd(lo, err));
+      same &= same_bits_d4(res[k], _mm256_add_pd(rh, _mm256_add_pd(lo, err)));
+    }
+    const int open = ~(_mm256_movemask_pd(okv) & same) & 0xF;
+    double xs[4], ys[4], zs[4];  // v's lanes: out may be v
+    if (open != 0) [[unlikely]]
+      _mm256_storeu_pd(xs, vv[0]), _mm256_storeu_pd(ys, vv[1]), _mm256_storeu_pd(zs, vv[2]);
+    store_vec4_d(o + 3 * i, res[0], res[1], res[2]);
+    if (open != 0) [[unlikely]] {
+      if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
+      settle_lanes_nxn_d(q + i, xs, ys, zs, open, out + i);
+    }
+  }
+}
 inline bool cpu_has_avx512() {
   static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2");
   return has;
@@ -1029,6 +1214,10 @@ inline void from_matrix_n_avx2(const Mat3<float>*, Quat<float>*, std::size_t, st
 inline void rotate_aos_dd8(const Rotation<double>&, const RotationDD&, const Vec3<double>*, Vec3<double>*, std::size_t,
                            std::size_t* = nullptr) {}
 inline void rotate_nxn_dd8(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t,
+                           std::size_t* = nullptr) {}
+inline void rotate_aos_dd4(const Rotation<double>&, const RotationDD&, const Vec3<double>*, Vec3<double>*, std::size_t,
+                           std::size_t* = nullptr) {}
+inline void rotate_nxn_dd4(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t,
                            std::size_t* = nullptr) {}
 #endif
 
@@ -1135,43 +1324,58 @@ inline std::size_t from_matrix_n_f4(const Mat3<float>* m, Quat<float>* out, std:
   from_matrix_n_avx2(m, out, head);
   return head;
 }
-// The double N x N kernel where the CPU has AVX-512 and qc::rotate runs
-// rotate_fma; returns how many elements it did (a multiple of 8).
-inline std::size_t rotate_nxn_d8(const Quat<double>* q, const Vec3<double>* v, Vec3<double>* out, std::size_t n) {
-  if (!(have_avx_kernel && cpu_has_avx512() && use_fma_kernels())) return 0;
-  const std::size_t head = n & ~std::size_t(7);
-  rotate_nxn_dd8(q, v, out, head);
+// The double N x N kernel where qc::rotate runs rotate_fma: eight lanes
+// with AVX-512, else four; returns how many elements it did (a multiple of
+// 8 or 4).
+inline std::size_t rotate_nxn_d(const Quat<double>* q, const Vec3<double>* v, Vec3<double>* out, std::size_t n) {
+  if (!(have_avx_kernel && use_fma_kernels())) return 0;
+  if (cpu_has_avx512()) {
+    const std::size_t head = n & ~std::size_t(7);
+    rotate_nxn_dd8(q, v, out, head);
+    return head;
+  }
+  const std::size_t head = n & ~std::size_t(3);
+  rotate_nxn_dd4(q, v, out, head);
   return head;
 }
-// The double 1 x N kernels where the CPU has AVX-512 and the rotation has
-// its double-double matrix; return how many elements they did (a multiple
-// of 8).
-inline std::size_t rotate_aos_d8(const Rotation<double>& r, const Vec3<double>* v, Vec3<double>* out,
-                                 std::size_t n) {
+// The double 1 x N kernels where the rotation has its double-double matrix
+// (the CPU has AVX2 and FMA): eight lanes with AVX-512, else four; return
+// how many elements they did (a multiple of 8 or 4).
+inline std::size_t rotate_aos_d(const Rotation<double>& r, const Vec3<double>* v, Vec3<double>* out, std::size_t n) {
   const RotationDD* m = r.dd_matrix();
-  if (!(have_avx_kernel && m && cpu_has_avx512())) return 0;
-  const std::size_t head = n & ~std::size_t(7);
-  rotate_aos_dd8(r, *m, v, out, head);
+  if (!(have_avx_kernel && m)) return 0;
+  if (cpu_has_avx512()) {
+    const std::size_t head = n & ~std::size_t(7);
+    rotate_aos_dd8(r, *m, v, out, head);
+    return head;
+  }
+  const std::size_t head = n & ~std::size_t(3);
+  rotate_aos_dd4(r, *m, v, out, head);
   return head;
 }
-inline std::size_t rotate_soa_d8(const Rotation<double>& r, Vec3SoaConst<double> v, Vec3Soa<double> out,
-                                 std::size_t n) {
+inline std::size_t rotate_soa_d(const Rotation<double>& r, Vec3SoaConst<double> v, Vec3Soa<double> out,
+                                std::size_t n) {
   const RotationDD* m = r.dd_matrix();
-  if (!(have_avx_kernel && m && cpu_has_avx512())) return 0;
-  const std::size_t head = n & ~std::size_t(7);
-  rotate_soa_dd8(r, *m, v, out, head);
+  if (!(have_avx_kernel && m)) return 0;
+  if (cpu_has_avx512()) {
+    const std::size_t head = n & ~std::size_t(7);
+    rotate_soa_dd8(r, *m, v, out, head);
+    return head;
+  }
+  const std::size_t head = n & ~std::size_t(3);
+  rotate_soa_dd4(r, *m, v, out, head);
   return head;
 }
 #else
 inline constexpr bool have_soa_kernel = false;
 inline std::size_t rotate_nxn_f4(const Quat<float>*, const Vec3<float>*, Vec3<float>*, std::size_t) { return 0; }
-inline std::size_t rotate_nxn_d8(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t) { return 0; }
+inline std::size_t rotate_nxn_d(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t) { return 0; }
 inline std::size_t mul_n_f8(const Quat<float>*, const Quat<float>*, Quat<float>*, std::size_t) { return 0; }
 inline std::size_t from_matrix_n_f4(const Mat3<float>*, Quat<float>*, std::size_t) { return 0; }
-inline std::size_t rotate_aos_d8(const Rotation<double>&, const Vec3<double>*, Vec3<double>*, std::size_t) {
+inline std::size_t rotate_aos_d(const Rotation<double>&, const Vec3<double>*, Vec3<double>*, std::size_t) {
   return 0;
 }
-inline std::size_t rotate_soa_d8(const Rotation<double>&, Vec3SoaConst<double>, Vec3Soa<double>, std::size_t) {
+inline std::size_t rotate_soa_d(const Rotation<double>&, Vec3SoaConst<double>, Vec3Soa<double>, std::size_t) {
   return 0;
 }
 inline void rotate_soa_f4(const RotationW<float>&, Vec3SoaConst<float>, Vec3Soa<float>, std::size_t) {}
@@ -1191,7 +1395,7 @@ inline void rotate_batch(const Quat<T>& q, std::span<const Vec3<T>> v, std::span
   const detail::Rotation<T> r(q);  // as qc::rotate: bitwise its results
   std::size_t head = 0;  // elements done by the vector kernel (a multiple of 4)
   if constexpr (detail::have_soa_kernel && std::is_same_v<T, float>) head = detail::rotate_aos_f4(r.wide(), v.data(), out.data(), n);
-  if constexpr (detail::have_soa_kernel && std::is_same_v<T, double>) head = detail::rotate_aos_d8(r, v.data(), out.data(), n);
+  if constexpr (detail::have_soa_kernel && std::is_same_v<T, double>) head = detail::rotate_aos_d(r, v.data(), out.data(), n);
   for (std::size_t i = head; i < n; ++i) out[i] = r.apply(v[i].x, v[i].y, v[i].z);
 }
 
@@ -1211,7 +1415,7 @@ inline void rotate_batch(const Quat<T>& q, Vec3SoaConst<T> v, Vec3Soa<T> out) {
     head = n - n % 4;
     detail::rotate_soa_f4(r.wide(), v, out, head);
   }
-  if constexpr (detail::have_soa_kernel && std::is_same_v<T, double>) head = detail::rotate_soa_d8(r, v, out, n);
+  if constexpr (detail::have_soa_kernel && std::is_same_v<T, double>) head = detail::rotate_soa_d(r, v, out, n);
   for (std::size_t i = head; i < n; ++i) {
     const Vec3<T> o = r.apply(v.x[i], v.y[i], v.z[i]);
     out.x[i] = o.x;
@@ -1226,7 +1430,7 @@ inline void rotate_batch(std::span<const Quat<T>> q, std::span<const Vec3<T>> v,
   const std::size_t n = std::min({q.size(), v.size(), out.size()});
   std::size_t head = 0;  // elements done by the vector kernel
   if constexpr (detail::have_soa_kernel && std::is_same_v<T, float>) head = detail::rotate_nxn_f4(q.data(), v.data(), out.data(), n);
-  if constexpr (detail::have_soa_kernel && std::is_same_v<T, double>) head = detail::rotate_nxn_d8(q.data(), v.data(), out.data(), n);
+  if constexpr (detail::have_soa_kernel && std::is_same_v<T, double>) head = detail::rotate_nxn_d(q.data(), v.data(), out.data(), n);
   for (std::size_t i = head; i < n; ++i) out[i] = rotate(q[i], v[i]);
 }
 

@@ -678,8 +678,19 @@ long dd_1xn_disagreements(const std::function<void(std::vector<qc::Vec3<double>>
     if (trial % 5 == 1) (c == 0 ? v[std::size_t(trial) % n].x : c == 1 ? v[std::size_t(trial) % n].y : v[std::size_t(trial) % n].z) = trial % 2 ? inf : -inf;
     if (trial % 5 == 2) (c == 0 ? v[std::size_t(trial) % n].x : c == 1 ? v[std::size_t(trial) % n].y : v[std::size_t(trial) % n].z) = nans[trial % 2];
     const qc::detail::Rotation<double> r(q);
-    if (open && r.dd_matrix() && qc::detail::cpu_has_avx512())  // (the kernel itself is AVX-512)
-      qc::detail::rotate_aos_dd8(r, *r.dd_matrix(), v.data(), aos.data(), n - n % 8, open);
+    // The kernels themselves, each width this CPU runs, over their multiple
+    // of the width (the tail filled with qc::rotate's results beforehand).
+    std::vector<std::vector<qc::Vec3<double>>> direct;
+    if (r.dd_matrix()) {
+      std::vector<qc::Vec3<double>> want(n);
+      for (std::size_t i = 0; i < n; ++i) want[i] = qc::rotate(q, v[i]);
+      direct.push_back(want);
+      qc::detail::rotate_aos_dd4(r, *r.dd_matrix(), v.data(), direct.back().data(), n - n % 4, open);
+      if (qc::detail::cpu_has_avx512()) {
+        direct.push_back(want);
+        qc::detail::rotate_aos_dd8(r, *r.dd_matrix(), v.data(), direct.back().data(), n - n % 8, open);
+      }
+    }
     qc::rotate_batch(q, std::span<const qc::Vec3<double>>(v), std::span<qc::Vec3<double>>(aos));
     auto in_place = v;
     qc::rotate_batch(q, std::span<const qc::Vec3<double>>(in_place), std::span<qc::Vec3<double>>(in_place));
@@ -694,6 +705,7 @@ long dd_1xn_disagreements(const std::function<void(std::vector<qc::Vec3<double>>
       const auto e = qc::rotate(q, v[i]);
       bad += !identical(aos[i], e) + !identical(in_place[i], e) + !identical(qc::Vec3<double>{ox[i], oy[i], oz[i]}, e) +
              !identical(qc::Vec3<double>{x[i], y[i], z[i]}, e);
+      for (const auto& d : direct) bad += !identical(d[i], e);
     }
   }
   return bad;
@@ -702,8 +714,9 @@ long dd_1xn_disagreements(const std::function<void(std::vector<qc::Vec3<double>>
 TEST(BatchKernels, dd_1xn_kernels_equal_rotate_bitwise) {
   std::size_t open = 0;
   EXPECT_EQ(dd_1xn_disagreements({}, &open), 0);
-  if (!(qc::detail::cpu_has_avx512() && qc::detail::use_fma_kernels())) GTEST_SKIP() << "no AVX-512";
-  std::printf("double 1 x N kernel: %zu hard lanes left to Rotation::apply\n", open);
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2 and FMA";
+  const bool wide = qc::detail::cpu_has_avx512();
+  std::printf("double 1 x N kernels (4 lanes%s): %zu hard lanes left to Rotation::apply\n", wide ? ", 8 lanes" : "", open);
   EXPECT_GT(open, 0u);  // the fallback ran too (range, NaN, Inf)
   // Random vectors: the kernel decides every lane, and rotate_batch runs it.
   std::mt19937 g(71);
@@ -714,12 +727,17 @@ TEST(BatchKernels, dd_1xn_kernels_equal_rotate_bitwise) {
   const std::size_t n = 80000;
   std::vector<qc::Vec3<double>> v(n), out(n);
   for (auto& e : v) e = {nd(g), nd(g), nd(g)};
-  std::size_t open_random = 0;
-  qc::detail::rotate_aos_dd8(r, *r.dd_matrix(), v.data(), out.data(), n, &open_random);
-  std::printf("double 1 x N kernel: %zu of %zu random lanes open\n", open_random, n);
-  EXPECT_LE(open_random, n / 1000);
+  for (const int lanes : {4, 8}) {
+    if (lanes == 8 && !wide) continue;
+    std::size_t open_random = 0;
+    if (lanes == 4) qc::detail::rotate_aos_dd4(r, *r.dd_matrix(), v.data(), out.data(), n, &open_random);
+    if (lanes == 8) qc::detail::rotate_aos_dd8(r, *r.dd_matrix(), v.data(), out.data(), n, &open_random);
+    std::printf("double 1 x N kernel, %d lanes: %zu of %zu random lanes open\n", lanes, open_random, n);
+    EXPECT_LE(open_random, n / 1000);
+    for (std::size_t i = 0; i < n; i += 97) EXPECT_TRUE(identical(out[i], qc::rotate(q, v[i]))) << i;
+  }
   std::vector<qc::Vec3<double>> out21(21);
-  EXPECT_EQ(qc::detail::rotate_aos_d8(r, v.data(), out21.data(), 21), 16u);
+  EXPECT_EQ(qc::detail::rotate_aos_d(r, v.data(), out21.data(), 21), wide ? 16u : 20u);
   for (std::size_t i = 0; i < 16; ++i) EXPECT_TRUE(identical(out21[i], qc::rotate(q, v[i]))) << i;
 }
 
@@ -773,8 +791,17 @@ long dd_nxn_disagreements(const std::function<void(std::vector<qc::Vec3<double>>
     if (trial % 5 == 2) v[std::size_t(trial) % n].z = nan;
     if (trial % 5 == 3) q[std::size_t(trial * 3) % n].x = trial % 2 ? inf : nan;
     if (trial % 5 == 4) q[std::size_t(trial * 3) % n] = {0, 0, 0, 0};
-    if (open && qc::detail::cpu_has_avx512() && qc::detail::use_fma_kernels())
-      qc::detail::rotate_nxn_dd8(q.data(), v.data(), out.data(), n - n % 8, open);
+    std::vector<std::vector<qc::Vec3<double>>> direct;  // the kernels themselves, as in dd_1xn_disagreements
+    if (qc::detail::use_fma_kernels()) {
+      std::vector<qc::Vec3<double>> want(n);
+      for (std::size_t i = 0; i < n; ++i) want[i] = qc::rotate(q[i], v[i]);
+      direct.push_back(want);
+      qc::detail::rotate_nxn_dd4(q.data(), v.data(), direct.back().data(), n - n % 4, open);
+      if (qc::detail::cpu_has_avx512()) {
+        direct.push_back(want);
+        qc::detail::rotate_nxn_dd8(q.data(), v.data(), direct.back().data(), n - n % 8, open);
+      }
+    }
     qc::rotate_batch(std::span<const qc::Quat<double>>(q), std::span<const qc::Vec3<double>>(v),
                      std::span<qc::Vec3<double>>(out));
     auto in_place = v;
@@ -784,6 +811,7 @@ long dd_nxn_disagreements(const std::function<void(std::vector<qc::Vec3<double>>
     for (std::size_t i = 0; i < n; ++i) {
       const auto e = qc::rotate(q[i], v[i]);
       bad += !identical(out[i], e) + !identical(in_place[i], e);
+      for (const auto& d : direct) bad += !identical(d[i], e);
     }
   }
   return bad;
@@ -792,8 +820,9 @@ long dd_nxn_disagreements(const std::function<void(std::vector<qc::Vec3<double>>
 TEST(BatchKernels, dd_nxn_kernel_equals_rotate_bitwise) {
   std::size_t open = 0;
   EXPECT_EQ(dd_nxn_disagreements({}, &open), 0);
-  if (!(qc::detail::cpu_has_avx512() && qc::detail::use_fma_kernels())) GTEST_SKIP() << "no AVX-512";
-  std::printf("double N x N kernel: %zu hard lanes left to qc::rotate\n", open);
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2 and FMA";
+  const bool wide = qc::detail::cpu_has_avx512();
+  std::printf("double N x N kernels (4 lanes%s): %zu hard lanes left to qc::rotate\n", wide ? ", 8 lanes" : "", open);
   EXPECT_GT(open, 0u);  // the fallback ran too (range, NaN, Inf, zeros)
   // Random q and v: the kernel decides every lane, and rotate_batch runs it.
   std::mt19937 g(79);
@@ -802,13 +831,17 @@ TEST(BatchKernels, dd_nxn_kernel_equals_rotate_bitwise) {
   std::vector<qc::Quat<double>> q(n);
   std::vector<qc::Vec3<double>> v(n), out(n);
   for (std::size_t i = 0; i < n; ++i) q[i] = {nd(g), nd(g), nd(g), nd(g)}, v[i] = {nd(g), nd(g), nd(g)};
-  std::size_t open_random = 0;
-  qc::detail::rotate_nxn_dd8(q.data(), v.data(), out.data(), n, &open_random);
-  std::printf("double N x N kernel: %zu of %zu random lanes open\n", open_random, n);
-  EXPECT_LE(open_random, n / 1000);
-  for (std::size_t i = 0; i < n; i += 97) EXPECT_TRUE(identical(out[i], qc::rotate(q[i], v[i]))) << i;
+  for (const int lanes : {4, 8}) {
+    if (lanes == 8 && !wide) continue;
+    std::size_t open_random = 0;
+    if (lanes == 4) qc::detail::rotate_nxn_dd4(q.data(), v.data(), out.data(), n, &open_random);
+    if (lanes == 8) qc::detail::rotate_nxn_dd8(q.data(), v.data(), out.data(), n, &open_random);
+    std::printf("double N x N kernel, %d lanes: %zu of %zu random lanes open\n", lanes, open_random, n);
+    EXPECT_LE(open_random, n / 1000);
+    for (std::size_t i = 0; i < n; i += 97) EXPECT_TRUE(identical(out[i], qc::rotate(q[i], v[i]))) << i;
+  }
   std::vector<qc::Vec3<double>> out21(21);
-  EXPECT_EQ(qc::detail::rotate_nxn_d8(q.data(), v.data(), out21.data(), 21), 16u);
+  EXPECT_EQ(qc::detail::rotate_nxn_d(q.data(), v.data(), out21.data(), 21), wide ? 16u : 20u);
   for (std::size_t i = 0; i < 16; ++i) EXPECT_TRUE(identical(out21[i], qc::rotate(q[i], v[i]))) << i;
 }
 
