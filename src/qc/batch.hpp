@@ -766,6 +766,67 @@ __attribute__((target("avx512f,avx2"))) inline void mul_n_avx512(const Quat<floa
     }
   }
 }
+// mul_n_avx512 in four AVX2 lanes, for CPUs without AVX-512: lane for lane
+// the same operations -- where it has fnmadd(a, b, c) this has the same,
+// and mul_avx2 has fmadd(a, -b, c): one rounding of the same exact value
+// -- the same bound and Ziv test, so decided lanes are qc::mul's bit for
+// bit (tests/src/test_batch.cpp runs both widths). n a multiple of 4; out
+// may be p or q.
+__attribute__((target("avx2,fma"))) inline void mul_n_avx2(const Quat<float>* p, const Quat<float>* q,
+                                                           Quat<float>* out, std::size_t n,
+                                                           std::size_t* open_lanes = nullptr) {
+  const float* pf = reinterpret_cast<const float*>(p);
+  const float* qf = reinterpret_cast<const float*>(q);
+  float* o = reinterpret_cast<float*>(out);
+  const __m256d k = _mm256_set1_pd(0x1p-50), inf = _mm256_set1_pd(__builtin_inf());  // 8u
+  const __m256d mag = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+  for (std::size_t i = 0; i < n; i += 4) {
+    __m128 a0 = _mm_loadu_ps(pf + 4 * i), a1 = _mm_loadu_ps(pf + 4 * i + 4), a2 = _mm_loadu_ps(pf + 4 * i + 8),
+           a3 = _mm_loadu_ps(pf + 4 * i + 12);
+    __m128 b0 = _mm_loadu_ps(qf + 4 * i), b1 = _mm_loadu_ps(qf + 4 * i + 4), b2 = _mm_loadu_ps(qf + 4 * i + 8),
+           b3 = _mm_loadu_ps(qf + 4 * i + 12);
+    transpose4(a0, a1, a2, a3);  // p's x, y, z, w lanes
+    transpose4(b0, b1, b2, b3);
+    const __m256d px = _mm256_cvtps_pd(a0), py = _mm256_cvtps_pd(a1), pz = _mm256_cvtps_pd(a2),
+                  pw = _mm256_cvtps_pd(a3), qx = _mm256_cvtps_pd(b0), qy = _mm256_cvtps_pd(b1),
+                  qz = _mm256_cvtps_pd(b2), qw = _mm256_cvtps_pd(b3);
+    const __m256d r[4] = {
+        _mm256_fnmadd_pd(pz, qy, _mm256_fmadd_pd(py, qz, _mm256_fmadd_pd(px, qw, _mm256_mul_pd(pw, qx)))),
+        _mm256_fmadd_pd(pz, qx, _mm256_fmadd_pd(py, qw, _mm256_fnmadd_pd(px, qz, _mm256_mul_pd(pw, qy)))),
+        _mm256_fmadd_pd(pz, qw, _mm256_fnmadd_pd(py, qx, _mm256_fmadd_pd(px, qy, _mm256_mul_pd(pw, qz)))),
+        _mm256_fnmadd_pd(pz, qz, _mm256_fnmadd_pd(py, qy, _mm256_fnmadd_pd(px, qx, _mm256_mul_pd(pw, qw))))};
+    const __m256d apx = _mm256_and_pd(px, mag), apy = _mm256_and_pd(py, mag), apz = _mm256_and_pd(pz, mag),
+                  apw = _mm256_and_pd(pw, mag), aqx = _mm256_and_pd(qx, mag), aqy = _mm256_and_pd(qy, mag),
+                  aqz = _mm256_and_pd(qz, mag), aqw = _mm256_and_pd(qw, mag);
+    const __m256d S[4] = {
+        _mm256_fmadd_pd(apz, aqy, _mm256_fmadd_pd(apy, aqz, _mm256_fmadd_pd(apx, aqw, _mm256_mul_pd(apw, aqx)))),
+        _mm256_fmadd_pd(apz, aqx, _mm256_fmadd_pd(apy, aqw, _mm256_fmadd_pd(apx, aqz, _mm256_mul_pd(apw, aqy)))),
+        _mm256_fmadd_pd(apz, aqw, _mm256_fmadd_pd(apy, aqx, _mm256_fmadd_pd(apx, aqy, _mm256_mul_pd(apw, aqz)))),
+        _mm256_fmadd_pd(apz, aqz, _mm256_fmadd_pd(apy, aqy, _mm256_fmadd_pd(apx, aqx, _mm256_mul_pd(apw, aqw))))};
+    __m128 down[4];
+    __m128i same = _mm_set1_epi32(-1);
+    int bad = 0;
+#pragma GCC unroll 4
+    for (int c = 0; c < 4; ++c) {
+      bad |= _mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(r[c], mag), inf, _CMP_NLT_UQ));
+      const __m256d e = _mm256_mul_pd(k, S[c]);
+      down[c] = _mm256_cvtpd_ps(_mm256_sub_pd(r[c], e));
+      same = _mm_and_si128(same, _mm_cmpeq_epi32(_mm_castps_si128(down[c]),
+                                                 _mm_castps_si128(_mm256_cvtpd_ps(_mm256_add_pd(r[c], e)))));
+    }
+    const int open = (~_mm_movemask_ps(_mm_castsi128_ps(same)) | bad) & 0xF;
+    Quat<float> ps[4], qs[4];  // the inputs of open lanes, before out (which may be p or q) is written
+    if (open != 0) [[unlikely]]
+      std::memcpy(ps, p + i, sizeof ps), std::memcpy(qs, q + i, sizeof qs);
+    transpose4(down[0], down[1], down[2], down[3]);  // back to one quaternion per register
+    _mm_storeu_ps(o + 4 * i, down[0]), _mm_storeu_ps(o + 4 * i + 4, down[1]);
+    _mm_storeu_ps(o + 4 * i + 8, down[2]), _mm_storeu_ps(o + 4 * i + 12, down[3]);
+    if (open != 0) [[unlikely]] {
+      if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
+      settle_lanes_mul(ps, qs, open, out + i);
+    }
+  }
+}
 // qc<double> rotate_batch(q, v): apply_dd (qc/fma.hpp) for eight vectors at
 // a time, lane for lane its operations in its order -- per component the
 // three double-double x double products (p exact by FMA, its low part and
@@ -1210,6 +1271,7 @@ inline void rotate_nxn_avx512(const Quat<float>*, const Vec3<float>*, Vec3<float
                               std::size_t* = nullptr) {}
 inline bool cpu_has_avx512() { return false; }
 inline void mul_n_avx512(const Quat<float>*, const Quat<float>*, Quat<float>*, std::size_t, std::size_t* = nullptr) {}
+inline void mul_n_avx2(const Quat<float>*, const Quat<float>*, Quat<float>*, std::size_t, std::size_t* = nullptr) {}
 inline void from_matrix_n_avx2(const Mat3<float>*, Quat<float>*, std::size_t, std::size_t* = nullptr) {}
 inline void rotate_aos_dd8(const Rotation<double>&, const RotationDD&, const Vec3<double>*, Vec3<double>*, std::size_t,
                            std::size_t* = nullptr) {}
@@ -1308,12 +1370,17 @@ inline std::size_t rotate_nxn_f4(const Quat<float>* q, const Vec3<float>* v, Vec
   rotate_nxn_avx2(q + done, v + done, out + done, head - done);
   return head;
 }
-// The mul_batch kernel where the CPU has AVX-512 and qc::mul runs mul_avx2;
-// returns how many elements it did (a multiple of 8).
-inline std::size_t mul_n_f8(const Quat<float>* p, const Quat<float>* q, Quat<float>* out, std::size_t n) {
-  if (!(have_avx_kernel && cpu_has_avx512() && use_fma_kernels())) return 0;
-  const std::size_t head = n & ~std::size_t(7);
-  mul_n_avx512(p, q, out, head);
+// The mul_batch kernel where qc::mul runs mul_avx2: eight lanes with
+// AVX-512, else four; returns how many elements it did (a multiple of 8 or 4).
+inline std::size_t mul_n_f(const Quat<float>* p, const Quat<float>* q, Quat<float>* out, std::size_t n) {
+  if (!(have_avx_kernel && use_fma_kernels())) return 0;
+  if (cpu_has_avx512()) {
+    const std::size_t head = n & ~std::size_t(7);
+    mul_n_avx512(p, q, out, head);
+    return head;
+  }
+  const std::size_t head = n & ~std::size_t(3);
+  mul_n_avx2(p, q, out, head);
   return head;
 }
 // The from_matrix_batch kernel where qc::from_matrix runs from_matrix_avx2;
@@ -1370,7 +1437,7 @@ inline std::size_t rotate_soa_d(const Rotation<double>& r, Vec3SoaConst<double> 
 inline constexpr bool have_soa_kernel = false;
 inline std::size_t rotate_nxn_f4(const Quat<float>*, const Vec3<float>*, Vec3<float>*, std::size_t) { return 0; }
 inline std::size_t rotate_nxn_d(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t) { return 0; }
-inline std::size_t mul_n_f8(const Quat<float>*, const Quat<float>*, Quat<float>*, std::size_t) { return 0; }
+inline std::size_t mul_n_f(const Quat<float>*, const Quat<float>*, Quat<float>*, std::size_t) { return 0; }
 inline std::size_t from_matrix_n_f4(const Mat3<float>*, Quat<float>*, std::size_t) { return 0; }
 inline std::size_t rotate_aos_d(const Rotation<double>&, const Vec3<double>*, Vec3<double>*, std::size_t) {
   return 0;
@@ -1439,7 +1506,7 @@ template <class T>
 inline void mul_batch(std::span<const Quat<T>> p, std::span<const Quat<T>> q, std::span<Quat<T>> out) {
   const std::size_t n = std::min({p.size(), q.size(), out.size()});
   std::size_t head = 0;  // elements done by the vector kernel
-  if constexpr (detail::have_soa_kernel && std::is_same_v<T, float>) head = detail::mul_n_f8(p.data(), q.data(), out.data(), n);
+  if constexpr (detail::have_soa_kernel && std::is_same_v<T, float>) head = detail::mul_n_f(p.data(), q.data(), out.data(), n);
   for (std::size_t i = head; i < n; ++i) out[i] = mul(p[i], q[i]);
 }
 

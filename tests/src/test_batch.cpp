@@ -550,13 +550,14 @@ TEST(BatchKernels, nxn_comparison_negative_control) {
   }
 }
 
-// mul_batch's kernel (AVX-512, blocks of 8) against qc::mul element by
-// element, bitwise, on hard inputs: zeros of both signs, small integers
+// mul_batch's kernels (AVX-512 blocks of 8, AVX2 blocks of 4: `kernel`)
+// against qc::mul element by element, bitwise, on hard inputs: zeros of both signs, small integers
 // (exact products, ties), exponents across float's range (products that
 // overflow to Inf or fall below the subnormals), NaN and Inf, out = p and
 // out = q. Returns the disagreements; `edit` may alter the results first
 // (negative control). `open` counts the lanes the kernel left to qc::mul.
-long mul_n_disagreements(const std::function<void(std::vector<qc::Quat<float>>&)>& edit = {},
+using MulKernel = void (*)(const qc::Quat<float>*, const qc::Quat<float>*, qc::Quat<float>*, std::size_t, std::size_t*);
+long mul_n_disagreements(MulKernel kernel, const std::function<void(std::vector<qc::Quat<float>>&)>& edit = {},
                          std::size_t* open = nullptr) {
   qct::HardValues<float> val(29);
   long bad = 0;
@@ -568,10 +569,10 @@ long mul_n_disagreements(const std::function<void(std::vector<qc::Quat<float>>&)
     if (trial % 4 == 0) q[std::size_t(trial * 7) % n].w = std::bit_cast<float>(0xffc01234u);  // -NaN, payload
     if (trial % 4 == 1) q = p;  // squares: every product of a component with itself
     auto in_p = p, in_q = q, both = p;
-    qc::detail::mul_n_avx512(p.data(), q.data(), out.data(), n, open);
-    qc::detail::mul_n_avx512(in_p.data(), q.data(), in_p.data(), n);
-    qc::detail::mul_n_avx512(p.data(), in_q.data(), in_q.data(), n);
-    qc::detail::mul_n_avx512(both.data(), both.data(), both.data(), n);  // out = p = q
+    kernel(p.data(), q.data(), out.data(), n, open);
+    kernel(in_p.data(), q.data(), in_p.data(), n, nullptr);
+    kernel(p.data(), in_q.data(), in_q.data(), n, nullptr);
+    kernel(both.data(), both.data(), both.data(), n, nullptr);  // out = p = q
     if (edit) edit(out);
     for (std::size_t i = 0; i < n; ++i) {
       const auto r = qc::mul(p[i], q[i]);
@@ -582,23 +583,39 @@ long mul_n_disagreements(const std::function<void(std::vector<qc::Quat<float>>&)
   return bad;
 }
 
+// The kernels this CPU runs (AVX2 with FMA: 4 lanes; AVX-512 as well: 8).
+std::vector<std::pair<int, MulKernel>> mul_kernels() {
+  std::vector<std::pair<int, MulKernel>> k;
+  if (!qc::detail::use_fma_kernels()) return k;
+  k.emplace_back(4, [](const qc::Quat<float>* p, const qc::Quat<float>* q, qc::Quat<float>* o, std::size_t n,
+                       std::size_t* open) { qc::detail::mul_n_avx2(p, q, o, n, open); });
+  if (qc::detail::cpu_has_avx512())
+    k.emplace_back(8, [](const qc::Quat<float>* p, const qc::Quat<float>* q, qc::Quat<float>* o, std::size_t n,
+                         std::size_t* open) { qc::detail::mul_n_avx512(p, q, o, n, open); });
+  return k;
+}
+
 TEST(BatchKernels, mul_n_kernel_equals_mul_bitwise) {
-  if (!(qc::detail::cpu_has_avx512() && qc::detail::use_fma_kernels())) GTEST_SKIP() << "no AVX-512";
+  if (mul_kernels().empty()) GTEST_SKIP() << "no AVX2 and FMA";
+  for (const auto& [lanes, kernel] : mul_kernels()) {
   std::size_t open = 0;
-  EXPECT_EQ(mul_n_disagreements({}, &open), 0);
-  std::printf("mul_n kernel: %zu hard lanes left to qc::mul\n", open);
+  EXPECT_EQ(mul_n_disagreements(kernel, {}, &open), 0) << lanes << " lanes";
+  std::printf("mul_n kernel, %d lanes: %zu hard lanes left to qc::mul\n", lanes, open);
   EXPECT_GT(open, 0u);  // the fallback ran too (NaN, Inf, exact ties)
   // Random (not normalised) quaternions: the kernel decides (nearly) every
-  // lane, and mul_batch runs it.
+  // lane.
   std::mt19937 g(61);
   std::normal_distribution<float> nd;
   const std::size_t n = 80000;
   std::vector<qc::Quat<float>> p(n), q(n), out(n);
   for (std::size_t i = 0; i < n; ++i) p[i] = {nd(g), nd(g), nd(g), nd(g)}, q[i] = {nd(g), nd(g), nd(g), nd(g)};
   std::size_t open_random = 0;
-  qc::detail::mul_n_avx512(p.data(), q.data(), out.data(), n, &open_random);
-  std::printf("mul_n kernel: %zu of %zu random lanes open\n", open_random, n);
+  kernel(p.data(), q.data(), out.data(), n, &open_random);
+  std::printf("mul_n kernel, %d lanes: %zu of %zu random lanes open\n", lanes, open_random, n);
   EXPECT_LE(open_random, n / 1000);
+  long bad_random = 0;
+  for (std::size_t i = 0; i < n; ++i) bad_random += !identical(out[i], qc::mul(p[i], q[i]));
+  EXPECT_EQ(bad_random, 0);
   // Squares p p of quarter turns about ~z, pz = pw (w = pw^2 - |p_v|^2
   // cancels to ~-2e-10 while its bound S_w, a sum of squares, is ~1: Ziv's
   // test must leave w open; a bound missing pz^2 would decide it, wrongly
@@ -608,22 +625,29 @@ TEST(BatchKernels, mul_n_kernel_equals_mul_bitwise) {
     const float c = 0.70710678f * (1 + 1e-4f * nd(g));
     e = {1e-5f * nd(g), 1e-5f * nd(g), c, c};
   }
-  qc::detail::mul_n_avx512(p.data(), p.data(), sq.data(), n);
+  kernel(p.data(), p.data(), sq.data(), n, nullptr);
   long bad_sq = 0;
   for (std::size_t i = 0; i < n; ++i) bad_sq += !identical(sq[i], qc::mul(p[i], p[i]));
   EXPECT_EQ(bad_sq, 0);
   std::vector<qc::Quat<float>> out21(21);
-  EXPECT_EQ(qc::detail::mul_n_f8(p.data(), q.data(), out21.data(), 21), 16u);
+  // mul_batch's dispatch takes the widest kernel.
+  EXPECT_EQ(qc::detail::mul_n_f(p.data(), q.data(), out21.data(), 21), qc::detail::cpu_has_avx512() ? 16u : 20u);
   for (std::size_t i = 0; i < 16; ++i) EXPECT_TRUE(identical(out21[i], qc::mul(p[i], q[i]))) << i;
+  }
 }
 
 TEST(BatchKernels, mul_n_comparison_negative_control) {
-  if (!(qc::detail::cpu_has_avx512() && qc::detail::use_fma_kernels())) GTEST_SKIP() << "no AVX-512";
-  int calls = 0;  // one batch in 10 has one component 1 ulp off
-  EXPECT_GE(mul_n_disagreements([&calls](std::vector<qc::Quat<float>>& out) {
-              if (++calls % 10 == 0) out[3].z = std::nextafter(out[3].z, std::numeric_limits<float>::infinity());
-            }),
-            30);
+  if (mul_kernels().empty()) GTEST_SKIP() << "no AVX2 and FMA";
+  for (const auto& [lanes, kernel] : mul_kernels()) {
+    int calls = 0;  // one batch in 10 has one component 1 ulp off
+    EXPECT_GE(mul_n_disagreements(kernel,
+                                  [&calls](std::vector<qc::Quat<float>>& out) {
+                                    if (++calls % 10 == 0)
+                                      out[3].z = std::nextafter(out[3].z, std::numeric_limits<float>::infinity());
+                                  }),
+              30)
+        << lanes << " lanes";
+  }
 }
 
 // qc<double> rotate_batch(q, v): the AVX-512 double-double kernels (AoS and
