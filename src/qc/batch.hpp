@@ -1072,9 +1072,12 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_dd8(const Quat<do
 // movemask for the masks. Their results are therefore qc::rotate's bit for
 // bit (tests/src/test_batch.cpp runs both widths against qc::rotate). Plain
 // AVX2 arithmetic has no masked forms to keep GCC from contracting a product
-// into a following add (the AVX-512 kernels' maskz operations); here every
-// inexact product also feeds an FMA or a TwoSum's other operations, which
-// GCC does not contract, and the rest (2^-k |v|_1) are exact.
+// into a following add (the AVX-512 kernels' maskz operations). GCC fuses a
+// product only when every use of it is an add or subtract; here every
+// inexact product has another use, the fmsub of its TwoProduct or an FMA's
+// addend, and the products it may fuse (2^-98 |v|_1, 2^-97 |v|_1) are exact.
+// (x86-64 only: the double-double helpers of qc/fma.hpp are.)
+#if defined(__x86_64__)
 // AoS: four Vec3<double> (12 doubles, six 16-byte loads) as x, y, z lanes:
 // a = (x0 y0 | x2 y2), b = (z0 x1 | z2 x3), c = (y1 z1 | y3 z3).
 __attribute__((target("avx2,fma"), always_inline)) inline void load_vec4_d(const double* in, __m256d& x, __m256d& y,
@@ -1250,6 +1253,14 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_dd4(const Quat<double
     }
   }
 }
+#else
+inline void rotate_soa_dd4(const Rotation<double>&, const RotationDD&, Vec3SoaConst<double>, Vec3Soa<double>,
+                           std::size_t) {}
+inline void rotate_aos_dd4(const Rotation<double>&, const RotationDD&, const Vec3<double>*, Vec3<double>*, std::size_t,
+                           std::size_t* = nullptr) {}
+inline void rotate_nxn_dd4(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t,
+                           std::size_t* = nullptr) {}
+#endif
 inline bool cpu_has_avx512() {
   static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2");
   return has;
@@ -1277,6 +1288,8 @@ inline void rotate_aos_dd8(const Rotation<double>&, const RotationDD&, const Vec
                            std::size_t* = nullptr) {}
 inline void rotate_nxn_dd8(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t,
                            std::size_t* = nullptr) {}
+inline void rotate_soa_dd4(const Rotation<double>&, const RotationDD&, Vec3SoaConst<double>, Vec3Soa<double>,
+                           std::size_t) {}
 inline void rotate_aos_dd4(const Rotation<double>&, const RotationDD&, const Vec3<double>*, Vec3<double>*, std::size_t,
                            std::size_t* = nullptr) {}
 inline void rotate_nxn_dd4(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t,

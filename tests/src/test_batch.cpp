@@ -650,9 +650,10 @@ TEST(BatchKernels, mul_n_comparison_negative_control) {
   }
 }
 
-// qc<double> rotate_batch(q, v): the AVX-512 double-double kernels (AoS and
-// SoA) against qc::rotate element by element, bit for bit, AoS and SoA both
-// also in place. Hard q (wide exponents, zeros, integers, and q = (0, 0, 1, 1)
+// qc<double> rotate_batch(q, v): the double-double kernels (AoS and SoA;
+// AVX2 four lanes, and AVX-512 eight where the CPU has it) against
+// qc::rotate element by element, bit for bit, AoS and SoA both also in
+// place, through rotate_batch and called directly. Hard q (wide exponents, zeros, integers, and q = (0, 0, 1, 1)
 // whose matrix is exact, so integer v gives exact zeros and ties that Ziv's
 // test must leave open) paired with hard v; v with |v|_1 just inside and
 // outside apply_dd's range [2^-900, 2^1000) and near DBL_MAX; NaN of either
@@ -708,11 +709,24 @@ long dd_1xn_disagreements(const std::function<void(std::vector<qc::Vec3<double>>
     if (r.dd_matrix()) {
       std::vector<qc::Vec3<double>> want(n);
       for (std::size_t i = 0; i < n; ++i) want[i] = qc::rotate(q, v[i]);
-      direct.push_back(want);
-      qc::detail::rotate_aos_dd4(r, *r.dd_matrix(), v.data(), direct.back().data(), n - n % 4, open);
-      if (qc::detail::cpu_has_avx512()) {
+      for (const std::size_t lanes : {std::size_t(4), std::size_t(8)}) {
+        if (lanes == 8 && !qc::detail::cpu_has_avx512()) continue;
+        const std::size_t head = n - n % lanes;
+        direct.push_back(want);  // AoS
+        if (lanes == 4) qc::detail::rotate_aos_dd4(r, *r.dd_matrix(), v.data(), direct.back().data(), head, open);
+        if (lanes == 8) qc::detail::rotate_aos_dd8(r, *r.dd_matrix(), v.data(), direct.back().data(), head, open);
+        direct.push_back(v);  // AoS in place (the tail: qc::rotate's)
+        for (std::size_t i = head; i < n; ++i) direct.back()[i] = want[i];
+        if (lanes == 4) qc::detail::rotate_aos_dd4(r, *r.dd_matrix(), direct.back().data(), direct.back().data(), head);
+        if (lanes == 8) qc::detail::rotate_aos_dd8(r, *r.dd_matrix(), direct.back().data(), direct.back().data(), head);
+        std::vector<double> sx(n), sy(n), sz(n);  // SoA in place, read back as Vec3
+        for (std::size_t i = 0; i < n; ++i) sx[i] = v[i].x, sy[i] = v[i].y, sz[i] = v[i].z;
+        const qc::Vec3SoaConst<double> in{sx.data(), sy.data(), sz.data(), head};
+        const qc::Vec3Soa<double> o{sx.data(), sy.data(), sz.data(), head};
+        if (lanes == 4) qc::detail::rotate_soa_dd4(r, *r.dd_matrix(), in, o, head);
+        if (lanes == 8) qc::detail::rotate_soa_dd8(r, *r.dd_matrix(), in, o, head);
         direct.push_back(want);
-        qc::detail::rotate_aos_dd8(r, *r.dd_matrix(), v.data(), direct.back().data(), n - n % 8, open);
+        for (std::size_t i = 0; i < head; ++i) direct.back()[i] = {sx[i], sy[i], sz[i]};
       }
     }
     qc::rotate_batch(q, std::span<const qc::Vec3<double>>(v), std::span<qc::Vec3<double>>(aos));
@@ -758,7 +772,9 @@ TEST(BatchKernels, dd_1xn_kernels_equal_rotate_bitwise) {
     if (lanes == 8) qc::detail::rotate_aos_dd8(r, *r.dd_matrix(), v.data(), out.data(), n, &open_random);
     std::printf("double 1 x N kernel, %d lanes: %zu of %zu random lanes open\n", lanes, open_random, n);
     EXPECT_LE(open_random, n / 1000);
-    for (std::size_t i = 0; i < n; i += 97) EXPECT_TRUE(identical(out[i], qc::rotate(q, v[i]))) << i;
+    long bad_random = 0;
+    for (std::size_t i = 0; i < n; ++i) bad_random += !identical(out[i], qc::rotate(q, v[i]));
+    EXPECT_EQ(bad_random, 0) << lanes << " lanes";
   }
   std::vector<qc::Vec3<double>> out21(21);
   EXPECT_EQ(qc::detail::rotate_aos_d(r, v.data(), out21.data(), 21), wide ? 16u : 20u);
@@ -773,8 +789,9 @@ TEST(BatchKernels, dd_1xn_comparison_negative_control) {
             25);
 }
 
-// qc<double> rotate_batch(q[], v[]): the AVX-512 kernel (rotate_nxn_dd8, the
-// lanes of rotate_fma) against qc::rotate element by element, bit for bit,
+// qc<double> rotate_batch(q[], v[]): the kernels (rotate_nxn_dd4 in AVX2
+// lanes, rotate_nxn_dd8 in AVX-512 ones where the CPU has it: the lanes of
+// rotate_fma) against qc::rotate element by element, bit for bit,
 // also in place: hard q and v (wide exponents, zeros, integers), q = (0, 0,
 // 1, 1) with integer v (exact zeros and ties Ziv's test must leave open), v
 // rotated back from an axis (two components cancel to ~u |v|), |v|_1 and
@@ -808,6 +825,10 @@ long dd_nxn_disagreements(const std::function<void(std::vector<qc::Vec3<double>>
         case 4: q[i] = {0x1p-201, 0x1p-202 * nd(g), 0.0, 0x1p-203}; break;
         case 5: q[i] = {0x1p199, -0x1p198, 0x1p197 * nd(g), 0.0}; break;
         case 6: q[i] = {0x1p201, 1.0, 0.0, -1.0}; break;
+        case 7:  // |q|^2 ~ 2^480, beyond the kernel's 2^400, with v near its top (2^590): qc::rotate's lane
+          q[i] = {0x1p240 * nd(g), 0x1p240 * nd(g), 0x1p239 * nd(g), 0x1p240};
+          v[i] = {0x1p587 * nd(g), 0x1p586, -0x1p587 * nd(g)};
+          break;
         default: break;
       }
     }
@@ -819,11 +840,16 @@ long dd_nxn_disagreements(const std::function<void(std::vector<qc::Vec3<double>>
     if (qc::detail::use_fma_kernels()) {
       std::vector<qc::Vec3<double>> want(n);
       for (std::size_t i = 0; i < n; ++i) want[i] = qc::rotate(q[i], v[i]);
-      direct.push_back(want);
-      qc::detail::rotate_nxn_dd4(q.data(), v.data(), direct.back().data(), n - n % 4, open);
-      if (qc::detail::cpu_has_avx512()) {
+      for (const std::size_t lanes : {std::size_t(4), std::size_t(8)}) {
+        if (lanes == 8 && !qc::detail::cpu_has_avx512()) continue;
+        const std::size_t head = n - n % lanes;
         direct.push_back(want);
-        qc::detail::rotate_nxn_dd8(q.data(), v.data(), direct.back().data(), n - n % 8, open);
+        if (lanes == 4) qc::detail::rotate_nxn_dd4(q.data(), v.data(), direct.back().data(), head, open);
+        if (lanes == 8) qc::detail::rotate_nxn_dd8(q.data(), v.data(), direct.back().data(), head, open);
+        direct.push_back(v);  // in place (the tail: qc::rotate's)
+        for (std::size_t i = head; i < n; ++i) direct.back()[i] = want[i];
+        if (lanes == 4) qc::detail::rotate_nxn_dd4(q.data(), direct.back().data(), direct.back().data(), head);
+        if (lanes == 8) qc::detail::rotate_nxn_dd8(q.data(), direct.back().data(), direct.back().data(), head);
       }
     }
     qc::rotate_batch(std::span<const qc::Quat<double>>(q), std::span<const qc::Vec3<double>>(v),
@@ -862,7 +888,9 @@ TEST(BatchKernels, dd_nxn_kernel_equals_rotate_bitwise) {
     if (lanes == 8) qc::detail::rotate_nxn_dd8(q.data(), v.data(), out.data(), n, &open_random);
     std::printf("double N x N kernel, %d lanes: %zu of %zu random lanes open\n", lanes, open_random, n);
     EXPECT_LE(open_random, n / 1000);
-    for (std::size_t i = 0; i < n; i += 97) EXPECT_TRUE(identical(out[i], qc::rotate(q[i], v[i]))) << i;
+    long bad_random = 0;
+    for (std::size_t i = 0; i < n; ++i) bad_random += !identical(out[i], qc::rotate(q[i], v[i]));
+    EXPECT_EQ(bad_random, 0) << lanes << " lanes";
   }
   std::vector<qc::Vec3<double>> out21(21);
   EXPECT_EQ(qc::detail::rotate_nxn_d(q.data(), v.data(), out21.data(), 21), wide ? 16u : 20u);
