@@ -323,13 +323,18 @@ struct Acc4 {
     const V4 p = _mm256_mul_pd(a, b);
     add(p, _mm256_fmsub_pd(a, b, p));
   }
-  QC_FASTREF_INLINE Comp get(int i) const {
+  // Every lane's Acc::get(), the state stored once.
+  QC_FASTREF_INLINE std::array<Comp, 4> get() const {
     alignas(32) double w[5][4];
     _mm256_store_pd(w[0], s), _mm256_store_pd(w[1], ch), _mm256_store_pd(w[2], cl), _mm256_store_pd(w[3], ae);
     _mm256_store_pd(w[4], m);
-    Acc a;
-    a.s = w[0][i], a.ch = w[1][i], a.cl = w[2][i], a.ae = w[3][i], a.m = static_cast<int>(w[4][i]);
-    return a.get();
+    std::array<Comp, 4> out;
+    for (int i = 0; i < 4; ++i) {
+      Acc a;
+      a.s = w[0][i], a.ch = w[1][i], a.cl = w[2][i], a.ae = w[3][i], a.m = static_cast<int>(w[4][i]);
+      out[static_cast<std::size_t>(i)] = a.get();
+    }
+    return out;
   }
 };
 #else
@@ -346,7 +351,7 @@ struct Acc4 {
   QC_FASTREF_INLINE void prod(V4 x, V4 y) {
     for (int i = 0; i < 4; ++i) a[i].prod(x.v[i], y.v[i]);
   }
-  QC_FASTREF_INLINE Comp get(int i) const { return a[i].get(); }
+  QC_FASTREF_INLINE std::array<Comp, 4> get() const { return {a[0].get(), a[1].get(), a[2].get(), a[3].get()}; }
 };
 #endif
 
@@ -494,7 +499,7 @@ bool f_mul(RefResult& out, const Values& in) {
   a.prod(v4(py, py, -py, -py), v4(qz, qw, qx, qy));
   a.prod(v4(-pz, pz, pz, -pz), v4(qy, qx, qw, qz));
   Group g;
-  for (int k = 0; k < 4; ++k) g.put(a.get(k));
+  for (const Comp& c : a.get()) g.put(c);
   if (!g.certify(false)) return false;
   Builder b{out};
   init(out, 4);
@@ -642,9 +647,10 @@ Numerators numerators(const double* q) {
     return c;
   };
   Numerators r;
-  r.n = d.get(0), r.N[0] = d.get(1), r.N[4] = d.get(2), r.N[8] = d.get(3);
-  r.N[1] = twice(o1.get(0)), r.N[3] = twice(o1.get(1)), r.N[2] = twice(o1.get(2)), r.N[6] = twice(o1.get(3));
-  r.N[5] = twice(o2.get(0)), r.N[7] = twice(o2.get(1));
+  const auto dn = d.get(), e1 = o1.get(), e2 = o2.get();
+  r.n = dn[0], r.N[0] = dn[1], r.N[4] = dn[2], r.N[8] = dn[3];
+  r.N[1] = twice(e1[0]), r.N[3] = twice(e1[1]), r.N[2] = twice(e1[2]), r.N[6] = twice(e1[3]);
+  r.N[5] = twice(e2[0]), r.N[7] = twice(e2[1]);
   return r;
 }
 
@@ -708,10 +714,11 @@ bool f_rotate(RefResult& out, const double* q, const double* v) {
   p.prod(v4(-z, w, 0, 0), v4(z, w, 0, 0));
   pc.prod(v4(z, x, 0, 0), v4(v[0], v[1], 0, 0));
   pc.prod(v4(-x, -y, 0, 0), v4(v[2], v[0], 0, 0));
-  const Comp a = p.get(0), n = p.get(1);
-  Comp b = p.get(2);
+  const auto pl = p.get(), pcl = pc.get();
+  const Comp a = pl[0], n = pl[1];
+  Comp b = pl[2];
   b.v.h *= 2, b.v.l *= 2, b.err *= 2;
-  Comp c[3] = {p.get(3), pc.get(0), pc.get(1)};
+  Comp c[3] = {pl[3], pcl[0], pcl[1]};
   if (n.v.h == 0) return false;
   const double w2 = 2 * w;
   const DD inv = div_dd({1.0, 0.0}, n.v);
@@ -781,10 +788,11 @@ bool f_nlerp(RefResult& out, const Values& in) {
   blend.prod(v4(om.h), a0);
   blend.prod(v4(om.l), a0);
   blend.prod(v4(tt), v4(q1[0], q1[1], q1[2], q1[3]));
+  const auto blended = blend.get();
   Acc an;
   double nerr = 0;
   for (int i = 0; i < 4; ++i) {
-    s[i] = blend.get(i);
+    s[i] = blended[static_cast<std::size_t>(i)];
     const DD sq = mul_dd(s[i].v, s[i].v);
     an.add(sq);
     nerr += std::fabs(sq.h) * 8 * uu * slack + (2 * std::fabs(s[i].v.h) + s[i].err) * s[i].err * slack;
@@ -840,10 +848,8 @@ std::array<AccLane, 4> acc4_probe(std::span<const std::array<double, 8>> rows, b
     prod ? a.prod(x, y) : a.add(x, y);
   }
   std::array<AccLane, 4> out;
-  for (int i = 0; i < 4; ++i) {
-    const Comp c = a.get(i);
-    out[static_cast<std::size_t>(i)] = {c.v.h, c.v.l, c.err};
-  }
+  const auto lanes = a.get();
+  for (std::size_t i = 0; i < 4; ++i) out[i] = {lanes[i].v.h, lanes[i].v.l, lanes[i].err};
   return out;
 }
 

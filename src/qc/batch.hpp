@@ -1253,13 +1253,6 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_dd4(const Quat<double
     }
   }
 }
-#else
-inline void rotate_soa_dd4(const Rotation<double>&, const RotationDD&, Vec3SoaConst<double>, Vec3Soa<double>,
-                           std::size_t) {}
-inline void rotate_aos_dd4(const Rotation<double>&, const RotationDD&, const Vec3<double>*, Vec3<double>*, std::size_t,
-                           std::size_t* = nullptr) {}
-inline void rotate_nxn_dd4(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t,
-                           std::size_t* = nullptr) {}
 #endif
 inline bool cpu_has_avx512() {
   static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2");
@@ -1288,6 +1281,11 @@ inline void rotate_aos_dd8(const Rotation<double>&, const RotationDD&, const Vec
                            std::size_t* = nullptr) {}
 inline void rotate_nxn_dd8(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t,
                            std::size_t* = nullptr) {}
+#endif
+// The double four-lane kernels' stand-ins where they are not built (they
+// need qc/fma.hpp's x86-64 helpers): never called, as dd_matrix() is null
+// and use_fma_kernels() false there.
+#if !(defined(__GNUC__) && defined(__x86_64__))
 inline void rotate_soa_dd4(const Rotation<double>&, const RotationDD&, Vec3SoaConst<double>, Vec3Soa<double>,
                            std::size_t) {}
 inline void rotate_aos_dd4(const Rotation<double>&, const RotationDD&, const Vec3<double>*, Vec3<double>*, std::size_t,
