@@ -255,7 +255,9 @@ inline Mat4<T> to_matrix4(const Quat<T>& q) {
 }
 
 // Unit quaternion of the rotation matrix m (Shepperd's method plus power
-// iteration to convergence, see detail::from_matrix_w), computed in wide_t<T>.
+// iteration to convergence, see detail::from_matrix_w), computed in wide_t<T>
+// -- for double on a CPU with AVX2 and FMA first in double-double
+// (detail::from_matrix_dd, every component correctly rounded).
 //
 // Output sign: w >= 0, and when w == 0 the first nonzero of x, y, z is
 // positive. Exact half-turns about coordinate axes give exact results (e.g.
@@ -275,6 +277,11 @@ inline Quat<T> from_matrix(const Mat3<T>& m) {
     if (detail::use_fma_kernels() &&
         detail::from_matrix_avx2(m, detail::fast_orthonormal_gap<W>,
                                  W(detail::from_matrix_err_eps) * std::numeric_limits<W>::epsilon(), q)) [[likely]]
+      return q;
+  }
+  if constexpr (detail::have_rotation_kernel && std::is_same_v<T, double> && detail::certified<T>) {
+    Quat<T> q;  // (the kernel declines non-finite m)
+    if (detail::use_fma_kernels() && detail::from_matrix_dd(m, q)) [[likely]]
       return q;
   }
   if (!detail::finite(m)) [[unlikely]]

@@ -177,6 +177,22 @@ __attribute__((target("avx2"))) inline bool rotate_avx2(const Quat<float>& q, co
   return ziv3_avx2(r, _mm256_set1_pd(k * l1), out);
 }
 
+// from_matrix_w's orthonormality gap test on the rows of m: every entry of
+// m^T m - I within gap (false for NaN and Inf). Lane i: column i's squared
+// norm - 1, and column i . column i+1.
+__attribute__((target("avx2"), always_inline)) inline bool near_orthonormal_avx2(__m256d r0, __m256d r1, __m256d r2,
+                                                                                double gap) {
+  const __m256d d = _mm256_sub_pd(
+      _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r0, r0), _mm256_mul_pd(r1, r1)), _mm256_mul_pd(r2, r2)),
+      _mm256_set1_pd(1.0));
+  const __m256d o = _mm256_add_pd(
+      _mm256_add_pd(_mm256_mul_pd(r0, _mm256_permute4x64_pd(r0, 0xC9)), _mm256_mul_pd(r1, _mm256_permute4x64_pd(r1, 0xC9))),
+      _mm256_mul_pd(r2, _mm256_permute4x64_pd(r2, 0xC9)));
+  const __m256d mag = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL)), g = _mm256_set1_pd(gap);
+  const int near = _mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(d, mag), g, _CMP_LE_OQ)) &
+                   _mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(o, mag), g, _CMP_LE_OQ));
+  return (near & 7) == 7;
+}
 // from_matrix(m)'s fast path (m within gap of orthonormal):
 // from_matrix_w's arithmetic in four lanes, K's columns as vectors -- the
 // orthonormality gap as three column norms and three column dot products,
@@ -190,21 +206,9 @@ __attribute__((target("avx2"))) inline bool from_matrix_avx2(const Mat3<float>& 
                                                             Quat<float>& out) {
   const double m00 = mt(0, 0), m01 = mt(0, 1), m02 = mt(0, 2), m10 = mt(1, 0), m11 = mt(1, 1), m12 = mt(1, 2),
                m20 = mt(2, 0), m21 = mt(2, 1), m22 = mt(2, 2);
-  {
-    const __m256d r0 = _mm256_setr_pd(m00, m01, m02, 0.0), r1 = _mm256_setr_pd(m10, m11, m12, 0.0),
-                  r2 = _mm256_setr_pd(m20, m21, m22, 0.0);
-    // Lane i: column i's squared norm - 1, and column i . column i+1.
-    const __m256d d = _mm256_sub_pd(
-        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r0, r0), _mm256_mul_pd(r1, r1)), _mm256_mul_pd(r2, r2)),
-        _mm256_set1_pd(1.0));
-    const __m256d o = _mm256_add_pd(
-        _mm256_add_pd(_mm256_mul_pd(r0, _mm256_permute4x64_pd(r0, 0xC9)), _mm256_mul_pd(r1, _mm256_permute4x64_pd(r1, 0xC9))),
-        _mm256_mul_pd(r2, _mm256_permute4x64_pd(r2, 0xC9)));
-    const __m256d mag = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL)), g = _mm256_set1_pd(gap);
-    const int near = _mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(d, mag), g, _CMP_LE_OQ)) &
-                     _mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(o, mag), g, _CMP_LE_OQ));
-    if ((near & 7) != 7) return false;
-  }
+  if (!near_orthonormal_avx2(_mm256_setr_pd(m00, m01, m02, 0.0), _mm256_setr_pd(m10, m11, m12, 0.0),
+                             _mm256_setr_pd(m20, m21, m22, 0.0), gap))
+    return false;
   const double tr = m00 + m11 + m22;
   const double kxx = 1.0 + m00 - m11 - m22, kyy = 1.0 - m00 + m11 - m22, kzz = 1.0 - m00 - m11 + m22, kww = 1.0 + tr;
   const double kxy = m01 + m10, kxz = m02 + m20, kyz = m12 + m21;
@@ -390,6 +394,181 @@ __attribute__((target("avx2,fma"))) inline bool rotate_fma(const Quat<double>& q
   return true;
 }
 
+// from_matrix<double>'s fast path on a CPU with AVX2 and FMA. Its wide
+// type, x87 long double, leaves 11 bits above double: the x87 path took
+// ~450 ns per rotation here (bench, Zen 3), a quarter of it in the
+// __float128 iteration its Ziv test falls back to; this kernel ~90 ns.
+// It rounds every component correctly, where the x87 path may round one
+// below half the largest normwise (exact.hpp round_normwise): the two
+// differ in about 1 of 2000 random rotations, each within its contract.
+// The target is q*, the unit dominant eigenvector of the exact K(m)
+// (Shepperd's / Bar-Itzhack's symmetric matrix, see from_matrix_w; the
+// MPFR reference computes the same). Here: K in double-double, Shepperd's
+// column as the start, two power steps in double-double, the normalisation,
+// and Ziv's test of every component with err = 2^-99 = 128u^2 (u = 2^-53)
+// -- a proven bound, unlike the x87 path's validated one:
+//   * Eigenvalues. For a rotation U, K(U) = 4 q q^T (eigenvalues 4, 0, 0,
+//     0); K is affine in m, and its linear part K' has |K'(D)|_F = 2 |D|_F
+//     (the four diagonal entries +-D00 +-D11 +-D22 have orthogonal sign
+//     patterns; each off-diagonal pair (Dij + Dji, Dij - Dji) twice). With
+//     U the polar factor of m (a rotation when det m > 0) and m = U P,
+//     |m - U|_F = |P - I|_F <= |P^2 - I|_F = |m^T m - I|_F <= 3 g (g its
+//     largest entry). The kernel requires the computed g <= 2^-40 (true g
+//     within 5u of it) and det m > 1/2, so G = 3 (g + 5u) < 2^-38 and, by
+//     Weyl, lambda_1 >= 4 - 2G, |lambda_k| <= 2G otherwise: a power step
+//     multiplies tan(angle to q*) by rho <= 2G / (4 - 2G) < 2^-39 (1 + 2^-37).
+//   * Start: Shepperd's column i (the largest diagonal entry) is K e_i, one
+//     exact step from e_i; K_ii >= tr K / 4 gives q*_i^2 >= 1/4 - G (plus
+//     the selection's rounding), so tan(e_i, q*) <= 1.74 and tan(K e_i, q*)
+//     <= 2^-38.2. Its hi parts (c1, relative error <= u) add 1.01u.
+//   * Each step p = K c: per lane, products K_ij c_j exact as P_j + E_j
+//     (FMA), the low parts' products added (dropped K_lo c_lo <= u^2 |P|;
+//     each rounding <= 3u^2 |P|: <= 6u^2 |P_j| per product, |L_j| <= 3u |P_j|),
+//     P_j summed by TwoSum in a tree (errors <= u sum |P|, exact), the seven
+//     low terms at depth 3 (<= 18u^2 sum |P|): <= 24u^2 sum_j |K_ij c_j|.
+//     K's diagonal in double-double is within 14u^2 (1 + m00 - m11 - m22:
+//     three TwoSums, their errors summed twice), its off-diagonal exact. So
+//     |p - K c| <= (24u^2 |K|_F + 14u^2) |c| <= 111u^2 |c|, and |K c| >=
+//     lambda_1 cos(c, q*) |c| >= 3.99 |c|: relative 28u^2, which adds
+//     1.01 * 28u^2 to the tangent. Two steps: <= rho 2^-38.2 + 28.3u^2 <
+//     2^-77.2, then <= rho 2^-77.2 + 28.3u^2 < 28.4u^2.
+//   * Normalisation: |p|^2 from the exact squares of the hi parts, 2 hi lo
+//     (FMA) and TwoSum in a lane tree: within 18u^2 |p|^2. sq = sqrt of its
+//     hi part, r0 = 1/sq (each correctly rounded), L = sq + ll with ll =
+//     (|p|^2 - sq^2) r0 / 2 (the residual of sq exact by FMA): within 6u^2
+//     + 9u^2 of |p|. q1 = p_hi r0 is within 5u of p_i / L; the remainder
+//     p_i - q1 L (<= 5u |p_i|) rounded three times (16u^2 |p_i|), times r0:
+//     y_i = q1 + that (TwoSum) within 34u^2 + 15u^2 of p_i / |p|, which is
+//     within the angle (< 28.4u^2) of s q*_i (s = +-1).
+// 77.4u^2, and the rounding of lo -+ err (<= u (|lo| + err) <= 1.1u^2),
+// inside 128u^2 (the tests measure <= 7u^2). Equal bits then give s q*_i correctly rounded in every
+// lane, which canonical_sign turns into from_matrix's result; false (the
+// caller runs from_matrix_w) for m not finite, farther from orthonormal,
+// det <= 1/2, an undecided component (exact zeros among them) or w
+// rounding to 0. Entries are then within 1 + 2^-40, |c| grows by <= 4.01
+// per step (no overflow), and an underflowing product is off by <= 2^-1075,
+// absolutely, against 128u^2.
+inline constexpr double from_matrix_dd_gap = 0x1p-40;
+// K c for K's columns (kh, kl) and c's lanes (ch, cl; cl = 0 when C_lo is
+// false), as above.
+template <bool C_lo>
+__attribute__((target("avx2,fma"), always_inline)) inline void k_times_dd(const __m256d (&kh)[4], const __m256d (&kl)[4],
+                                                                          __m256d ch, __m256d cl, __m256d& h,
+                                                                          __m256d& l) {
+  // c_j in every lane (immediate operands: Clang needs constants).
+  const __m256d bh[4] = {_mm256_permute4x64_pd(ch, 0x00), _mm256_permute4x64_pd(ch, 0x55),
+                         _mm256_permute4x64_pd(ch, 0xAA), _mm256_permute4x64_pd(ch, 0xFF)};
+  const __m256d bl[4] = {_mm256_permute4x64_pd(cl, 0x00), _mm256_permute4x64_pd(cl, 0x55),
+                         _mm256_permute4x64_pd(cl, 0xAA), _mm256_permute4x64_pd(cl, 0xFF)};
+  __m256d P[4], L[4];
+#pragma GCC unroll 4
+  for (int j = 0; j < 4; ++j) {
+    P[j] = _mm256_mul_pd(kh[j], bh[j]);
+    L[j] = _mm256_fmadd_pd(kl[j], bh[j], _mm256_fmsub_pd(kh[j], bh[j], P[j]));
+    if constexpr (C_lo) L[j] = _mm256_fmadd_pd(kh[j], bl[j], L[j]);
+  }
+  __m256d s01, e01, s23, e23, s, e;
+  two_sum4(P[0], P[1], s01, e01);
+  two_sum4(P[2], P[3], s23, e23);
+  two_sum4(s01, s23, s, e);
+  const __m256d low = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(L[0], L[1]), _mm256_add_pd(L[2], L[3])),
+                                    _mm256_add_pd(_mm256_add_pd(e01, e23), e));
+  two_sum4(s, low, h, l);
+}
+// The unrounded y (lanes x, y, z, w) of a matrix the kernel accepts (the
+// tests measure its error against a __float128 iteration).
+__attribute__((target("avx2,fma"), always_inline)) inline bool from_matrix_dd4(const Mat3<double>& mt, __m256d& yh,
+                                                                               __m256d& yl) {
+  const double m00 = mt(0, 0), m01 = mt(0, 1), m02 = mt(0, 2), m10 = mt(1, 0), m11 = mt(1, 1), m12 = mt(1, 2),
+               m20 = mt(2, 0), m21 = mt(2, 1), m22 = mt(2, 2);
+  if (!near_orthonormal_avx2(_mm256_setr_pd(m00, m01, m02, 0.0), _mm256_setr_pd(m10, m11, m12, 0.0),
+                             _mm256_setr_pd(m20, m21, m22, 0.0), from_matrix_dd_gap))
+    return false;
+  const double det = m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) + m02 * (m10 * m21 - m11 * m20);
+  if (!(det > 0.5)) return false;
+  // K's diagonal (xx, yy, zz, ww) = 1 + (+-m00) + (+-m11) + (+-m22), and its
+  // off-diagonal entries (xy, xz, yz, -) and (xw, yw, zw, -), exact.
+  __m256d dh, dl, oh, ol, wh, wl;
+  {
+    const __m256d a = _mm256_xor_pd(_mm256_set1_pd(m00), _mm256_setr_pd(0.0, -0.0, -0.0, 0.0));
+    const __m256d b = _mm256_xor_pd(_mm256_set1_pd(m11), _mm256_setr_pd(-0.0, 0.0, -0.0, 0.0));
+    const __m256d c = _mm256_xor_pd(_mm256_set1_pd(m22), _mm256_setr_pd(-0.0, -0.0, 0.0, 0.0));
+    __m256d s1, e1, s2, e2, s3, e3;
+    two_sum4(a, b, s1, e1);
+    two_sum4(s1, c, s2, e2);
+    two_sum4(_mm256_set1_pd(1.0), s2, s3, e3);
+    two_sum4(s3, _mm256_add_pd(_mm256_add_pd(e1, e2), e3), dh, dl);
+    two_sum4(_mm256_setr_pd(m01, m02, m12, 0.0), _mm256_setr_pd(m10, m20, m21, 0.0), oh, ol);
+    two_sum4(_mm256_setr_pd(m21, m02, m10, 0.0), _mm256_setr_pd(-m12, -m20, -m01, 0.0), wh, wl);
+  }
+  // Columns (K is symmetric): x (xx, xy, xz, xw), y (xy, yy, yz, yw),
+  // z (xz, yz, zz, zw), w (xw, yw, zw, ww).
+  __m256d kh[4], kl[4];
+  {
+    constexpr int x_o = 3 | 0 << 2 | 1 << 4 | 3 << 6, z_o = 1 | 2 << 2 | 2 << 4 | 3 << 6;
+    const __m256d dd[2] = {dh, dl}, od[2] = {oh, ol}, wd[2] = {wh, wl};
+    __m256d* out[2] = {kh, kl};
+    for (int p = 0; p < 2; ++p) {
+      const __m256d D = dd[p], O = od[p], W = wd[p];
+      out[p][0] = _mm256_blend_pd(_mm256_blend_pd(_mm256_permute4x64_pd(O, x_o), D, 1), _mm256_permute4x64_pd(W, 0x00), 8);
+      out[p][1] = _mm256_blend_pd(_mm256_blend_pd(O, D, 2), _mm256_permute4x64_pd(W, 0x55), 8);
+      out[p][2] = _mm256_blend_pd(_mm256_blend_pd(_mm256_permute4x64_pd(O, z_o), D, 4), _mm256_permute4x64_pd(W, 0xAA), 8);
+      out[p][3] = _mm256_blend_pd(W, D, 8);
+    }
+  }
+  // Shepperd's column (hi parts), selected by 0/1 weights as from_matrix_w.
+  const double tr = m00 + m11 + m22;
+  const int t_max = int(tr >= m00) & int(tr >= m11) & int(tr >= m22);
+  const int x_max = (1 - t_max) & int(m00 >= m11) & int(m00 >= m22);
+  const int y_max = (1 - t_max) & (1 - x_max) & int(m11 >= m22);
+  const __m256d c1 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(kh[3], _mm256_set1_pd(double(t_max))),
+                                                 _mm256_mul_pd(kh[0], _mm256_set1_pd(double(x_max)))),
+                                   _mm256_add_pd(_mm256_mul_pd(kh[1], _mm256_set1_pd(double(y_max))),
+                                                 _mm256_mul_pd(kh[2], _mm256_set1_pd(double(1 - t_max - x_max - y_max)))));
+  __m256d h2, l2, h3, l3;
+  k_times_dd<false>(kh, kl, c1, c1, h2, l2);
+  k_times_dd<true>(kh, kl, h2, l2, h3, l3);
+  // |p|^2 in every lane (each lane sums the same four squares, and TwoSum's
+  // error is the same exact value in either order), then p / |p|, as above.
+  __m256d nh, nl;
+  {
+    const __m256d P = _mm256_mul_pd(h3, h3);
+    const __m256d lo = _mm256_fmadd_pd(_mm256_add_pd(h3, h3), l3, _mm256_fmsub_pd(h3, h3, P));
+    __m256d s1, e1, s2, e2;
+    two_sum4(P, _mm256_permute_pd(P, 5), s1, e1);  // lanes (0 1) and (2 3)
+    two_sum4(s1, _mm256_permute2f128_pd(s1, s1, 1), s2, e2);
+    const __m256d lo1 = _mm256_add_pd(lo, _mm256_permute_pd(lo, 5));
+    const __m256d low = _mm256_add_pd(_mm256_add_pd(lo1, _mm256_permute2f128_pd(lo1, lo1, 1)),
+                                      _mm256_add_pd(_mm256_add_pd(e1, _mm256_permute2f128_pd(e1, e1, 1)), e2));
+    two_sum4(s2, low, nh, nl);
+  }
+  const __m256d sq = _mm256_sqrt_pd(nh), r0 = _mm256_div_pd(_mm256_set1_pd(1.0), sq);
+  const __m256d ll = _mm256_mul_pd(_mm256_add_pd(_mm256_fnmadd_pd(sq, sq, nh), nl), _mm256_mul_pd(r0, _mm256_set1_pd(0.5)));
+  const __m256d q1 = _mm256_mul_pd(h3, r0);
+  const __m256d res = _mm256_fnmadd_pd(q1, ll, _mm256_add_pd(_mm256_fnmadd_pd(q1, sq, h3), l3));
+  two_sum4(q1, _mm256_mul_pd(res, r0), yh, yl);
+  return true;
+}
+__attribute__((target("avx2,fma"))) inline bool from_matrix_dd_value(const Mat3<double>& m, double (&hi)[4],
+                                                                    double (&lo)[4]) {
+  __m256d h, l;
+  if (!from_matrix_dd4(m, h, l)) return false;
+  _mm256_storeu_pd(hi, h), _mm256_storeu_pd(lo, l);
+  return true;
+}
+__attribute__((target("avx2,fma"))) inline bool from_matrix_dd(const Mat3<double>& m, Quat<double>& out) {
+  __m256d h, l;
+  if (!from_matrix_dd4(m, h, l)) return false;
+  double o[4];
+  if (!round_dd4(h, l, _mm256_set1_pd(0x1p-99), 0xF, o) || o[3] == 0.0) return false;
+  // canonical_sign: q times the sign of w (w == 0 is left to it), + 0 turning -0 into +0.
+  const __m256d v = _mm256_loadu_pd(o), w = _mm256_permute4x64_pd(v, 0xFF);
+  const __m256d q = _mm256_add_pd(_mm256_xor_pd(v, _mm256_and_pd(w, _mm256_set1_pd(-0.0))), _mm256_setzero_pd());
+  _mm256_storeu_pd(o, q);
+  out = {o[0], o[1], o[2], o[3]};
+  return true;
+}
+
 #else
 // Elsewhere the ops take their scalar paths (the tests call these directly).
 inline constexpr bool have_rotation_kernel = false;
@@ -401,6 +580,8 @@ inline bool from_matrix_avx2(const Mat3<float>&, double, double, Quat<float>&) {
 inline bool rotation_dd(const Quat<double>&, RotationDD&) { return false; }
 inline bool round_column_dd(const RotationDD&, int, Vec3<double>&) { return false; }
 inline bool rotate_fma(const Quat<double>&, const Vec3<double>&, Vec3<double>&) { return false; }
+inline bool from_matrix_dd_value(const Mat3<double>&, double (&)[4], double (&)[4]) { return false; }
+inline bool from_matrix_dd(const Mat3<double>&, Quat<double>&) { return false; }
 template <int J>
 inline bool column_dd(const Quat<double>&, Vec3<double>&) { return false; }
 #endif

@@ -428,3 +428,149 @@ TEST(MatrixKernels, OpenCasesGoToTheScalarPath) {
                                            qc::detail::fast_orthonormal_gap<double>, 6 * 0x1p-52, f));
   EXPECT_EQ(f, (qc::Quat<float>{0.5f, -0.5f, 0.5f, 0.5f}));
 }
+
+// from_matrix<double>'s double-double kernel (qc/simd_rotation.hpp
+// from_matrix_dd) against K(m)'s dominant eigenvector by a __float128 power
+// iteration run to convergence (error ~2^-110, K exact for these entries):
+// its unrounded value within half its error allowance (2^-100 of 2^-99),
+// every component it decides correctly rounded (where the truth is farther
+// than 2^-104 from a midpoint, else not judged), and qc::from_matrix equal
+// to canonical_sign of those roundings. Inputs: rotation matrices of random
+// quaternions, rounded (g ~ 2^-52), perturbed to near the kernel's gap
+// (2^-40) and beyond it, their reflections (det -1), half turns (exact zero
+// components, which Ziv's test leaves open), NaN and Inf -- the last four it
+// must decline, and where it
+// declines qc::from_matrix must be the x87 path's bit for bit. `other`
+// measures against the truth of m with one entry one ulp off (negative
+// control: the comparison must see a 2^-53 change).
+namespace {
+struct DdCount {
+  long decided = 0, rounded_declined = 0, must_decline = 0, wrongly_decided = 0, too_far = 0, misrounded = 0,
+       not_judged = 0, op_differs = 0, declined_differs = 0;
+  double worst_u2 = 0;
+};
+using X = qc::detail::float128_t;
+// K(m)'s dominant eigenvector, w >= 0 (w == 0 never reached here).
+std::array<X, 4> dominant_x(const qc::Mat3<double>& mt) {
+  auto m = [&](int i, int j) { return X(mt(i, j)); };
+  X K[4][4];
+  K[0][0] = X(1) + m(0, 0) - m(1, 1) - m(2, 2), K[1][1] = X(1) - m(0, 0) + m(1, 1) - m(2, 2);
+  K[2][2] = X(1) - m(0, 0) - m(1, 1) + m(2, 2), K[3][3] = X(1) + m(0, 0) + m(1, 1) + m(2, 2);
+  K[0][1] = K[1][0] = m(0, 1) + m(1, 0), K[0][2] = K[2][0] = m(0, 2) + m(2, 0), K[1][2] = K[2][1] = m(1, 2) + m(2, 1);
+  K[0][3] = K[3][0] = m(2, 1) - m(1, 2), K[1][3] = K[3][1] = m(0, 2) - m(2, 0), K[2][3] = K[3][2] = m(1, 0) - m(0, 1);
+  int b = 0;
+  for (int i = 1; i < 4; ++i)
+    if (K[i][i] > K[b][b]) b = i;
+  std::array<X, 4> c{K[0][b], K[1][b], K[2][b], K[3][b]};
+  for (int it = 0; it < 8; ++it) {
+    std::array<X, 4> p{};
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) p[i] += K[i][j] * c[j];
+    X n = qc::detail::sqrt_x(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]);
+    if (p[3] < 0) n = -n;
+    for (int i = 0; i < 4; ++i) c[i] = p[i] / n;
+  }
+  return c;
+}
+DdCount from_matrix_dd_check(bool other) {
+  std::mt19937_64 g(47);
+  std::normal_distribution<double> nd;
+  std::uniform_real_distribution<double> ud(-1, 1);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  DdCount c;
+  for (int k = 0; k < 60000; ++k) {
+    const qc::Quat<double> q = qc::normalize(qc::Quat<double>{nd(g), nd(g), nd(g), nd(g)});
+    qc::Mat3<double> m = qc::to_matrix(q);
+    const int cls = k % 8;
+    const double rel = cls == 1 ? 0x1p-44 : cls == 2 ? 0x1p-42 : cls == 3 ? 0x1p-41 : cls == 4 ? 0x1p-30 : 0;
+    if (rel != 0)
+      for (auto& row : m.m)
+        for (double& x : row) x *= 1 + rel * ud(g);
+    if (cls == 5)
+      for (auto& row : m.m)
+        for (double& x : row) x = -x;  // a reflection
+    if (cls == 6) {  // a half turn about an axis, or NaN / Inf
+      const int a = int(k / 8 % 5);
+      m = qc::Mat3<double>::identity();
+      if (a < 3) m(a, a) = 1, m((a + 1) % 3, (a + 1) % 3) = -1, m((a + 2) % 3, (a + 2) % 3) = -1;
+      else m(1, 2) = a == 3 ? nan : inf;
+    }
+    const bool must_decline = cls == 4 || cls == 5 || cls == 6;
+    const bool half_turn = cls == 6 && k / 8 % 5 < 3;  // accepted, but its exact zeros left open
+    double hi[4], lo[4];
+    const bool ok = qc::detail::from_matrix_dd_value(m, hi, lo);
+    qc::Quat<double> kq;
+    const bool decided = qc::detail::from_matrix_dd(m, kq);
+    EXPECT_TRUE(ok || !decided);
+    const qc::Quat<double> on = qc::from_matrix(m);
+    if (must_decline) {
+      ++c.must_decline;
+      c.wrongly_decided += half_turn ? decided : ok;
+    }
+    if (!decided) {
+      c.rounded_declined += cls == 0;
+      qc::detail::fma_kernels_switch() = false;
+      const qc::Quat<double> off = qc::from_matrix(m);
+      qc::detail::fma_kernels_switch() = true;
+      const bool nan_both = std::isnan(on.x) && std::isnan(off.x);
+      c.declined_differs += !nan_both && std::memcmp(&on, &off, sizeof on) != 0;
+      if (!ok) continue;
+    }
+    qc::Mat3<double> t = m;
+    if (other) t(k % 3, (k + 1) % 3) = std::nextafter(t(k % 3, (k + 1) % 3), 2.0);
+    const auto x = dominant_x(t);
+    const X s = X(hi[3]) * x[3] + X(hi[0]) * x[0] + X(hi[1]) * x[1] + X(hi[2]) * x[2] < 0 ? -1 : 1;
+    double worst = 0;
+    for (int i = 0; i < 4; ++i) {
+      X d = X(hi[i]) + X(lo[i]) - s * x[i];
+      worst = std::max(worst, double(d < 0 ? -d : d) / 0x1p-106);
+    }
+    c.worst_u2 = std::max(c.worst_u2, worst);
+    c.too_far += worst > 64;
+    if (!decided) continue;
+    ++c.decided;
+    const double got[4] = {kq.x, kq.y, kq.z, kq.w};
+    double want[4];
+    bool judged = true;
+    for (int i = 0; i < 4; ++i) {
+      want[i] = double(x[i]);  // x[i] with w >= 0: canonical_sign's convention
+      const double a = std::nextafter(want[i], 0.0), b = std::nextafter(want[i], 2 * want[i]);
+      const X gap = std::min(qc::detail::abs_x(x[i] - (X(a) + X(want[i])) / 2), qc::detail::abs_x(x[i] - (X(b) + X(want[i])) / 2));
+      judged = judged && gap > X(0x1p-104);
+    }
+    if (!judged) {
+      ++c.not_judged;
+      continue;
+    }
+    c.misrounded += std::memcmp(got, want, sizeof got) != 0;
+    c.op_differs += std::memcmp(&on, want, sizeof want) != 0;
+  }
+  return c;
+}
+}  // namespace
+
+TEST(MatrixKernels, DoubleFromMatrixKernelCorrectlyRounded) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";
+  if (std::is_same_v<X, long double>) GTEST_SKIP() << "no type wider than long double here";
+  const DdCount c = from_matrix_dd_check(false);
+  std::printf("from_matrix_dd: decided %ld (rounded rotations declined %ld), worst %.2f u^2 from the truth; "
+              "must-decline %ld (decided %ld); %ld not judged (truth within 2^-104 of a midpoint)\n",
+              c.decided, c.rounded_declined, c.worst_u2, c.must_decline, c.wrongly_decided, c.not_judged);
+  EXPECT_EQ(c.too_far, 0);
+  EXPECT_EQ(c.misrounded, 0);
+  EXPECT_EQ(c.op_differs, 0);
+  EXPECT_EQ(c.declined_differs, 0);
+  EXPECT_EQ(c.wrongly_decided, 0);
+  EXPECT_EQ(c.must_decline, 60000 / 8 * 3);
+  EXPECT_GT(c.decided, 60000 / 8 * 4 * 999 / 1000);  // the rounded and near-gap classes
+  EXPECT_LE(c.rounded_declined, 60000 / 8 / 1000);
+  EXPECT_LE(c.not_judged, 10);
+}
+
+TEST(MatrixKernels, DoubleFromMatrixComparisonNegativeControl) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";
+  if (std::is_same_v<X, long double>) GTEST_SKIP() << "no type wider than long double here";
+  const DdCount c = from_matrix_dd_check(true);  // the truth of m one ulp off
+  EXPECT_GT(c.too_far, c.decided * 9 / 10);
+  EXPECT_GT(c.misrounded, c.decided / 10);
+}
