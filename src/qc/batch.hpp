@@ -374,6 +374,38 @@ __attribute__((target("avx"), always_inline)) inline __m256d sub4(__m256d a, __m
 __attribute__((target("avx"), always_inline)) inline __m256d within(__m256d x, __m256d g) {
   return _mm256_cmp_pd(_mm256_and_pd(x, _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL))), g, _CMP_LE_OQ);
 }
+// from_matrix_w's orthonormality gap test lane by lane (a matrix per lane):
+// every entry of m^T m - I within gap (false for NaN and Inf) -- the
+// columns' squared norms - 1 and column i . column i+1, each sum in
+// near_orthonormal_avx2's order.
+__attribute__((target("avx"), always_inline)) inline __m256d near_orthonormal4(__m256d m00, __m256d m01, __m256d m02,
+                                                                               __m256d m10, __m256d m11, __m256d m12,
+                                                                               __m256d m20, __m256d m21, __m256d m22,
+                                                                               __m256d gap) {
+  const __m256d one = _mm256_set1_pd(1.0);
+  const __m256d d0 = sub4(add4(add4(mul4(m00, m00), mul4(m10, m10)), mul4(m20, m20)), one);
+  const __m256d d1 = sub4(add4(add4(mul4(m01, m01), mul4(m11, m11)), mul4(m21, m21)), one);
+  const __m256d d2 = sub4(add4(add4(mul4(m02, m02), mul4(m12, m12)), mul4(m22, m22)), one);
+  const __m256d o0 = add4(add4(mul4(m00, m01), mul4(m10, m11)), mul4(m20, m21));
+  const __m256d o1 = add4(add4(mul4(m01, m02), mul4(m11, m12)), mul4(m21, m22));
+  const __m256d o2 = add4(add4(mul4(m02, m00), mul4(m12, m10)), mul4(m22, m20));
+  return _mm256_and_pd(_mm256_and_pd(_mm256_and_pd(within(d0, gap), within(d1, gap)), within(d2, gap)),
+                       _mm256_and_pd(_mm256_and_pd(within(o0, gap), within(o1, gap)), within(o2, gap)));
+}
+// Shepperd's column as 0/1 weights of K's columns w, x, y, z, lane by lane
+// (from_matrix_w's tests on tr, m00, m11, m22).
+__attribute__((target("avx"), always_inline)) inline void shepperd_weights4(__m256d m00, __m256d m11, __m256d m22,
+                                                                            __m256d tr, __m256d& wt, __m256d& wx,
+                                                                            __m256d& wy, __m256d& wz) {
+  const __m256d one = _mm256_set1_pd(1.0);
+  const __m256d t_max = _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(tr, m00, _CMP_GE_OQ), _mm256_cmp_pd(tr, m11, _CMP_GE_OQ)),
+                                      _mm256_cmp_pd(tr, m22, _CMP_GE_OQ));
+  const __m256d x_max =
+      _mm256_andnot_pd(t_max, _mm256_and_pd(_mm256_cmp_pd(m00, m11, _CMP_GE_OQ), _mm256_cmp_pd(m00, m22, _CMP_GE_OQ)));
+  const __m256d y_max = _mm256_andnot_pd(_mm256_or_pd(t_max, x_max), _mm256_cmp_pd(m11, m22, _CMP_GE_OQ));
+  wt = _mm256_and_pd(t_max, one), wx = _mm256_and_pd(x_max, one), wy = _mm256_and_pd(y_max, one);
+  wz = _mm256_andnot_pd(_mm256_or_pd(_mm256_or_pd(t_max, x_max), y_max), one);
+}
 __attribute__((target("avx2"))) inline void from_matrix_n_avx2(const Mat3<float>* m, Quat<float>* out, std::size_t n,
                                                               std::size_t* open_lanes = nullptr) {
   static_assert(sizeof(Mat3<float>) == 9 * sizeof(float), "Mat3<float> must be nine packed floats");
@@ -396,28 +428,15 @@ __attribute__((target("avx2"))) inline void from_matrix_n_avx2(const Mat3<float>
     const __m256d m00 = _mm256_cvtps_pd(a0), m01 = _mm256_cvtps_pd(a1), m02 = _mm256_cvtps_pd(a2),
                   m10 = _mm256_cvtps_pd(a3), m11 = _mm256_cvtps_pd(b11), m12 = _mm256_cvtps_pd(c0),
                   m20 = _mm256_cvtps_pd(c1), m21 = _mm256_cvtps_pd(c2), m22 = _mm256_cvtps_pd(c3);
-    // The gap: columns' squared norms - 1, and column i . column i+1.
-    const __m256d d0 = sub4(add4(add4(mul4(m00, m00), mul4(m10, m10)), mul4(m20, m20)), one);
-    const __m256d d1 = sub4(add4(add4(mul4(m01, m01), mul4(m11, m11)), mul4(m21, m21)), one);
-    const __m256d d2 = sub4(add4(add4(mul4(m02, m02), mul4(m12, m12)), mul4(m22, m22)), one);
-    const __m256d o0 = add4(add4(mul4(m00, m01), mul4(m10, m11)), mul4(m20, m21));
-    const __m256d o1 = add4(add4(mul4(m01, m02), mul4(m11, m12)), mul4(m21, m22));
-    const __m256d o2 = add4(add4(mul4(m02, m00), mul4(m12, m10)), mul4(m22, m20));
-    const __m256d near = _mm256_and_pd(_mm256_and_pd(_mm256_and_pd(within(d0, gap), within(d1, gap)), within(d2, gap)),
-                                       _mm256_and_pd(_mm256_and_pd(within(o0, gap), within(o1, gap)), within(o2, gap)));
+    const __m256d near = near_orthonormal4(m00, m01, m02, m10, m11, m12, m20, m21, m22, gap);
     const __m256d tr = add4(add4(m00, m11), m22);
     const __m256d kxx = sub4(sub4(add4(one, m00), m11), m22), kyy = sub4(add4(sub4(one, m00), m11), m22),
                   kzz = add4(sub4(sub4(one, m00), m11), m22), kww = add4(one, tr);
     const __m256d kxy = add4(m01, m10), kxz = add4(m02, m20), kyz = add4(m12, m21);
     const __m256d kxw = sub4(m21, m12), kyw = sub4(m02, m20), kzw = sub4(m10, m01);
     // Shepperd's column by 0/1 weights.
-    const __m256d t_max = _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(tr, m00, _CMP_GE_OQ), _mm256_cmp_pd(tr, m11, _CMP_GE_OQ)),
-                                        _mm256_cmp_pd(tr, m22, _CMP_GE_OQ));
-    const __m256d x_max = _mm256_andnot_pd(
-        t_max, _mm256_and_pd(_mm256_cmp_pd(m00, m11, _CMP_GE_OQ), _mm256_cmp_pd(m00, m22, _CMP_GE_OQ)));
-    const __m256d y_max = _mm256_andnot_pd(_mm256_or_pd(t_max, x_max), _mm256_cmp_pd(m11, m22, _CMP_GE_OQ));
-    const __m256d wt = _mm256_and_pd(t_max, one), wx = _mm256_and_pd(x_max, one), wy = _mm256_and_pd(y_max, one),
-                  wz = _mm256_andnot_pd(_mm256_or_pd(_mm256_or_pd(t_max, x_max), y_max), one);
+    __m256d wt, wx, wy, wz;
+    shepperd_weights4(m00, m11, m22, tr, wt, wx, wy, wz);
     __m256d cx = add4(add4(add4(mul4(kxw, wt), mul4(kxx, wx)), mul4(kxy, wy)), mul4(kxz, wz));
     __m256d cy = add4(add4(add4(mul4(kyw, wt), mul4(kxy, wx)), mul4(kyy, wy)), mul4(kyz, wz));
     __m256d cz = add4(add4(add4(mul4(kzw, wt), mul4(kxz, wx)), mul4(kyz, wy)), mul4(kzz, wz));
@@ -1253,6 +1272,133 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_dd4(const Quat<double
     }
   }
 }
+// from_matrix_batch (double): from_matrix_dd (qc/simd_rotation.hpp) for four
+// matrices at a time, one per lane, with its operations in its order lane
+// for lane (the gap test's sums, K's TwoSums, Shepperd's column by 0/1
+// weights, each step's products, tree and low sums per component, |p|^2's
+// tree, the square root, the quotients, Ziv's test with err = 2^-99, and
+// canonical_sign): its values, so each lane it decides is from_matrix's
+// result bit for bit. (from_matrix_dd puts the components of one matrix in
+// the lanes of a vector and is bound by its dependent chain, ~300 cycles;
+// here the four chains run side by side: 92 -> 39 ns per matrix, bench,
+// still bound by that chain -- about 1000 instructions per step, so the
+// next step's cannot start early.) A lane it declines (m not finite,
+// beyond the gap, det <= 1/2, undecided) is done by from_matrix. n a multiple of 4; out may not overlap m.
+[[gnu::noinline]] inline void settle_lanes_from_matrix_d(const Mat3<double>* m, int open, Quat<double>* out) {
+  for (int j = 0; open >> j; ++j)
+    if (open >> j & 1) out[j] = from_matrix(m[j]);
+}
+// (a b c d) x four rows of doubles -> their columns.
+__attribute__((target("avx2"), always_inline)) inline void transpose4_pd(__m256d& a, __m256d& b, __m256d& c, __m256d& d) {
+  const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b), t2 = _mm256_unpacklo_pd(c, d),
+                t3 = _mm256_unpackhi_pd(c, d);
+  a = _mm256_permute2f128_pd(t0, t2, 0x20), b = _mm256_permute2f128_pd(t1, t3, 0x20);
+  c = _mm256_permute2f128_pd(t0, t2, 0x31), d = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+// One of K's diagonal entries, 1 + a + b + c, as from_matrix_dd4 forms them.
+__attribute__((target("avx2,fma"), always_inline)) inline void k_diag_dd(__m256d a, __m256d b, __m256d c, __m256d& h,
+                                                                         __m256d& l) {
+  __m256d s1, e1, s2, e2, s3, e3;
+  two_sum4(a, b, s1, e1);
+  two_sum4(s1, c, s2, e2);
+  two_sum4(_mm256_set1_pd(1.0), s2, s3, e3);
+  two_sum4(s3, _mm256_add_pd(_mm256_add_pd(e1, e2), e3), h, l);
+}
+__attribute__((target("avx2,fma"))) inline void from_matrix_n_dd4(const Mat3<double>* m, Quat<double>* out,
+                                                                 std::size_t n, std::size_t* open_lanes = nullptr) {
+  static_assert(sizeof(Mat3<double>) == 9 * sizeof(double), "Mat3<double> must be nine packed doubles");
+  const double* f = reinterpret_cast<const double*>(m);  // (not &m[0]: m may be null for n = 0)
+  double* o = reinterpret_cast<double*>(out);
+  const __m256d one = _mm256_set1_pd(1.0), neg = _mm256_set1_pd(-0.0), zero = _mm256_setzero_pd();
+  const __m256d gap = _mm256_set1_pd(from_matrix_dd_gap), err = _mm256_set1_pd(from_matrix_dd_err);
+  for (std::size_t i = 0; i < n; i += 4) {
+    const double* b = f + 9 * i;
+    // Doubles 0..3 and 4..7 of each matrix, transposed; then m22.
+    __m256d m00 = _mm256_loadu_pd(b), m01 = _mm256_loadu_pd(b + 9), m02 = _mm256_loadu_pd(b + 18),
+            m10 = _mm256_loadu_pd(b + 27);
+    __m256d m11 = _mm256_loadu_pd(b + 4), m12 = _mm256_loadu_pd(b + 13), m20 = _mm256_loadu_pd(b + 22),
+            m21 = _mm256_loadu_pd(b + 31);
+    transpose4_pd(m00, m01, m02, m10);
+    transpose4_pd(m11, m12, m20, m21);
+    const __m256d m22 = _mm256_setr_pd(b[8], b[17], b[26], b[35]);
+    // near_orthonormal_avx2's sums (lane i there is column i here), then det.
+    __m256d near = near_orthonormal4(m00, m01, m02, m10, m11, m12, m20, m21, m22, gap);
+    {
+      const __m256d det = _mm256_add_pd(
+          _mm256_sub_pd(_mm256_mul_pd(m00, _mm256_sub_pd(_mm256_mul_pd(m11, m22), _mm256_mul_pd(m12, m21))),
+                        _mm256_mul_pd(m01, _mm256_sub_pd(_mm256_mul_pd(m10, m22), _mm256_mul_pd(m12, m20)))),
+          _mm256_mul_pd(m02, _mm256_sub_pd(_mm256_mul_pd(m10, m21), _mm256_mul_pd(m11, m20))));
+      near = _mm256_and_pd(near, _mm256_cmp_pd(det, _mm256_set1_pd(0.5), _CMP_GT_OQ));
+    }
+    // K[r][c] (symmetric), hi and lo.
+    __m256d kh[4][4], kl[4][4];
+    const __m256d n00 = _mm256_xor_pd(m00, neg), n11 = _mm256_xor_pd(m11, neg), n22 = _mm256_xor_pd(m22, neg);
+    k_diag_dd(m00, n11, n22, kh[0][0], kl[0][0]);
+    k_diag_dd(n00, m11, n22, kh[1][1], kl[1][1]);
+    k_diag_dd(n00, n11, m22, kh[2][2], kl[2][2]);
+    k_diag_dd(m00, m11, m22, kh[3][3], kl[3][3]);
+    two_sum4(m01, m10, kh[0][1], kl[0][1]);
+    two_sum4(m02, m20, kh[0][2], kl[0][2]);
+    two_sum4(m12, m21, kh[1][2], kl[1][2]);
+    two_sum4(m21, _mm256_xor_pd(m12, neg), kh[0][3], kl[0][3]);
+    two_sum4(m02, _mm256_xor_pd(m20, neg), kh[1][3], kl[1][3]);
+    two_sum4(m10, _mm256_xor_pd(m01, neg), kh[2][3], kl[2][3]);
+#pragma GCC unroll 4
+    for (int r = 0; r < 4; ++r)
+#pragma GCC unroll 4
+      for (int c = 0; c < r; ++c) kh[r][c] = kh[c][r], kl[r][c] = kl[c][r];
+    // Shepperd's column by 0/1 weights, as from_matrix_dd4.
+    const __m256d tr = _mm256_add_pd(_mm256_add_pd(m00, m11), m22);
+    __m256d wt, wx, wy, wz;
+    shepperd_weights4(m00, m11, m22, tr, wt, wx, wy, wz);
+    __m256d c1[4], h2[4], l2[4], h3[4], l3[4];
+#pragma GCC unroll 4
+    for (int r = 0; r < 4; ++r)
+      c1[r] = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(kh[3][r], wt), _mm256_mul_pd(kh[0][r], wx)),
+                            _mm256_add_pd(_mm256_mul_pd(kh[1][r], wy), _mm256_mul_pd(kh[2][r], wz)));
+#pragma GCC unroll 4
+    for (int r = 0; r < 4; ++r) k_row_dd<false>(kh[r], kl[r], c1, c1, h2[r], l2[r]);
+#pragma GCC unroll 4
+    for (int r = 0; r < 4; ++r) k_row_dd<true>(kh[r], kl[r], h2, l2, h3[r], l3[r]);
+    // |p|^2 (from_matrix_dd4's lane tree: (0 1), (2 3), then both).
+    __m256d nh, nl;
+    {
+      __m256d P[4], lo[4];
+#pragma GCC unroll 4
+      for (int r = 0; r < 4; ++r) {
+        P[r] = _mm256_mul_pd(h3[r], h3[r]);
+        lo[r] = _mm256_fmadd_pd(_mm256_add_pd(h3[r], h3[r]), l3[r], _mm256_fmsub_pd(h3[r], h3[r], P[r]));
+      }
+      tree_sum_dd4(P, lo, nh, nl);
+    }
+    const __m256d sq = _mm256_sqrt_pd(nh), r0 = _mm256_div_pd(one, sq);
+    const __m256d ll = _mm256_mul_pd(_mm256_add_pd(_mm256_fnmadd_pd(sq, sq, nh), nl), _mm256_mul_pd(r0, _mm256_set1_pd(0.5)));
+    __m256d y[4];
+    int same = 0xF;
+#pragma GCC unroll 4
+    for (int r = 0; r < 4; ++r) {
+      const __m256d q1 = _mm256_mul_pd(h3[r], r0);
+      const __m256d res = _mm256_fnmadd_pd(q1, ll, _mm256_add_pd(_mm256_fnmadd_pd(q1, sq, h3[r]), l3[r]));
+      __m256d yh, yl;
+      two_sum4(q1, _mm256_mul_pd(res, r0), yh, yl);
+      y[r] = _mm256_add_pd(yh, _mm256_sub_pd(yl, err));
+      same &= _mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpeq_epi64(
+          _mm256_castpd_si256(y[r]), _mm256_castpd_si256(_mm256_add_pd(yh, _mm256_add_pd(yl, err))))));
+    }
+    // canonical_sign: times the sign of w, + 0 (w == 0 cannot pass Ziv's test).
+    const __m256d sign = _mm256_and_pd(y[3], neg);
+    const int open = ~(_mm256_movemask_pd(near) & same) & 0xF;
+#pragma GCC unroll 4
+    for (int r = 0; r < 4; ++r) y[r] = _mm256_add_pd(_mm256_xor_pd(y[r], sign), zero);
+    transpose4_pd(y[0], y[1], y[2], y[3]);
+#pragma GCC unroll 4
+    for (int r = 0; r < 4; ++r) _mm256_storeu_pd(o + 4 * (i + std::size_t(r)), y[r]);
+    if (open != 0) [[unlikely]] {
+      if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
+      settle_lanes_from_matrix_d(m + i, open, out + i);
+    }
+  }
+}
 #endif
 inline bool cpu_has_avx512() {
   static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2");
@@ -1292,6 +1438,7 @@ inline void rotate_aos_dd4(const Rotation<double>&, const RotationDD&, const Vec
                            std::size_t* = nullptr) {}
 inline void rotate_nxn_dd4(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t,
                            std::size_t* = nullptr) {}
+inline void from_matrix_n_dd4(const Mat3<double>*, Quat<double>*, std::size_t, std::size_t* = nullptr) {}
 #endif
 
 // n must be a multiple of 4.
@@ -1402,6 +1549,14 @@ inline std::size_t from_matrix_n_f4(const Mat3<float>* m, Quat<float>* out, std:
   from_matrix_n_avx2(m, out, head);
   return head;
 }
+// The from_matrix_batch<double> kernel where qc::from_matrix runs
+// from_matrix_dd; returns how many elements it did (a multiple of 4).
+inline std::size_t from_matrix_n_d4(const Mat3<double>* m, Quat<double>* out, std::size_t n) {
+  if (!(have_avx_kernel && use_fma_kernels())) return 0;
+  const std::size_t head = n & ~std::size_t(3);
+  from_matrix_n_dd4(m, out, head);
+  return head;
+}
 // The double N x N kernel where qc::rotate runs rotate_fma: eight lanes
 // with AVX-512, else four; returns how many elements it did (a multiple of
 // 8 or 4).
@@ -1450,6 +1605,7 @@ inline std::size_t rotate_nxn_f4(const Quat<float>*, const Vec3<float>*, Vec3<fl
 inline std::size_t rotate_nxn_d(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t) { return 0; }
 inline std::size_t mul_n_f(const Quat<float>*, const Quat<float>*, Quat<float>*, std::size_t) { return 0; }
 inline std::size_t from_matrix_n_f4(const Mat3<float>*, Quat<float>*, std::size_t) { return 0; }
+inline std::size_t from_matrix_n_d4(const Mat3<double>*, Quat<double>*, std::size_t) { return 0; }
 inline std::size_t rotate_aos_d(const Rotation<double>&, const Vec3<double>*, Vec3<double>*, std::size_t) {
   return 0;
 }
@@ -1527,6 +1683,7 @@ inline void from_matrix_batch(std::span<const Mat3<T>> m, std::span<Quat<T>> out
   const std::size_t n = std::min(m.size(), out.size());
   std::size_t head = 0;  // elements done by the vector kernel
   if constexpr (detail::have_soa_kernel && std::is_same_v<T, float>) head = detail::from_matrix_n_f4(m.data(), out.data(), n);
+  if constexpr (detail::have_soa_kernel && std::is_same_v<T, double>) head = detail::from_matrix_n_d4(m.data(), out.data(), n);
   for (std::size_t i = head; i < n; ++i) out[i] = from_matrix(m[i]);
 }
 

@@ -431,7 +431,7 @@ __attribute__((target("avx2,fma"))) inline bool rotate_fma(const Quat<double>& q
 //     |p - K c| <= (24u^2 |K|_F + 14u^2) |c| <= 111u^2 |c|, and |K c| >=
 //     lambda_1 cos(c, q*) |c| >= 3.99 |c|: relative 28u^2, which adds
 //     1.01 * 28u^2 to the tangent. Two steps: <= rho 2^-38.2 + 28.3u^2 <
-//     2^-77.2, then <= rho 2^-77.2 + 28.3u^2 < 28.4u^2.
+//     2^-77.1, then <= rho 2^-77.1 + 28.3u^2 < 28.4u^2.
 //   * Normalisation: |p|^2 from the exact squares of the hi parts, 2 hi lo
 //     (FMA) and TwoSum in a lane tree: within 18u^2 |p|^2. sq = sqrt of its
 //     hi part, r0 = 1/sq (each correctly rounded), L = sq + ll with ll =
@@ -439,34 +439,24 @@ __attribute__((target("avx2,fma"))) inline bool rotate_fma(const Quat<double>& q
 //     + 9u^2 of |p|. q1 = p_hi r0 is within 5u of p_i / L; the remainder
 //     p_i - q1 L (<= 5u |p_i|) rounded three times (16u^2 |p_i|), times r0:
 //     y_i = q1 + that (TwoSum) within 34u^2 + 15u^2 of p_i / |p|, which is
-//     within the angle (< 28.4u^2) of s q*_i (s = +-1).
+//     within the angle (< 28.4u^2) of s q*_i (s = +-1). (GCC fuses the
+//     product res r0 into both of that TwoSum's uses of it: y_i is then
+//     within u^2 |y_i| of q1 + res r0 exactly, inside the bound of its
+//     rounding; |y_lo| <= ulp(y_hi) / 2 either way.)
 // 77.4u^2, and the rounding of lo -+ err (<= u (|lo| + err) <= 1.1u^2),
-// inside 128u^2 (the tests measure <= 7u^2). Equal bits then give s q*_i correctly rounded in every
-// lane, which canonical_sign turns into from_matrix's result; false (the
-// caller runs from_matrix_w) for m not finite, farther from orthonormal,
-// det <= 1/2, an undecided component (exact zeros among them) or w
-// rounding to 0. Entries are then within 1 + 2^-40, |c| grows by <= 4.01
-// per step (no overflow), and an underflowing product is off by <= 2^-1075,
-// absolutely, against 128u^2.
+// inside 128u^2 (measured: <= 10u^2). Equal bits then give s q*_i
+// correctly rounded in every lane, which canonical_sign turns into
+// from_matrix's result; false (the caller runs from_matrix_w) for m not
+// finite, farther from orthonormal, det <= 1/2 or an undecided component
+// (exact zeros among them). Entries are then within 1 + 2^-40, |c| grows by
+// <= 4.01 per step (no overflow), and an underflowing product is off by
+// <= 2^-1075, absolutely, against 128u^2.
 inline constexpr double from_matrix_dd_gap = 0x1p-40;
-// K c for K's columns (kh, kl) and c's lanes (ch, cl; cl = 0 when C_lo is
-// false), as above.
-template <bool C_lo>
-__attribute__((target("avx2,fma"), always_inline)) inline void k_times_dd(const __m256d (&kh)[4], const __m256d (&kl)[4],
-                                                                          __m256d ch, __m256d cl, __m256d& h,
-                                                                          __m256d& l) {
-  // c_j in every lane (immediate operands: Clang needs constants).
-  const __m256d bh[4] = {_mm256_permute4x64_pd(ch, 0x00), _mm256_permute4x64_pd(ch, 0x55),
-                         _mm256_permute4x64_pd(ch, 0xAA), _mm256_permute4x64_pd(ch, 0xFF)};
-  const __m256d bl[4] = {_mm256_permute4x64_pd(cl, 0x00), _mm256_permute4x64_pd(cl, 0x55),
-                         _mm256_permute4x64_pd(cl, 0xAA), _mm256_permute4x64_pd(cl, 0xFF)};
-  __m256d P[4], L[4];
-#pragma GCC unroll 4
-  for (int j = 0; j < 4; ++j) {
-    P[j] = _mm256_mul_pd(kh[j], bh[j]);
-    L[j] = _mm256_fmadd_pd(kl[j], bh[j], _mm256_fmsub_pd(kh[j], bh[j], P[j]));
-    if constexpr (C_lo) L[j] = _mm256_fmadd_pd(kh[j], bl[j], L[j]);
-  }
+inline constexpr double from_matrix_dd_err = 0x1p-99;  // 128u^2, absolute
+// sum_j (P_j + L_j), lane by lane, as a double-double: the P_j summed by
+// TwoSum in a tree, the L_j and the TwoSum errors at depth 3, renormalised.
+__attribute__((target("avx2,fma"), always_inline)) inline void tree_sum_dd4(const __m256d (&P)[4], const __m256d (&L)[4],
+                                                                            __m256d& h, __m256d& l) {
   __m256d s01, e01, s23, e23, s, e;
   two_sum4(P[0], P[1], s01, e01);
   two_sum4(P[2], P[3], s23, e23);
@@ -474,6 +464,33 @@ __attribute__((target("avx2,fma"), always_inline)) inline void k_times_dd(const 
   const __m256d low = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(L[0], L[1]), _mm256_add_pd(L[2], L[3])),
                                     _mm256_add_pd(_mm256_add_pd(e01, e23), e));
   two_sum4(s, low, h, l);
+}
+// sum_j K_j c_j, lane by lane, for K_j = (kh, kl) and c_j = (ch, cl) (cl
+// unused when C_lo is false), as above.
+template <bool C_lo>
+__attribute__((target("avx2,fma"), always_inline)) inline void k_row_dd(const __m256d (&kh)[4], const __m256d (&kl)[4],
+                                                                        const __m256d (&ch)[4], const __m256d (&cl)[4],
+                                                                        __m256d& h, __m256d& l) {
+  __m256d P[4], L[4];
+#pragma GCC unroll 4
+  for (int j = 0; j < 4; ++j) {
+    P[j] = _mm256_mul_pd(kh[j], ch[j]);
+    L[j] = _mm256_fmadd_pd(kl[j], ch[j], _mm256_fmsub_pd(kh[j], ch[j], P[j]));
+    if constexpr (C_lo) L[j] = _mm256_fmadd_pd(kh[j], cl[j], L[j]);
+  }
+  tree_sum_dd4(P, L, h, l);
+}
+// K c for K's columns (kh, kl) and c's lanes (ch, cl): k_row_dd with c_j in
+// every lane (immediate operands: Clang needs constants).
+template <bool C_lo>
+__attribute__((target("avx2,fma"), always_inline)) inline void k_times_dd(const __m256d (&kh)[4], const __m256d (&kl)[4],
+                                                                          __m256d ch, __m256d cl, __m256d& h,
+                                                                          __m256d& l) {
+  const __m256d bh[4] = {_mm256_permute4x64_pd(ch, 0x00), _mm256_permute4x64_pd(ch, 0x55),
+                         _mm256_permute4x64_pd(ch, 0xAA), _mm256_permute4x64_pd(ch, 0xFF)};
+  const __m256d bl[4] = {_mm256_permute4x64_pd(cl, 0x00), _mm256_permute4x64_pd(cl, 0x55),
+                         _mm256_permute4x64_pd(cl, 0xAA), _mm256_permute4x64_pd(cl, 0xFF)};
+  k_row_dd<C_lo>(kh, kl, bh, bl, h, l);
 }
 // The unrounded y (lanes x, y, z, w) of a matrix the kernel accepts (the
 // tests measure its error against a __float128 iteration).
@@ -560,8 +577,10 @@ __attribute__((target("avx2,fma"))) inline bool from_matrix_dd(const Mat3<double
   __m256d h, l;
   if (!from_matrix_dd4(m, h, l)) return false;
   double o[4];
-  if (!round_dd4(h, l, _mm256_set1_pd(0x1p-99), 0xF, o) || o[3] == 0.0) return false;
-  // canonical_sign: q times the sign of w (w == 0 is left to it), + 0 turning -0 into +0.
+  if (!round_dd4(h, l, _mm256_set1_pd(from_matrix_dd_err), 0xF, o)) return false;
+  // canonical_sign: q times the sign of w, + 0 turning -0 into +0. (w == 0,
+  // whose rule looks at x, y, z, cannot pass Ziv's test: w -+ 2^-99 round
+  // to doubles of opposite signs.)
   const __m256d v = _mm256_loadu_pd(o), w = _mm256_permute4x64_pd(v, 0xFF);
   const __m256d q = _mm256_add_pd(_mm256_xor_pd(v, _mm256_and_pd(w, _mm256_set1_pd(-0.0))), _mm256_setzero_pd());
   _mm256_storeu_pd(o, q);

@@ -990,6 +990,96 @@ TEST(BatchKernels, from_matrix_comparison_negative_control) {
   EXPECT_GE(caught, 50);  // (an edit that lands on a NaN result leaves it NaN)
 }
 
+// The from_matrix_batch<double> kernel (from_matrix_n_dd4) against
+// qc::from_matrix element by element, bitwise (NaNs' bits too), on random
+// rotations (decided by it nearly always), the same perturbed to near the
+// kernel's gap (2^-43 relative) and beyond it (1e-9 .. 1e-2: declined),
+// half turns (exact zeros: declined) and the identity, reflections (det -1:
+// declined), matrices of hard values, NaN and Inf entries in every position
+// and lane; n not a multiple of 4. `edit` may alter the batch results first
+// (negative control).
+long from_matrix_d_disagreements(std::size_t& open_rotations, std::size_t& rotations,
+                                 const std::function<void(std::vector<qc::Quat<double>>&)>& edit = {}) {
+  qct::HardValues<double> val(37);
+  std::mt19937_64 g(79);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::uniform_int_distribution<int> ex(-30, -7);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  long bad = 0;
+  for (int trial = 0; trial < 1400; ++trial) {
+    const std::size_t n = 4 * std::size_t(1 + trial % 9) + std::size_t(trial % 4);
+    std::vector<qc::Mat3<double>> m(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto q = random_quat<double>(g);
+      m[i] = qc::to_matrix(q);
+      switch (trial % 8) {
+        case 0:
+        case 1:
+        case 2: break;
+        case 3:  // near the gap
+          for (auto& row : m[i].m)
+            for (double& x : row) x *= 1 + 0x1p-43 * u(g);
+          break;
+        case 4:  // off orthonormal
+          for (auto& row : m[i].m)
+            for (double& x : row) x += std::ldexp(u(g), ex(g));
+          break;
+        case 5: {  // half turns, some about coordinate axes; the identity; a reflection
+          const qc::Vec3<double> axis = i % 3 == 0 ? qc::Vec3<double>{0, 0, 1} : qc::Vec3<double>{q.x, q.y, q.z};
+          const auto h = qc::from_axis_angle(axis, 3.141592653589793);
+          m[i] = i % 5 == 0 ? qc::Mat3<double>::identity() : qc::to_matrix(qc::Quat<double>{h.x, h.y, h.z, i % 2 ? 0.0 : h.w});
+          break;
+        }
+        case 6:
+          for (auto& row : m[i].m)
+            for (double& x : row) x = -x;
+          break;
+        default:
+          for (auto& row : m[i].m)
+            for (double& x : row) x = val();
+      }
+    }
+    const std::size_t k = std::size_t(trial) % n;
+    const int entry = trial % 9;
+    const bool rounded_rotations = trial % 8 < 4 && trial % 2 == 0;  // the rest get a NaN or Inf
+    if (!rounded_rotations) m[k](entry / 3, entry % 3) = trial % 3 == 0 ? nan : trial % 3 == 1 ? -nan : trial % 2 ? inf : -inf;
+    std::vector<qc::Quat<double>> out(n);
+    std::size_t open = 0;
+    const std::size_t head = n - n % 4;
+    qc::detail::from_matrix_n_dd4(m.data(), out.data(), head, &open);
+    for (std::size_t i = head; i < n; ++i) out[i] = qc::from_matrix(m[i]);
+    if (rounded_rotations) open_rotations += open, rotations += head;
+    if (edit) edit(out);
+    for (std::size_t i = 0; i < n; ++i) bad += !identical(out[i], qc::from_matrix(m[i]));
+  }
+  return bad;
+}
+
+TEST(BatchKernels, from_matrix_double_kernel_equals_from_matrix_bitwise) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "qc::from_matrix runs no vector kernel here";
+  std::size_t open = 0, rotations = 0;
+  EXPECT_EQ(from_matrix_d_disagreements(open, rotations), 0);
+  std::printf("from_matrix double kernel: %zu of %zu rotations (rounded, near the gap) left open\n", open, rotations);
+  EXPECT_GT(rotations, 5000u);
+  EXPECT_LE(open, rotations / 1000);
+  std::mt19937_64 g(83);
+  std::vector<qc::Mat3<double>> m(11);
+  std::vector<qc::Quat<double>> out(11);
+  for (auto& e : m) e = qc::to_matrix(random_quat<double>(g));
+  EXPECT_EQ(qc::detail::from_matrix_n_d4(m.data(), out.data(), 11), 8u);  // from_matrix_batch's dispatch
+}
+
+TEST(BatchKernels, from_matrix_double_comparison_negative_control) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "qc::from_matrix runs no vector kernel here";
+  std::size_t open = 0, rotations = 0;
+  int calls = 0;  // one batch in 10: one element's y one ulp up
+  const long caught = from_matrix_d_disagreements(open, rotations, [&calls](std::vector<qc::Quat<double>>& out) {
+    if (++calls % 10 == 0) out[2].y = std::nextafter(out[2].y, std::numeric_limits<double>::infinity());
+  });
+  std::printf("one ulp up in 140 results: %ld caught\n", caught);
+  EXPECT_GE(caught, 100);  // (an edit that lands on a NaN result leaves it NaN)
+}
+
 TYPED_TEST(Batch, n_forms_equal_per_element_ops) {
   using T = TypeParam;
   std::mt19937_64 g(13);

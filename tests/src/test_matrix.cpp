@@ -432,21 +432,25 @@ TEST(MatrixKernels, OpenCasesGoToTheScalarPath) {
 // from_matrix<double>'s double-double kernel (qc/simd_rotation.hpp
 // from_matrix_dd) against K(m)'s dominant eigenvector by a __float128 power
 // iteration run to convergence (error ~2^-110, K exact for these entries):
-// its unrounded value within half its error allowance (2^-100 of 2^-99),
+// its unrounded value within half its error allowance (from_matrix_dd_err),
 // every component it decides correctly rounded (where the truth is farther
-// than 2^-104 from a midpoint, else not judged), and qc::from_matrix equal
+// than 2^-109 from a midpoint, else not judged), and qc::from_matrix equal
 // to canonical_sign of those roundings. Inputs: rotation matrices of random
-// quaternions, rounded (g ~ 2^-52), perturbed to near the kernel's gap
-// (2^-40) and beyond it, their reflections (det -1), half turns (exact zero
-// components, which Ziv's test leaves open), NaN and Inf -- the last four it
-// must decline, and where it
-// declines qc::from_matrix must be the x87 path's bit for bit. `other`
+// quaternions, rounded (g ~ 2^-52); near 180 degrees and the identity (w or
+// |v| down to 2^-60) and with one tiny component (down to 2^-60: decided where
+// the absolute bound allows, so a lane Ziv's test skipped would show);
+// perturbed to near the kernel's gap (2^-40), between it and 2^-30, beyond
+// it, and one column alone; reflections (det -1), half turns (exact zero
+// components, which Ziv's test leaves open), NaN and Inf. It must decline
+// every matrix whose gap (max |m^T m - I|, in long double) exceeds 2^-40 +
+// 2^-48, every reflection and non-finite one and decide no half turn; where
+// it declines, qc::from_matrix must be the x87 path's bit for bit. `other`
 // measures against the truth of m with one entry one ulp off (negative
 // control: the comparison must see a 2^-53 change).
 namespace {
 struct DdCount {
   long decided = 0, rounded_declined = 0, must_decline = 0, wrongly_decided = 0, too_far = 0, misrounded = 0,
-       not_judged = 0, op_differs = 0, declined_differs = 0;
+       not_judged = 0, op_differs = 0, declined_differs = 0, small_decided = 0;
   double worst_u2 = 0;
 };
 using X = qc::detail::float128_t;
@@ -472,43 +476,62 @@ std::array<X, 4> dominant_x(const qc::Mat3<double>& mt) {
   }
   return c;
 }
+// max |m^T m - I| in long double.
+long double gap_l(const qc::Mat3<double>& m) {
+  long double g = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      long double e = i == j ? -1.0L : 0.0L;
+      for (int k = 0; k < 3; ++k) e += (long double)m(k, i) * m(k, j);
+      g = std::max(g, std::fabs(e));
+    }
+  return g;
+}
 DdCount from_matrix_dd_check(bool other) {
   std::mt19937_64 g(47);
   std::normal_distribution<double> nd;
   std::uniform_real_distribution<double> ud(-1, 1);
+  std::uniform_int_distribution<int> small(5, 60), tiny(10, 60), col(30, 45);
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const double rels[16] = {0, 0x1p-44, 0x1p-42, 0x1p-41, 0x1p-30, 0, 0, 0, 0, 0, 0, 0x1p-38, 0x1p-36, 0x1p-34, 0x1p-32, 0};
   DdCount c;
-  for (int k = 0; k < 60000; ++k) {
-    const qc::Quat<double> q = qc::normalize(qc::Quat<double>{nd(g), nd(g), nd(g), nd(g)});
+  for (int k = 0; k < 64000; ++k) {
+    const int cls = k % 16;
+    qc::Quat<double> q{nd(g), nd(g), nd(g), nd(g)};
+    if (cls == 7 || cls == 9) {  // near 180 degrees (w = sin d) or the identity (|v| = sin d)
+      const double d = std::ldexp(1 + ud(g) / 2, -small(g)), n = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z);
+      const double a = cls == 7 ? std::cos(d) : std::sin(d);
+      q = {q.x / n * a, q.y / n * a, q.z / n * a, cls == 7 ? std::sin(d) : std::cos(d)};
+    }
+    if (cls == 10) (k / 16 % 3 == 0 ? q.x : k / 16 % 3 == 1 ? q.y : q.z) = std::ldexp(ud(g), -tiny(g));
+    q = qc::normalize(q);
     qc::Mat3<double> m = qc::to_matrix(q);
-    const int cls = k % 8;
-    const double rel = cls == 1 ? 0x1p-44 : cls == 2 ? 0x1p-42 : cls == 3 ? 0x1p-41 : cls == 4 ? 0x1p-30 : 0;
-    if (rel != 0)
+    if (rels[cls] != 0)
       for (auto& row : m.m)
-        for (double& x : row) x *= 1 + rel * ud(g);
+        for (double& x : row) x *= 1 + rels[cls] * ud(g);
+    if (cls == 15)  // one column off
+      for (int r = 0; r < 3; ++r) m(r, k / 16 % 3) *= 1 + std::ldexp(1.0, -col(g));
     if (cls == 5)
       for (auto& row : m.m)
         for (double& x : row) x = -x;  // a reflection
     if (cls == 6) {  // a half turn about an axis, or NaN / Inf
-      const int a = int(k / 8 % 5);
+      const int a = int(k / 16 % 5);
       m = qc::Mat3<double>::identity();
       if (a < 3) m(a, a) = 1, m((a + 1) % 3, (a + 1) % 3) = -1, m((a + 2) % 3, (a + 2) % 3) = -1;
       else m(1, 2) = a == 3 ? nan : inf;
     }
-    const bool must_decline = cls == 4 || cls == 5 || cls == 6;
-    const bool half_turn = cls == 6 && k / 8 % 5 < 3;  // accepted, but its exact zeros left open
+    const bool half_turn = cls == 6 && k / 16 % 5 < 3;  // accepted, but its exact zeros left open
+    const bool must_decline = cls == 5 || (cls == 6 && !half_turn) || gap_l(m) > 0x1p-40L + 0x1p-48L;
     double hi[4], lo[4];
     const bool ok = qc::detail::from_matrix_dd_value(m, hi, lo);
     qc::Quat<double> kq;
     const bool decided = qc::detail::from_matrix_dd(m, kq);
     EXPECT_TRUE(ok || !decided);
     const qc::Quat<double> on = qc::from_matrix(m);
-    if (must_decline) {
-      ++c.must_decline;
-      c.wrongly_decided += half_turn ? decided : ok;
-    }
+    c.must_decline += must_decline;
+    c.wrongly_decided += must_decline ? ok : half_turn ? decided : 0;
     if (!decided) {
-      c.rounded_declined += cls == 0;
+      c.rounded_declined += cls == 0 || cls == 8;
       qc::detail::fma_kernels_switch() = false;
       const qc::Quat<double> off = qc::from_matrix(m);
       qc::detail::fma_kernels_switch() = true;
@@ -526,9 +549,10 @@ DdCount from_matrix_dd_check(bool other) {
       worst = std::max(worst, double(d < 0 ? -d : d) / 0x1p-106);
     }
     c.worst_u2 = std::max(c.worst_u2, worst);
-    c.too_far += worst > 64;
+    c.too_far += worst * 0x1p-106 > qc::detail::from_matrix_dd_err / 2;
     if (!decided) continue;
     ++c.decided;
+    c.small_decided += cls == 7 || cls == 9 || cls == 10;
     const double got[4] = {kq.x, kq.y, kq.z, kq.w};
     double want[4];
     bool judged = true;
@@ -536,7 +560,7 @@ DdCount from_matrix_dd_check(bool other) {
       want[i] = double(x[i]);  // x[i] with w >= 0: canonical_sign's convention
       const double a = std::nextafter(want[i], 0.0), b = std::nextafter(want[i], 2 * want[i]);
       const X gap = std::min(qc::detail::abs_x(x[i] - (X(a) + X(want[i])) / 2), qc::detail::abs_x(x[i] - (X(b) + X(want[i])) / 2));
-      judged = judged && gap > X(0x1p-104);
+      judged = judged && gap > X(0x1p-109);
     }
     if (!judged) {
       ++c.not_judged;
@@ -553,17 +577,19 @@ TEST(MatrixKernels, DoubleFromMatrixKernelCorrectlyRounded) {
   if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";
   if (std::is_same_v<X, long double>) GTEST_SKIP() << "no type wider than long double here";
   const DdCount c = from_matrix_dd_check(false);
-  std::printf("from_matrix_dd: decided %ld (rounded rotations declined %ld), worst %.2f u^2 from the truth; "
-              "must-decline %ld (decided %ld); %ld not judged (truth within 2^-104 of a midpoint)\n",
-              c.decided, c.rounded_declined, c.worst_u2, c.must_decline, c.wrongly_decided, c.not_judged);
+  std::printf("from_matrix_dd: decided %ld (%ld near 180 degrees, the identity or with a tiny component; rounded "
+              "rotations declined %ld), worst %.2f u^2 from the truth; must-decline %ld (accepted %ld); %ld not judged "
+              "(truth within 2^-109 of a midpoint)\n",
+              c.decided, c.small_decided, c.rounded_declined, c.worst_u2, c.must_decline, c.wrongly_decided, c.not_judged);
   EXPECT_EQ(c.too_far, 0);
   EXPECT_EQ(c.misrounded, 0);
   EXPECT_EQ(c.op_differs, 0);
   EXPECT_EQ(c.declined_differs, 0);
   EXPECT_EQ(c.wrongly_decided, 0);
-  EXPECT_EQ(c.must_decline, 60000 / 8 * 3);
-  EXPECT_GT(c.decided, 60000 / 8 * 4 * 999 / 1000);  // the rounded and near-gap classes
-  EXPECT_LE(c.rounded_declined, 60000 / 8 / 1000);
+  EXPECT_GE(c.must_decline, 64000 / 16 * 6 + 64000 / 16 / 5 * 2);  // at least: 2^-38 .. 2^-30, reflections, NaN / Inf
+  EXPECT_GT(c.decided, 64000 / 16 * 6 * 99 / 100);
+  EXPECT_GT(c.small_decided, 64000 / 16);
+  EXPECT_LE(c.rounded_declined, 64000 / 16 / 1000);
   EXPECT_LE(c.not_judged, 10);
 }
 
