@@ -1276,14 +1276,15 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_dd4(const Quat<double
 // matrices at a time, one per lane, with its operations in its order lane
 // for lane (the gap test's sums, K's TwoSums, Shepperd's column by 0/1
 // weights, each step's products, tree and low sums per component, |p|^2's
-// tree, the square root, the quotients, Ziv's test with err = 2^-99, and
-// canonical_sign): its values, so each lane it decides is from_matrix's
+// tree, the square root, the quotients, Ziv's test with from_matrix_dd_err,
+// and canonical_sign): its values, so each lane it decides is from_matrix's
 // result bit for bit. (from_matrix_dd puts the components of one matrix in
 // the lanes of a vector and is bound by its dependent chain, ~300 cycles;
 // here the four chains run side by side: 92 -> 39 ns per matrix, bench,
-// still bound by that chain -- about 1000 instructions per step, so the
-// next step's cannot start early.) A lane it declines (m not finite,
-// beyond the gap, det <= 1/2, undecided) is done by from_matrix. n a multiple of 4; out may not overlap m.
+// still bound by that chain -- about 1000 instructions per block of four,
+// so the next block's cannot start early.) A lane it declines (m not
+// finite, beyond the gap, det <= 1/2, undecided) is done by from_matrix.
+// n a multiple of 4; out may not overlap m.
 [[gnu::noinline]] inline void settle_lanes_from_matrix_d(const Mat3<double>* m, int open, Quat<double>* out) {
   for (int j = 0; open >> j; ++j)
     if (open >> j & 1) out[j] = from_matrix(m[j]);
