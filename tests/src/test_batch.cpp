@@ -650,6 +650,11 @@ TEST(BatchKernels, mul_n_comparison_negative_control) {
   }
 }
 
+// The double kernels at a width: 4 (AVX2 and FMA) or 8 (AVX-512).
+auto aos_dd(std::size_t lanes) { return lanes == 4 ? &qc::detail::rotate_aos_dd4 : &qc::detail::rotate_aos_dd8; }
+auto soa_dd(std::size_t lanes) { return lanes == 4 ? &qc::detail::rotate_soa_dd4 : &qc::detail::rotate_soa_dd8; }
+auto nxn_dd(std::size_t lanes) { return lanes == 4 ? &qc::detail::rotate_nxn_dd4 : &qc::detail::rotate_nxn_dd8; }
+
 // qc<double> rotate_batch(q, v): the double-double kernels (AoS and SoA;
 // AVX2 four lanes, and AVX-512 eight where the CPU has it) against
 // qc::rotate element by element, bit for bit, AoS and SoA both also in
@@ -713,18 +718,15 @@ long dd_1xn_disagreements(const std::function<void(std::vector<qc::Vec3<double>>
         if (lanes == 8 && !qc::detail::cpu_has_avx512()) continue;
         const std::size_t head = n - n % lanes;
         direct.push_back(want);  // AoS
-        if (lanes == 4) qc::detail::rotate_aos_dd4(r, *r.dd_matrix(), v.data(), direct.back().data(), head, open);
-        if (lanes == 8) qc::detail::rotate_aos_dd8(r, *r.dd_matrix(), v.data(), direct.back().data(), head, open);
+        aos_dd(lanes)(r, *r.dd_matrix(), v.data(), direct.back().data(), head, open);
         direct.push_back(v);  // AoS in place (the tail: qc::rotate's)
         for (std::size_t i = head; i < n; ++i) direct.back()[i] = want[i];
-        if (lanes == 4) qc::detail::rotate_aos_dd4(r, *r.dd_matrix(), direct.back().data(), direct.back().data(), head);
-        if (lanes == 8) qc::detail::rotate_aos_dd8(r, *r.dd_matrix(), direct.back().data(), direct.back().data(), head);
+        aos_dd(lanes)(r, *r.dd_matrix(), direct.back().data(), direct.back().data(), head, nullptr);
         std::vector<double> sx(n), sy(n), sz(n);  // SoA in place, read back as Vec3
         for (std::size_t i = 0; i < n; ++i) sx[i] = v[i].x, sy[i] = v[i].y, sz[i] = v[i].z;
         const qc::Vec3SoaConst<double> in{sx.data(), sy.data(), sz.data(), head};
         const qc::Vec3Soa<double> o{sx.data(), sy.data(), sz.data(), head};
-        if (lanes == 4) qc::detail::rotate_soa_dd4(r, *r.dd_matrix(), in, o, head);
-        if (lanes == 8) qc::detail::rotate_soa_dd8(r, *r.dd_matrix(), in, o, head);
+        soa_dd(lanes)(r, *r.dd_matrix(), in, o, head);
         direct.push_back(want);
         for (std::size_t i = 0; i < head; ++i) direct.back()[i] = {sx[i], sy[i], sz[i]};
       }
@@ -768,8 +770,7 @@ TEST(BatchKernels, dd_1xn_kernels_equal_rotate_bitwise) {
   for (const int lanes : {4, 8}) {
     if (lanes == 8 && !wide) continue;
     std::size_t open_random = 0;
-    if (lanes == 4) qc::detail::rotate_aos_dd4(r, *r.dd_matrix(), v.data(), out.data(), n, &open_random);
-    if (lanes == 8) qc::detail::rotate_aos_dd8(r, *r.dd_matrix(), v.data(), out.data(), n, &open_random);
+    aos_dd(std::size_t(lanes))(r, *r.dd_matrix(), v.data(), out.data(), n, &open_random);
     std::printf("double 1 x N kernel, %d lanes: %zu of %zu random lanes open\n", lanes, open_random, n);
     EXPECT_LE(open_random, n / 1000);
     long bad_random = 0;
@@ -844,12 +845,10 @@ long dd_nxn_disagreements(const std::function<void(std::vector<qc::Vec3<double>>
         if (lanes == 8 && !qc::detail::cpu_has_avx512()) continue;
         const std::size_t head = n - n % lanes;
         direct.push_back(want);
-        if (lanes == 4) qc::detail::rotate_nxn_dd4(q.data(), v.data(), direct.back().data(), head, open);
-        if (lanes == 8) qc::detail::rotate_nxn_dd8(q.data(), v.data(), direct.back().data(), head, open);
+        nxn_dd(lanes)(q.data(), v.data(), direct.back().data(), head, open);
         direct.push_back(v);  // in place (the tail: qc::rotate's)
         for (std::size_t i = head; i < n; ++i) direct.back()[i] = want[i];
-        if (lanes == 4) qc::detail::rotate_nxn_dd4(q.data(), direct.back().data(), direct.back().data(), head);
-        if (lanes == 8) qc::detail::rotate_nxn_dd8(q.data(), direct.back().data(), direct.back().data(), head);
+        nxn_dd(lanes)(q.data(), direct.back().data(), direct.back().data(), head, nullptr);
       }
     }
     qc::rotate_batch(std::span<const qc::Quat<double>>(q), std::span<const qc::Vec3<double>>(v),
@@ -884,8 +883,7 @@ TEST(BatchKernels, dd_nxn_kernel_equals_rotate_bitwise) {
   for (const int lanes : {4, 8}) {
     if (lanes == 8 && !wide) continue;
     std::size_t open_random = 0;
-    if (lanes == 4) qc::detail::rotate_nxn_dd4(q.data(), v.data(), out.data(), n, &open_random);
-    if (lanes == 8) qc::detail::rotate_nxn_dd8(q.data(), v.data(), out.data(), n, &open_random);
+    nxn_dd(std::size_t(lanes))(q.data(), v.data(), out.data(), n, &open_random);
     std::printf("double N x N kernel, %d lanes: %zu of %zu random lanes open\n", lanes, open_random, n);
     EXPECT_LE(open_random, n / 1000);
     long bad_random = 0;
