@@ -18,11 +18,6 @@
 namespace qc {
 
 namespace detail {
-// Whether the ops certify their final rounding (Ziv's test plus the exact slow
-// path of qc/exact.hpp): wherever long double can hold the exact values.
-template <class T>
-inline constexpr bool certified = have_exact<T> && wide_covers_squares<T>;
-
 // The four components of p*q as exact expansions (sums of four exact products).
 template <class T>
 inline std::array<Expansion<8>, 4> mul_exact_terms(const Quat<T>& p, const Quat<T>& q) {

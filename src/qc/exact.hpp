@@ -87,6 +87,10 @@ inline X abs_x(X v) {
 template <class T>
 inline constexpr bool have_exact = std::numeric_limits<exact_t>::max_exponent >= 16384 &&
                                    std::numeric_limits<exact_t>::digits >= std::numeric_limits<T>::digits + 2;
+// Whether the ops certify their final rounding (Ziv's test plus the exact slow
+// path below): wherever long double can hold the exact values.
+template <class T>
+inline constexpr bool certified = have_exact<T> && wide_covers_squares<T>;
 
 // Nonoverlapping expansion: the exact value is t[0] + ... + t[n-1], the
 // components in increasing magnitude, none zero. N is a compile-time bound on

@@ -10,3 +10,17 @@ endforeach()
 add_library(qc_src_nosse2_check OBJECT nosse2_check.cpp)
 target_link_libraries(qc_src_nosse2_check PRIVATE qc)
 target_compile_options(qc_src_nosse2_check PRIVATE -U__SSE2__)
+
+# Every header of src/qc compiles on its own (compile-only, one translation
+# unit per header, generated at configure time): a header that leans on what
+# another happened to include first breaks the build.
+file(GLOB QC_HEADERS RELATIVE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/src/qc/*.hpp)
+set(QC_HEADER_TUS)
+foreach(h IN LISTS QC_HEADERS)
+  string(MAKE_C_IDENTIFIER ${h} id)
+  set(tu ${CMAKE_CURRENT_BINARY_DIR}/standalone/${id}.cpp)
+  file(CONFIGURE OUTPUT ${tu} CONTENT "#include \"${h}\"\n")
+  list(APPEND QC_HEADER_TUS ${tu})
+endforeach()
+add_library(qc_src_standalone_headers OBJECT ${QC_HEADER_TUS})
+target_link_libraries(qc_src_standalone_headers PRIVATE qc)
