@@ -1,8 +1,10 @@
 // Math in every working type, by overload: sincos_x, atan2_x, sqrt_x (and
-// sin_x for the slow paths' long double), and four lanes at a time sincos4_x,
-// atan2_4_x (the __float128 overloads of the slow paths live in qc/exact.hpp).
+// sin_x for long double), and four lanes at a time sincos4_x, atan2_4_x (the
+// __float128 overloads of the slow paths live in qc/exact.hpp).
 //
-// long double (the working type of the double ops): libm.
+// long double (the working type of the double ops): sin and cos by the
+// double-double kernel of qc/trig_dd.hpp (AVX2+FMA; libm for the arguments
+// it declines), atan2 and sqrt by libm.
 // double (the working type of the float ops): sincos_x, atan2_x and the
 // four-lane forms are the AVX2+FMA kernels below (one value: the other lanes
 // repeat it), because glibc's double sin plus cos and atan2 cost 9 and 17 ns
@@ -27,12 +29,11 @@
 #include <cstring>
 
 #include "qc/fma.hpp"
+#include "qc/trig_dd.hpp"
 
 namespace qc::detail {
 
-inline long double sin_x(long double x) { return std::sin(x); }
 inline long double atan2_x(long double y, long double x) { return std::atan2(y, x); }
-inline void sincos_x(long double x, long double& s, long double& c) { s = std::sin(x), c = std::cos(x); }
 inline long double sqrt_x(long double x) { return std::sqrt(x); }
 inline double sqrt_x(double x) { return std::sqrt(x); }
 
@@ -213,8 +214,75 @@ inline double atan2_x(double y, double x) {
 #endif
   return std::atan2(y, x);
 }
+
+// long double (the working type of the double ops): the double-double kernel
+// of qc/trig_dd.hpp where it applies (within 0.5 + 2^-10 long double ulps),
+// libm's sinl and cosl for each lane it declines and on CPUs without
+// AVX2+FMA.
+#if defined(__GNUC__) && defined(__x86_64__)
+namespace trig_dd {
+// x = h + l exactly (a long double's 64 bits fit in two doubles), except a
+// nonzero x that double rounds to zero: h = NaN, which the kernel declines.
+// Inf and NaN: l = 0 (Inf - Inf would raise FE_INVALID), declined by h.
+inline void split(long double x, double& h, double& l) {
+  h = double(x);
+  if (!std::isfinite(x)) [[unlikely]] {
+    l = 0;
+    return;
+  }
+  l = double(x - (long double)h);
+  if (h == 0 && x != 0) [[unlikely]]
+    h = __builtin_nan("");
+}
+// The kernel's first `Lanes` lanes back to long double, each hi + lo rounded
+// once. The halves come by value, in registers, and go out lane by lane in
+// 8-byte stores: the x87 loads that follow forward from those, where from
+// one 32-byte store they stalled (sincos_x: 70 -> 50 ns a call).
+__attribute__((target("avx2,fma"), always_inline)) inline void store_lanes(__m256d v, double* a) {
+  const __m128d low = _mm256_castpd256_pd128(v), high = _mm256_extractf128_pd(v, 1);
+  _mm_storel_pd(a, low), _mm_storeh_pd(a + 1, low), _mm_storel_pd(a + 2, high), _mm_storeh_pd(a + 3, high);
+}
+template <int Lanes>
+__attribute__((target("avx2,fma"))) inline int sincos_ld(double h0, double h1, double h2, double h3, double l0,
+                                                         double l1, double l2, double l3, long double* s,
+                                                         long double* c) {
+  __m256d sh, sl, ch, cl;
+  const int ok = sincos_dd4(_mm256_setr_pd(h0, h1, h2, h3), _mm256_setr_pd(l0, l1, l2, l3), sh, sl, ch, cl);
+  double a[4], b[4], d[4], e[4];
+  store_lanes(sh, a), store_lanes(sl, b), store_lanes(ch, d), store_lanes(cl, e);
+  for (int i = 0; i < Lanes; ++i) s[i] = (long double)a[i] + b[i], c[i] = (long double)d[i] + e[i];
+  return ok;
+}
+}  // namespace trig_dd
+#endif
+
 inline void sincos4_x(const long double (&x)[4], long double (&s)[4], long double (&c)[4]) {
-  for (int i = 0; i < 4; ++i) s[i] = std::sin(x[i]), c[i] = std::cos(x[i]);
+  int ok = 0;
+#if defined(__GNUC__) && defined(__x86_64__)
+  if (use_fma_kernels()) {
+    double h[4], l[4];
+    for (int i = 0; i < 4; ++i) trig_dd::split(x[i], h[i], l[i]);
+    ok = trig_dd::sincos_ld<4>(h[0], h[1], h[2], h[3], l[0], l[1], l[2], l[3], s, c);
+  }
+#endif
+  if (ok != 0xF) [[unlikely]]
+    for (int i = 0; i < 4; ++i)
+      if (!(ok >> i & 1)) s[i] = std::sin(x[i]), c[i] = std::cos(x[i]);
+}
+inline void sincos_x(long double x, long double& s, long double& c) {
+#if defined(__GNUC__) && defined(__x86_64__)
+  if (use_fma_kernels()) {
+    double h, l;
+    trig_dd::split(x, h, l);
+    if (trig_dd::sincos_ld<1>(h, h, h, h, l, l, l, l, &s, &c) & 1) return;
+  }
+#endif
+  s = std::sin(x), c = std::cos(x);
+}
+inline long double sin_x(long double x) {
+  long double s, c;
+  sincos_x(x, s, c);
+  return s;
 }
 inline void atan2_4_x(const long double (&y)[4], const long double (&x)[4], long double (&r)[4]) {
   for (int i = 0; i < 4; ++i) r[i] = std::atan2(y[i], x[i]);

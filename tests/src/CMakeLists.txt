@@ -1,5 +1,5 @@
 # Unit tests of the header-only library in src/qc (float and double, TYPED_TEST).
-set(QC_SRC_TESTS algebra matrix euler axis_angle interpolate vectors contract interop batch exact trig)
+set(QC_SRC_TESTS algebra matrix euler axis_angle interpolate vectors contract interop batch exact trig trig_dd)
 foreach(t IN LISTS QC_SRC_TESTS)
   add_executable(qc_src_test_${t} test_${t}.cpp)
   target_link_libraries(qc_src_test_${t} PRIVATE qc GTest::gtest_main Eigen3::Eigen glm::glm)
