@@ -218,9 +218,9 @@ inline QuatW<X> slerp_x(const Quat<T>& q0, const Quat<T>& q1, T t, X& c0, X& c1,
 
 // Error allowance of the slerp evaluation in X, in units of eps_X per unit
 // of (|c0 a_i| + |c1 b_i|) (1 + |t|): the inputs normalised, the angle from two
-// norms and atan2, two sin and two quotients (libm's long double sin/atan2
-// and qc/trig.hpp's double kernels are within 1-2 ulp, its double-double
-// kernel for long double within 0.5 + 2^-10), the blend; the |t| factor carries the
+// norms and atan2, two sin and two quotients (qc/trig.hpp's double kernels
+// are within 1-2 ulp, its long double ones within 0.5 + 2^-10 and libm's,
+// where they decline, within 1), the blend; the |t| factor carries the
 // angle's error through sin(t a). The worst observed is 1.9 eps (float and
 // double, every slerp input class). Validated, not proven (transcendental
 // functions): tests/harness/test_certified_bounds.cpp requires the observed

@@ -2,9 +2,9 @@
 // sin_x for long double), and four lanes at a time sincos4_x, atan2_4_x (the
 // __float128 overloads of the slow paths live in qc/exact.hpp).
 //
-// long double (the working type of the double ops): sin and cos by the
-// double-double kernel of qc/trig_dd.hpp (AVX2+FMA; libm for the arguments
-// it declines), atan2 and sqrt by libm.
+// long double (the working type of the double ops): sin, cos and atan2 by
+// the double-double kernels of qc/trig_dd.hpp (AVX2+FMA; libm for the
+// arguments they decline), sqrt by libm.
 // double (the working type of the float ops): sincos_x, atan2_x and the
 // four-lane forms are the AVX2+FMA kernels below (one value: the other lanes
 // repeat it), because glibc's double sin plus cos and atan2 cost 9 and 17 ns
@@ -33,7 +33,6 @@
 
 namespace qc::detail {
 
-inline long double atan2_x(long double y, long double x) { return std::atan2(y, x); }
 inline long double sqrt_x(long double x) { return std::sqrt(x); }
 inline double sqrt_x(double x) { return std::sqrt(x); }
 
@@ -215,42 +214,65 @@ inline double atan2_x(double y, double x) {
   return std::atan2(y, x);
 }
 
-// long double (the working type of the double ops): the double-double kernel
-// of qc/trig_dd.hpp where it applies (within 0.5 + 2^-10 long double ulps),
-// libm's sinl and cosl for each lane it declines and on CPUs without
-// AVX2+FMA.
+// long double (the working type of the double ops): the double-double kernels
+// of qc/trig_dd.hpp where they apply (sin and cos within 0.5 + 2^-10 long
+// double ulps, atan2 within 0.5 + 2^-14), libm's sinl, cosl and atan2l for
+// each lane they decline and on CPUs without AVX2+FMA.
 #if defined(__GNUC__) && defined(__x86_64__)
 namespace trig_dd {
-// x = h + l exactly (a long double's 64 bits fit in two doubles), except a
-// nonzero x that double rounds to zero: h = NaN, which the kernel declines.
-// Inf and NaN: l = 0 (Inf - Inf would raise FE_INVALID), declined by h.
-inline void split(long double x, double& h, double& l) {
-  h = double(x);
-  if (!std::isfinite(x)) [[unlikely]] {
-    l = 0;
+// x = h + l exactly (a long double's 64 bits fit in two doubles) where x is 0
+// or lo <= |x| <= hi (the kernel's range); elsewhere h = NaN, l = 0, which the
+// kernel declines -- without converting x, whose rounding to double could
+// raise FE_OVERFLOW or FE_UNDERFLOW where libm raises neither (the
+// comparisons are the quiet ones: a NaN x raises nothing).
+inline void split(long double x, double& h, double& l, double lo, double hi) {
+  const long double a = std::fabs(x);
+  if (!(x == 0 || (std::isgreaterequal(a, (long double)lo) && std::islessequal(a, (long double)hi)))) [[unlikely]] {
+    h = __builtin_nan(""), l = 0;
     return;
   }
+  h = double(x);
   l = double(x - (long double)h);
-  if (h == 0 && x != 0) [[unlikely]]
-    h = __builtin_nan("");
 }
-// The kernel's first `Lanes` lanes back to long double, each hi + lo rounded
-// once. The halves come by value, in registers, and go out lane by lane in
-// 8-byte stores: the x87 loads that follow forward from those, where from
-// one 32-byte store they stalled (sincos_x: 70 -> 50 ns a call).
+// Four lanes in and out through 8-byte loads and stores: the x87 stores
+// before and loads after forward from those, where a 32-byte load or store
+// of the same four doubles stalled (sincos_x: 70 -> 50 ns a call).
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d load_lanes(const double* a) {
+  return _mm256_set_m128d(_mm_loadh_pd(_mm_load_sd(a + 2), a + 3), _mm_loadh_pd(_mm_load_sd(a), a + 1));
+}
+// One argument (Lanes == 1): a[0] in every lane.
+template <int Lanes>
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d load_lanes(const double (&a)[4]) {
+  if constexpr (Lanes == 1)
+    return _mm256_set1_pd(a[0]);
+  else
+    return load_lanes(a + 0);
+}
 __attribute__((target("avx2,fma"), always_inline)) inline void store_lanes(__m256d v, double* a) {
   const __m128d low = _mm256_castpd256_pd128(v), high = _mm256_extractf128_pd(v, 1);
   _mm_storel_pd(a, low), _mm_storeh_pd(a + 1, low), _mm_storel_pd(a + 2, high), _mm_storeh_pd(a + 3, high);
 }
+// The kernels on four split arguments; their first `Lanes` lanes back to
+// long double, each hi + lo rounded once.
 template <int Lanes>
-__attribute__((target("avx2,fma"))) inline int sincos_ld(double h0, double h1, double h2, double h3, double l0,
-                                                         double l1, double l2, double l3, long double* s,
+__attribute__((target("avx2,fma"))) inline int sincos_ld(const double (&h)[4], const double (&l)[4], long double* s,
                                                          long double* c) {
   __m256d sh, sl, ch, cl;
-  const int ok = sincos_dd4(_mm256_setr_pd(h0, h1, h2, h3), _mm256_setr_pd(l0, l1, l2, l3), sh, sl, ch, cl);
+  const int ok = sincos_dd4(load_lanes<Lanes>(h), load_lanes<Lanes>(l), sh, sl, ch, cl);
   double a[4], b[4], d[4], e[4];
   store_lanes(sh, a), store_lanes(sl, b), store_lanes(ch, d), store_lanes(cl, e);
   for (int i = 0; i < Lanes; ++i) s[i] = (long double)a[i] + b[i], c[i] = (long double)d[i] + e[i];
+  return ok;
+}
+template <int Lanes>
+__attribute__((target("avx2,fma"))) inline int atan2_ld(const double (&yh)[4], const double (&yl)[4],
+                                                        const double (&xh)[4], const double (&xl)[4], long double* r) {
+  __m256d rh, rl;
+  const int ok = atan2_dd4(load_lanes<Lanes>(yh), load_lanes<Lanes>(yl), load_lanes<Lanes>(xh), load_lanes<Lanes>(xl), rh,
+                               rl);
+  double a[4], b[4];
+  store_lanes(rh, a), store_lanes(rl, b);
+  for (int i = 0; i < Lanes; ++i) r[i] = (long double)a[i] + b[i];
   return ok;
 }
 }  // namespace trig_dd
@@ -261,8 +283,8 @@ inline void sincos4_x(const long double (&x)[4], long double (&s)[4], long doubl
 #if defined(__GNUC__) && defined(__x86_64__)
   if (use_fma_kernels()) {
     double h[4], l[4];
-    for (int i = 0; i < 4; ++i) trig_dd::split(x[i], h[i], l[i]);
-    ok = trig_dd::sincos_ld<4>(h[0], h[1], h[2], h[3], l[0], l[1], l[2], l[3], s, c);
+    for (int i = 0; i < 4; ++i) trig_dd::split(x[i], h[i], l[i], trig_dd::sincos_min, trig_dd::sincos_max);
+    ok = trig_dd::sincos_ld<4>(h, l, s, c);
   }
 #endif
   if (ok != 0xF) [[unlikely]]
@@ -272,9 +294,9 @@ inline void sincos4_x(const long double (&x)[4], long double (&s)[4], long doubl
 inline void sincos_x(long double x, long double& s, long double& c) {
 #if defined(__GNUC__) && defined(__x86_64__)
   if (use_fma_kernels()) {
-    double h, l;
-    trig_dd::split(x, h, l);
-    if (trig_dd::sincos_ld<1>(h, h, h, h, l, l, l, l, &s, &c) & 1) return;
+    double h[4], l[4];
+    trig_dd::split(x, h[0], l[0], trig_dd::sincos_min, trig_dd::sincos_max);
+    if (trig_dd::sincos_ld<1>(h, l, &s, &c) & 1) return;
   }
 #endif
   s = std::sin(x), c = std::cos(x);
@@ -285,7 +307,31 @@ inline long double sin_x(long double x) {
   return s;
 }
 inline void atan2_4_x(const long double (&y)[4], const long double (&x)[4], long double (&r)[4]) {
-  for (int i = 0; i < 4; ++i) r[i] = std::atan2(y[i], x[i]);
+  int ok = 0;
+#if defined(__GNUC__) && defined(__x86_64__)
+  if (use_fma_kernels()) {
+    double yh[4], yl[4], xh[4], xl[4];
+    for (int i = 0; i < 4; ++i)
+      trig_dd::split(y[i], yh[i], yl[i], trig_dd::atan2_min, trig_dd::atan2_max),
+          trig_dd::split(x[i], xh[i], xl[i], trig_dd::atan2_min, trig_dd::atan2_max);
+    ok = trig_dd::atan2_ld<4>(yh, yl, xh, xl, r);
+  }
+#endif
+  if (ok != 0xF) [[unlikely]]
+    for (int i = 0; i < 4; ++i)
+      if (!(ok >> i & 1)) r[i] = std::atan2(y[i], x[i]);
+}
+inline long double atan2_x(long double y, long double x) {
+#if defined(__GNUC__) && defined(__x86_64__)
+  if (use_fma_kernels()) {
+    double yh[4], yl[4], xh[4], xl[4];
+    trig_dd::split(y, yh[0], yl[0], trig_dd::atan2_min, trig_dd::atan2_max);
+    trig_dd::split(x, xh[0], xl[0], trig_dd::atan2_min, trig_dd::atan2_max);
+    long double r;
+    if (trig_dd::atan2_ld<1>(yh, yl, xh, xl, &r) & 1) return r;
+  }
+#endif
+  return std::atan2(y, x);
 }
 
 }  // namespace qc::detail

@@ -1,6 +1,7 @@
-// sin and cos of long double arguments in double-double (AVX2+FMA, four
-// lanes): the sines and cosines of the double ops (from_axis_angle, from_euler,
-// euler_to_matrix, slerp), whose working type is x87 long double.
+// sin, cos and atan2 of long double arguments in double-double (AVX2+FMA,
+// four lanes): the sines, cosines and angles of the double ops
+// (from_axis_angle, from_euler, euler_to_matrix, slerp; to_euler,
+// to_axis_angle, slerp), whose working type is x87 long double.
 //
 // Why: glibc's ldbl-96 sinl and cosl cost 80-100 ns a call on the AMD EPYC
 // bench machine -- every |x| > pi/4 goes through the generic Payne-Hanek
@@ -13,8 +14,8 @@
 // the result is within 0.5 + 2^-10 ulps of long double, inside the 1 ulp
 // glibc documents for sinl and cosl and what the ops' error analyses assume.
 // It declines (qc/trig.hpp then calls libm) NaN, Inf, |x| > 2^20 and
-// 0 < |x| < 2^-900 (x rounded to double), and x within 2^-60 of a nonzero
-// multiple of pi/2.
+// 0 < |x| < 2^-250 (sincos_min, sincos_max below), and x within 2^-60 of a
+// nonzero multiple of pi/2.
 //
 // Algorithm (the table method of Tang 1990 and CRlibm's sin/cos, with a
 // 128-entry table): x = N pi/64 + r, |r| <= pi/128; sin x = S cos r + C sin r
@@ -41,9 +42,11 @@
 //    r^ = rh + rl is within E_r = 2^-103 |r| + 2^-135 of r. (For N = 0 it is
 //    x itself.) Steps 3-6 bound the error against sin r^, cos r^; E_r is added
 //    at the end (the derivatives are at most 1).
-// 3. zh + zl = r^2 to 2^-103 relative (rh^2 exactly as zh plus an FMA error,
-//    2 rh rl added in one rounding, rl^2 dropped); z2 = zh (zh + 2 zl) = z^2
-//    to 2.01u.
+// 3. zh + zl = r^2 (rh^2 exactly as zh plus an FMA error, 2 rh rl added in
+//    one rounding, rl^2 dropped) to 2^-103 relative where |rl| <= 2^-52 |rh|;
+//    near a multiple of pi/2, rl can reach 2^-85.5 with |rh| >= 2^-60, and
+//    the bound is 2^-170 absolute, which steps 4-6 carry as such. z2 =
+//    zh (zh + 2 zl) = z^2 to 2.01u.
 // 4. sin r = r (1 + U), U = z S1 + T, T = z^2 (S2 + z (S3 + z S4)), the
 //    Taylor coefficients (S4's successor term is below rho^10 / 11! <
 //    2^-78.7). T <= rho^4 / 120 < 2^-28.3, in double to 4.53u (z2 2.01u, the
@@ -51,7 +54,8 @@
 //    z S3 / S2 < 2^-16 --, the product u): 2^-79.1. z S1 in double-double
 //    (the cross terms rounded on values below 2^-66) and T added: the sum's
 //    rounding u |T| < 2^-81.3, so U's error is below 2^-77.7. v = r^ U in the
-//    same way (rl ul dropped: 2^-80.3 |r|; rh ul rounded: 2^-81.3 |r|); r^ +
+//    same way (rl ul dropped: below 2^-80.3 |r| + 2^-150 since |ul| <=
+//    z^2 / 119 + 2^-52 |U|; rh ul rounded: 2^-81.3 |r|); r^ +
 //    v by FastTwoSum (|v| < 2^-13 |r|) and the corrections in two roundings
 //    (2^-81.2 |r| + 2^-139): sin r^ within e_s = 2^-77 |r| + 2^-138.
 // 5. cos r = 1 - z/2 + T', T' = z^2 (C2 + z (C3 + z (C4 + z C5))) (the next
@@ -61,21 +65,63 @@
 // 6. sin x = S c + C s (cos x = C c - S s the same with S -> -S, C -> S):
 //    the high products exact, one TwoSum, the cross terms and the errors
 //    summed in double: the roundings and the dropped Sl crl come to
-//    4 u 2^-25.98 |S| = 2^-77 |S| (the ones scaled by |s| or u^2 are below
-//    2^-105), the table's own 2^-106, and e_c |S| + e_s |C| + E_r: in all
-//    2^-75.7 |S| + 2^-77 |r| + 2^-105.
+//    4 u 2^-25.98 |S| = 2^-77 |S|, the rounding of C srl + Cl srh to u |srl| <
+//    2^-86.6 (|srl| < 2^-28.2 rho), the rest (scaled by u^2) below 2^-105;
+//    the table's own 2^-106, and e_c |S| + e_s |C| + E_r: in all
+//    2^-75.7 |S| + 2^-77 |r| + 2^-86.5.
 //    k = 0, 64: S = 0 and C = +-1 make every step exact, sin x = +-sin r^:
 //    2^-77 + E_r / |r| relative, below 2^-74.6 for |r| >= 2^-60 (the kernel
 //    declines smaller r there unless N = 0, where E_r = 0). Other k: |S| >=
 //    sin(pi/64) and |sin x| >= |S| cos rho - sin rho >= 0.49 |S|, so the
-//    relative error is below 2^-75.7 / 0.49 + (2^-77 rho + 2^-105) /
-//    (0.49 sin(pi/64)) < 2^-74.4. cos x likewise (k = 32, 96: C = 0).
-// tests/src/test_trig_dd.cpp measures the kernel against __float128 sinq and
-// cosq on the ops' arguments, random long doubles and arguments next to
-// multiples of pi/64 and pi/2 (worst 2^-76.34), and checks the table.
+//    relative error is below 2^-75.7 / 0.49 + (2^-77 rho + 2^-86.5) /
+//    (0.49 sin(pi/64)) < 2^-74.39. cos x likewise (k = 32, 96: C = 0).
+//    (An independent review re-derived every constant and bound above with
+//    MPFR and ran 80M adversarial arguments: worst 2^-75.51, at x next to
+//    m pi +- pi/128, where |sin x| ~ |S|/2; the test covers those.)
+//
+// atan2 (atan2_dd4): atan2(y, x) as hi + lo with a relative error below 2^-78
+// (within 0.5 + 2^-14 long double ulps after the conversion); glibc's atan2l
+// costs 70-95 ns a call, and to_euler<double> makes three. It declines NaN,
+// the larger of |x|, |y| outside [2^-125, 2^125] and the smaller nonzero
+// below 2^-125 (atan2_min, atan2_max; the ops pass unit-scale values and
+// norms).
+// Algorithm: a = min(|x|, |y|), b = max (by the high halves); c = k/64 nearest
+// a/b (from the high halves); atan(a/b) = atan c + atan delta with delta =
+// (a - c b) / (b + c a), |delta| <= 2^-7 + 2^-51; atan c from a 65-entry
+// double-double table, atan delta by its Taylor series; then the octant,
+// K +- angle with K = 0, pi/2 or pi, and the sign of y.
+// a1. c b = ph + pe exactly (c has 7 bits), a - ph by TwoSum, the low terms
+//     al, c bl, pe (each below u b) in two roundings: num within 2^-103 b of
+//     a - c b, exact for k = 0 (c = 0). den = b + c a, in [b, 2.01 b], within
+//     2^-103 b the same way.
+// a2. delta = th + tl: th = nh / dh, its remainder exact by FMA, tl =
+//     (rem + nl - th dl) times 1/dh (a correction: its own roundings are u^2
+//     |delta|): within 2^-102.5 of delta for k >= 1 (num's and den's errors
+//     over den >= b), 2^-102 |delta| for k = 0.
+// a3. atan delta = delta (1 + U), U = w A1 + w^2 (A2 + w A3 + w^2 (A4 + w A5)),
+//     w = delta^2 < 2^-13.9, the next term w^6 / 13 < 2^-87; the tail (below
+//     w^2 / 5 < 2^-30.1) in double to 5.5u (wh^2 for w^2 3u, Estrin's last
+//     FMA, a coefficient, the product): 2^-80.6; w A1 in double-double and
+//     the sum's rounding (2^-83.1): U within 2^-80.3. delta U and delta +
+//     delta U as in sin's step 4: atan delta within 2^-79.5 |delta| + delta's
+//     error.
+// a4. angle = T + atan delta, T = atan(k/64) to 2^-106 relative, FastTwoSum
+//     (T >= atan(1/64) > |atan delta| for k >= 1; T = 0 for k = 0), the
+//     corrections in two roundings (2^-104 angle). For k >= 1, angle >=
+//     T - 2^-7 (1 + 2^-44) >= 0.49 T and |atan delta| <= 1.0002 angle: the
+//     relative error is below 2^-79.4; for k = 0 angle = atan delta.
+// a5. K +- angle: K = 0, or K >= pi/2 > angle (FastTwoSum), so |K +- angle| >=
+//     angle and the relative error does not grow beyond K's 2^-107 and the
+//     renormalisation's 2^-105: below 2^-79.3 in all.
+// tests/src/test_trig_dd.cpp measures both kernels against __float128 sinq,
+// cosq and atan2q -- on the ops' arguments, random long doubles, arguments
+// next to multiples of pi/64 and pi/2, next to m pi +- pi/128, and ratios
+// next to k/128 (worst 2^-75.69 for sin and cos, 2^-80.07 for atan2) -- and
+// checks the tables. Rounding to nearest is assumed throughout, as by the ops.
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cstdint>
 
 #include "qc/fma.hpp"
@@ -85,6 +131,12 @@ namespace qc::detail::trig_dd {
 // pi/64 as P1 + P2 + P3 (each the double nearest what is left) and 64/pi.
 inline constexpr double P1 = 0x1.921fb54442d18p-5, P2 = 0x1.1a62633145c07p-59, P3 = -0x1.f1976b7ed8fbcp-115,
                         inv_step = 0x1.45f306dc9c883p+4, round_magic = 0x1.8p52;
+// The ranges the kernels cover: sincos_dd4 |x| in [sincos_min, sincos_max]
+// (and 0), atan2_dd4 both magnitudes in [atan2_min, atan2_max] (or one 0).
+// The lower ends keep every intermediate normal: r^4 (sin and cos) and
+// delta^4 (atan2, delta >= atan2_min / atan2_max) above 2^-1000, so no lane
+// the kernels decide raises FE_UNDERFLOW where libm would not.
+inline constexpr double sincos_min = 0x1p-250, sincos_max = 0x1p20, atan2_min = 0x1p-125, atan2_max = 0x1p125;
 // -1/6 in double-double; the Taylor tails in double.
 inline constexpr double S1h = -0x1.5555555555555p-3, S1l = -0x1.5555555555555p-57;
 inline constexpr double S2 = 0x1.1111111111111p-7, S3 = -0x1.a01a01a01a01ap-13, S4 = 0x1.71de3a556c734p-19;
@@ -145,7 +197,94 @@ inline constexpr Table table = [] {
   return t;
 }();
 
+// atan2: -1/3 in double-double, the rest of atan's Taylor series in double,
+// atan(k/64) for k = 0..64 (the double-double nearest each, printed by
+// scripts/trig_dd_table.py), pi/2 and pi in double-double.
+inline constexpr double A1h = -0x1.5555555555555p-2, A1l = -0x1.5555555555555p-56;
+inline constexpr double A2 = 0x1.999999999999ap-3, A3 = -0x1.2492492492492p-3, A4 = 0x1.c71c71c71c71cp-4,
+                        A5 = -0x1.745d1745d1746p-4;
+inline constexpr double atan_table[65][2] = {
+    {0x0.0p+0, 0x0.0p+0},
+    {0x1.fff555bbb729bp-7, -0x1.220c39d4dff50p-61},
+    {0x1.ffd55bba97625p-6, -0x1.5ec431444912cp-60},
+    {0x1.7fb818430da2ap-5, -0x1.86ef8f794f105p-63},
+    {0x1.ff55bb72cfdeap-5, -0x1.c934d86d23f1dp-60},
+    {0x1.3f59f0e7c559dp-4, 0x1.ac4ce285df847p-58},
+    {0x1.7ee182602f10fp-4, -0x1.cfb654c0c3d98p-58},
+    {0x1.be39ebe6f07c3p-4, 0x1.f7b8f29a05987p-58},
+    {0x1.fd5ba9aac2f6ep-4, -0x1.cd37686760c17p-59},
+    {0x1.1e1fafb043727p-3, -0x1.b485914dacf8cp-59},
+    {0x1.3d6eee8c6626cp-3, 0x1.61a3b0ce9281bp-57},
+    {0x1.5c9811e3ec26ap-3, -0x1.054ab2c010f3dp-58},
+    {0x1.7b97b4bce5b02p-3, 0x1.347b0b4f881cap-58},
+    {0x1.9a6a8e96c8626p-3, 0x1.cf601e7b4348ep-59},
+    {0x1.b90d7529260a2p-3, 0x1.17b10d2e0e5abp-61},
+    {0x1.d77d5df205736p-3, 0x1.c648d1534597ep-57},
+    {0x1.f5b75f92c80ddp-3, 0x1.8ab6e3cf7afbdp-57},
+    {0x1.09dc597d86362p-2, 0x1.62e47390cb865p-56},
+    {0x1.18bf5a30bf178p-2, 0x1.30ca4748b1bf9p-57},
+    {0x1.278372057ef46p-2, -0x1.077cdd36dfc81p-56},
+    {0x1.362773707ebccp-2, -0x1.963a544b672d8p-57},
+    {0x1.44aa436c2af0ap-2, -0x1.5d5e43c55b3bap-56},
+    {0x1.530ad9951cd4ap-2, -0x1.2566480884082p-57},
+    {0x1.614840309cfe2p-2, -0x1.a725715711f00p-56},
+    {0x1.6f61941e4def1p-2, -0x1.c63aae6f6e918p-56},
+    {0x1.7d5604b63b3f7p-2, 0x1.69c885c2b249ap-56},
+    {0x1.8b24d394a1b25p-2, 0x1.b6d0ba3748fa8p-56},
+    {0x1.98cd5454d6b18p-2, 0x1.9e6c988fd0a77p-56},
+    {0x1.a64eec3cc23fdp-2, -0x1.24dec1b50b7ffp-56},
+    {0x1.b3a911da65c6cp-2, 0x1.ae187b1ca5040p-56},
+    {0x1.c0db4c94ec9f0p-2, -0x1.cc1ce70934c34p-56},
+    {0x1.cde53432c1351p-2, -0x1.a2cfa4418f1adp-56},
+    {0x1.dac670561bb4fp-2, 0x1.a2b7f222f65e2p-56},
+    {0x1.e77eb7f175a34p-2, 0x1.0e53dc1bf3435p-56},
+    {0x1.f40dd0b541418p-2, -0x1.a3992dc382a23p-57},
+    {0x1.0039c73c1a40cp-1, -0x1.b32c949c9d593p-55},
+    {0x1.0657e94db30d0p-1, -0x1.d5b495f6349e6p-56},
+    {0x1.0c6145b5b43dap-1, 0x1.974fa13b5404fp-58},
+    {0x1.1255d9bfbd2a9p-1, -0x1.2bdaee1c0ee35p-58},
+    {0x1.1835a88be7c13p-1, 0x1.c621cec00c301p-55},
+    {0x1.1e00babdefeb4p-1, -0x1.928df287a668fp-58},
+    {0x1.23b71e2cc9e6ap-1, 0x1.c421c9f38224ep-57},
+    {0x1.2958e59308e31p-1, -0x1.09e73b0c6c087p-56},
+    {0x1.2ee628406cbcap-1, 0x1.c5d5e9ff0cf8dp-55},
+    {0x1.345f01cce37bbp-1, 0x1.1021137c71102p-55},
+    {0x1.39c391cd4171ap-1, -0x1.2304331d8bf46p-55},
+    {0x1.3f13fb89e96f4p-1, 0x1.ecf8b492644f0p-56},
+    {0x1.445065b795b56p-1, -0x1.f76d0163f79c8p-56},
+    {0x1.4978fa3269ee1p-1, 0x1.2419a87f2a458p-56},
+    {0x1.4e8de5bb6ec04p-1, 0x1.4a33dbeb3796cp-55},
+    {0x1.538f57b89061fp-1, -0x1.1bb74abda520cp-55},
+    {0x1.587d81f732fbbp-1, -0x1.5e5c9d8c5a950p-56},
+    {0x1.5d58987169b18p-1, 0x1.0028e4bc5e7cap-57},
+    {0x1.6220d115d7b8ep-1, -0x1.2b785350ee8c1p-57},
+    {0x1.66d663923e087p-1, -0x1.6ea6febe8bbbap-56},
+    {0x1.6b798920b3d99p-1, -0x1.a80386188c50ep-55},
+    {0x1.700a7c5784634p-1, -0x1.8c34d25aadef6p-56},
+    {0x1.748978fba8e0fp-1, 0x1.7b2a6165884a1p-59},
+    {0x1.78f6bbd5d315ep-1, 0x1.406a089803740p-55},
+    {0x1.7d528289fa093p-1, 0x1.560821e2f3aa9p-55},
+    {0x1.819d0b7158a4dp-1, -0x1.bf76229d3b917p-56},
+    {0x1.85d69576cc2c5p-1, 0x1.6b66e7fc8b8c3p-57},
+    {0x1.89ff5ff57f1f8p-1, -0x1.55b9a5e177a1bp-55},
+    {0x1.8e17aa99cc05ep-1, -0x1.ec182ab042f61p-56},
+    {0x1.921fb54442d18p-1, 0x1.1a62633145c07p-55},
+};
+inline constexpr double pio2_h = 0x1.921fb54442d18p+0, pio2_l = 0x1.1a62633145c07p-54, pi_h = 0x1.921fb54442d18p+1,
+                        pi_l = 0x1.1a62633145c07p-53;
+
 #if defined(__GNUC__) && defined(__x86_64__)
+// The lanes where lo <= |v| <= hi, from the bit patterns of |v| (as integers
+// they order like the magnitudes, NaN above Inf): Clang compiles the quiet
+// compares _CMP_LE_OQ and _CMP_GE_OQ as signalling ones, which raise
+// FE_INVALID on a NaN.
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d magnitude_in(__m256d v, double lo, double hi) {
+  const __m256i m = _mm256_castpd_si256(_mm256_andnot_pd(_mm256_set1_pd(-0.0), v));
+  const __m256i below = _mm256_cmpgt_epi64(_mm256_set1_epi64x(std::bit_cast<long long>(lo)), m);
+  const __m256i above = _mm256_cmpgt_epi64(m, _mm256_set1_epi64x(std::bit_cast<long long>(hi)));
+  return _mm256_castsi256_pd(_mm256_xor_si256(_mm256_or_si256(below, above), _mm256_set1_epi64x(-1)));
+}
+
 // a + b = s + e exactly when |a| >= |b| (or a = 0): FastTwoSum (Dekker),
 // half of TwoSum's latency.
 __attribute__((target("avx2,fma"), always_inline)) inline void fast_two_sum4(__m256d a, __m256d b, __m256d& s,
@@ -179,11 +318,10 @@ __attribute__((target("avx2,fma"), always_inline)) inline void sum_products_dd4(
 // and the next SSE code stalled (sincos_x 190 instead of 55 ns).
 __attribute__((target("avx2,fma"), always_inline)) inline int sincos_dd4(__m256d xh, __m256d xl, __m256d& sh, __m256d& sl,
                                                           __m256d& ch, __m256d& cl) {
-  const __m256d sign = _mm256_set1_pd(-0.0), ax = _mm256_andnot_pd(sign, xh);
+  const __m256d sign = _mm256_set1_pd(-0.0);
   const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
-  const __m256d in_range = _mm256_and_pd(
-      _mm256_cmp_pd(ax, _mm256_set1_pd(0x1p20), _CMP_LE_OQ),
-      _mm256_or_pd(_mm256_cmp_pd(ax, _mm256_set1_pd(0x1p-900), _CMP_GE_OQ), _mm256_cmp_pd(ax, zero, _CMP_EQ_OQ)));
+  const __m256d in_range =
+      _mm256_or_pd(magnitude_in(xh, sincos_min, sincos_max), _mm256_cmp_pd(xh, zero, _CMP_EQ_OQ));
   const __m256d x = _mm256_and_pd(in_range, xh), x_lo = _mm256_and_pd(in_range, xl);
   const __m256d magic = _mm256_set1_pd(round_magic);
   const __m256d fn = _mm256_sub_pd(_mm256_fmadd_pd(x, _mm256_set1_pd(inv_step), magic), magic);
@@ -240,6 +378,86 @@ __attribute__((target("avx2,fma"), always_inline)) inline int sincos_dd4(__m256d
   const __m256d near_axis =
       _mm256_and_pd(on_axis, _mm256_cmp_pd(_mm256_andnot_pd(sign, rh), _mm256_set1_pd(0x1p-60), _CMP_LT_OQ));
   return _mm256_movemask_pd(_mm256_andnot_pd(near_axis, in_range));
+}
+
+// atan2(y, x) = h + l lane by lane, for y = yh + yl and x = xh + xl (long
+// doubles split as for sincos_dd4); returns the lanes it covers (bit i: lane
+// i). The others are computed on (0, 1) (no FE_INVALID from Inf or NaN) and
+// must be replaced by the caller. Analysis in the header comment (a1-a5).
+__attribute__((target("avx2,fma"), always_inline)) inline int atan2_dd4(__m256d yh, __m256d yl, __m256d xh, __m256d xl,
+                                                                       __m256d& h, __m256d& l) {
+  const __m256d sign = _mm256_set1_pd(-0.0), zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+  // |x| and |y| (both halves flipped with the high one's sign); a = min, b = max
+  // by the high halves.
+  const __m256d xs = _mm256_and_pd(xh, sign), ys = _mm256_and_pd(yh, sign);
+  const __m256d axh = _mm256_xor_pd(xh, xs), axl = _mm256_xor_pd(xl, xs);
+  const __m256d ayh = _mm256_xor_pd(yh, ys), ayl = _mm256_xor_pd(yl, ys);
+  // (Magnitudes compared as integers, and x < 0 read off its sign bit: see
+  // magnitude_in. x = -0 then counts as negative, which changes nothing: with
+  // y != 0 both octants give pi/2, and y = x = 0 is declined.)
+  const __m256d steep = _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_castpd_si256(ayh), _mm256_castpd_si256(axh)));
+  const __m256d neg = xh;  // for blendv, which reads the sign bit
+  const __m256d a_h = _mm256_blendv_pd(ayh, axh, steep), a_l = _mm256_blendv_pd(ayl, axl, steep);
+  const __m256d b_h = _mm256_blendv_pd(axh, ayh, steep), b_l = _mm256_blendv_pd(axl, ayl, steep);
+  const __m256d ok = _mm256_and_pd(magnitude_in(b_h, atan2_min, atan2_max),
+                                   _mm256_or_pd(_mm256_cmp_pd(a_h, zero, _CMP_EQ_OQ),
+                                                magnitude_in(a_h, atan2_min, __builtin_inf())));
+  const __m256d ah = _mm256_and_pd(ok, a_h), al = _mm256_and_pd(ok, a_l);
+  const __m256d bh = _mm256_blendv_pd(one, b_h, ok), bl = _mm256_and_pd(ok, b_l);
+  // c = k/64 nearest a/b (from the high halves; an off-by-one k only moves
+  // delta within 2^-42 of 1/128).
+  const __m256d kf = _mm256_round_pd(_mm256_div_pd(_mm256_mul_pd(ah, _mm256_set1_pd(64.0)), bh),
+                                     _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  const __m256d c = _mm256_mul_pd(kf, _mm256_set1_pd(0x1p-6));
+  // num = a - c b, den = b + c a (high products exact).
+  const __m256d ph = _mm256_mul_pd(c, bh), pe = _mm256_fmsub_pd(c, bh, ph);
+  __m256d nh, ne, dh, de;
+  two_sum4(ah, _mm256_sub_pd(zero, ph), nh, ne);
+  const __m256d nl = _mm256_add_pd(ne, _mm256_sub_pd(_mm256_fnmadd_pd(c, bl, al), pe));
+  const __m256d qh = _mm256_mul_pd(c, ah), qe = _mm256_fmsub_pd(c, ah, qh);
+  two_sum4(bh, qh, dh, de);
+  const __m256d dl = _mm256_add_pd(de, _mm256_add_pd(_mm256_fmadd_pd(c, al, bl), qe));
+  // delta = num / den = th + tl (the remainder of th exact by FMA).
+  // (tl, a correction, by the reciprocal computed alongside th: one division
+  // fewer in the chain.)
+  const __m256d th = _mm256_div_pd(nh, dh), inv_d = _mm256_div_pd(one, dh);
+  const __m256d rem = _mm256_fnmadd_pd(th, dh, nh);
+  const __m256d tl = _mm256_mul_pd(_mm256_fnmadd_pd(th, dl, _mm256_add_pd(rem, nl)), inv_d);
+  // atan delta = delta + delta U, U = w A1 + w^2 (A2 + w (A3 + w (A4 + w A5))).
+  const __m256d wh = _mm256_mul_pd(th, th);
+  const __m256d wl = _mm256_fmadd_pd(_mm256_add_pd(th, th), tl, _mm256_fmsub_pd(th, th, wh));
+  const __m256d w2 = _mm256_mul_pd(wh, wh);  // (Estrin: the chain waits on it)
+  const __m256d tail = _mm256_mul_pd(
+      w2, _mm256_fmadd_pd(w2, _mm256_fmadd_pd(wh, _mm256_set1_pd(A5), _mm256_set1_pd(A4)),
+                          _mm256_fmadd_pd(wh, _mm256_set1_pd(A3), _mm256_set1_pd(A2))));
+  const __m256d a1h = _mm256_set1_pd(A1h);
+  const __m256d uh = _mm256_mul_pd(wh, a1h);
+  const __m256d ul = _mm256_add_pd(
+      _mm256_fmadd_pd(wh, _mm256_set1_pd(A1l), _mm256_fmadd_pd(wl, a1h, _mm256_fmsub_pd(wh, a1h, uh))), tail);
+  const __m256d vh = _mm256_mul_pd(th, uh);
+  const __m256d vl = _mm256_fmadd_pd(th, ul, _mm256_fmadd_pd(tl, uh, _mm256_fmsub_pd(th, uh, vh)));
+  __m256d gh, ge;
+  fast_two_sum4(th, vh, gh, ge);  // |v| < 2^-15 |delta|
+  const __m256d gl = _mm256_add_pd(_mm256_add_pd(ge, tl), vl);
+  // angle = atan(k/64) + atan delta (atan(k/64) >= 2 |atan delta| for k >= 1).
+  const __m256i k = _mm256_castpd_si256(_mm256_add_pd(kf, _mm256_set1_pd(round_magic)));
+  const __m256i idx = _mm256_and_si256(k, _mm256_set1_epi64x(127));
+  const __m256d Th = _mm256_i64gather_pd(&atan_table[0][0], _mm256_slli_epi64(idx, 1), 8);
+  const __m256d Tl = _mm256_i64gather_pd(&atan_table[0][1], _mm256_slli_epi64(idx, 1), 8);
+  __m256d angh, ange;
+  fast_two_sum4(Th, gh, angh, ange);
+  const __m256d angl = _mm256_add_pd(_mm256_add_pd(ange, Tl), gl);
+  // The octant: K + angle or K - angle, K = 0, pi/2 or pi; then y's sign.
+  const __m256d flip = _mm256_and_pd(_mm256_xor_pd(steep, neg), sign);  // sign bits
+  const __m256d Kh = _mm256_blendv_pd(_mm256_blendv_pd(zero, _mm256_set1_pd(pi_h), neg), _mm256_set1_pd(pio2_h), steep);
+  const __m256d Kl = _mm256_blendv_pd(_mm256_blendv_pd(zero, _mm256_set1_pd(pi_l), neg), _mm256_set1_pd(pio2_l), steep);
+  __m256d rh, re;
+  fast_two_sum4(Kh, _mm256_xor_pd(angh, flip), rh, re);  // K = 0 or K > angle
+  __m256d fh, fl;
+  fast_two_sum4(rh, _mm256_add_pd(re, _mm256_add_pd(Kl, _mm256_xor_pd(angl, flip))), fh, fl);
+  h = _mm256_xor_pd(fh, ys);
+  l = _mm256_xor_pd(fl, ys);
+  return _mm256_movemask_pd(ok);
 }
 #endif
 

@@ -8,6 +8,8 @@
 // table itself. Perturbed results, a perturbed table entry and the libm
 // fallback's bits show each measurement can fail.
 #include <gtest/gtest.h>
+
+#if defined(__GNUC__) && defined(__x86_64__) && __has_include(<quadmath.h>)
 #include <quadmath.h>
 
 #include <algorithm>
@@ -47,7 +49,7 @@ struct Out {
 };
 __attribute__((target("avx2,fma"))) Out run(const LD (&x)[4]) {
   double h[4], l[4];
-  for (int i = 0; i < 4; ++i) dd::split(x[i], h[i], l[i]);
+  for (int i = 0; i < 4; ++i) dd::split(x[i], h[i], l[i], dd::sincos_min, dd::sincos_max);
   __m256d sh, sl, ch, cl;
   Out o;
   o.ok = dd::sincos_dd4(_mm256_loadu_pd(h), _mm256_loadu_pd(l), sh, sl, ch, cl);
@@ -62,11 +64,10 @@ Q axis_distance(LD x, bool& at_zero) {
   at_zero = n == 0;
   return fabsq(Q(x) - n * (kPi / 2));
 }
-// What the kernel declines whatever r: the bounds apply to x's high half
-// (x rounded to double), and a nonzero x that double rounds to zero.
+// What the kernels decline whatever r: x neither 0 nor within [2^-250, 2^20].
 bool out_of_range(LD x) {
-  const double a = std::fabs(double(x));
-  return !(a <= 0x1p20) || (x != 0 && a < 0x1p-900);
+  const LD a = std::fabs(x);
+  return !(x == 0 || (a >= 0x1p-250L && a <= 0x1p20L));
 }
 
 std::vector<LD> arguments() {
@@ -87,16 +88,19 @@ std::vector<LD> arguments() {
   for (int i = 0; i < 100000; ++i) v.push_back(a(g) * t(g));
   // Random long doubles with all 64 bits, log-uniform magnitudes up to the
   // covered range's edge and past it.
-  std::uniform_int_distribution<int> e(-960, 22);
+  std::uniform_int_distribution<int> e(-300, 22);
   for (int i = 0; i < 100000; ++i) {
     const LD m = LD(g() | (1ULL << 63)) * 0x1p-64L;  // in [1/2, 1)
-    v.push_back(std::ldexp(g() & 1 ? m : -m, e(g)));
+    const bool negative = g() & 1;
+    const int exponent = e(g);
+    v.push_back(std::ldexp(negative ? -m : m, exponent));
   }
   // Next to k pi/64 (the table's points: r near 0 and near +-pi/128 at each
   // k), as long doubles and as doubles.
   std::uniform_int_distribution<int> kk(-40000, 40000), off(1, 70);
   for (int i = 0; i < 100000; ++i) {
-    const Q p = Q(kk(g)) * (kPi / 64) + (g() & 1 ? 1 : -1) * ldexpq(1, -off(g));
+    const int k = kk(g), side = g() & 1 ? 1 : -1, o = off(g);
+    const Q p = Q(k) * (kPi / 64) + side * ldexpq(1, -o);
     v.push_back(LD(p));
     v.push_back(double(p));
   }
@@ -114,9 +118,21 @@ std::vector<LD> arguments() {
   }
   for (int p = -1100; p <= 24; ++p) v.push_back(std::ldexp(1.0L, p)), v.push_back(-std::ldexp(1.5L, p));
   const LD inf = std::numeric_limits<LD>::infinity();
-  for (LD s : {0.0L, -0.0L, inf, -inf, LD(NAN), 0x1p20L, -0x1p20L, std::nextafter(0x1p20L, inf), 0x1p-900L,
-               std::nextafter(0x1p-900L, LD(0)), 1e-4000L, -1e-4940L, LD(M_PI), LD(M_PI / 2), M_PIl / 2})
+  for (LD s : {0.0L, -0.0L, inf, -inf, LD(NAN), 0x1p20L, -0x1p20L, std::nextafter(0x1p20L, inf), 0x1p-250L,
+               std::nextafter(0x1p-250L, LD(0)), 0x1p-900L, 1e-4000L, -1e-4940L, LD(M_PI), LD(M_PI / 2), M_PIl / 2,
+               1e308L * 16})
     v.push_back(s);
+  // Where |sin x| or |cos x| is smallest against the table entry it rotates
+  // by: x next to j pi/64 + pi/128 with j pi/64 next to a multiple of pi/2
+  // (|sin x| ~ |S|/2 there; found by an independent review, where a cos
+  // series without its last term passed the rest).
+  std::uniform_int_distribution<int> quarter(-40, 40), side(-1, 0);
+  std::uniform_real_distribution<double> near(-0x1p-20, 0x1p-20);
+  for (int i = 0; i < 200000; ++i) {
+    const int q = quarter(g), s = side(g);
+    const double d = near(g);
+    v.push_back(LD(Q(32 * q + s) * (kPi / 64) + kPi / 128 + Q(d)));
+  }
   while (v.size() % 4) v.push_back(0.5L);
   return v;
 }
@@ -263,10 +279,12 @@ TEST(TrigDD, SwitchedOffIsLibmBitForBit) {
 // The table: hi the double nearest sin(k pi/64), lo within one of its ulps
 // of the rest (sinq's own error is 2^-112, below half an ulp of lo but not
 // always on the same side of a rounding boundary).
-std::size_t table_errors(const double (&t)[33][2]) {
+// (`truth` gives entry k; the atan table below is checked the same way.)
+template <std::size_t N>
+std::size_t table_errors(const double (&t)[N][2], Q (*truth_of)(int)) {
   std::size_t bad = 0;
-  for (int k = 0; k < 33; ++k) {
-    const Q truth = k == 32 ? Q(1) : k == 0 ? Q(0) : sinq(Q(k) * (kPi / 64));
+  for (int k = 0; k < int(N); ++k) {
+    const Q truth = truth_of(k);
     const double hi = double(truth);
     const Q rest = truth - Q(hi);
     const double ulp_lo = rest == 0 ? 0 : std::ldexp(1.0, std::ilogb(double(rest)) - 52);
@@ -274,8 +292,9 @@ std::size_t table_errors(const double (&t)[33][2]) {
   }
   return bad;
 }
+Q sin_entry(int k) { return k == 32 ? Q(1) : k == 0 ? Q(0) : sinq(Q(k) * (kPi / 64)); }
 TEST(TrigDD, TableIsSinOfMultiplesOfPiOver64) {
-  EXPECT_EQ(table_errors(dd::quadrant), 0u);
+  EXPECT_EQ(table_errors(dd::quadrant, sin_entry), 0u);
   // The 128 entries the kernel gathers: sin(k pi/64), exactly the quadrant's.
   for (int k = 0; k < 128; ++k) {
     const double truth = double(sinq(Q(k) * (kPi / 64)));
@@ -286,7 +305,245 @@ TEST(TrigDD, TableIsSinOfMultiplesOfPiOver64) {
   double t[33][2];
   std::memcpy(t, dd::quadrant, sizeof t);
   t[7][1] = std::nextafter(std::nextafter(t[7][1], 1.0), 1.0);
-  EXPECT_EQ(table_errors(t), 1u);
+  EXPECT_EQ(table_errors(t, sin_entry), 1u);
+}
+
+// The kernels' own range checks, without the split in front (which already
+// declines what lies outside): 2^21 and 2^-300 for sin and cos, 2^126 and
+// 2^-130 (against 1) for atan2.
+__attribute__((target("avx2,fma"))) int raw_sincos(double x) {
+  __m256d sh, sl, ch, cl;
+  return dd::sincos_dd4(_mm256_setr_pd(x, -x, 0.5, 1.0), _mm256_setzero_pd(), sh, sl, ch, cl);
+}
+__attribute__((target("avx2,fma"))) int raw_atan2(double y, double x) {
+  __m256d h, l;
+  return dd::atan2_dd4(_mm256_setr_pd(y, x, 0.5, 1.0), _mm256_setzero_pd(), _mm256_setr_pd(x, y, 2.0, 0.0),
+                       _mm256_setzero_pd(), h, l);
+}
+TEST(TrigDD, KernelsCheckTheirRange) {
+  if (!have_kernel()) GTEST_SKIP() << "no AVX2+FMA: only the libm path runs here";
+  EXPECT_EQ(raw_sincos(0x1p21), 0xC);
+  EXPECT_EQ(raw_sincos(0x1p-300), 0xC);
+  EXPECT_EQ(raw_sincos(0x1p20), 0xF);
+  EXPECT_EQ(raw_atan2(0x1p126, 1.0), 0xC);
+  EXPECT_EQ(raw_atan2(0x1p-130, 1.0), 0xC);
+  EXPECT_EQ(raw_atan2(0x1p125, 1.0), 0xF);
+}
+
+// ---- atan2 ----
+
+constexpr double kAtanBound = 0x1p-78;      // relative, the bound trig_dd.hpp proves
+constexpr LD kAtanLdBar = 0.5L + 0x1p-14L;  // long double ulps after the conversion
+
+struct AtanOut {
+  double h[4], l[4];
+  int ok;
+};
+__attribute__((target("avx2,fma"))) AtanOut run_atan2(const LD (&y)[4], const LD (&x)[4]) {
+  double yh[4], yl[4], xh[4], xl[4];
+  for (int i = 0; i < 4; ++i)
+    dd::split(y[i], yh[i], yl[i], dd::atan2_min, dd::atan2_max), dd::split(x[i], xh[i], xl[i], dd::atan2_min, dd::atan2_max);
+  __m256d h, l;
+  AtanOut o;
+  o.ok = dd::atan2_dd4(_mm256_loadu_pd(yh), _mm256_loadu_pd(yl), _mm256_loadu_pd(xh), _mm256_loadu_pd(xl), h, l);
+  _mm256_storeu_pd(o.h, h), _mm256_storeu_pd(o.l, l);
+  return o;
+}
+
+// (y, x) pairs: what to_euler, to_axis_angle and slerp pass (unit-scale
+// combinations and norms), random long doubles of all magnitudes in and out of
+// the covered range, ratios next to k/64 (the table's points and the midpoints
+// between them) and next to 1 (the octant boundary), signed zeros, specials.
+std::pair<std::vector<LD>, std::vector<LD>> atan2_arguments() {
+  std::mt19937_64 g(20261221);
+  std::vector<LD> ys, xs;
+  auto full = [&] {  // a long double in [1/2, 1) with all 64 bits random, random sign
+    const LD m = LD(g() | (1ULL << 63)) * 0x1p-64L;
+    return g() & 1 ? m : -m;
+  };
+  std::uniform_real_distribution<double> u(-2, 2);
+  for (int i = 0; i < 200000; ++i) {
+    const double y = u(g), x = u(g);
+    ys.push_back(y), xs.push_back(x);
+  }
+  for (int i = 0; i < 100000; ++i) ys.push_back(std::fabs(full())), xs.push_back(std::fabs(full()));
+  std::uniform_int_distribution<int> e(-140, 140);
+  for (int i = 0; i < 200000; ++i) {
+    const LD my = full(), mx = full();
+    const int ey = e(g), ex = e(g);
+    ys.push_back(std::ldexp(my, ey)), xs.push_back(std::ldexp(mx, ex));
+  }
+  std::uniform_int_distribution<int> small(-8, 8);
+  for (int i = 0; i < 100000; ++i) {
+    const LD m = full();
+    const int ex = small(g);
+    const LD x = std::ldexp(m, ex), d = LD(u(g)) * 1e-3L;
+    ys.push_back(x * (1 + d)), xs.push_back(x);  // |y| ~ |x|
+  }
+  for (int k = 0; k <= 128; ++k) {  // ratios k/128: the table's points (k even) and midpoints
+    for (int d = -30; d <= 30; ++d) {
+      const LD x = full(), r = LD(k) / 128 + LD(d) * 0x1p-62L;
+      ys.push_back(x * r), xs.push_back(x);
+      ys.push_back(x), xs.push_back(-x * r);
+    }
+  }
+  const LD inf = std::numeric_limits<LD>::infinity();
+  const LD sp[] = {0.0L, -0.0L, 1.0L, -1.0L, 1e-300L, 1e300L, inf, -inf, LD(NAN), 0x1p-125L, -0x1p125L,
+                   std::nextafter(0x1p-125L, LD(0)), std::nextafter(0x1p125L, inf), 1e-4000L, 3.0L, 1e-30L};
+  for (LD a : sp)
+    for (LD b : sp) ys.push_back(a), xs.push_back(b);
+  while (ys.size() % 4) ys.push_back(1), xs.push_back(2);
+  return {ys, xs};
+}
+
+// What the kernel declines: either argument neither 0 nor within
+// [2^-125, 2^125] (NaN and Inf included), and both 0.
+bool atan2_must_decline(LD y, LD x) {
+  const auto outside = [](LD v) { return !(v == 0 || (std::fabs(v) >= 0x1p-125L && std::fabs(v) <= 0x1p125L)); };
+  return outside(y) || outside(x) || (y == 0 && x == 0);
+}
+
+struct AtanMeasure {
+  double worst = 0;
+  std::size_t decided = 0, declined = 0, wrong_decline = 0, wrong_zero_sign = 0;
+};
+AtanMeasure measure_atan2(const std::vector<LD>& ys, const std::vector<LD>& xs,
+                          const std::function<void(double&, double&)>& perturb = {}) {
+  AtanMeasure m;
+  for (std::size_t k = 0; k + 4 <= xs.size(); k += 4) {
+    const LD y[4] = {ys[k], ys[k + 1], ys[k + 2], ys[k + 3]}, x[4] = {xs[k], xs[k + 1], xs[k + 2], xs[k + 3]};
+    AtanOut o = run_atan2(y, x);
+    for (int i = 0; i < 4; ++i) {
+      const bool must = atan2_must_decline(y[i], x[i]), decided = o.ok >> i & 1;
+      if (decided == must) ++m.wrong_decline;
+      if (!decided) {
+        ++m.declined;
+        continue;
+      }
+      ++m.decided;
+      if (perturb) perturb(o.h[i], o.l[i]);
+      const Q truth = atan2q(Q(y[i]), Q(x[i]));
+      const double err = rel(Q(o.h[i]) + Q(o.l[i]), truth);
+      if (truth == 0 && std::signbit(o.h[i]) != std::signbit(double(truth))) ++m.wrong_zero_sign;
+      m.worst = std::isnan(err) ? 1.0 : std::max(m.worst, err);
+    }
+  }
+  return m;
+}
+
+TEST(TrigDD, Atan2KernelWithinItsBound) {
+  if (!have_kernel()) GTEST_SKIP() << "no AVX2+FMA: only the libm path runs here";
+  const auto [ys, xs] = atan2_arguments();
+  const AtanMeasure m = measure_atan2(ys, xs);
+  std::printf("atan2_dd4: worst 2^%.2f relative, %zu decided, %zu declined\n", std::log2(m.worst), m.decided,
+              m.declined);
+  EXPECT_LE(m.worst, kAtanBound);
+  EXPECT_EQ(m.wrong_decline, 0u);  // declined exactly what trig_dd.hpp says
+  EXPECT_EQ(m.wrong_zero_sign, 0u);
+  EXPECT_GT(m.declined, 100u);
+  // Negative control: one result in 1000 moved by 2^-76 of itself.
+  int n = 0;
+  const AtanMeasure bad = measure_atan2(ys, xs, [&n](double& hi, double& lo) {
+    if (++n % 1000 == 0) lo += hi * 0x1p-76;
+  });
+  EXPECT_GT(bad.worst, kAtanBound);
+}
+
+TEST(TrigDD, Atan2DeclinedLanesRaiseNothing) {
+  if (!have_kernel()) GTEST_SKIP() << "no AVX2+FMA: only the libm path runs here";
+  const LD inf = std::numeric_limits<LD>::infinity();
+  std::feclearexcept(FE_ALL_EXCEPT);
+  const AtanOut o = run_atan2({inf, LD(NAN), 0.0L, 1.0L}, {inf, 1.0L, 0.0L, LD(NAN)});
+  EXPECT_EQ(o.ok, 0);
+  EXPECT_EQ(std::fetestexcept(FE_INVALID), 0);
+}
+
+// The wrappers (atan2_4_x, atan2_x for long double): within kAtanLdBar where
+// the kernel decides, libm's bits where it declines and with the kernels off.
+WrapperResult measure_atan2_wrappers(const std::vector<LD>& ys, const std::vector<LD>& xs,
+                                     const std::function<void(LD&)>& perturb = {}) {
+  WrapperResult w;
+  for (std::size_t k = 0; k + 4 <= xs.size(); k += 4) {
+    const LD y[4] = {ys[k], ys[k + 1], ys[k + 2], ys[k + 3]}, x[4] = {xs[k], xs[k + 1], xs[k + 2], xs[k + 3]};
+    LD r[4];
+    qc::detail::atan2_4_x(y, x, r);
+    const int ok = qc::detail::use_fma_kernels() ? run_atan2(y, x).ok : 0;
+    for (int i = 0; i < 4; ++i) {
+      if (perturb) perturb(r[i]);
+      if (!same_bits(qc::detail::atan2_x(y[i], x[i]), r[i])) ++w.not_libm;
+      if (ok >> i & 1) {
+        const Q truth = atan2q(Q(y[i]), Q(x[i]));
+        w.worst = std::max(w.worst, ld_ulps(r[i], truth));
+        if (truth == 0 && std::signbit(r[i]) != std::signbit(double(truth))) ++w.not_libm;
+      } else if (!same_bits(r[i], std::atan2(y[i], x[i]))) {
+        ++w.not_libm;
+      }
+    }
+  }
+  return w;
+}
+
+TEST(TrigDD, Atan2WrappersWithinHalfAnUlpOfLongDouble) {
+  if (!have_kernel()) GTEST_SKIP() << "no AVX2+FMA: only the libm path runs here";
+  const auto [ys, xs] = atan2_arguments();
+  const WrapperResult w = measure_atan2_wrappers(ys, xs);
+  std::printf("atan2_4_x / atan2_x (long double): worst %.5Lf ulp\n", w.worst);
+  EXPECT_LE(w.worst, kAtanLdBar);
+  EXPECT_EQ(w.not_libm, 0u);
+  int n = 0;
+  const WrapperResult bad = measure_atan2_wrappers(
+      ys, xs, [&n](LD& v) { v = ++n % 1000 || !std::isfinite(v) || v == 0 ? v : std::nextafter(v, LD(4)); });
+  EXPECT_GT(bad.worst, kAtanLdBar);
+  EXPECT_GT(bad.not_libm, 0u);
+}
+
+TEST(TrigDD, Atan2SwitchedOffIsLibmBitForBit) {
+  const auto [ys, xs] = atan2_arguments();
+  qc::detail::fma_kernels_switch() = false;
+  const WrapperResult w = measure_atan2_wrappers(ys, xs);
+  qc::detail::fma_kernels_switch() = true;
+  EXPECT_EQ(w.not_libm, 0u);
+}
+
+// atan(k/64): hi the nearest double, lo within one of its ulps of the rest.
+Q atan_entry(int k) { return atanq(Q(k) / 64); }
+TEST(TrigDD, AtanTableIsAtanOfMultiplesOf1Over64) {
+  EXPECT_EQ(table_errors(dd::atan_table, atan_entry), 0u);
+  double t[65][2];
+  std::memcpy(t, dd::atan_table, sizeof t);
+  t[40][1] = std::nextafter(std::nextafter(t[40][1], 1.0), 1.0);  // negative control
+  EXPECT_EQ(table_errors(t, atan_entry), 1u);
+}
+
+// No lane raises FE_INVALID, FE_OVERFLOW, FE_UNDERFLOW or FE_DIVBYZERO, on
+// any argument (the split included: what it declines it does not convert;
+// what the kernels decide keeps every intermediate normal). 1e-300 squared
+// shows the check can fail.
+TEST(TrigDD, KernelsRaiseNoFlags) {
+  if (!have_kernel()) GTEST_SKIP() << "no AVX2+FMA: only the libm path runs here";
+  constexpr int kFlags = FE_INVALID | FE_OVERFLOW | FE_UNDERFLOW | FE_DIVBYZERO;
+  std::size_t raised = 0;
+  const auto xs = arguments();
+  for (std::size_t k = 0; k + 4 <= xs.size(); k += 4) {
+    std::feclearexcept(FE_ALL_EXCEPT);
+    (void)run({xs[k], xs[k + 1], xs[k + 2], xs[k + 3]});
+    raised += std::fetestexcept(kFlags) != 0;
+  }
+  const auto [ys, xa] = atan2_arguments();
+  for (std::size_t k = 0; k + 4 <= xa.size(); k += 4) {
+    std::feclearexcept(FE_ALL_EXCEPT);
+    (void)run_atan2({ys[k], ys[k + 1], ys[k + 2], ys[k + 3]}, {xa[k], xa[k + 1], xa[k + 2], xa[k + 3]});
+    raised += std::fetestexcept(kFlags) != 0;
+  }
+  EXPECT_EQ(raised, 0u);
+  volatile double tiny = 1e-300;
+  std::feclearexcept(FE_ALL_EXCEPT);
+  EXPECT_EQ(tiny * tiny, 0.0);
+  EXPECT_NE(std::fetestexcept(kFlags), 0);
 }
 
 }  // namespace
+
+#else
+TEST(TrigDD, NeedsQuadmath) { GTEST_SKIP() << "no __float128 / quadmath.h here: the truth this test measures against"; }
+#endif
