@@ -100,19 +100,23 @@
 //     over den >= b), 2^-102 |delta| for k = 0.
 // a3. atan delta = delta (1 + U), U = w A1 + w^2 (A2 + w A3 + w^2 (A4 + w A5)),
 //     w = delta^2 < 2^-13.9, the next term w^6 / 13 < 2^-87; the tail (below
-//     w^2 / 5 < 2^-30.1) in double to 5.5u (wh^2 for w^2 3u, Estrin's last
-//     FMA, a coefficient, the product): 2^-80.6; w A1 in double-double and
-//     the sum's rounding (2^-83.1): U within 2^-80.3. delta U and delta +
-//     delta U as in sin's step 4: atan delta within 2^-79.5 |delta| + delta's
-//     error.
+//     w^2 / 5 < 2^-30.1) in double to 5.5u (w2 = wh (wh + 2 wl) for w^2 2.01u
+//     -- th + tl is not renormalised, |tl| reaches 3.5u |th| at k = 1, so
+//     wh^2 alone would be 14u off --, Estrin's last FMA, a coefficient, the
+//     product): 2^-80.6; w A1 in double-double and the sum's rounding
+//     (2^-83.1): U within 2^-80.3. delta U and delta + delta U as in sin's
+//     step 4: atan delta within 2^-79.5 |delta| + delta's error.
 // a4. angle = T + atan delta, T = atan(k/64) to 2^-106 relative, FastTwoSum
 //     (T >= atan(1/64) > |atan delta| for k >= 1; T = 0 for k = 0), the
-//     corrections in two roundings (2^-104 angle). For k >= 1, angle >=
+//     corrections in two roundings (|gl| reaches 2^-30.3 |gh|, delta times
+//     the tail: 2^-83.3 angle at k = 1). For k >= 1, angle >=
 //     T - 2^-7 (1 + 2^-44) >= 0.49 T and |atan delta| <= 1.0002 angle: the
-//     relative error is below 2^-79.4; for k = 0 angle = atan delta.
+//     relative error is below 2^-79.3; for k = 0 angle = atan delta.
 // a5. K +- angle: K = 0, or K >= pi/2 > angle (FastTwoSum), so |K +- angle| >=
 //     angle and the relative error does not grow beyond K's 2^-107 and the
-//     renormalisation's 2^-105: below 2^-79.3 in all.
+//     renormalisation's 2^-105: below 2^-79 in all (an independent review's
+//     adversarial search, k = 1 with the low halves at +-u: 2^-79.1 before
+//     the w2 fix of a3, 2^-80.6 after).
 // tests/src/test_trig_dd.cpp measures both kernels against __float128 sinq,
 // cosq and atan2q -- on the ops' arguments, random long doubles, arguments
 // next to multiples of pi/64 and pi/2, next to m pi +- pi/128, and ratios
@@ -426,7 +430,10 @@ __attribute__((target("avx2,fma"), always_inline)) inline int atan2_dd4(__m256d 
   // atan delta = delta + delta U, U = w A1 + w^2 (A2 + w (A3 + w (A4 + w A5))).
   const __m256d wh = _mm256_mul_pd(th, th);
   const __m256d wl = _mm256_fmadd_pd(_mm256_add_pd(th, th), tl, _mm256_fmsub_pd(th, th, wh));
-  const __m256d w2 = _mm256_mul_pd(wh, wh);  // (Estrin: the chain waits on it)
+  // w^2 as wh (wh + 2 wl): th + tl is not renormalised, and |tl| reaches
+  // 3.5u |th| at k = 1, where wh^2 alone was 14u off (found by an
+  // independent review: 2^-79.1 against the 2^-80.3 budgeted for U).
+  const __m256d w2 = _mm256_mul_pd(wh, _mm256_fmadd_pd(_mm256_set1_pd(2.0), wl, wh));
   const __m256d tail = _mm256_mul_pd(
       w2, _mm256_fmadd_pd(w2, _mm256_fmadd_pd(wh, _mm256_set1_pd(A5), _mm256_set1_pd(A4)),
                           _mm256_fmadd_pd(wh, _mm256_set1_pd(A3), _mm256_set1_pd(A2))));

@@ -387,6 +387,22 @@ std::pair<std::vector<LD>, std::vector<LD>> atan2_arguments() {
       ys.push_back(x), xs.push_back(-x * r);
     }
   }
+  // k = 1 with delta near -1/128 and the low halves near +-u of the high ones
+  // (b just above a power of two): there th + tl is furthest from
+  // renormalised (|tl| up to 3.5u |th|), the case an independent review
+  // built against a tail that squared th alone (2^-79.1).
+  std::uniform_int_distribution<int> ee(-8, 8), jj(0, 1 << 20), mm(1, 1 << 10);
+  for (int i = 0; i < 100000; ++i) {
+    const int ex = ee(g), j = jj(g), m = mm(g);
+    const bool sx = g() & 1, sy = g() & 1, nx = g() & 1, ny = g() & 1, swap = g() & 1;
+    const double bh = std::ldexp(1 + j * 0x1p-52, ex), ah = bh / 128 * (1 + m * 0x1p-45);
+    const LD half_u = 0x1p-53L - 0x1p-63L;
+    LD x = LD(bh) + LD(bh) * half_u * (sx ? 1 : -1), y = LD(ah) + LD(ah) * half_u * (sy ? 1 : -1);
+    if (nx) x = -x;
+    if (ny) y = -y;
+    if (swap) std::swap(x, y);
+    ys.push_back(y), xs.push_back(x);
+  }
   const LD inf = std::numeric_limits<LD>::infinity();
   const LD sp[] = {0.0L, -0.0L, 1.0L, -1.0L, 1e-300L, 1e300L, inf, -inf, LD(NAN), 0x1p-125L, -0x1p125L,
                    std::nextafter(0x1p-125L, LD(0)), std::nextafter(0x1p125L, inf), 1e-4000L, 3.0L, 1e-30L};
