@@ -236,7 +236,8 @@ inline void split(long double x, double& h, double& l, double lo, double hi) {
 }
 // Four lanes in and out through 8-byte loads and stores: the x87 stores
 // before and loads after forward from those, where a 32-byte load or store
-// of the same four doubles stalled (sincos_x: 70 -> 50 ns a call).
+// of the same four doubles stalls (the stores measured: sincos_x 70 -> 50 ns
+// a call).
 __attribute__((target("avx2,fma"), always_inline)) inline __m256d load_lanes(const double* a) {
   return _mm256_set_m128d(_mm_loadh_pd(_mm_load_sd(a + 2), a + 3), _mm_loadh_pd(_mm_load_sd(a), a + 1));
 }
@@ -268,8 +269,8 @@ template <int Lanes>
 __attribute__((target("avx2,fma"))) inline int atan2_ld(const double (&yh)[4], const double (&yl)[4],
                                                         const double (&xh)[4], const double (&xl)[4], long double* r) {
   __m256d rh, rl;
-  const int ok = atan2_dd4(load_lanes<Lanes>(yh), load_lanes<Lanes>(yl), load_lanes<Lanes>(xh), load_lanes<Lanes>(xl), rh,
-                               rl);
+  const int ok =
+      atan2_dd4(load_lanes<Lanes>(yh), load_lanes<Lanes>(yl), load_lanes<Lanes>(xh), load_lanes<Lanes>(xl), rh, rl);
   double a[4], b[4];
   store_lanes(rh, a), store_lanes(rl, b);
   for (int i = 0; i < Lanes; ++i) r[i] = (long double)a[i] + b[i];

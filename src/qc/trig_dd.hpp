@@ -119,9 +119,9 @@
 //     the w2 fix of a3, 2^-80.6 after).
 // tests/src/test_trig_dd.cpp measures both kernels against __float128 sinq,
 // cosq and atan2q -- on the ops' arguments, random long doubles, arguments
-// next to multiples of pi/64 and pi/2, next to m pi +- pi/128, and ratios
-// next to k/128 (worst 2^-75.69 for sin and cos, 2^-80.07 for atan2) -- and
-// checks the tables. Rounding to nearest is assumed throughout, as by the ops.
+// next to multiples of pi/64 and pi/2, next to m pi +- pi/128, ratios next
+// to k/128 and the k = 1 family above (worst 2^-75.69 for sin and cos,
+// 2^-80.68 for atan2) -- and checks the tables. Rounding to nearest is assumed throughout, as by the ops.
 #pragma once
 
 #include <array>
@@ -408,8 +408,8 @@ __attribute__((target("avx2,fma"), always_inline)) inline int atan2_dd4(__m256d 
                                                 magnitude_in(a_h, atan2_min, __builtin_inf())));
   const __m256d ah = _mm256_and_pd(ok, a_h), al = _mm256_and_pd(ok, a_l);
   const __m256d bh = _mm256_blendv_pd(one, b_h, ok), bl = _mm256_and_pd(ok, b_l);
-  // c = k/64 nearest a/b (from the high halves; an off-by-one k only moves
-  // delta within 2^-42 of 1/128).
+  // c = k/64 nearest a/b, from the high halves and one rounded division:
+  // |a/b - c| <= 2^-7 + 2^-51.
   const __m256d kf = _mm256_round_pd(_mm256_div_pd(_mm256_mul_pd(ah, _mm256_set1_pd(64.0)), bh),
                                      _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
   const __m256d c = _mm256_mul_pd(kf, _mm256_set1_pd(0x1p-6));
@@ -427,7 +427,7 @@ __attribute__((target("avx2,fma"), always_inline)) inline int atan2_dd4(__m256d 
   const __m256d th = _mm256_div_pd(nh, dh), inv_d = _mm256_div_pd(one, dh);
   const __m256d rem = _mm256_fnmadd_pd(th, dh, nh);
   const __m256d tl = _mm256_mul_pd(_mm256_fnmadd_pd(th, dl, _mm256_add_pd(rem, nl)), inv_d);
-  // atan delta = delta + delta U, U = w A1 + w^2 (A2 + w (A3 + w (A4 + w A5))).
+  // atan delta = delta + delta U, U = w A1 + w^2 (A2 + w A3 + w^2 (A4 + w A5)).
   const __m256d wh = _mm256_mul_pd(th, th);
   const __m256d wl = _mm256_fmadd_pd(_mm256_add_pd(th, th), tl, _mm256_fmsub_pd(th, th, wh));
   // w^2 as wh (wh + 2 wl): th + tl is not renormalised, and |tl| reaches
@@ -446,7 +446,7 @@ __attribute__((target("avx2,fma"), always_inline)) inline int atan2_dd4(__m256d 
   __m256d gh, ge;
   fast_two_sum4(th, vh, gh, ge);  // |v| < 2^-15 |delta|
   const __m256d gl = _mm256_add_pd(_mm256_add_pd(ge, tl), vl);
-  // angle = atan(k/64) + atan delta (atan(k/64) >= 2 |atan delta| for k >= 1).
+  // angle = atan(k/64) + atan delta (atan(k/64) > |atan delta| for k >= 1).
   const __m256i k = _mm256_castpd_si256(_mm256_add_pd(kf, _mm256_set1_pd(round_magic)));
   const __m256i idx = _mm256_and_si256(k, _mm256_set1_epi64x(127));
   const __m256d Th = _mm256_i64gather_pd(&atan_table[0][0], _mm256_slli_epi64(idx, 1), 8);
