@@ -1,12 +1,15 @@
-// The double-double sin and cos of qc/trig_dd.hpp (the long double working
-// type of the double ops) against __float128 sinq/cosq (about 2^-112 from the
-// truth, 2^38 times finer than the 2^-74 the kernel is held to): the half
-// angles the ops pass, slerp's angles, random long doubles with all 64 bits
-// set, arguments next to multiples of pi/64 (the table's points) and of pi/2
-// (where sin or cos vanishes), tiny, huge and special values. Then the
-// wrappers of qc/trig.hpp (the kernel, libm for its declined lanes) and the
-// table itself. Perturbed results, a perturbed table entry and the libm
-// fallback's bits show each measurement can fail.
+// The double-double sin, cos and atan2 of qc/trig_dd.hpp (the long double
+// working type of the double ops) against __float128 sinq/cosq/atan2q (about
+// 2^-112 from the truth, 2^34 times finer than the 2^-74 and 2^-78 the
+// kernels are held to): the arguments the ops pass, random long doubles with
+// all 64 bits set, arguments next to multiples of pi/64 (the table's points),
+// of pi/2 (where sin or cos vanishes) and of pi +- pi/128 (the worst case),
+// ratios next to k/128 and the k = 1 family where atan2's delta is least
+// renormalised, tiny, huge and special values. Then the wrappers of
+// qc/trig.hpp (the kernels, libm for their declined lanes), the tables, the
+// floating-point flags and the kernels' own range checks. Perturbed results,
+// perturbed table entries and the libm fallback's bits show each
+// measurement can fail.
 #include <gtest/gtest.h>
 
 #if defined(__GNUC__) && defined(__x86_64__) && __has_include(<quadmath.h>)
