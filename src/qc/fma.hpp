@@ -20,6 +20,12 @@
 
 namespace qc::detail {
 
+// (v + round_magic) - round_magic is v rounded to an integer for |v| < 2^51
+// (round to nearest, as the ops assume throughout), and the low bits of
+// v + round_magic hold that integer in two's complement: the argument
+// reductions of qc/trig.hpp and qc/trig_dd.hpp.
+inline constexpr double round_magic = 0x1.8p52;
+
 #if defined(__GNUC__) && defined(__x86_64__)
 inline constexpr bool have_fma_kernel = true;
 

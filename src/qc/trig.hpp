@@ -48,10 +48,9 @@ inline constexpr double C1 = 4.16666666666666019037e-02, C2 = -1.388888888887410
                         C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
                         C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
 // Cody-Waite: pio2_1 holds the first 33 bits of pi/2, pio2_1t the rest rounded
-// to double (fdlibm e_rem_pio2.c); round_magic = 1.5 2^52 rounds to an integer
-// (round to nearest, as the ops assume throughout).
+// to double (fdlibm e_rem_pio2.c); N by round_magic (qc/fma.hpp).
 inline constexpr double pio2_1 = 1.57079632673412561417e+00, pio2_1t = 6.07710050650619224932e-11,
-                        inv_pio2 = 6.36619772367581382433e-01, round_magic = 0x1.8p52;
+                        inv_pio2 = 6.36619772367581382433e-01;
 
 // fdlibm's atan (s_atan.c): atan(t) = t - t (z P1(w) + w P2(w)), z = t^2,
 // w = z^2, a minimax fit on |t| <= 7/16 better than 2^-57 relative; atan(1/2),

@@ -132,9 +132,10 @@
 
 namespace qc::detail::trig_dd {
 
-// pi/64 as P1 + P2 + P3 (each the double nearest what is left) and 64/pi.
+// pi/64 as P1 + P2 + P3 (each the double nearest what is left) and 64/pi
+// (N by round_magic, qc/fma.hpp).
 inline constexpr double P1 = 0x1.921fb54442d18p-5, P2 = 0x1.1a62633145c07p-59, P3 = -0x1.f1976b7ed8fbcp-115,
-                        inv_step = 0x1.45f306dc9c883p+4, round_magic = 0x1.8p52;
+                        inv_step = 0x1.45f306dc9c883p+4;
 // The ranges the kernels cover: sincos_dd4 |x| in [sincos_min, sincos_max]
 // (and 0), atan2_dd4 both magnitudes in [atan2_min, atan2_max] (or one 0).
 // The lower ends keep every intermediate normal: r^4 (sin and cos) and
