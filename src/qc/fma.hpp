@@ -257,19 +257,23 @@ __attribute__((target("fma"))) inline DD norm2_dd(const Quat<double>& q) {
   return add(add(two_prod(q.w, q.w), two_prod(q.x, q.x)), add(two_prod(q.y, q.y), two_prod(q.z, q.z)));
 }
 
-// x / d for the four lanes of x (double) and one double-double d, rounded to
-// double where decided: with |d - D| <= k u^2 D for the exact D, the
+// x / d for the four lanes of x (double) and one double-double d, as div
+// lane by lane (quotients_dd4), rounded to double where decided (quotients_dd):
+// with |d - D| <= k u^2 D for the exact D, the
 // quotient div(x, d) is within (16 + k) u^2 (1 + O(u)) |x/D| of it; the test
 // uses err = 2^-100 |hi| = 64u^2 |hi| (k <= 32; the rounding of lo -+ err adds
 // <= 2u^2). Declines (false) unless every lane has 2^-960 <= |x|, 2^-960 <=
 // |hi| < 2^1020 (the remainder x - q1 d.hi is then exact by FMA; exact zeros,
 // whose sign the x87 path decides; NaN and Inf) and is decided.
-__attribute__((target("avx2,fma"))) inline bool quotients_dd(__m256d x, DD d, Quat<double>& r) {
+__attribute__((target("avx2,fma"), always_inline)) inline void quotients_dd4(__m256d x, DD d, __m256d& hi, __m256d& lo) {
   const __m256d yh = _mm256_set1_pd(d.hi), yl = _mm256_set1_pd(d.lo);
   const __m256d q1 = _mm256_div_pd(x, yh);
   const __m256d rem = _mm256_sub_pd(_mm256_fnmadd_pd(q1, yh, x), _mm256_mul_pd(q1, yl));
-  __m256d hi, lo;
   two_sum4(q1, _mm256_div_pd(rem, yh), hi, lo);
+}
+__attribute__((target("avx2,fma"))) inline bool quotients_dd(__m256d x, DD d, Quat<double>& r) {
+  __m256d hi, lo;
+  quotients_dd4(x, d, hi, lo);
   const __m256d abs = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
   const __m256d ahi = _mm256_and_pd(hi, abs), tiny = _mm256_set1_pd(0x1p-960);
   const __m256d in_range =
@@ -293,19 +297,22 @@ __attribute__((target("avx2,fma"))) inline bool inverse_fma(const Quat<double>& 
   return quotients_dd(_mm256_xor_pd(x, _mm256_set_pd(0.0, -0.0, -0.0, -0.0)), n2, r);
 }
 
-// q / |q|: |q| = sqrt(|q|^2) in double-double: s = sqrt(N.hi) correctly
-// rounded, e = N - s^2 = fma(-s, s, N.hi) (exact) + N.lo (|e| <= 3u s^2),
-// |q| ~ s + e / (2s): dropped term e^2 / (8 s^3) <= 1.2u^2 s, roundings of e
-// and e / 2s <= 3u^2 s, so within 5u^2 of sqrt(N), and N's 8u^2 adds 4u^2:
+// sqrt(N) of a double-double N > 0 (normalised, N.hi in the normal range):
+// s = sqrt(N.hi) correctly rounded, e = N - s^2 = fma(-s, s, N.hi) (exact) +
+// N.lo (|e| <= 3u s^2), sqrt(N) ~ s + e / (2s): dropped term e^2 / (8 s^3) <=
+// 1.2u^2 s, roundings of e and e / 2s <= 3u^2 s, so within 5u^2 sqrt(N).
+__attribute__((target("fma"))) inline DD sqrt_dd(DD n) {
+  const double sq = __builtin_sqrt(n.hi);
+  return two_sum(sq, (__builtin_fma(-sq, sq, n.hi) + n.lo) / (2 * sq));
+}
+// q / |q|: |q| = sqrt_dd(|q|^2), within 5u^2, and |q|^2's 8u^2 adds 4u^2:
 // k = 9. Same range as inverse.
 __attribute__((target("avx2,fma"))) inline bool normalize_fma(const Quat<double>& q, Quat<double>& r) {
   const DD n2 = norm2_dd(q);
   if (!(n2.hi >= 0x1p-900 && n2.hi <= 0x1p900)) return false;
-  const double sq = __builtin_sqrt(n2.hi);
-  const DD len = two_sum(sq, (__builtin_fma(-sq, sq, n2.hi) + n2.lo) / (2 * sq));
   __m256d x;
   std::memcpy(&x, &q, sizeof x);
-  return quotients_dd(x, len, r);
+  return quotients_dd(x, sqrt_dd(n2), r);
 }
 #else
 inline constexpr bool have_fma_kernel = false;

@@ -287,7 +287,10 @@ template <class T>
 // accurate near 0); a == 0 uses the limit (1-t, t). Everything in wide_t<T>,
 // with an error bound (detail::slerp_err_eps) and Ziv's test; undecided
 // components are recomputed in a wider type (__float128 for double where
-// available, long double for float).
+// available, long double for float). For double on a CPU with AVX2 and FMA,
+// a double-double evaluation with a derived bound (detail::slerp_dd,
+// qc/simd_interpolate.hpp) comes first and decides ordinary inputs with t
+// in [0, 1]; what it declines takes the path above.
 // The inputs are normalized first (in wide_t<T>): slerp is defined on
 // q0/|q0| and q1/|q1|, so the result is always unit, and the endpoints are
 // exact in that sense: slerp(q0,q1,0) == normalize(q0) and
@@ -300,6 +303,14 @@ template <class T>
 inline Quat<T> slerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
   if (!(detail::finite(q0, q1) && detail::finite(t))) [[unlikely]]
     return detail::nan_quat<T>();
+  if constexpr (detail::have_interpolate_kernel && std::is_same_v<T, double>) {
+    // The double-double kernel (qc/simd_interpolate.hpp) on q0 and the
+    // shorter arc's q1; it declines what it cannot decide.
+    const Quat<T> b = detail::dot_sign(q0, q1) < 0 ? Quat<T>{-q1.x, -q1.y, -q1.z, -q1.w} : q1;
+    Quat<T> r;
+    if (detail::use_fma_kernels() && detail::slerp_dd(q0, b, t, r)) [[likely]]
+      return r;
+  }
   using W = detail::wide_t<T>;
   std::array<W, 4> r, err;
   detail::slerp_wide(q0, q1, t, r, err);

@@ -14,6 +14,7 @@
 
 #include "qc/fma.hpp"
 #include "qc/simd.hpp"
+#include "qc/trig_dd.hpp"
 #include "qc/types.hpp"
 
 namespace qc::detail {
@@ -138,11 +139,132 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
   out = {o[0], o[1], o[2], o[3]};
   return true;
 }
+// qc<double>'s slerp in double-double (AVX2+FMA), ahead of its x87 path:
+// that path's error allowance (slerp_err_eps, validated) is ~2^-58 against
+// double's half ulp 2^-54, so about one call in ten went on to __float128
+// (sinq, atan2q: 61 % of slerp<double>'s time under perf). Here the same
+// formula, a = q0/|q0|, b = q1'/|q1'| (q1' the caller's shorter-arc flip),
+// ang = 2 atan2(|a - b|, |a + b|), c0 = sin((1-t) ang)/sin ang, c1 =
+// sin(t ang)/sin ang, r = c0 a + c1 b, runs in double-double with the
+// kernels of qc/trig_dd.hpp; r_i is within err_i of the exact slerp of q0,
+// q1' (proof below), and Ziv's test on err_i decides ~2^-19 short of all.
+// Declines (false; the x87 path then runs as before): t outside [0, 1],
+// |q0|^2 or |q1|^2 outside [2^-900, 2^900], ang = 0 or below atan2_dd4's
+// range (|a - b| < 2^-125), arguments sincos_dd4 declines (ang within 2^-60
+// of pi/2, (1-t) ang or t ang in (0, 2^-250)), and any component left open
+// -- exact zeros and components below ~2^-900 among them (err's 2^-960).
+// Every component it decides is correctly rounded componentwise; the x87
+// path rounds small components normwise (exact.hpp round_normwise), so the
+// two can differ there by an ulp of the small component.
+// Error analysis (u = 2^-53; qc/fma.hpp's bounds for add, mul, div,
+// sqrt_dd and quotients_dd4; hats are exact values):
+// s1. |q|^2 within 8u^2 (norm2_dd), |q| within 9u^2 (sqrt_dd), each a_i,
+//     b_i within 25u^2 |a^_i| (quotients_dd4: 16u^2 + 9u^2); normwise
+//     |a - a^| <= 25u^2.
+// s2. d = a - b, s = a + b by add_dd4: 4u^2 (|a_i| + |b_i|) per component,
+//     <= 8u^2 normwise; |d|^2 in double-double (mul_dd4 8u^2, three adds
+//     8u^2 relative) and sqrt_dd: within 14u^2 |d|. So |d| and |s| are each
+//     within 25 + 25 + 8 + 28 = 86u^2 of |a^ - b^| and |a^ + b^|.
+// s3. Their squares sum to 4 (a^, b^ unit), so atan2's gradient is 1/2:
+//     half = atan2(|d|, |s|) within (86 sqrt 2 / 2) u^2 < 61u^2 of the exact
+//     half angle, and atan2_dd4's 2^-78 relative; ang = 2 half exactly:
+//     Delta = |ang - ang^| <= 122u^2 + 2^-77 ang^ < 2^-76.3 (ang^ <= pi/2).
+// s4. The sine arguments (1 - t) ang (1 - t exact by TwoSum) and t ang by
+//     mul, 8u^2 relative, move each sine by <= 8u^2 relative (|x cot x| <=
+//     1); sincos_dd4 adds 2^-74; div 16u^2: c_j = c_j(ang) (1 + eta),
+//     |eta| < 2 (2^-74 + 9u^2) + 16u^2 < 2^-72.99, c_j(theta) =
+//     sin(t_j theta)/sin theta with t_0 = 1 - t, t_1 = t.
+// s5. c_j(ang) - c_j(ang^): 0 <= c_j' <= 1/2 for t_j in [0, 1], theta in
+//     (0, pi/2] (the numerator of c_j', t_j cos(t_j theta) sin theta -
+//     sin(t_j theta) cos theta, is 0 at 0 with derivative (1 - t_j^2)
+//     sin(t_j theta) sin theta in [0, (1 - t_j^2) t_j theta^2], so c_j' <=
+//     (1 - t_j^2) t_j theta^3 / 3 / sin^2 theta <= (pi^2/12)(1 - t_j^2) t_j
+//     theta < 0.5), so within Delta / 2 < 2^-77.3.
+// s6. r_i = c0 a_i + c1 b_i by mul_dd4 and add_dd4: 12u^2 (|c0 a_i| +
+//     |c1 b_i|). In all |r_i - r^_i| <= (2^-72.99 + 37u^2) (|c0 a_i| +
+//     |c1 b_i|) + 2^-77.3 (|a_i| + |b_i|) (+ O(2^-140) from the computed
+//     against the exact magnitudes); err_i = 2^-72 (|c0 a_i| + |c1 b_i|) +
+//     2^-76 (|a_i| + |b_i|) + 2^-960 covers that, the rounding of lo -+ err
+//     (u (|lo| + err)) and, with the 2^-960, products of components below
+//     2^-900 whose FMA low parts underflow (each off by <= 2^-1075).
+// tests/harness/test_certified_bounds.cpp measures the error against the
+// MPFR reference over every slerp input class (at most half of err_i) and
+// checks every decided component against the reference's rounding.
+struct SlerpDD {
+  alignas(32) double hi[4], lo[4], err[4];
+};
+// sum of the four lanes' squares of h + l: mul_dd4, then (0 + 1) + (2 + 3).
+__attribute__((target("avx2,fma"), always_inline)) inline DD sum_squares_dd4(__m256d h, __m256d l) {
+  __m256d sh, sl;
+  mul_dd4(h, l, h, l, sh, sl);
+  alignas(32) double ph[4], pl[4];
+  _mm256_store_pd(ph, sh), _mm256_store_pd(pl, sl);
+  return add(add(DD{ph[0], pl[0]}, DD{ph[1], pl[1]}), add(DD{ph[2], pl[2]}, DD{ph[3], pl[3]}));
+}
+// The unrounded result and its bound; false where declined (above).
+__attribute__((target("avx2,fma"))) inline bool slerp_dd4(const Quat<double>& q0, const Quat<double>& q1, double t,
+                                                         SlerpDD& r) {
+  if (!(t >= 0.0 && t <= 1.0)) return false;
+  const DD n0 = norm2_dd(q0), n1 = norm2_dd(q1);
+  if (!(n0.hi >= 0x1p-900 && n0.hi <= 0x1p900 && n1.hi >= 0x1p-900 && n1.hi <= 0x1p900)) return false;
+  __m256d x0, x1, ah, al, bh, bl, dh, dl, sh, sl;
+  std::memcpy(&x0, &q0, sizeof x0);
+  std::memcpy(&x1, &q1, sizeof x1);
+  quotients_dd4(x0, sqrt_dd(n0), ah, al);
+  quotients_dd4(x1, sqrt_dd(n1), bh, bl);
+  const __m256d neg = _mm256_set1_pd(-0.0);
+  add_dd4(ah, al, _mm256_xor_pd(bh, neg), _mm256_xor_pd(bl, neg), dh, dl);
+  add_dd4(ah, al, bh, bl, sh, sl);
+  const DD d2 = sum_squares_dd4(dh, dl), s2 = sum_squares_dd4(sh, sl);
+  if (!(d2.hi >= 0x1p-500)) return false;  // ang == 0 or below atan2_dd4's range
+  const DD dn = sqrt_dd(d2), sn = sqrt_dd(s2);
+  __m256d hh, hl;  // lanes 1-3: atan2(0, 1)
+  const __m256d one = _mm256_set1_pd(1.0);
+  if (!(trig_dd::atan2_dd4(_mm256_setr_pd(dn.hi, 0, 0, 0), _mm256_setr_pd(dn.lo, 0, 0, 0),
+                           _mm256_blend_pd(one, _mm256_set1_pd(sn.hi), 1), _mm256_setr_pd(sn.lo, 0, 0, 0), hh,
+                           hl) &
+        1))
+    return false;
+  const DD ang{2 * _mm256_cvtsd_f64(hh), 2 * _mm256_cvtsd_f64(hl)};
+  const DD a1 = mul(two_sum(1.0, -t), ang), a2 = mul(DD{t, 0.0}, ang);
+  __m256d snh, snl, csh, csl;
+  if ((trig_dd::sincos_dd4(_mm256_setr_pd(ang.hi, a1.hi, a2.hi, 0.0), _mm256_setr_pd(ang.lo, a1.lo, a2.lo, 0.0), snh,
+                           snl, csh, csl) &
+       7) != 7)
+    return false;
+  alignas(32) double sin_h[4], sin_l[4];
+  _mm256_store_pd(sin_h, snh), _mm256_store_pd(sin_l, snl);
+  const DD s0{sin_h[0], sin_l[0]};
+  const DD c0 = div(DD{sin_h[1], sin_l[1]}, s0), c1 = div(DD{sin_h[2], sin_l[2]}, s0);
+  __m256d ph, pl, qh, ql, rh, rl;
+  mul_dd4(ah, al, _mm256_set1_pd(c0.hi), _mm256_set1_pd(c0.lo), ph, pl);
+  mul_dd4(bh, bl, _mm256_set1_pd(c1.hi), _mm256_set1_pd(c1.lo), qh, ql);
+  add_dd4(ph, pl, qh, ql, rh, rl);
+  const __m256d mag = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+  const __m256d err = _mm256_fmadd_pd(
+      _mm256_set1_pd(0x1p-72), _mm256_add_pd(_mm256_and_pd(ph, mag), _mm256_and_pd(qh, mag)),
+      _mm256_fmadd_pd(_mm256_set1_pd(0x1p-76), _mm256_add_pd(_mm256_and_pd(ah, mag), _mm256_and_pd(bh, mag)),
+                      _mm256_set1_pd(0x1p-960)));
+  _mm256_store_pd(r.hi, rh), _mm256_store_pd(r.lo, rl), _mm256_store_pd(r.err, err);
+  return true;
+}
+// slerp_dd4 rounded: true with out correctly rounded componentwise where
+// every component is decided.
+__attribute__((target("avx2,fma"))) inline bool slerp_dd(const Quat<double>& q0, const Quat<double>& q1, double t,
+                                                        Quat<double>& out) {
+  SlerpDD r;
+  if (!slerp_dd4(q0, q1, t, r)) return false;
+  double o[4];
+  if (!round_dd4(_mm256_load_pd(r.hi), _mm256_load_pd(r.lo), _mm256_load_pd(r.err), 0xF, o)) return false;
+  out = {o[0], o[1], o[2], o[3]};
+  return true;
+}
 #else
 // Elsewhere nlerp takes its scalar path (the tests call these directly).
 inline constexpr bool have_interpolate_kernel = false;
 inline bool nlerp_avx2(const Quat<float>&, const Quat<float>&, float, Quat<float>&) { return false; }
 inline bool nlerp_fma(const Quat<double>&, const Quat<double>&, double, Quat<double>&) { return false; }
+inline bool slerp_dd(const Quat<double>&, const Quat<double>&, double, Quat<double>&) { return false; }
 #endif
 
 }  // namespace qc::detail

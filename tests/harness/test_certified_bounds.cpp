@@ -5,10 +5,16 @@
 // actual error per component is at most half its bound (a factor 2 to spare).
 // Negative control: the same comparison with the bound shrunk 2^14 times
 // reports violations, so the check can fail. Prints the worst ratio per op.
+// Also qc<double> slerp's double-double kernel (detail::slerp_dd4, qc/
+// simd_interpolate.hpp), whose bound is derived rather than validated: its
+// error against MPFR within half the bound over the same classes, and every
+// component it decides equal to the reference's correct rounding.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <string>
 
 #include "harness/generators.hpp"
 #include "harness/reference.hpp"
@@ -81,6 +87,125 @@ TEST(CertifiedBounds, NegativeControlShrunkBoundIsViolated) {
   for (Op op : {Op::slerp, Op::from_matrix}) {
     EXPECT_GT(worst_ratio<double>(op, 0x1p-14L, 500), 1.0L);
   }
+}
+
+
+// slerp_dd4 against the reference over every slerp input class: the worst
+// |hi + lo - X_i| / (err_i shrink); the decided and declined counts; and
+// `bad`, the components slerp_dd decides to anything but X_i correctly
+// rounded (`edit` alters its results: negative control).
+struct SlerpDdCount {
+  long double worst = 0;
+  long decided = 0, declined = 0, uniform_decided = 0, uniform = 0, bad = 0;
+  std::string declined_by_class;  // "class:count " where any were declined
+};
+// One call: false when the reference has no exact result.
+bool slerp_dd_one(const Call& call, long double shrink, const std::function<void(qc::Quat<double>&)>& edit,
+                  SlerpDdCount& c) {
+  const auto q0 = quat_at<double>(call.in, 0), q1 = quat_at<double>(call.in, 4);
+  const double t = call.in[8];
+  const RefResult x = reference(call);
+  if (x.status != Status::ok) return false;
+  const qc::Quat<double> b = qc::detail::dot_sign(q0, q1) < 0 ? qc::Quat<double>{-q1.x, -q1.y, -q1.z, -q1.w} : q1;
+  qc::detail::SlerpDD r;
+  const bool in = qc::detail::slerp_dd4(q0, b, t, r);
+  qc::Quat<double> out;
+  const bool decided = qc::detail::slerp_dd(q0, b, t, out);
+  EXPECT_TRUE(in || !decided);
+  if (!decided) {
+    ++c.declined;
+  } else {
+    ++c.decided;
+    if (edit) edit(out);
+    const double got[4] = {out.x, out.y, out.z, out.w};
+    for (int k = 0; k < 4; ++k) {
+      // got[k] is X's correct rounding iff neither neighbour is nearer.
+      const auto dist = [&](double v) { return std::abs(((long double)x.hi[k] - (long double)v) + (long double)x.lo[k]); };
+      const long double d = dist(got[k]);
+      c.bad += d > dist(std::nextafter(got[k], INFINITY)) || d > dist(std::nextafter(got[k], -INFINITY));
+    }
+  }
+  if (!in) return true;
+  for (int k = 0; k < 4; ++k) {
+    const long double diff =
+        std::abs(((long double)r.hi[k] - (long double)x.hi[k]) + ((long double)r.lo[k] - (long double)x.lo[k]));
+    if (diff != 0) c.worst = std::max(c.worst, diff / ((long double)r.err[k] * shrink));
+  }
+  return true;
+}
+
+// The hard cases the classes reach rarely: q1 a few ulps from q0 (ang ~
+// 2^-52), nearly perpendicular pairs (ang next to pi/2, where sincos_dd4
+// declines within 2^-60), exact zero and tiny (2^-1000) components, scaled
+// inputs at and beyond the kernel's range, and t at 0, 1 and next to them.
+Call slerp_hard_call(Rng& rng, int i) {
+  const auto unit = [&] {
+    double v[4], n = 0;
+    for (double& e : v) e = rng.normal(), n += e * e;
+    n = std::sqrt(n);
+    return qc::Quat<double>{v[0] / n, v[1] / n, v[2] / n, v[3] / n};
+  };
+  qc::Quat<double> q0 = unit(), q1 = unit();
+  switch (i % 6) {
+    case 0: q1 = {std::nextafter(q0.x, 2.0), q0.y, q0.z, std::nextafter(q0.w, -2.0)}; break;
+    case 1: q1 = {-q0.y, q0.x, -q0.w, std::nextafter(q0.z, rng.uniform() < 0.5 ? 2.0 : -2.0)}; break;
+    case 2: q0.x = 0, q1.x = 0, q0.y = i % 12 == 2 ? 0.0 : 0x1p-1000; break;
+    case 3: q0 = {std::ldexp(q0.x, 440), std::ldexp(q0.y, 440), std::ldexp(q0.z, 440), std::ldexp(q0.w, 440)}; break;
+    case 4: {  // |q1|^2 at 2^-898 (inside) or 2^-904 (outside)
+      const int e = i % 12 == 4 ? -452 : -449;
+      q1 = {std::ldexp(q1.x, e), std::ldexp(q1.y, e), std::ldexp(q1.z, e), std::ldexp(q1.w, e)};
+      break;
+    }
+    default: break;
+  }
+  // (The classes' t are multiples of 2^-53, so 1 - t is exact there; 0.1 +
+  // 0.3 u is not.)
+  const double ts[] = {rng.uniform(), 0.1 + 0.3 * rng.uniform(), 0.0, 1.0, 0x1p-1074, 0x1p-600, 1 - 0x1p-53, 0.5,
+                       -0x1p-60, 1 + 0x1p-52};
+  Call call{Op::slerp, {}, {}};
+  for (double v : {q0.x, q0.y, q0.z, q0.w, q1.x, q1.y, q1.z, q1.w, ts[i / 6 % 10]}) call.in.push(v);
+  return call;
+}
+
+// slerp_dd4 over every slerp input class and the hard cases.
+SlerpDdCount slerp_dd_check(long double shrink, int per_class, const std::function<void(qc::Quat<double>&)>& edit = {}) {
+  SlerpDdCount c;
+  for (InputClass cls : all_classes) {
+    if (!applies(Op::slerp, cls)) continue;
+    Rng rng(0xd0d0ULL + unsigned(cls));
+    const long declined_before = c.declined, decided_before = c.decided;
+    for (int i = 0; i < per_class; ++i) slerp_dd_one(generate(Op::slerp, cls, Precision::f64, rng), shrink, edit, c);
+    if (cls == InputClass::uniform) c.uniform = per_class, c.uniform_decided = c.decided - decided_before;
+    if (c.declined > declined_before)
+      c.declined_by_class += std::string(class_name(cls)) + ":" + std::to_string(c.declined - declined_before) + " ";
+  }
+  Rng rng(0x4a5dULL);
+  const long declined_before = c.declined;
+  for (int i = 0; i < per_class; ++i) slerp_dd_one(slerp_hard_call(rng, i), shrink, edit, c);
+  c.declined_by_class += "hard:" + std::to_string(c.declined - declined_before);
+  return c;
+}
+
+TEST(CertifiedBounds, SlerpDdKernelHoldsWithMarginAndRoundsCorrectly) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: no slerp kernel";
+  const SlerpDdCount c = slerp_dd_check(1, 20000);
+  std::printf("slerp_dd4: worst error / bound %.3Lg; decided %ld, declined %ld (%s; uniform decided: %ld of %ld)\n",
+              c.worst, c.decided, c.declined, c.declined_by_class.c_str(), c.uniform_decided, c.uniform);
+  EXPECT_LE(c.worst, 0.5L);
+  EXPECT_EQ(c.bad, 0);
+  EXPECT_GT(c.decided, 100000);
+  EXPECT_GE(c.uniform_decided, c.uniform - 4);  // all but ~2^-19 of ordinary inputs
+  EXPECT_GT(c.declined, 20000);                 // ang = 0 (antipodal), exact zeros, t outside [0, 1]
+}
+
+TEST(CertifiedBounds, SlerpDdNegativeControls) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: no slerp kernel";
+  EXPECT_GT(slerp_dd_check(0x1p-14L, 500).worst, 1.0L);
+  int n = 0;  // one result in 1000 one ulp off in y
+  EXPECT_GE(slerp_dd_check(1, 500, [&n](qc::Quat<double>& q) {
+              if (++n % 1000 == 0) q.y = std::nextafter(q.y, INFINITY);
+            }).bad,
+            2);
 }
 
 }  // namespace
