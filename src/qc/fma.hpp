@@ -258,7 +258,10 @@ __attribute__((target("fma"))) inline DD norm2_dd(const Quat<double>& q) {
 }
 
 // x / d for the four lanes of x (double) and one double-double d, as div
-// lane by lane (quotients_dd4), rounded to double where decided (quotients_dd):
+// lane by lane (quotients_dd4; div's bound needs its FMA remainder exact,
+// which holds where x and the quotient are 0 or >= 2^-960 in magnitude --
+// quotients_dd checks that, callers of quotients_dd4 must), rounded to
+// double where decided (quotients_dd):
 // with |d - D| <= k u^2 D for the exact D, the
 // quotient div(x, d) is within (16 + k) u^2 (1 + O(u)) |x/D| of it; the test
 // uses err = 2^-100 |hi| = 64u^2 |hi| (k <= 32; the rounding of lo -+ err adds

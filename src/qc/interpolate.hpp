@@ -306,10 +306,12 @@ inline Quat<T> slerp(const Quat<T>& q0, const Quat<T>& q1, T t) {
   if constexpr (detail::have_interpolate_kernel && std::is_same_v<T, double>) {
     // The double-double kernel (qc/simd_interpolate.hpp) on q0 and the
     // shorter arc's q1; it declines what it cannot decide.
-    const Quat<T> b = detail::dot_sign(q0, q1) < 0 ? Quat<T>{-q1.x, -q1.y, -q1.z, -q1.w} : q1;
-    Quat<T> r;
-    if (detail::use_fma_kernels() && detail::slerp_dd(q0, b, t, r)) [[likely]]
-      return r;
+    if (detail::use_fma_kernels()) {
+      const Quat<T> b = detail::dot_sign(q0, q1) < 0 ? Quat<T>{-q1.x, -q1.y, -q1.z, -q1.w} : q1;
+      Quat<T> r;
+      if (detail::slerp_dd(q0, b, t, r)) [[likely]]
+        return r;
+    }
   }
   using W = detail::wide_t<T>;
   std::array<W, 4> r, err;

@@ -149,7 +149,10 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
 // kernels of qc/trig_dd.hpp; r_i is within err_i of the exact slerp of q0,
 // q1' (proof below), and Ziv's test on err_i decides ~2^-19 short of all.
 // Declines (false; the x87 path then runs as before): t outside [0, 1],
-// |q0|^2 or |q1|^2 outside [2^-900, 2^900], ang = 0 or below atan2_dd4's
+// |q0|^2 or |q1|^2 outside [2^-900, 2^900], a nonzero input component or
+// a_i, b_i below 2^-960 (below that the FMA remainder of the quotient need
+// not be exact: found by an independent review, errors up to 8e5 times err
+// at |q| ~ 2^-300 with a 2^-1074 component), ang = 0 or below atan2_dd4's
 // range (|a - b| < 2^-125), arguments sincos_dd4 declines (ang within 2^-60
 // of pi/2, (1-t) ang or t ang in (0, 2^-250)), and any component left open
 // -- exact zeros and components below ~2^-900 among them (err's 2^-960).
@@ -159,7 +162,8 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
 // Error analysis (u = 2^-53; qc/fma.hpp's bounds for add, mul, div,
 // sqrt_dd and quotients_dd4; hats are exact values):
 // s1. |q|^2 within 8u^2 (norm2_dd), |q| within 9u^2 (sqrt_dd), each a_i,
-//     b_i within 25u^2 |a^_i| (quotients_dd4: 16u^2 + 9u^2); normwise
+//     b_i within 25u^2 |a^_i| (quotients_dd4: 16u^2 + 9u^2, its remainder
+//     exact for components and quotients 0 or >= 2^-960); normwise
 //     |a - a^| <= 25u^2.
 // s2. d = a - b, s = a + b by add_dd4: 4u^2 (|a_i| + |b_i|) per component,
 //     <= 8u^2 normwise; |d|^2 in double-double (mul_dd4 8u^2, three adds
@@ -186,7 +190,10 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
 //     against the exact magnitudes); err_i = 2^-72 (|c0 a_i| + |c1 b_i|) +
 //     2^-76 (|a_i| + |b_i|) + 2^-960 covers that, the rounding of lo -+ err
 //     (u (|lo| + err)) and, with the 2^-960, products of components below
-//     2^-900 whose FMA low parts underflow (each off by <= 2^-1075).
+//     2^-900 whose FMA low parts underflow (each off by <= 2^-1075). (The
+//     2^-76 term is redundant: sin is concave on [0, pi/2], so c_j >= t_j
+//     and c_j' <= (pi^2/12) theta c_j < 1.3 c_j, which folds s5 into the
+//     first term; it is kept as the plain statement of s5.)
 // tests/harness/test_certified_bounds.cpp measures the error against the
 // MPFR reference over every slerp input class (at most half of err_i) and
 // checks every decided component against the reference's rounding.
@@ -201,6 +208,12 @@ __attribute__((target("avx2,fma"), always_inline)) inline DD sum_squares_dd4(__m
   _mm256_store_pd(ph, sh), _mm256_store_pd(pl, sl);
   return add(add(DD{ph[0], pl[0]}, DD{ph[1], pl[1]}), add(DD{ph[2], pl[2]}, DD{ph[3], pl[3]}));
 }
+// Lanes with 0 < |v| < 2^-960 (all ones), compared as integers (no flags).
+__attribute__((target("avx2"), always_inline)) inline __m256i tiny_nonzero(__m256d v) {
+  const __m256i m = _mm256_castpd_si256(_mm256_andnot_pd(_mm256_set1_pd(-0.0), v));
+  return _mm256_andnot_si256(_mm256_cmpeq_epi64(m, _mm256_setzero_si256()),
+                             _mm256_cmpgt_epi64(_mm256_set1_epi64x(0x03f0000000000000LL), m));  // 2^-960
+}
 // The unrounded result and its bound; false where declined (above).
 __attribute__((target("avx2,fma"))) inline bool slerp_dd4(const Quat<double>& q0, const Quat<double>& q1, double t,
                                                          SlerpDD& r) {
@@ -212,6 +225,12 @@ __attribute__((target("avx2,fma"))) inline bool slerp_dd4(const Quat<double>& q0
   std::memcpy(&x1, &q1, sizeof x1);
   quotients_dd4(x0, sqrt_dd(n0), ah, al);
   quotients_dd4(x1, sqrt_dd(n1), bh, bl);
+  // Components and quotients 0 or >= 2^-960 (s1).
+  if (!_mm256_testz_si256(_mm256_or_si256(_mm256_or_si256(tiny_nonzero(x0), tiny_nonzero(x1)),
+                                          _mm256_or_si256(tiny_nonzero(ah), tiny_nonzero(bh))),
+                          _mm256_set1_epi64x(-1)))
+    return false;
+  const __m256d mag = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
   const __m256d neg = _mm256_set1_pd(-0.0);
   add_dd4(ah, al, _mm256_xor_pd(bh, neg), _mm256_xor_pd(bl, neg), dh, dl);
   add_dd4(ah, al, bh, bl, sh, sl);
@@ -240,7 +259,6 @@ __attribute__((target("avx2,fma"))) inline bool slerp_dd4(const Quat<double>& q0
   mul_dd4(ah, al, _mm256_set1_pd(c0.hi), _mm256_set1_pd(c0.lo), ph, pl);
   mul_dd4(bh, bl, _mm256_set1_pd(c1.hi), _mm256_set1_pd(c1.lo), qh, ql);
   add_dd4(ph, pl, qh, ql, rh, rl);
-  const __m256d mag = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
   const __m256d err = _mm256_fmadd_pd(
       _mm256_set1_pd(0x1p-72), _mm256_add_pd(_mm256_and_pd(ph, mag), _mm256_and_pd(qh, mag)),
       _mm256_fmadd_pd(_mm256_set1_pd(0x1p-76), _mm256_add_pd(_mm256_and_pd(ah, mag), _mm256_and_pd(bh, mag)),
@@ -264,6 +282,10 @@ __attribute__((target("avx2,fma"))) inline bool slerp_dd(const Quat<double>& q0,
 inline constexpr bool have_interpolate_kernel = false;
 inline bool nlerp_avx2(const Quat<float>&, const Quat<float>&, float, Quat<float>&) { return false; }
 inline bool nlerp_fma(const Quat<double>&, const Quat<double>&, double, Quat<double>&) { return false; }
+struct SlerpDD {
+  double hi[4], lo[4], err[4];
+};
+inline bool slerp_dd4(const Quat<double>&, const Quat<double>&, double, SlerpDD&) { return false; }
 inline bool slerp_dd(const Quat<double>&, const Quat<double>&, double, Quat<double>&) { return false; }
 #endif
 

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <array>
 #include <cstdio>
 #include <functional>
 #include <string>
@@ -98,6 +99,7 @@ struct SlerpDdCount {
   long double worst = 0;
   long decided = 0, declined = 0, uniform_decided = 0, uniform = 0, bad = 0;
   std::string declined_by_class;  // "class:count " where any were declined
+  std::array<long, 8> hard_decided{};  // per family of slerp_hard_call
 };
 // One call: false when the reference has no exact result.
 bool slerp_dd_one(const Call& call, long double shrink, const std::function<void(qc::Quat<double>&)>& edit,
@@ -134,10 +136,18 @@ bool slerp_dd_one(const Call& call, long double shrink, const std::function<void
   return true;
 }
 
-// The hard cases the classes reach rarely: q1 a few ulps from q0 (ang ~
-// 2^-52), nearly perpendicular pairs (ang next to pi/2, where sincos_dd4
-// declines within 2^-60), exact zero and tiny (2^-1000) components, scaled
-// inputs at and beyond the kernel's range, and t at 0, 1 and next to them.
+// The hard cases the classes reach rarely, by family (i % 8): 0 q1 a few
+// ulps from q0 (ang ~ 2^-52); 1 nearly perpendicular pairs (ang next to
+// pi/2, where sincos_dd4 declines within 2^-60); 2 exact zero components
+// (declined); 3 components near 2^-800 (decided); 4 q0 scaled by 2^440; 5 q1
+// scaled by 2^-449 (|q1|^2 inside the range) or 2^-452 (outside); 6 |q| ~
+// 2^-300 with one component near 2^-1040 (declined: the quotient's FMA
+// remainder is not exact there; an independent review found misroundings
+// up to 8e5 times err before the kernel checked it); 7 random pairs. t
+// (i / 8 % 10) at 0, 1 and next to them, tiny, outside [0, 1], and with
+// 1 - t inexact (the classes' t are multiples of 2^-53, so 1 - t is exact
+// there; 0.1 + 0.3 u is not).
+constexpr int hard_families = 8;
 Call slerp_hard_call(Rng& rng, int i) {
   const auto unit = [&] {
     double v[4], n = 0;
@@ -145,25 +155,27 @@ Call slerp_hard_call(Rng& rng, int i) {
     n = std::sqrt(n);
     return qc::Quat<double>{v[0] / n, v[1] / n, v[2] / n, v[3] / n};
   };
+  const auto scaled = [](const qc::Quat<double>& q, int e) {
+    return qc::Quat<double>{std::ldexp(q.x, e), std::ldexp(q.y, e), std::ldexp(q.z, e), std::ldexp(q.w, e)};
+  };
   qc::Quat<double> q0 = unit(), q1 = unit();
-  switch (i % 6) {
+  switch (i % hard_families) {
     case 0: q1 = {std::nextafter(q0.x, 2.0), q0.y, q0.z, std::nextafter(q0.w, -2.0)}; break;
     case 1: q1 = {-q0.y, q0.x, -q0.w, std::nextafter(q0.z, rng.uniform() < 0.5 ? 2.0 : -2.0)}; break;
-    case 2: q0.x = 0, q1.x = 0, q0.y = i % 12 == 2 ? 0.0 : 0x1p-1000; break;
-    case 3: q0 = {std::ldexp(q0.x, 440), std::ldexp(q0.y, 440), std::ldexp(q0.z, 440), std::ldexp(q0.w, 440)}; break;
-    case 4: {  // |q1|^2 at 2^-898 (inside) or 2^-904 (outside)
-      const int e = i % 12 == 4 ? -452 : -449;
-      q1 = {std::ldexp(q1.x, e), std::ldexp(q1.y, e), std::ldexp(q1.z, e), std::ldexp(q1.w, e)};
+    case 2: q0.x = 0, q1.x = i % 16 == 2 ? -0.0 : 0.0; break;
+    case 3: q0.x = 0x1p-800 * (1 + rng.uniform()), q1.x = -0x1p-800 * (1 + rng.uniform()); break;
+    case 4: q0 = scaled(q0, 440); break;
+    case 5: q1 = scaled(q1, i % 16 == 5 ? -452 : -449); break;
+    case 6:
+      q0 = scaled(q0, -300), q1 = scaled(q1, -300);
+      q0.x = 0x1p-1040 * (1 + rng.uniform()), q1.x = -0x1p-1040 * (1 + rng.uniform());
       break;
-    }
     default: break;
   }
-  // (The classes' t are multiples of 2^-53, so 1 - t is exact there; 0.1 +
-  // 0.3 u is not.)
   const double ts[] = {rng.uniform(), 0.1 + 0.3 * rng.uniform(), 0.0, 1.0, 0x1p-1074, 0x1p-600, 1 - 0x1p-53, 0.5,
                        -0x1p-60, 1 + 0x1p-52};
   Call call{Op::slerp, {}, {}};
-  for (double v : {q0.x, q0.y, q0.z, q0.w, q1.x, q1.y, q1.z, q1.w, ts[i / 6 % 10]}) call.in.push(v);
+  for (double v : {q0.x, q0.y, q0.z, q0.w, q1.x, q1.y, q1.z, q1.w, ts[i / hard_families % 10]}) call.in.push(v);
   return call;
 }
 
@@ -181,8 +193,14 @@ SlerpDdCount slerp_dd_check(long double shrink, int per_class, const std::functi
   }
   Rng rng(0x4a5dULL);
   const long declined_before = c.declined;
-  for (int i = 0; i < per_class; ++i) slerp_dd_one(slerp_hard_call(rng, i), shrink, edit, c);
-  c.declined_by_class += "hard:" + std::to_string(c.declined - declined_before);
+  for (int i = 0; i < per_class; ++i) {
+    const long before = c.decided;
+    slerp_dd_one(slerp_hard_call(rng, i), shrink, edit, c);
+    c.hard_decided[std::size_t(i % hard_families)] += c.decided - before;
+  }
+  c.declined_by_class += "hard:" + std::to_string(c.declined - declined_before) + " (decided by family:";
+  for (long n : c.hard_decided) c.declined_by_class += " " + std::to_string(n);
+  c.declined_by_class += ")";
   return c;
 }
 
@@ -196,6 +214,13 @@ TEST(CertifiedBounds, SlerpDdKernelHoldsWithMarginAndRoundsCorrectly) {
   EXPECT_GT(c.decided, 100000);
   EXPECT_GE(c.uniform_decided, c.uniform - 4);  // all but ~2^-19 of ordinary inputs
   EXPECT_GT(c.declined, 20000);                 // ang = 0 (antipodal), exact zeros, t outside [0, 1]
+  // Each hard family reaches the kernel's rounding, but those it must decline.
+  const long per_family = 20000 / hard_families;
+  for (int f : {0, 1, 4, 7}) EXPECT_GT(c.hard_decided[std::size_t(f)], per_family / 2) << "family " << f;
+  EXPECT_GT(c.hard_decided[3], per_family / 4);  // |r_x| ~ 2^-800: decided
+  EXPECT_GT(c.hard_decided[5], per_family / 4);  // the half inside the range
+  EXPECT_EQ(c.hard_decided[2], 0);               // exact zero components stay open
+  EXPECT_EQ(c.hard_decided[6], 0);               // inputs below 2^-960 are declined
 }
 
 TEST(CertifiedBounds, SlerpDdNegativeControls) {
