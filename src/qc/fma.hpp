@@ -261,9 +261,8 @@ __attribute__((target("fma"))) inline DD norm2_dd(const Quat<double>& q) {
 // lane by lane (quotients_dd4; div's bound needs its FMA remainder exact,
 // which holds where x and the quotient are 0 or >= 2^-960 in magnitude --
 // quotients_dd checks that, callers of quotients_dd4 must), rounded to
-// double where decided (quotients_dd):
-// with |d - D| <= k u^2 D for the exact D, the
-// quotient div(x, d) is within (16 + k) u^2 (1 + O(u)) |x/D| of it; the test
+// double where decided (quotients_dd): with |d - D| <= k u^2 D for the exact
+// D, the quotient div(x, d) is within (16 + k) u^2 (1 + O(u)) |x/D| of it; the test
 // uses err = 2^-100 |hi| = 64u^2 |hi| (k <= 32; the rounding of lo -+ err adds
 // <= 2u^2). Declines (false) unless every lane has 2^-960 <= |x|, 2^-960 <=
 // |hi| < 2^1020 (the remainder x - q1 d.hi is then exact by FMA; exact zeros,

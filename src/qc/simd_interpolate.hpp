@@ -8,6 +8,8 @@
 // blend that is zero or not finite -- NaN and Inf inputs land here -- or an
 // undecided component) it returns false and nlerp takes the scalar path:
 // the results are the scalar path's exactly (tests/src/test_interpolate.cpp).
+// Also qc<double>'s kernels: nlerp_fma and slerp_dd (double-double with
+// FMA, correctly rounded where they decide; see each).
 // Internal to the op headers; callers check have_interpolate_kernel and
 // use_fma_kernels() (AVX2 present).
 #pragma once
@@ -147,7 +149,8 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
 // ang = 2 atan2(|a - b|, |a + b|), c0 = sin((1-t) ang)/sin ang, c1 =
 // sin(t ang)/sin ang, r = c0 a + c1 b, runs in double-double with the
 // kernels of qc/trig_dd.hpp; r_i is within err_i of the exact slerp of q0,
-// q1' (proof below), and Ziv's test on err_i decides ~2^-19 short of all.
+// q1' (proof below), and Ziv's test on err_i decides all but about 2^-17 of
+// ordinary inputs (err_i ~ 2^-72 |r_i| against a half ulp of 2^-54 |r_i|).
 // Declines (false; the x87 path then runs as before): t outside [0, 1],
 // |q0|^2 or |q1|^2 outside [2^-900, 2^900], a nonzero input component or
 // a_i, b_i below 2^-960 (below that the FMA remainder of the quotient need

@@ -212,7 +212,7 @@ TEST(CertifiedBounds, SlerpDdKernelHoldsWithMarginAndRoundsCorrectly) {
   EXPECT_LE(c.worst, 0.5L);
   EXPECT_EQ(c.bad, 0);
   EXPECT_GT(c.decided, 100000);
-  EXPECT_GE(c.uniform_decided, c.uniform - 4);  // all but ~2^-19 of ordinary inputs
+  EXPECT_GE(c.uniform_decided, c.uniform - 4);  // all but ~2^-17 of ordinary inputs
   EXPECT_GT(c.declined, 20000);                 // ang = 0 (antipodal), exact zeros, t outside [0, 1]
   // Each hard family reaches the kernel's rounding, but those it must decline.
   const long per_family = 20000 / hard_families;
