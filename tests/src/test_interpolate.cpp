@@ -320,3 +320,78 @@ TEST(InterpKernels, NlerpComparisonNegativeControl) {
             }).bad,
             150);
 }
+
+// qc<double>'s slerp kernel (slerp_dd: double-double, qc/simd_interpolate.hpp)
+// rounds every component it decides correctly componentwise; the x87 path
+// behind it accepts components below half the largest within a quarter ulp
+// of the largest (exact.hpp round_normwise), which can be thousands of
+// their own ulps. So with the kernels on and off, slerp<double> agrees bit
+// for bit in every component at least half the largest, and within half an
+// ulp of the largest in the others (both within half an ulp normwise;
+// tests/harness/test_certified_bounds.cpp checks the kernel's roundings
+// against MPFR). Inputs: hard values (zeros of both
+// signs, small integers, wide exponents), near-parallel and near-antipodal
+// pairs, exact antipodes, t in [0, 1], 0, 1, tiny, and outside [0, 1]
+// (declined), NaN and Inf. `edit` alters the kernel-on result (negative
+// control).
+namespace {
+NlerpCount slerp_kernel_disagreements(const std::function<void(qc::Quat<double>&)>& edit = {}) {
+  qct::HardValues<double> val(43);
+  std::mt19937 g(47);
+  std::uniform_real_distribution<double> unit(0, 1), tiny(-1e-9, 1e-9);
+  NlerpCount c;
+  for (int i = 0; i < 100000; ++i) {
+    qc::Quat<double> q0{val(), val(), val(), val()}, q1{val(), val(), val(), val()};
+    if (i % 8 < 3) {  // ordinary pairs (the hard values alone are mostly declined)
+      q0 = {unit(g) - 0.5, unit(g) - 0.5, unit(g) - 0.5, unit(g) - 0.5};
+      q1 = {unit(g) - 0.5, unit(g) - 0.5, unit(g) - 0.5, unit(g) - 0.5};
+    }
+    if (i % 8 == 3) q1 = {q0.x + tiny(g), q0.y, q0.z - tiny(g), q0.w};      // near parallel
+    if (i % 8 == 4) q1 = {-q0.x, -q0.y + tiny(g), -q0.z, -q0.w + tiny(g)};  // near antipodal
+    if (i % 8 == 5) q1 = {-q0.x, -q0.y, -q0.z, -q0.w};                      // antipodal
+    const double ts[] = {unit(g), unit(g), 0.0, 1.0, 0x1p-30, 1 - 0x1p-40, -0.25, 3.5};
+    const double t = ts[i % 8 == 6 ? i / 8 % 8 : i % 2];
+    if (i % 1000 == 0) q0.y = std::numeric_limits<double>::infinity();
+    if (i % 1777 == 0) q1.w = std::numeric_limits<double>::quiet_NaN();
+    qc::Quat<double> k;
+    const qc::Quat<double> b = qc::detail::dot_sign(q0, q1) < 0 ? qc::Quat<double>{-q1.x, -q1.y, -q1.z, -q1.w} : q1;
+    const bool finite = std::isfinite(q0.x + q0.y + q0.z + q0.w + q1.x + q1.y + q1.z + q1.w);
+    ++(finite && qc::detail::slerp_dd(q0, b, t, k) ? c.decided : c.declined);
+    qc::Quat<double> on = qc::slerp(q0, q1, t);
+    qc::detail::fma_kernels_switch() = false;
+    const qc::Quat<double> off = qc::slerp(q0, q1, t);
+    qc::detail::fma_kernels_switch() = true;
+    if (edit) edit(on);
+    const double a[4] = {on.x, on.y, on.z, on.w}, o[4] = {off.x, off.y, off.z, off.w};
+    const bool nan = std::isnan(a[0]) && std::isnan(a[1]) && std::isnan(a[2]) && std::isnan(a[3]) &&
+                     std::isnan(o[0]) && std::isnan(o[1]) && std::isnan(o[2]) && std::isnan(o[3]);
+    if (nan) continue;
+    const double big = std::max({std::abs(o[0]), std::abs(o[1]), std::abs(o[2]), std::abs(o[3])});
+    const double half_ulp_big = (std::nextafter(big, INFINITY) - big) / 2;
+    bool ok = true;
+    for (int j = 0; j < 4; ++j)
+      ok &= std::abs(o[j]) >= big / 2 ? std::memcmp(&a[j], &o[j], sizeof a[j]) == 0
+                                      : std::abs(a[j] - o[j]) <= half_ulp_big;
+    c.bad += !ok;
+  }
+  return c;
+}
+}  // namespace
+
+TEST(InterpKernels, SlerpDoubleAgreesWithThePathWithoutIt) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";
+  const auto c = slerp_kernel_disagreements();
+  EXPECT_EQ(c.bad, 0);
+  EXPECT_GT(c.decided, 30000);
+  EXPECT_GT(c.declined, 10000);
+  std::printf("slerp<double> kernel decided %ld, left %ld to the x87 path\n", c.decided, c.declined);
+}
+
+TEST(InterpKernels, SlerpDoubleComparisonNegativeControl) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";
+  int n = 0;  // one result in 1000 one ulp off in w
+  EXPECT_GE(slerp_kernel_disagreements([&n](qc::Quat<double>& r) {
+              if (++n % 1000 == 0) r.w = std::nextafter(r.w, std::numeric_limits<double>::infinity());
+            }).bad,
+            30);
+}
