@@ -158,7 +158,11 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
 // at |q| ~ 2^-300 with a 2^-1074 component), ang = 0 or below atan2_dd4's
 // range (|a - b| < 2^-125), arguments sincos_dd4 declines (ang within 2^-60
 // of pi/2, (1-t) ang or t ang in (0, 2^-250)), and any component left open
-// -- exact zeros and components below ~2^-900 among them (err's 2^-960).
+// -- components below ~2^-900 among them (err's 2^-960). A component that
+// is zero in both inputs (rotations about a coordinate plane's axes) is
+// exactly zero, and -0 where both are -0 (after the flip), as the x87 path
+// computes it (c0, c1 >= 0 for t in [0, 1], so c0 a_i + c1 b_i is +-0 by
+// IEEE's signs; its Ziv test and round_normwise then keep that zero).
 // Every component it decides is correctly rounded componentwise; the x87
 // path rounds small components normwise (exact.hpp round_normwise), so the
 // two can differ there by an ulp of the small component.
@@ -200,6 +204,7 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
 // tests/harness/test_certified_bounds.cpp measures the error against the
 // MPFR reference over every slerp input class (at most half of err_i) and
 // checks every decided component against the reference's rounding.
+// err[i] == 0 marks a component that is exact in hi[i] (both inputs zero).
 struct SlerpDD {
   alignas(32) double hi[4], lo[4], err[4];
 };
@@ -266,7 +271,13 @@ __attribute__((target("avx2,fma"))) inline bool slerp_dd4(const Quat<double>& q0
       _mm256_set1_pd(0x1p-72), _mm256_add_pd(_mm256_and_pd(ph, mag), _mm256_and_pd(qh, mag)),
       _mm256_fmadd_pd(_mm256_set1_pd(0x1p-76), _mm256_add_pd(_mm256_and_pd(ah, mag), _mm256_and_pd(bh, mag)),
                       _mm256_set1_pd(0x1p-960)));
-  _mm256_store_pd(r.hi, rh), _mm256_store_pd(r.lo, rl), _mm256_store_pd(r.err, err);
+  // Both inputs zero: r_i = c0 (+-0) + c1 (+-0) exactly, -0 iff both are -0
+  // (the inputs' signs: TwoSum in quotients_dd4 turns a_i = -0 into +0).
+  const __m256d zero = _mm256_setzero_pd();
+  const __m256d both_zero = _mm256_and_pd(_mm256_cmp_pd(x0, zero, _CMP_EQ_OQ), _mm256_cmp_pd(x1, zero, _CMP_EQ_OQ));
+  _mm256_store_pd(r.hi, _mm256_blendv_pd(rh, _mm256_and_pd(x0, x1), both_zero));
+  _mm256_store_pd(r.lo, _mm256_blendv_pd(rl, zero, both_zero));
+  _mm256_store_pd(r.err, _mm256_blendv_pd(err, zero, both_zero));
   return true;
 }
 // slerp_dd4 rounded: true with out correctly rounded componentwise where
@@ -275,8 +286,11 @@ __attribute__((target("avx2,fma"))) inline bool slerp_dd(const Quat<double>& q0,
                                                         Quat<double>& out) {
   SlerpDD r;
   if (!slerp_dd4(q0, q1, t, r)) return false;
+  const __m256d hi = _mm256_load_pd(r.hi), err = _mm256_load_pd(r.err);
+  const __m256d exact = _mm256_cmp_pd(err, _mm256_setzero_pd(), _CMP_EQ_OQ);
   double o[4];
-  if (!round_dd4(_mm256_load_pd(r.hi), _mm256_load_pd(r.lo), _mm256_load_pd(r.err), 0xF, o)) return false;
+  if (!round_dd4(hi, _mm256_load_pd(r.lo), err, 0xF & ~_mm256_movemask_pd(exact), o)) return false;
+  _mm256_storeu_pd(o, _mm256_blendv_pd(_mm256_loadu_pd(o), hi, exact));
   out = {o[0], o[1], o[2], o[3]};
   return true;
 }

@@ -139,7 +139,7 @@ bool slerp_dd_one(const Call& call, long double shrink, const std::function<void
 // The hard cases the classes reach rarely, by family (i % 8): 0 q1 a few
 // ulps from q0 (ang ~ 2^-52); 1 nearly perpendicular pairs (ang next to
 // pi/2, where sincos_dd4 declines within 2^-60); 2 exact zero components
-// (declined); 3 components near 2^-800 (decided); 4 q0 scaled by 2^440; 5 q1
+// (zero in both inputs: exact, decided); 3 components near 2^-800 (decided); 4 q0 scaled by 2^440; 5 q1
 // scaled by 2^-449 (|q1|^2 inside the range) or 2^-452 (outside); 6 |q| ~
 // 2^-300 with one component near 2^-1040 (declined: the quotient's FMA
 // remainder is not exact there; an independent review found misroundings
@@ -219,7 +219,7 @@ TEST(CertifiedBounds, SlerpDdKernelHoldsWithMarginAndRoundsCorrectly) {
   for (int f : {0, 1, 4, 7}) EXPECT_GT(c.hard_decided[std::size_t(f)], per_family / 2) << "family " << f;
   EXPECT_GT(c.hard_decided[3], per_family / 4);  // |r_x| ~ 2^-800: decided
   EXPECT_GT(c.hard_decided[5], per_family / 4);  // the half inside the range
-  EXPECT_EQ(c.hard_decided[2], 0);               // exact zero components stay open
+  EXPECT_GT(c.hard_decided[2], per_family / 2);  // zero in both inputs: exact zeros
   EXPECT_EQ(c.hard_decided[6], 0);               // inputs below 2^-960 are declined
 }
 

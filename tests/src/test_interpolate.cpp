@@ -331,7 +331,9 @@ TEST(InterpKernels, NlerpComparisonNegativeControl) {
 // tests/harness/test_certified_bounds.cpp checks the kernel's roundings
 // against MPFR). Inputs: hard values (zeros of both
 // signs, small integers, wide exponents), near-parallel and near-antipodal
-// pairs, exact antipodes, t in [0, 1], 0, 1, tiny, and outside [0, 1]
+// pairs, exact antipodes, rotations about z (x, y zero in both inputs: the
+// kernel's exact zeros, whose signs must be the x87 path's), t in [0, 1],
+// 0, 1, tiny, and outside [0, 1]
 // (declined), NaN and Inf. `edit` alters the kernel-on result (negative
 // control).
 namespace {
@@ -349,6 +351,11 @@ NlerpCount slerp_kernel_disagreements(const std::function<void(qc::Quat<double>&
     if (i % 8 == 3) q1 = {q0.x + tiny(g), q0.y, q0.z - tiny(g), q0.w};      // near parallel
     if (i % 8 == 4) q1 = {-q0.x, -q0.y + tiny(g), -q0.z, -q0.w + tiny(g)};  // near antipodal
     if (i % 8 == 5) q1 = {-q0.x, -q0.y, -q0.z, -q0.w};                      // antipodal
+    if (i % 8 == 7) {  // rotations about z: x and y zero in both, of either sign
+      const double z0 = unit(g) - 0.5, z1 = unit(g) - 0.5;
+      q0 = {i & 8 ? -0.0 : 0.0, i & 16 ? -0.0 : 0.0, z0, std::sqrt(1 - z0 * z0)};
+      q1 = {i & 32 ? -0.0 : 0.0, i & 64 ? -0.0 : 0.0, z1, (i & 128 ? -1 : 1) * std::sqrt(1 - z1 * z1)};
+    }
     const double ts[] = {unit(g), unit(g), 0.0, 1.0, 0x1p-30, 1 - 0x1p-40, -0.25, 3.5};
     const double t = ts[i % 8 == 6 ? i / 8 % 8 : i % 2];
     if (i % 1000 == 0) q0.y = std::numeric_limits<double>::infinity();
@@ -370,8 +377,9 @@ NlerpCount slerp_kernel_disagreements(const std::function<void(qc::Quat<double>&
     const double half_ulp_big = (std::nextafter(big, INFINITY) - big) / 2;
     bool ok = true;
     for (int j = 0; j < 4; ++j)
-      ok &= std::abs(o[j]) >= big / 2 ? std::memcmp(&a[j], &o[j], sizeof a[j]) == 0
-                                      : std::abs(a[j] - o[j]) <= half_ulp_big;
+      ok &= std::abs(o[j]) >= big / 2 || (o[j] == 0 && a[j] == 0)  // zeros: their signs too
+                ? std::memcmp(&a[j], &o[j], sizeof a[j]) == 0
+                : std::abs(a[j] - o[j]) <= half_ulp_big;
     c.bad += !ok;
   }
   return c;
