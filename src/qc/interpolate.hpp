@@ -290,7 +290,7 @@ template <class T>
 // available, long double for float). For double on a CPU with AVX2 and FMA,
 // a double-double evaluation with a derived bound (detail::slerp_dd,
 // qc/simd_interpolate.hpp) comes first and decides ordinary inputs with t
-// in [0, 1]; what it declines takes the path above.
+// in [0, 1] (not -0); what it declines takes the path above.
 // The inputs are normalized first (in wide_t<T>): slerp is defined on
 // q0/|q0| and q1/|q1|, so the result is always unit, and the endpoints are
 // exact in that sense: slerp(q0,q1,0) == normalize(q0) and

@@ -151,7 +151,7 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
 // kernels of qc/trig_dd.hpp; r_i is within err_i of the exact slerp of q0,
 // q1' (proof below), and Ziv's test on err_i decides all but about 2^-17 of
 // ordinary inputs (err_i ~ 2^-72 |r_i| against a half ulp of 2^-54 |r_i|).
-// Declines (false; the x87 path then runs as before): t outside [0, 1],
+// Declines (false; the x87 path then runs as before): t outside [0, 1] or -0,
 // |q0|^2 or |q1|^2 outside [2^-900, 2^900], a nonzero input component or
 // a_i, b_i below 2^-960 (below that the FMA remainder of the quotient need
 // not be exact: found by an independent review, errors up to 8e5 times err
@@ -169,9 +169,10 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
 // Error analysis (u = 2^-53; qc/fma.hpp's bounds for add, mul, div,
 // sqrt_dd and quotients_dd4; hats are exact values):
 // s1. |q|^2 within 8u^2 (norm2_dd), |q| within 9u^2 (sqrt_dd), each a_i,
-//     b_i within 25u^2 |a^_i| (quotients_dd4: 16u^2 + 9u^2, its remainder
-//     exact for components and quotients 0 or >= 2^-960); normwise
-//     |a - a^| <= 25u^2.
+//     b_i within 25u^2 |a^_i| + 2^-1074 (quotients_dd4: 16u^2 + 9u^2, its
+//     remainder exact for components and quotients 0 or >= 2^-960; a
+//     quotient that underflows to 0 is off by less than 2^-1074, which err's
+//     2^-960 covers); normwise |a - a^| <= 25u^2 + 2^-1073.
 // s2. d = a - b, s = a + b by add_dd4: 4u^2 (|a_i| + |b_i|) per component,
 //     <= 8u^2 normwise; |d|^2 in double-double (mul_dd4 8u^2, three adds
 //     8u^2 relative) and sqrt_dd: within 14u^2 |d|. So |d| and |s| are each
@@ -225,7 +226,9 @@ __attribute__((target("avx2"), always_inline)) inline __m256i tiny_nonzero(__m25
 // The unrounded result and its bound; false where declined (above).
 __attribute__((target("avx2,fma"))) inline bool slerp_dd4(const Quat<double>& q0, const Quat<double>& q1, double t,
                                                          SlerpDD& r) {
-  if (!(t >= 0.0 && t <= 1.0)) return false;
+  // t = -0 is declined too: the x87 path's c1 = sin(-0 ang)/sin ang is -0,
+  // which flips the sign of an exact zero component (found by review).
+  if (!(t >= 0.0 && t <= 1.0) || __builtin_signbit(t)) return false;
   const DD n0 = norm2_dd(q0), n1 = norm2_dd(q1);
   if (!(n0.hi >= 0x1p-900 && n0.hi <= 0x1p900 && n1.hi >= 0x1p-900 && n1.hi <= 0x1p900)) return false;
   __m256d x0, x1, ah, al, bh, bl, dh, dl, sh, sl;

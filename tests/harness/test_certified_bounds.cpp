@@ -144,7 +144,7 @@ bool slerp_dd_one(const Call& call, long double shrink, const std::function<void
 // 2^-300 with one component near 2^-1040 (declined: the quotient's FMA
 // remainder is not exact there; an independent review found misroundings
 // up to 8e5 times err before the kernel checked it); 7 random pairs. t
-// (i / 8 % 10) at 0, 1 and next to them, tiny, outside [0, 1], and with
+// (i / 8 % 11) at 0, -0, 1 and next to them, tiny, outside [0, 1], and with
 // 1 - t inexact (the classes' t are multiples of 2^-53, so 1 - t is exact
 // there; 0.1 + 0.3 u is not).
 constexpr int hard_families = 8;
@@ -162,7 +162,7 @@ Call slerp_hard_call(Rng& rng, int i) {
   switch (i % hard_families) {
     case 0: q1 = {std::nextafter(q0.x, 2.0), q0.y, q0.z, std::nextafter(q0.w, -2.0)}; break;
     case 1: q1 = {-q0.y, q0.x, -q0.w, std::nextafter(q0.z, rng.uniform() < 0.5 ? 2.0 : -2.0)}; break;
-    case 2: q0.x = 0, q1.x = i % 16 == 2 ? -0.0 : 0.0; break;
+    case 2: q0.x = i % 32 == 2 ? -0.0 : 0.0, q1.x = i % 16 == 2 ? -0.0 : 0.0; break;
     case 3: q0.x = 0x1p-800 * (1 + rng.uniform()), q1.x = -0x1p-800 * (1 + rng.uniform()); break;
     case 4: q0 = scaled(q0, 440); break;
     case 5: q1 = scaled(q1, i % 16 == 5 ? -452 : -449); break;
@@ -173,9 +173,9 @@ Call slerp_hard_call(Rng& rng, int i) {
     default: break;
   }
   const double ts[] = {rng.uniform(), 0.1 + 0.3 * rng.uniform(), 0.0, 1.0, 0x1p-1074, 0x1p-600, 1 - 0x1p-53, 0.5,
-                       -0x1p-60, 1 + 0x1p-52};
+                       -0x1p-60, 1 + 0x1p-52, -0.0};
   Call call{Op::slerp, {}, {}};
-  for (double v : {q0.x, q0.y, q0.z, q0.w, q1.x, q1.y, q1.z, q1.w, ts[i / hard_families % 10]}) call.in.push(v);
+  for (double v : {q0.x, q0.y, q0.z, q0.w, q1.x, q1.y, q1.z, q1.w, ts[i / hard_families % 11]}) call.in.push(v);
   return call;
 }
 

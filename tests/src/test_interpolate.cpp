@@ -333,7 +333,7 @@ TEST(InterpKernels, NlerpComparisonNegativeControl) {
 // signs, small integers, wide exponents), near-parallel and near-antipodal
 // pairs, exact antipodes, rotations about z (x, y zero in both inputs: the
 // kernel's exact zeros, whose signs must be the x87 path's), t in [0, 1],
-// 0, 1, tiny, and outside [0, 1]
+// 0, -0, 1, tiny, and outside [0, 1]
 // (declined), NaN and Inf. `edit` alters the kernel-on result (negative
 // control).
 namespace {
@@ -357,7 +357,10 @@ NlerpCount slerp_kernel_disagreements(const std::function<void(qc::Quat<double>&
       q1 = {i & 32 ? -0.0 : 0.0, i & 64 ? -0.0 : 0.0, z1, (i & 128 ? -1 : 1) * std::sqrt(1 - z1 * z1)};
     }
     const double ts[] = {unit(g), unit(g), 0.0, 1.0, 0x1p-30, 1 - 0x1p-40, -0.25, 3.5};
-    const double t = ts[i % 8 == 6 ? i / 8 % 8 : i % 2];
+    // (The rotations about z get t at 0, -0 -- whose sin(-0 ang) = -0 flips
+    // an exact zero's sign in the x87 path: a review finding -- and 1 too.)
+    const double tz[] = {unit(g), 0.0, -0.0, 1.0, 1 - 0x1p-53};
+    const double t = i % 8 == 7 ? tz[i / 8 % 5] : ts[i % 8 == 6 ? i / 8 % 8 : i % 2];
     if (i % 1000 == 0) q0.y = std::numeric_limits<double>::infinity();
     if (i % 1777 == 0) q1.w = std::numeric_limits<double>::quiet_NaN();
     qc::Quat<double> k;
