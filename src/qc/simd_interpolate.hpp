@@ -159,13 +159,14 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
 // range (|a - b| < 2^-125), arguments sincos_dd4 declines (ang within 2^-60
 // of pi/2, (1-t) ang or t ang in (0, 2^-250)), and any component left open
 // -- components below ~2^-900 among them (err's 2^-960). A component that
-// is zero in both inputs (rotations about a coordinate plane's axes) is
+// is zero in both inputs (as in rotations about one coordinate axis) is
 // exactly zero, and -0 where both are -0 (after the flip), as the x87 path
-// computes it (c0, c1 >= 0 for t in [0, 1], so c0 a_i + c1 b_i is +-0 by
+// computes it (c0, c1 >= +0 for t in [+0, 1], so c0 a_i + c1 b_i is +-0 by
 // IEEE's signs; its Ziv test and round_normwise then keep that zero).
 // Every component it decides is correctly rounded componentwise; the x87
-// path rounds small components normwise (exact.hpp round_normwise), so the
-// two can differ there by an ulp of the small component.
+// path accepts components below half the largest within a quarter ulp of
+// the largest (exact.hpp round_normwise), so the two can differ there by
+// that much (tests/src/test_interpolate.cpp compares them).
 // Error analysis (u = 2^-53; qc/fma.hpp's bounds for add, mul, div,
 // sqrt_dd and quotients_dd4; hats are exact values):
 // s1. |q|^2 within 8u^2 (norm2_dd), |q| within 9u^2 (sqrt_dd), each a_i,

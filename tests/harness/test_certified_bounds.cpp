@@ -11,8 +11,8 @@
 // component it decides equal to the reference's correct rounding.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <string>
@@ -90,7 +90,6 @@ TEST(CertifiedBounds, NegativeControlShrunkBoundIsViolated) {
   }
 }
 
-
 // slerp_dd4 against the reference over every slerp input class: the worst
 // |hi + lo - X_i| / (err_i shrink); the decided and declined counts; and
 // `bad`, the components slerp_dd decides to anything but X_i correctly
@@ -98,7 +97,7 @@ TEST(CertifiedBounds, NegativeControlShrunkBoundIsViolated) {
 struct SlerpDdCount {
   long double worst = 0;
   long decided = 0, declined = 0, uniform_decided = 0, uniform = 0, bad = 0;
-  std::string declined_by_class;  // "class:count " where any were declined
+  std::string breakdown;  // "class:declined " where any were, and the hard families' decided counts
   std::array<long, 8> hard_decided{};  // per family of slerp_hard_call
 };
 // One call: false when the reference has no exact result.
@@ -138,9 +137,10 @@ bool slerp_dd_one(const Call& call, long double shrink, const std::function<void
 
 // The hard cases the classes reach rarely, by family (i % 8): 0 q1 a few
 // ulps from q0 (ang ~ 2^-52); 1 nearly perpendicular pairs (ang next to
-// pi/2, where sincos_dd4 declines within 2^-60); 2 exact zero components
-// (zero in both inputs: exact, decided); 3 components near 2^-800 (decided); 4 q0 scaled by 2^440; 5 q1
-// scaled by 2^-449 (|q1|^2 inside the range) or 2^-452 (outside); 6 |q| ~
+// pi/2, where sincos_dd4 declines within 2^-60); 2 a component zero in both
+// inputs, of either sign (exact, decided); 3 components near 2^-800
+// (decided); 4 q0 scaled by 2^440; 5 q1 scaled by 2^-449 (|q1|^2 inside the
+// range) or 2^-452 (outside); 6 |q| ~
 // 2^-300 with one component near 2^-1040 (declined: the quotient's FMA
 // remainder is not exact there; an independent review found misroundings
 // up to 8e5 times err before the kernel checked it); 7 random pairs. t
@@ -189,7 +189,7 @@ SlerpDdCount slerp_dd_check(long double shrink, int per_class, const std::functi
     for (int i = 0; i < per_class; ++i) slerp_dd_one(generate(Op::slerp, cls, Precision::f64, rng), shrink, edit, c);
     if (cls == InputClass::uniform) c.uniform = per_class, c.uniform_decided = c.decided - decided_before;
     if (c.declined > declined_before)
-      c.declined_by_class += std::string(class_name(cls)) + ":" + std::to_string(c.declined - declined_before) + " ";
+      c.breakdown += std::string(class_name(cls)) + ":" + std::to_string(c.declined - declined_before) + " ";
   }
   Rng rng(0x4a5dULL);
   const long declined_before = c.declined;
@@ -198,9 +198,9 @@ SlerpDdCount slerp_dd_check(long double shrink, int per_class, const std::functi
     slerp_dd_one(slerp_hard_call(rng, i), shrink, edit, c);
     c.hard_decided[std::size_t(i % hard_families)] += c.decided - before;
   }
-  c.declined_by_class += "hard:" + std::to_string(c.declined - declined_before) + " (decided by family:";
-  for (long n : c.hard_decided) c.declined_by_class += " " + std::to_string(n);
-  c.declined_by_class += ")";
+  c.breakdown += "hard:" + std::to_string(c.declined - declined_before) + " (decided by family:";
+  for (long n : c.hard_decided) c.breakdown += " " + std::to_string(n);
+  c.breakdown += ")";
   return c;
 }
 
@@ -208,12 +208,12 @@ TEST(CertifiedBounds, SlerpDdKernelHoldsWithMarginAndRoundsCorrectly) {
   if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: no slerp kernel";
   const SlerpDdCount c = slerp_dd_check(1, 20000);
   std::printf("slerp_dd4: worst error / bound %.3Lg; decided %ld, declined %ld (%s; uniform decided: %ld of %ld)\n",
-              c.worst, c.decided, c.declined, c.declined_by_class.c_str(), c.uniform_decided, c.uniform);
+              c.worst, c.decided, c.declined, c.breakdown.c_str(), c.uniform_decided, c.uniform);
   EXPECT_LE(c.worst, 0.5L);
   EXPECT_EQ(c.bad, 0);
   EXPECT_GT(c.decided, 100000);
   EXPECT_GE(c.uniform_decided, c.uniform - 4);  // all but ~2^-17 of ordinary inputs
-  EXPECT_GT(c.declined, 20000);                 // ang = 0 (antipodal), exact zeros, t outside [0, 1]
+  EXPECT_GT(c.declined, 20000);                 // ang = 0 (antipodal), t outside [0, 1] or -0
   // Each hard family reaches the kernel's rounding, but those it must decline.
   const long per_family = 20000 / hard_families;
   for (int f : {0, 1, 4, 7}) EXPECT_GT(c.hard_decided[std::size_t(f)], per_family / 2) << "family " << f;

@@ -329,13 +329,13 @@ TEST(InterpKernels, NlerpComparisonNegativeControl) {
 // for bit in every component at least half the largest, and within half an
 // ulp of the largest in the others (both within half an ulp normwise;
 // tests/harness/test_certified_bounds.cpp checks the kernel's roundings
-// against MPFR). Inputs: hard values (zeros of both
-// signs, small integers, wide exponents), near-parallel and near-antipodal
-// pairs, exact antipodes, rotations about z (x, y zero in both inputs: the
-// kernel's exact zeros, whose signs must be the x87 path's), t in [0, 1],
-// 0, -0, 1, tiny, and outside [0, 1]
-// (declined), NaN and Inf. `edit` alters the kernel-on result (negative
-// control).
+// against MPFR). "Off" also switches off the trig kernels, which leaves
+// the x87 path correctly rounded all the same. Inputs: hard values (zeros
+// of both signs, small integers, wide exponents), ordinary, near-parallel,
+// near-antipodal and antipodal pairs, rotations about z (x, y zero in both
+// inputs: the kernel's exact zeros, whose signs must be the x87 path's), t
+// in [0, 1], 0, -0, 1, tiny, and outside [0, 1] (declined), NaN and Inf.
+// `edit` alters the kernel-on result (negative control).
 namespace {
 NlerpCount slerp_kernel_disagreements(const std::function<void(qc::Quat<double>&)>& edit = {}) {
   qct::HardValues<double> val(43);
