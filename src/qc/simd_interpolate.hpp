@@ -218,11 +218,11 @@ __attribute__((target("avx2,fma"), always_inline)) inline DD sum_squares_dd4(__m
   _mm256_store_pd(ph, sh), _mm256_store_pd(pl, sl);
   return add(add(DD{ph[0], pl[0]}, DD{ph[1], pl[1]}), add(DD{ph[2], pl[2]}, DD{ph[3], pl[3]}));
 }
-// Lanes with 0 < |v| < 2^-960 (all ones), compared as integers (no flags).
-__attribute__((target("avx2"), always_inline)) inline __m256i tiny_nonzero(__m256d v) {
-  const __m256i m = _mm256_castpd_si256(_mm256_andnot_pd(_mm256_set1_pd(-0.0), v));
-  return _mm256_andnot_si256(_mm256_cmpeq_epi64(m, _mm256_setzero_si256()),
-                             _mm256_cmpgt_epi64(_mm256_set1_epi64x(0x03f0000000000000LL), m));  // 2^-960
+// Lanes that are 0 or at least 2^-960 in magnitude (all ones): trig_dd's
+// integer range test, as sincos_dd4 admits its zeros (no flags).
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d zero_or_normal(__m256d v) {
+  return _mm256_or_pd(trig_dd::magnitude_in(v, 0x1p-960, __builtin_inf()),
+                      _mm256_cmp_pd(v, _mm256_setzero_pd(), _CMP_EQ_OQ));
 }
 // The unrounded result and its bound; false where declined (above).
 __attribute__((target("avx2,fma"))) inline bool slerp_dd4(const Quat<double>& q0, const Quat<double>& q1, double t,
@@ -238,9 +238,8 @@ __attribute__((target("avx2,fma"))) inline bool slerp_dd4(const Quat<double>& q0
   quotients_dd4(x0, sqrt_dd(n0), ah, al);
   quotients_dd4(x1, sqrt_dd(n1), bh, bl);
   // Components and quotients 0 or >= 2^-960 (s1).
-  if (!_mm256_testz_si256(_mm256_or_si256(_mm256_or_si256(tiny_nonzero(x0), tiny_nonzero(x1)),
-                                          _mm256_or_si256(tiny_nonzero(ah), tiny_nonzero(bh))),
-                          _mm256_set1_epi64x(-1)))
+  if (_mm256_movemask_pd(_mm256_and_pd(_mm256_and_pd(zero_or_normal(x0), zero_or_normal(x1)),
+                                       _mm256_and_pd(zero_or_normal(ah), zero_or_normal(bh)))) != 0xF)
     return false;
   const __m256d mag = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
   const __m256d neg = _mm256_set1_pd(-0.0);

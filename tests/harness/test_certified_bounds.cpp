@@ -100,13 +100,13 @@ struct SlerpDdCount {
   std::string breakdown;  // "class:declined " where any were, and the hard families' decided counts
   std::array<long, 8> hard_decided{};  // per family of slerp_hard_call
 };
-// One call: false when the reference has no exact result.
-bool slerp_dd_one(const Call& call, long double shrink, const std::function<void(qc::Quat<double>&)>& edit,
+// One call (skipped where the reference has no exact result).
+void slerp_dd_one(const Call& call, long double shrink, const std::function<void(qc::Quat<double>&)>& edit,
                   SlerpDdCount& c) {
   const auto q0 = quat_at<double>(call.in, 0), q1 = quat_at<double>(call.in, 4);
   const double t = call.in[8];
   const RefResult x = reference(call);
-  if (x.status != Status::ok) return false;
+  if (x.status != Status::ok) return;
   const qc::Quat<double> b = qc::detail::dot_sign(q0, q1) < 0 ? qc::Quat<double>{-q1.x, -q1.y, -q1.z, -q1.w} : q1;
   qc::detail::SlerpDD r;
   const bool in = qc::detail::slerp_dd4(q0, b, t, r);
@@ -126,13 +126,12 @@ bool slerp_dd_one(const Call& call, long double shrink, const std::function<void
       c.bad += d > dist(std::nextafter(got[k], INFINITY)) || d > dist(std::nextafter(got[k], -INFINITY));
     }
   }
-  if (!in) return true;
+  if (!in) return;
   for (int k = 0; k < 4; ++k) {
     const long double diff =
         std::abs(((long double)r.hi[k] - (long double)x.hi[k]) + ((long double)r.lo[k] - (long double)x.lo[k]));
     if (diff != 0) c.worst = std::max(c.worst, diff / ((long double)r.err[k] * shrink));
   }
-  return true;
 }
 
 // The hard cases the classes reach rarely, by family (i % 8): 0 q1 a few

@@ -372,10 +372,8 @@ NlerpCount slerp_kernel_disagreements(const std::function<void(qc::Quat<double>&
     const qc::Quat<double> off = qc::slerp(q0, q1, t);
     qc::detail::fma_kernels_switch() = true;
     if (edit) edit(on);
+    if (qct::all_nan(on) && qct::all_nan(off)) continue;
     const double a[4] = {on.x, on.y, on.z, on.w}, o[4] = {off.x, off.y, off.z, off.w};
-    const bool nan = std::isnan(a[0]) && std::isnan(a[1]) && std::isnan(a[2]) && std::isnan(a[3]) &&
-                     std::isnan(o[0]) && std::isnan(o[1]) && std::isnan(o[2]) && std::isnan(o[3]);
-    if (nan) continue;
     const double big = std::max({std::abs(o[0]), std::abs(o[1]), std::abs(o[2]), std::abs(o[3])});
     const double half_ulp_big = (std::nextafter(big, INFINITY) - big) / 2;
     bool ok = true;
