@@ -847,15 +847,16 @@ __attribute__((target("avx2,fma"))) inline void mul_n_avx2(const Quat<float>* p,
   }
 }
 // qc<double> rotate_batch(q, v): apply_dd (qc/fma.hpp) for eight vectors at
-// a time, lane for lane its operations in its order -- per component the
-// three double-double x double products (p exact by FMA, its low part and
-// M_lo v_j added, TwoSum), their sums, then its range test on |v|_1 and its
-// Ziv test with err = 2^-98 |v|_1 (exact: a power of two times l1 >=
-// 2^-900) -- so decided lanes are apply_dd's results bit for bit; the rest
-// (a declined range, an undecided component, NaN/Inf) go to
+// a time, lane for lane its operations in its order -- per component its
+// compensated dot product (the three products split exactly by FMA, their
+// sum by two TwoSums, the low parts summed in double), then its range test
+// on |v|_1 and its Ziv test with err = 2^-98 |v|_1 (exact: a power of two
+// times l1 >= 2^-900) -- so decided lanes are apply_dd's results bit for
+// bit; the rest (a declined range, an undecided component, NaN/Inf) go to
 // Rotation::apply, element by element. (apply_dd puts the three components
-// in the lanes of one vector, and is bound by its dependent adds; here each
-// lane is an element.)
+// in the lanes of one vector; here each lane is an element.) Bound by its
+// adds: about 60 vector operations per component of eight elements as a
+// double-double sum, about 30 as the dot product.
 __attribute__((target("avx512f"))) inline void two_sum8(__m512d a, __m512d b, __m512d& s, __m512d& e) {
   s = add8(a, b);
   const __m512d v = sub8(s, a);
@@ -885,22 +886,19 @@ __attribute__((target("avx512f,avx2"), always_inline)) inline int apply_dd8(cons
   __m512d o[3];
 #pragma GCC unroll 3
   for (int i = 0; i < 3; ++i) {
-    __m512d shi = _mm512_setzero_pd(), slo = _mm512_setzero_pd();
+    __m512d p[3], c[3];
 #pragma GCC unroll 3
     for (int j = 0; j < 3; ++j) {
-      const __m512d h = _mm512_set1_pd(r.hi[j][i]), l = _mm512_set1_pd(r.lo[j][i]);
-      const __m512d p = mul8(h, v[j]), pe = fms8(h, v[j], p);
-      __m512d th, te;
-      two_sum8(p, fma8(l, v[j], pe), th, te);
-      if (j == 0) {
-        shi = th, slo = te;
-        continue;
-      }
-      add_dd8(shi, slo, th, te, shi, slo);
+      const __m512d h = _mm512_set1_pd(r.hi[j][i]);
+      p[j] = mul8(h, v[j]);
+      c[j] = fma8(_mm512_set1_pd(r.lo[j][i]), v[j], fms8(h, v[j], p[j]));
     }
-    // round_dd4: hi + (lo -+ err), equal bits.
-    o[i] = add8(shi, sub8(slo, err));
-    ok &= _mm512_cmp_epi64_mask(_mm512_castpd_si512(o[i]), _mm512_castpd_si512(add8(shi, add8(slo, err))),
+    __m512d s1, q1, s2, q2;
+    two_sum8(p[0], p[1], s1, q1);
+    two_sum8(s1, p[2], s2, q2);
+    const __m512d t = add8(add8(add8(c[0], c[1]), c[2]), add8(q1, q2));
+    o[i] = add8(s2, sub8(t, err));
+    ok &= _mm512_cmp_epi64_mask(_mm512_castpd_si512(o[i]), _mm512_castpd_si512(add8(s2, add8(t, err))),
                                 _MM_CMPINT_EQ);
   }
   ox = o[0], oy = o[1], oz = o[2];
@@ -1132,21 +1130,19 @@ __attribute__((target("avx2,fma"), always_inline)) inline int apply_dd4x(const R
   __m256d o[3];
 #pragma GCC unroll 3
   for (int i = 0; i < 3; ++i) {
-    __m256d shi = _mm256_setzero_pd(), slo = _mm256_setzero_pd();
+    __m256d p[3], c[3];
 #pragma GCC unroll 3
     for (int j = 0; j < 3; ++j) {
-      const __m256d h = _mm256_set1_pd(r.hi[j][i]), l = _mm256_set1_pd(r.lo[j][i]);
-      const __m256d p = _mm256_mul_pd(h, v[j]), pe = _mm256_fmsub_pd(h, v[j], p);
-      __m256d th, te;
-      two_sum4(p, _mm256_fmadd_pd(l, v[j], pe), th, te);
-      if (j == 0) {
-        shi = th, slo = te;
-        continue;
-      }
-      add_dd4(shi, slo, th, te, shi, slo);
+      const __m256d h = _mm256_set1_pd(r.hi[j][i]);
+      p[j] = _mm256_mul_pd(h, v[j]);
+      c[j] = _mm256_fmadd_pd(_mm256_set1_pd(r.lo[j][i]), v[j], _mm256_fmsub_pd(h, v[j], p[j]));
     }
-    o[i] = _mm256_add_pd(shi, _mm256_sub_pd(slo, err));
-    ok &= same_bits_d4(o[i], _mm256_add_pd(shi, _mm256_add_pd(slo, err)));
+    __m256d s1, q1, s2, q2;
+    two_sum4(p[0], p[1], s1, q1);
+    two_sum4(s1, p[2], s2, q2);
+    const __m256d t = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(c[0], c[1]), c[2]), _mm256_add_pd(q1, q2));
+    o[i] = _mm256_add_pd(s2, _mm256_sub_pd(t, err));
+    ok &= same_bits_d4(o[i], _mm256_add_pd(s2, _mm256_add_pd(t, err)));
   }
   ox = o[0], oy = o[1], oz = o[2];
   return ~ok & 0xF;

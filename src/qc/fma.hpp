@@ -216,39 +216,46 @@ struct RotationDD {
   alignas(32) double hi[3][4], lo[3][4];
 };
 // M v with M from rotation_dd, correctly rounded where decided; the three
-// components in the lanes of one vector. X_i = sum_j M_ij v_j: three DD x
-// double products (<= 3u^2 |v_j| each, |M_ij| <= 1 + 96u^2), two adds
-// (<= 8u^2 |v|_1), the matrix's 96u^2 |v|_1: < 108u^2 |v|_1; with the
-// rounding of lo -+ err (<= 2u^2 |v|_1) well inside err = 256u^2 |v|_1
-// (computed, >= (1 - 2u) |v|_1). Then hi + (lo -+ err), two correctly
-// rounded additions, bracket X_i: equal bits -> X_i correctly rounded.
+// components in the lanes of one vector. X_i = sum_j R_ij v_j (R the exact
+// matrix of q/|q|; M = hi + lo within 96u^2 of it entrywise, |lo| <= u |hi|,
+// |hi| <= 1 + 2u) is evaluated as one compensated dot product (Ogita, Rump
+// and Oishi's Dot2, "Accurate sum and dot product", SIAM J. Sci. Comput. 26,
+// 2005), not as a double-double sum: each hi_j v_j = p_j + e_j exactly (FMA),
+// p_0 + p_1 = s_1 + q_1 and s_1 + p_2 = s_2 + q_2 exactly (TwoSum), so
+// M v = s_2 + T exactly with T = sum_j (lo_j v_j + e_j) + q_1 + q_2. T is
+// summed in plain double as c = ((c_0 + c_1) + c_2) + (q_1 + q_2), c_j =
+// fma(lo_j, v_j, e_j): every term rounded at most 4 times, and with
+// V = sum_j |hi_j v_j| <= (1 + 2u) |v|_1 the terms sum to at most
+// |lo_j v_j + e_j| <= 2u |hi_j v_j| (1 + u), |q_1| + |q_2| <= 2u V (1 + 4u):
+// <= 4u V (1 + 4u), so |c - T| <= gamma_4 4u V < 16.1u^2 |v|_1. With the
+// matrix's 96u^2 |v|_1, |s_2 + c - X_i| < 113u^2 |v|_1; the rounding of
+// c -+ err adds <= u (|c| + err) < 4.1u^2 |v|_1, well inside err =
+// 256u^2 |v|_1 (computed: a power of two times l1 >= (1 - 2u) |v|_1). Then
+// s_2 + (c -+ err), two correctly rounded additions, bracket X_i (rounding
+// is monotone): equal bits -> X_i correctly rounded. About half the adds of
+// the double-double sum it replaced (TwoSum per product and two dd adds),
+// which bound the batch kernels of qc/batch.hpp that run it lane for lane.
 // Requires 2^-900 <= |v|_1 < 2^1000 (false otherwise, NaN and Inf included):
-// no overflow, and underflowing products (off by <= 2^-1075 each) far below
-// u^2 |v|_1 >= 2^-1006. False also when a component is undecided (an exact
-// zero, for one).
+// no overflow (TwoSum stays exact), and underflowing products and FMAs (off
+// by <= 2^-1075 each, six of them) far below u^2 |v|_1 >= 2^-1006. False
+// also when a component is undecided (an exact zero, for one).
 __attribute__((target("avx2,fma"))) inline bool apply_dd(const RotationDD& r, double x, double y, double z,
                                                         Vec3<double>& out) {
   const double l1 = (__builtin_fabs(x) + __builtin_fabs(y)) + __builtin_fabs(z);
   if (!(l1 >= 0x1p-900 && l1 < 0x1p1000)) return false;
   const double v[3] = {x, y, z};
-  __m256d shi = _mm256_setzero_pd(), slo = _mm256_setzero_pd();
+  __m256d p[3], c[3];
   for (int j = 0; j < 3; ++j) {
-    const __m256d h = _mm256_load_pd(r.hi[j]), l = _mm256_load_pd(r.lo[j]), vj = _mm256_set1_pd(v[j]);
-    // t = mul(M_.j, v_j): p exact, low part p.lo + lo v_j, renormalised.
-    const __m256d p = _mm256_mul_pd(h, vj), pe = _mm256_fmsub_pd(h, vj, p);
-    __m256d th, te;
-    two_sum4(p, _mm256_fmadd_pd(l, vj, pe), th, te);
-    if (j == 0) {
-      shi = th, slo = te;
-      continue;
-    }
-    // s = add(s, t).
-    __m256d a, ae;
-    two_sum4(shi, th, a, ae);
-    two_sum4(a, _mm256_add_pd(ae, _mm256_add_pd(slo, te)), shi, slo);
+    const __m256d h = _mm256_load_pd(r.hi[j]), vj = _mm256_set1_pd(v[j]);
+    p[j] = _mm256_mul_pd(h, vj);
+    c[j] = _mm256_fmadd_pd(_mm256_load_pd(r.lo[j]), vj, _mm256_fmsub_pd(h, vj, p[j]));
   }
+  __m256d s1, q1, s2, q2;
+  two_sum4(p[0], p[1], s1, q1);
+  two_sum4(s1, p[2], s2, q2);
+  const __m256d t = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(c[0], c[1]), c[2]), _mm256_add_pd(q1, q2));
   double o[4];
-  if (!round_dd4(shi, slo, _mm256_set1_pd(0x1p-98 * l1), 0x7, o)) return false;
+  if (!round_dd4(s2, t, _mm256_set1_pd(0x1p-98 * l1), 0x7, o)) return false;
   out = {o[0], o[1], o[2]};
   return true;
 }

@@ -149,6 +149,18 @@ inline auto rotated_numerator(const qc::Quat<double>& q, const qc::Vec3<double>&
   return matrix_numerator(q, i, 0) * ex(v.x) + matrix_numerator(q, i, 1) * ex(v.y) + matrix_numerator(q, i, 2) * ex(v.z);
 }
 
+// How many components of r are not R(p) v correctly rounded (exactly).
+int rotated_not_correctly_rounded(const qc::Quat<double>& p, const qc::Vec3<double>& v, const qc::Vec3<double>& r) {
+  const auto d = qc::detail::norm2_exact(p);
+  const double got[3] = {r.x, r.y, r.z};
+  int wrong = 0;
+  for (int i = 0; i < 3; ++i) {
+    const auto num = rotated_numerator(p, v, i);
+    wrong += !correctly_rounded(got[i], [&](exact_t mm) { return sign_quotient_minus(num, d, mm); });
+  }
+  return wrong;
+}
+
 template <class T>
 qc::Quat<T> drifted(std::mt19937_64& g, double scale_lo = 0, double scale_hi = 0) {
   std::normal_distribution<double> n;
@@ -479,11 +491,7 @@ TEST(FmaKernel, RotateAcceptsOnlyCorrectlyRounded) {
         }
       }
     }
-    const double got[3] = {r.x, r.y, r.z};
-    for (int i = 0; i < 3; ++i) {
-      const auto num = rotated_numerator(p, v, i);
-      wrong += !correctly_rounded(got[i], [&](exact_t mm) { return sign_quotient_minus(num, d, mm); });
-    }
+    wrong += rotated_not_correctly_rounded(p, v, r);
   }
   std::printf("apply_dd: accepted %d of %d rotations, %d components not correctly rounded; declined %d unit ones\n",
               accepted, n, wrong, unit_declined);
@@ -494,6 +502,48 @@ TEST(FmaKernel, RotateAcceptsOnlyCorrectlyRounded) {
   EXPECT_EQ(wrong_columns, 0);
   EXPECT_GT(columns, 2 * accepted);
   EXPECT_LE(unit_declined, n / 2 / 1000);
+}
+
+// apply_dd where its absolute bound (2^-98 |v|_1) is what decides: v almost
+// orthogonal to row i of the matrix, so component i cancels to ~2^-k |v|_1
+// (k = 8..64; v = a x row_i + 2^-k row_i), with |v| from 2^-800 to 2^900 and
+// q unit or scaled. Below k ~ 40 the component's ulp is above the bound and
+// it must be decided; above it most are left open. Every decided component
+// must be the exact value correctly rounded. The family also catches a
+// bound too small for the dot product's error (a mutant with err = 2^-106
+// |v|_1, or with q_2 or lo dropped, decides wrongly here).
+TEST(FmaKernel, ApplyDdRoundsCancellingComponentsCorrectly) {
+  using namespace qc::detail;
+  if (!(qc::detail::have_fma_kernel && qc::detail::cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
+  std::mt19937_64 g(37);
+  std::normal_distribution<double> nd;
+  std::uniform_int_distribution<int> kd(8, 64), ed(-800, 900);
+  int decided = 0, decided_deep = 0, open = 0, wrong = 0;
+  const int n = 30000;
+  for (int t = 0; t < n; ++t) {
+    const auto p = t % 2 ? drifted<double>(g) : drifted<double>(g, -300, 300);
+    qc::detail::RotationDD m;
+    ASSERT_TRUE(rotation_dd(p, m));
+    const auto mat = qc::to_matrix(p);
+    const int i = t % 3, k = kd(g), e = ed(g);
+    const double row[3] = {mat(i, 0), mat(i, 1), mat(i, 2)}, a[3] = {nd(g), nd(g), nd(g)};
+    const double c[3] = {a[1] * row[2] - a[2] * row[1], a[2] * row[0] - a[0] * row[2], a[0] * row[1] - a[1] * row[0]};
+    const qc::Vec3<double> v{std::ldexp(c[0] + std::ldexp(row[0], -k), e), std::ldexp(c[1] + std::ldexp(row[1], -k), e),
+                             std::ldexp(c[2] + std::ldexp(row[2], -k), e)};
+    qc::Vec3<double> r;
+    if (!apply_dd(m, v.x, v.y, v.z, r)) {
+      ++open;
+      continue;
+    }
+    ++decided;
+    decided_deep += k >= 30;
+    wrong += rotated_not_correctly_rounded(p, v, r);
+  }
+  std::printf("apply_dd, cancelling components: %d decided (%d with k >= 30), %d open, %d not correctly rounded\n",
+              decided, decided_deep, open, wrong);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_GT(decided_deep, n / 10);  // the bound is exercised where it matters
+  EXPECT_GT(open, n / 10);          // and deep cancellation is left open
 }
 
 
