@@ -44,6 +44,16 @@ struct Soa {
 template <class T>
 constexpr const char* tname = sizeof(T) == 4 ? "float" : "double";
 
+// For the batch table's AVX2 rows: the batch API with its AVX-512 kernels
+// switched off for one call, so it runs the AVX2 kernels a CPU without
+// AVX-512 would (registered only on a CPU with it).
+struct NoAvx512 {
+  NoAvx512() { detail::avx512_kernels_switch() = false; }
+  ~NoAvx512() { detail::avx512_kernels_switch() = true; }
+  NoAvx512(const NoAvx512&) = delete;
+  NoAvx512& operator=(const NoAvx512&) = delete;
+};
+
 // One op call per iteration on input i (cycling through N), result kept alive
 // with DoNotOptimize (which also clobbers memory, so loads are not hoisted).
 template <class T, class F>
@@ -216,6 +226,19 @@ void register_ops() {
                  Vec3Soa<T>{s.ox.data(), s.oy.data(), s.oz.data(), N});
     benchmark::DoNotOptimize(s.ox.data());
   });
+  if (detail::cpu_has_avx512()) {
+    batch<T, Vec3<T>>("rotate_1xN", "qc-avx2", [](const D& d, std::size_t k, Vec3<T>* out) {
+      const NoAvx512 off;
+      rotate_batch(d.q[k], std::span<const Vec3<T>>(d.v), std::span<Vec3<T>>(out, N));
+    });
+    batch<T, T>("rotate_1xN", "qc-soa-avx2", [](const D& d, std::size_t k, T*) {
+      static thread_local Soa<T> s(d.v);
+      const NoAvx512 off;
+      rotate_batch(d.q[k], Vec3SoaConst<T>{s.x.data(), s.y.data(), s.z.data(), N},
+                   Vec3Soa<T>{s.ox.data(), s.oy.data(), s.oz.data(), N});
+      benchmark::DoNotOptimize(s.ox.data());
+    });
+  }
   batch<T, Vec3<T>>("rotate_1xN", "qc-loop", [](const D& d, std::size_t k, Vec3<T>* out) {
     const Quat<T> q = d.q[k];
     for (std::size_t i = 0; i < N; ++i) out[i] = rotate(q, d.v[i]);
@@ -240,6 +263,11 @@ void register_ops() {
   batch<T, Vec3<T>>("rotate_NxN", "qc", [](const D& d, std::size_t, Vec3<T>* out) {
     rotate_batch(std::span<const Quat<T>>(d.q), std::span<const Vec3<T>>(d.v), std::span<Vec3<T>>(out, N));
   });
+  if (detail::cpu_has_avx512())
+    batch<T, Vec3<T>>("rotate_NxN", "qc-avx2", [](const D& d, std::size_t, Vec3<T>* out) {
+      const NoAvx512 off;
+      rotate_batch(std::span<const Quat<T>>(d.q), std::span<const Vec3<T>>(d.v), std::span<Vec3<T>>(out, N));
+    });
   batch<T, Vec3<T>>("rotate_NxN", "qc-loop", [](const D& d, std::size_t, Vec3<T>* out) {
     for (std::size_t i = 0; i < N; ++i) out[i] = rotate(d.q[i], d.v[i]);
   });
@@ -253,6 +281,11 @@ void register_ops() {
   batch<T, Quat<T>>("mul_N", "qc", [](const D& d, std::size_t, Quat<T>* out) {
     mul_batch(std::span<const Quat<T>>(d.q), std::span<const Quat<T>>(d.p), std::span<Quat<T>>(out, N));
   });
+  if (detail::cpu_has_avx512())
+    batch<T, Quat<T>>("mul_N", "qc-avx2", [](const D& d, std::size_t, Quat<T>* out) {
+      const NoAvx512 off;
+      mul_batch(std::span<const Quat<T>>(d.q), std::span<const Quat<T>>(d.p), std::span<Quat<T>>(out, N));
+    });
   batch<T, Quat<T>>("mul_N", "qc-loop", [](const D& d, std::size_t, Quat<T>* out) {
     for (std::size_t i = 0; i < N; ++i) out[i] = mul(d.q[i], d.p[i]);
   });

@@ -164,6 +164,28 @@ inline std::string ratio_table(const std::vector<Timing>& ts) {
         << (q > 0 ? fmt_ratio(peer / q) : "n/a") << "** | **" << (qs > 0 ? fmt_ratio(peer / qs) : "n/a") << "** |\n";
     }
   o << "\n";
+  // The same batch API with its AVX-512 kernels switched off (present only
+  // when this CPU has AVX-512): what a CPU with AVX2 and FMA alone runs.
+  bool narrow = false;
+  for (const auto& op : bops) narrow = narrow || get(op, "qc-avx2", "float") > 0 || get(op, "qc-avx2", "double") > 0;
+  if (narrow) {
+    o << "### Batch loops without AVX-512 (this CPU, AVX-512 kernels switched off)\n\n"
+      << "`qc-avx2` / `qc-soa-avx2`: the batch API above with detail::avx512_kernels_switch() off, so it runs "
+         "the AVX2+FMA kernels a CPU without AVX-512 takes (the same results bit for bit); peer loops from the "
+         "table above.\n\n"
+      << "| loop | type | qc-avx2 | qc-soa-avx2 | faster peer loop | **speed-up qc-avx2** | "
+         "**speed-up qc-soa-avx2** |\n|---|---|---:|---:|---:|---:|---:|\n";
+    for (const auto& op : bops)
+      for (const char* ty : {"float", "double"}) {
+        const double q = get(op, "qc-avx2", ty), qs = get(op, "qc-soa-avx2", ty);
+        if (!(q > 0)) continue;
+        const double peer = faster(get(op, "eigen", ty), get(op, "glm", ty));
+        o << "| " << op.substr(6) << " | " << ty << " | " << fmt_ns(q) << " | " << fmt_ns(qs) << " | "
+          << fmt_ns(peer) << " | **" << fmt_ratio(peer / q) << "** | **" << (qs > 0 ? fmt_ratio(peer / qs) : "n/a")
+          << "** |\n";
+      }
+    o << "\n";
+  }
   return o.str();
 }
 

@@ -1437,6 +1437,16 @@ inline void rotate_nxn_dd4(const Quat<double>*, const Vec3<double>*, Vec3<double
                            std::size_t* = nullptr) {}
 inline void from_matrix_n_dd4(const Mat3<double>*, Quat<double>*, std::size_t, std::size_t* = nullptr) {}
 #endif
+// Off: the dispatchers below take the AVX2 (or AVX, SSE2) kernels on a CPU
+// with AVX-512 too, as a CPU without it would -- so one run of the bench
+// measures both (its batch table's AVX2 rows) and tests can reach the
+// narrower paths through the public API. On by default; not thread-safe to
+// flip while batches run.
+inline bool& avx512_kernels_switch() {
+  static bool on = true;
+  return on;
+}
+inline bool use_avx512_kernels() { return cpu_has_avx512() && avx512_kernels_switch(); }
 
 // n must be a multiple of 4.
 inline void rotate_soa_sse2(const RotationW<float>& r, Vec3SoaConst<float> v, Vec3Soa<float> out, std::size_t n) {
@@ -1481,7 +1491,7 @@ inline void rotate_soa_sse2(const RotationW<float>& r, Vec3SoaConst<float> v, Ve
 // AVX, else SSE2); n a multiple of 4.
 inline void rotate_soa_f4(const RotationW<float>& r, Vec3SoaConst<float> v, Vec3Soa<float> out, std::size_t n) {
   std::size_t done = 0;
-  if (have_avx_kernel && cpu_has_avx512()) {
+  if (have_avx_kernel && use_avx512_kernels()) {
     done = n & ~std::size_t(7);
     rotate_soa_avx512(r, v, out, done);
     if (done == n) return;
@@ -1501,7 +1511,7 @@ inline void rotate_soa_f4(const RotationW<float>& r, Vec3SoaConst<float> v, Vec3
 inline std::size_t rotate_aos_f4(const RotationW<float>& r, const Vec3<float>* v, Vec3<float>* out, std::size_t n) {
   if (!(have_avx_kernel && cpu_has_avx())) return 0;
   std::size_t done = 0;
-  if (cpu_has_avx512()) {
+  if (use_avx512_kernels()) {
     done = n & ~std::size_t(7);
     rotate_aos_avx512(r, v, out, done);
   }
@@ -1516,7 +1526,7 @@ inline std::size_t rotate_aos_f4(const RotationW<float>& r, const Vec3<float>* v
 // (or all blocks of 4 without AVX-512); returns how many elements they did.
 inline std::size_t rotate_nxn_f4(const Quat<float>* q, const Vec3<float>* v, Vec3<float>* out, std::size_t n) {
   std::size_t done = 0;
-  if (have_avx_kernel && cpu_has_avx512()) {
+  if (have_avx_kernel && use_avx512_kernels()) {
     done = n & ~std::size_t(7);
     rotate_nxn_avx512(q, v, out, done);
   }
@@ -1529,7 +1539,7 @@ inline std::size_t rotate_nxn_f4(const Quat<float>* q, const Vec3<float>* v, Vec
 // AVX-512, else four; returns how many elements it did (a multiple of 8 or 4).
 inline std::size_t mul_n_f(const Quat<float>* p, const Quat<float>* q, Quat<float>* out, std::size_t n) {
   if (!(have_avx_kernel && use_fma_kernels())) return 0;
-  if (cpu_has_avx512()) {
+  if (use_avx512_kernels()) {
     const std::size_t head = n & ~std::size_t(7);
     mul_n_avx512(p, q, out, head);
     return head;
@@ -1559,7 +1569,7 @@ inline std::size_t from_matrix_n_d4(const Mat3<double>* m, Quat<double>* out, st
 // 8 or 4).
 inline std::size_t rotate_nxn_d(const Quat<double>* q, const Vec3<double>* v, Vec3<double>* out, std::size_t n) {
   if (!(have_avx_kernel && use_fma_kernels())) return 0;
-  if (cpu_has_avx512()) {
+  if (use_avx512_kernels()) {
     const std::size_t head = n & ~std::size_t(7);
     rotate_nxn_dd8(q, v, out, head);
     return head;
@@ -1574,7 +1584,7 @@ inline std::size_t rotate_nxn_d(const Quat<double>* q, const Vec3<double>* v, Ve
 inline std::size_t rotate_aos_d(const Rotation<double>& r, const Vec3<double>* v, Vec3<double>* out, std::size_t n) {
   const RotationDD* m = r.dd_matrix();
   if (!(have_avx_kernel && m)) return 0;
-  if (cpu_has_avx512()) {
+  if (use_avx512_kernels()) {
     const std::size_t head = n & ~std::size_t(7);
     rotate_aos_dd8(r, *m, v, out, head);
     return head;
@@ -1587,7 +1597,7 @@ inline std::size_t rotate_soa_d(const Rotation<double>& r, Vec3SoaConst<double> 
                                 std::size_t n) {
   const RotationDD* m = r.dd_matrix();
   if (!(have_avx_kernel && m)) return 0;
-  if (cpu_has_avx512()) {
+  if (use_avx512_kernels()) {
     const std::size_t head = n & ~std::size_t(7);
     rotate_soa_dd8(r, *m, v, out, head);
     return head;

@@ -633,6 +633,10 @@ TEST(BatchKernels, mul_n_kernel_equals_mul_bitwise) {
   // mul_batch's dispatch takes the widest kernel.
   EXPECT_EQ(qc::detail::mul_n_f(p.data(), q.data(), out21.data(), 21), qc::detail::cpu_has_avx512() ? 16u : 20u);
   for (std::size_t i = 0; i < 16; ++i) EXPECT_TRUE(identical(out21[i], qc::mul(p[i], q[i]))) << i;
+  qc::detail::avx512_kernels_switch() = false;  // the AVX2 kernel, as without AVX-512
+  EXPECT_EQ(qc::detail::mul_n_f(p.data(), q.data(), out21.data(), 21), 20u);
+  qc::detail::avx512_kernels_switch() = true;
+  for (std::size_t i = 0; i < 20; ++i) EXPECT_TRUE(identical(out21[i], qc::mul(p[i], q[i]))) << i;
   }
 }
 
@@ -780,6 +784,14 @@ TEST(BatchKernels, dd_1xn_kernels_equal_rotate_bitwise) {
   std::vector<qc::Vec3<double>> out21(21);
   EXPECT_EQ(qc::detail::rotate_aos_d(r, v.data(), out21.data(), 21), wide ? 16u : 20u);
   for (std::size_t i = 0; i < 16; ++i) EXPECT_TRUE(identical(out21[i], qc::rotate(q, v[i]))) << i;
+  // With the AVX-512 kernels switched off the dispatch takes the four-lane
+  // kernel (20 of 21 elements), as on a CPU without AVX-512.
+  std::vector<qc::Vec3<double>> narrow21(21);
+  qc::detail::avx512_kernels_switch() = false;
+  const std::size_t narrow = qc::detail::rotate_aos_d(r, v.data(), narrow21.data(), 21);
+  qc::detail::avx512_kernels_switch() = true;
+  EXPECT_EQ(narrow, 20u);
+  for (std::size_t i = 0; i < 20; ++i) EXPECT_TRUE(identical(narrow21[i], qc::rotate(q, v[i]))) << i;
 }
 
 TEST(BatchKernels, dd_1xn_comparison_negative_control) {
