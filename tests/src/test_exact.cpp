@@ -506,12 +506,15 @@ TEST(FmaKernel, RotateAcceptsOnlyCorrectlyRounded) {
 
 // apply_dd where its absolute bound (2^-98 |v|_1) is what decides: v almost
 // orthogonal to row i of the matrix, so component i cancels to ~2^-k |v|_1
-// (k = 8..64; v = a x row_i + 2^-k row_i), with |v| from 2^-800 to 2^900 and
-// q unit or scaled. Below k ~ 40 the component's ulp is above the bound and
-// it must be decided; above it most are left open. Every decided component
-// must be the exact value correctly rounded. The family also catches a
-// bound too small for the dot product's error (a mutant with err = 2^-106
-// |v|_1, or with q_2 or lo dropped, decides wrongly here).
+// (v = a x row_i + 2^-k row_i, k = 8..64; the rounding of a x row_i keeps
+// it near 2^-53 |v|_1 beyond k ~ 50), with |v| from 2^-800 to 2^900 and q
+// unit or scaled. Up to k ~ 40 the component's ulp is above the bound and
+// most are decided; beyond, most are left open. Every decided component
+// must be the exact value correctly rounded. A bound below the actual error
+// (at most ~10u^2 |v|_1 observed, against the derived 117u^2) fails here --
+// err = 2^-106 |v|_1 = u^2 |v|_1 decides 3 components wrongly -- as does
+// dropping q_2, q_1 or lo (thousands); a bound between the two is held by
+// the derivation in qc/fma.hpp alone, as no test can tell it apart.
 TEST(FmaKernel, ApplyDdRoundsCancellingComponentsCorrectly) {
   using namespace qc::detail;
   if (!(qc::detail::have_fma_kernel && qc::detail::cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
