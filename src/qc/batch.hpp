@@ -736,8 +736,8 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_avx512(const Quat
 __attribute__((target("avx512f"))) inline __m512d fnma8(__m512d a, __m512d b, __m512d c) {
   return _mm512_maskz_fnmadd_pd(0xFF, a, b, c);
 }
-[[gnu::noinline]] inline void settle_lanes_mul(const Quat<float>* p, const Quat<float>* q, int open,
-                                               Quat<float>* out) {
+template <class T>
+[[gnu::noinline]] inline void settle_lanes_mul(const Quat<T>* p, const Quat<T>* q, int open, Quat<T>* out) {
   for (int j = 0; open >> j; ++j)
     if (open >> j & 1) out[j] = mul(p[j], q[j]);
 }
@@ -1079,6 +1079,80 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_dd8(const Quat<do
     if (open != 0) [[unlikely]] {
       if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
       settle_lanes_nxn_d(q + i, xs, ys, zs, open, out + i);
+    }
+  }
+}
+// x, y, z, w lanes of eight quaternions back to 32 doubles (load_quat8_d's
+// inverse).
+__attribute__((target("avx512f,avx2"), always_inline)) inline void store_quat8_d(double* o, const __m512d (&c)[4]) {
+  const __m512i xy = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13), zw = _mm512_setr_epi64(2, 6, 10, 14, 3, 7, 11, 15);
+  const __m512i lo = _mm512_setr_epi64(0, 1, 2, 3, 8, 9, 10, 11), hi = _mm512_setr_epi64(4, 5, 6, 7, 12, 13, 14, 15);
+  // (x0..x3 | y0..y3), (z0..z3 | w0..w3) of elements 0-3, the same of 4-7.
+  const __m512d t0 = _mm512_permutex2var_pd(c[0], lo, c[1]), t1 = _mm512_permutex2var_pd(c[2], lo, c[3]),
+                t2 = _mm512_permutex2var_pd(c[0], hi, c[1]), t3 = _mm512_permutex2var_pd(c[2], hi, c[3]);
+  _mm512_storeu_pd(o, _mm512_permutex2var_pd(t0, xy, t1)), _mm512_storeu_pd(o + 8, _mm512_permutex2var_pd(t0, zw, t1));
+  _mm512_storeu_pd(o + 16, _mm512_permutex2var_pd(t2, xy, t3));
+  _mm512_storeu_pd(o + 24, _mm512_permutex2var_pd(t2, zw, t3));
+}
+// qc<double> mul_batch: mul_fma (qc/fma.hpp) on eight pairs at a time, lane
+// for lane its operations in its order -- per component its four signed
+// products split exactly by FMA (the sign on p's factor, as there), the
+// TwoSums ((P0 + P1) + P2) + P3, the low parts ((E0 + E1) + (E2 + E3)) +
+// ((e1 + e2) + e3), S = (|P0| + |P1|) + (|P2| + |P3|) and its range test
+// (every component of the pair), and its Ziv test s + (l -+ 2^-101 S) with
+// fused l -+ 2^-101 S -- so decided lanes are mul_fma's results bit for bit
+// and the rest (a declined range, an undecided component, NaN/Inf) go to
+// qc::mul element by element: the batch is qc::mul's results bit for bit.
+// (mul_fma puts the four components in the lanes of one vector; here each
+// lane is a pair.) Through the masked mul8/add8 helpers, so GCC contracts
+// nothing the scalar form does not.
+__attribute__((target("avx512f,avx2"))) inline void mul_n_dd8(const Quat<double>* p, const Quat<double>* q,
+                                                              Quat<double>* out, std::size_t n,
+                                                              std::size_t* open_lanes = nullptr) {
+  static_assert(sizeof(Quat<double>) == 4 * sizeof(double), "Quat<double> must be four packed doubles");
+  const double* pin = reinterpret_cast<const double*>(p);
+  const double* qin = reinterpret_cast<const double*>(q);
+  double* o = reinterpret_cast<double*>(out);
+  const __m512d k = _mm512_set1_pd(0x1p-101), lo_range = _mm512_set1_pd(0x1p-960), hi_range = _mm512_set1_pd(0x1p1020);
+  for (std::size_t i = 0; i < n; i += 8) {
+    __m512d a[4], b[4];  // p's and q's x, y, z, w lanes
+    load_quat8_d(pin + 4 * i, a);
+    load_quat8_d(qin + 4 * i, b);
+    const __m512d px = a[0], py = a[1], pz = a[2], pw = a[3], qx = b[0], qy = b[1], qz = b[2], qw = b[3];
+    const __m512d npx = neg8(px), npy = neg8(py), npz = neg8(pz);
+    // Component c's terms j = 0..3 as (p factor, q factor), mul_fma's lanes:
+    //   term 0: pw (qx, qy, qz, qw)      term 1: px (qw, -qz, qy, -qx)
+    //   term 2: py (qz, qw, -qx, -qy)    term 3: pz (-qy, qx, qw, -qz)
+    const __m512d f[4][4][2] = {{{pw, qx}, {px, qw}, {py, qz}, {npz, qy}},
+                                {{pw, qy}, {npx, qz}, {py, qw}, {pz, qx}},
+                                {{pw, qz}, {px, qy}, {npy, qx}, {pz, qw}},
+                                {{pw, qw}, {npx, qx}, {npy, qy}, {npz, qz}}};
+    __m512d res[4];
+    int ok = 0xFF;
+#pragma GCC unroll 4
+    for (int c = 0; c < 4; ++c) {
+      __m512d P[4], E[4];
+#pragma GCC unroll 4
+      for (int j = 0; j < 4; ++j) P[j] = mul8(f[c][j][0], f[c][j][1]), E[j] = fms8(f[c][j][0], f[c][j][1], P[j]);
+      __m512d s1, e1, s2, e2, s3, e3;
+      two_sum8(P[0], P[1], s1, e1);
+      two_sum8(s1, P[2], s2, e2);
+      two_sum8(s2, P[3], s3, e3);
+      const __m512d l = add8(add8(add8(E[0], E[1]), add8(E[2], E[3])), add8(add8(e1, e2), e3));
+      const __m512d S = add8(add8(_mm512_abs_pd(P[0]), _mm512_abs_pd(P[1])), add8(_mm512_abs_pd(P[2]), _mm512_abs_pd(P[3])));
+      ok &= _mm512_cmp_pd_mask(S, hi_range, _CMP_LT_OQ) & _mm512_cmp_pd_mask(S, lo_range, _CMP_GE_OQ);
+      res[c] = add8(s3, fnma8(k, S, l));
+      ok &= _mm512_cmp_epi64_mask(_mm512_castpd_si512(res[c]), _mm512_castpd_si512(add8(s3, fma8(k, S, l))),
+                                  _MM_CMPINT_EQ);
+    }
+    const int open = ~ok & 0xFF;
+    Quat<double> ps[8], qs[8];  // the inputs of open lanes, before out (which may be p or q) is written
+    if (open != 0) [[unlikely]]
+      std::memcpy(ps, p + i, sizeof ps), std::memcpy(qs, q + i, sizeof qs);
+    store_quat8_d(o + 4 * i, res);
+    if (open != 0) [[unlikely]] {
+      if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
+      settle_lanes_mul(ps, qs, open, out + i);
     }
   }
 }
@@ -1424,6 +1498,7 @@ inline void rotate_aos_dd8(const Rotation<double>&, const RotationDD&, const Vec
                            std::size_t* = nullptr) {}
 inline void rotate_nxn_dd8(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t,
                            std::size_t* = nullptr) {}
+inline void mul_n_dd8(const Quat<double>*, const Quat<double>*, Quat<double>*, std::size_t, std::size_t* = nullptr) {}
 #endif
 // The double four-lane kernels' stand-ins where they are not built (they
 // need qc/fma.hpp's x86-64 helpers): never called, as dd_matrix() is null
@@ -1548,6 +1623,15 @@ inline std::size_t mul_n_f(const Quat<float>* p, const Quat<float>* q, Quat<floa
   mul_n_avx2(p, q, out, head);
   return head;
 }
+// The mul_batch<double> kernel where qc::mul runs mul_fma, with AVX-512
+// (without it the loop of qc::mul runs: mul_fma is already four AVX2 lanes,
+// one per component); returns how many elements it did (a multiple of 8).
+inline std::size_t mul_n_d(const Quat<double>* p, const Quat<double>* q, Quat<double>* out, std::size_t n) {
+  if (!(use_fma_kernels() && use_avx512_kernels())) return 0;
+  const std::size_t head = n & ~std::size_t(7);
+  mul_n_dd8(p, q, out, head);
+  return head;
+}
 // The from_matrix_batch kernel where qc::from_matrix runs from_matrix_avx2;
 // returns how many elements it did (a multiple of 4).
 inline std::size_t from_matrix_n_f4(const Mat3<float>* m, Quat<float>* out, std::size_t n) {
@@ -1611,6 +1695,7 @@ inline constexpr bool have_soa_kernel = false;
 inline std::size_t rotate_nxn_f4(const Quat<float>*, const Vec3<float>*, Vec3<float>*, std::size_t) { return 0; }
 inline std::size_t rotate_nxn_d(const Quat<double>*, const Vec3<double>*, Vec3<double>*, std::size_t) { return 0; }
 inline std::size_t mul_n_f(const Quat<float>*, const Quat<float>*, Quat<float>*, std::size_t) { return 0; }
+inline std::size_t mul_n_d(const Quat<double>*, const Quat<double>*, Quat<double>*, std::size_t) { return 0; }
 inline std::size_t from_matrix_n_f4(const Mat3<float>*, Quat<float>*, std::size_t) { return 0; }
 inline std::size_t from_matrix_n_d4(const Mat3<double>*, Quat<double>*, std::size_t) { return 0; }
 inline std::size_t rotate_aos_d(const Rotation<double>&, const Vec3<double>*, Vec3<double>*, std::size_t) {
@@ -1681,6 +1766,7 @@ inline void mul_batch(std::span<const Quat<T>> p, std::span<const Quat<T>> q, st
   const std::size_t n = std::min({p.size(), q.size(), out.size()});
   std::size_t head = 0;  // elements done by the vector kernel
   if constexpr (detail::have_soa_kernel && std::is_same_v<T, float>) head = detail::mul_n_f(p.data(), q.data(), out.data(), n);
+  if constexpr (detail::have_soa_kernel && std::is_same_v<T, double>) head = detail::mul_n_d(p.data(), q.data(), out.data(), n);
   for (std::size_t i = head; i < n; ++i) out[i] = mul(p[i], q[i]);
 }
 

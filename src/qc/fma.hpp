@@ -121,9 +121,16 @@ __attribute__((target("avx2,fma"))) inline bool mul_fma(const Quat<double>& p, c
   const __m256d in_range = _mm256_and_pd(_mm256_cmp_pd(S, _mm256_set1_pd(0x1p1020), _CMP_LT_OQ),
                                          _mm256_cmp_pd(S, _mm256_set1_pd(0x1p-960), _CMP_GE_OQ));
   if (_mm256_movemask_pd(in_range) != 0xF) return false;
-  double o[4];
-  if (!round_dd4(s3, l, _mm256_mul_pd(_mm256_set1_pd(0x1p-101), S), 0xF, o)) return false;
-  r = {o[0], o[1], o[2], o[3]};
+  // round_dd4's test with l -+ err each one FMA, l -+ 2^-101 S (err can be
+  // subnormal, so inexact: the fused and unfused forms may round apart).
+  // GCC contracted round_dd4's form into these; explicit, the batch kernel
+  // (mul_n_dd8, qc/batch.hpp) matches them lane for lane under any compiler.
+  const __m256d k = _mm256_set1_pd(0x1p-101);
+  const __m256d down = _mm256_add_pd(s3, _mm256_fnmadd_pd(k, S, l)), up = _mm256_add_pd(s3, _mm256_fmadd_pd(k, S, l));
+  if (_mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_castpd_si256(down), _mm256_castpd_si256(up)))) !=
+      0xF)
+    return false;
+  _mm256_storeu_pd(&r.x, down);
   return true;
 }
 

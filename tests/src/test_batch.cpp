@@ -13,6 +13,7 @@
 #include <functional>
 #include <limits>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 #include "qc/batch.hpp"
@@ -556,17 +557,23 @@ TEST(BatchKernels, nxn_comparison_negative_control) {
 // overflow to Inf or fall below the subnormals), NaN and Inf, out = p and
 // out = q. Returns the disagreements; `edit` may alter the results first
 // (negative control). `open` counts the lanes the kernel left to qc::mul.
-using MulKernel = void (*)(const qc::Quat<float>*, const qc::Quat<float>*, qc::Quat<float>*, std::size_t, std::size_t*);
-long mul_n_disagreements(MulKernel kernel, const std::function<void(std::vector<qc::Quat<float>>&)>& edit = {},
+template <class T>
+using MulKernelT = void (*)(const qc::Quat<T>*, const qc::Quat<T>*, qc::Quat<T>*, std::size_t, std::size_t*);
+using MulKernel = MulKernelT<float>;
+template <class T>
+long mul_n_disagreements(MulKernelT<T> kernel,
+                         const std::function<void(std::vector<qc::Quat<std::type_identity_t<T>>>&)>& edit = {},
                          std::size_t* open = nullptr) {
-  qct::HardValues<float> val(29);
+  qct::HardValues<T> val(29);
   long bad = 0;
   for (int trial = 0; trial < 400; ++trial) {
     const std::size_t n = 8 * std::size_t(1 + trial % 7);
-    std::vector<qc::Quat<float>> p(n), q(n), out(n);
+    std::vector<qc::Quat<T>> p(n), q(n), out(n);
     for (std::size_t i = 0; i < n; ++i) p[i] = {val(), val(), val(), val()}, q[i] = {val(), val(), val(), val()};
-    if (trial % 3 == 0) p[std::size_t(trial) % n].z = std::numeric_limits<float>::infinity();
-    if (trial % 4 == 0) q[std::size_t(trial * 7) % n].w = std::bit_cast<float>(0xffc01234u);  // -NaN, payload
+    if (trial % 3 == 0) p[std::size_t(trial) % n].z = std::numeric_limits<T>::infinity();
+    if (trial % 4 == 0)  // -NaN, payload
+      q[std::size_t(trial * 7) % n].w = sizeof(T) == 4 ? T(std::bit_cast<float>(0xffc01234u))
+                                                       : T(std::bit_cast<double>(0xfff8000000001234ULL));
     if (trial % 4 == 1) q = p;  // squares: every product of a component with itself
     auto in_p = p, in_q = q, both = p;
     kernel(p.data(), q.data(), out.data(), n, open);
@@ -652,6 +659,65 @@ TEST(BatchKernels, mul_n_comparison_negative_control) {
               30)
         << lanes << " lanes";
   }
+}
+
+// qc<double> mul_batch's kernel (mul_n_dd8, AVX-512: mul_fma's lanes)
+// against qc::mul bitwise: the hard inputs above in double, random pairs,
+// and pairs scaled so the bound S of every component sits where mul_fma's
+// err = 2^-101 S is subnormal (S in [2^-960, 2^-921], so its fused
+// l -+ err must be the kernel's too), around its lower range bound 2^-960
+// and its upper one 2^1020 (declined there, for qc::mul's slow path).
+void mul_dd8(const qc::Quat<double>* p, const qc::Quat<double>* q, qc::Quat<double>* o, std::size_t n,
+             std::size_t* open) {
+  qc::detail::mul_n_dd8(p, q, o, n, open);
+}
+TEST(BatchKernels, mul_n_dd_kernel_equals_mul_bitwise) {
+  if (!(qc::detail::use_fma_kernels() && qc::detail::cpu_has_avx512())) GTEST_SKIP() << "no AVX-512";
+  std::size_t open = 0;
+  EXPECT_EQ(mul_n_disagreements<double>(mul_dd8, {}, &open), 0);
+  std::printf("mul_n double kernel: %zu hard lanes left to qc::mul\n", open);
+  EXPECT_GT(open, 0u);  // the fallback ran too
+  std::mt19937 g(83);
+  std::normal_distribution<double> nd;
+  std::uniform_int_distribution<int> half(-477, -462), low(-482, -478), high(508, 511);
+  const std::size_t n = 40000;
+  for (int family = 0; family < 4; ++family) {
+    std::vector<qc::Quat<double>> p(n), q(n), out(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const int e = family == 0 ? 0 : family == 1 ? half(g) : family == 2 ? low(g) : high(g);
+      p[i] = {std::ldexp(nd(g), e), std::ldexp(nd(g), e), std::ldexp(nd(g), e), std::ldexp(nd(g), e)};
+      q[i] = {std::ldexp(nd(g), e), std::ldexp(nd(g), e), std::ldexp(nd(g), e), std::ldexp(nd(g), e)};
+    }
+    std::size_t open_f = 0;
+    mul_dd8(p.data(), q.data(), out.data(), n, &open_f);
+    long bad = 0;
+    for (std::size_t i = 0; i < n; ++i) bad += !identical(out[i], qc::mul(p[i], q[i]));
+    std::printf("mul_n double kernel, family %d: %zu of %zu lanes open, %ld differ from qc::mul\n", family, open_f,
+                n, bad);
+    EXPECT_EQ(bad, 0) << "family " << family;
+    if (family < 2) {
+      EXPECT_LE(open_f, n / 1000) << "family " << family;  // decided, subnormal err included
+    } else {
+      EXPECT_GT(open_f, 0u) << "family " << family;  // range bounds reached
+    }
+  }
+  std::vector<qc::Quat<double>> p(21), q(21), out21(21);
+  for (std::size_t i = 0; i < 21; ++i) p[i] = {nd(g), nd(g), nd(g), nd(g)}, q[i] = {nd(g), nd(g), nd(g), nd(g)};
+  EXPECT_EQ(qc::detail::mul_n_d(p.data(), q.data(), out21.data(), 21), 16u);  // mul_batch's dispatch
+  for (std::size_t i = 0; i < 16; ++i) EXPECT_TRUE(identical(out21[i], qc::mul(p[i], q[i]))) << i;
+  qc::detail::avx512_kernels_switch() = false;  // without AVX-512: the loop of qc::mul
+  EXPECT_EQ(qc::detail::mul_n_d(p.data(), q.data(), out21.data(), 21), 0u);
+  qc::detail::avx512_kernels_switch() = true;
+}
+TEST(BatchKernels, mul_n_dd_comparison_negative_control) {
+  if (!(qc::detail::use_fma_kernels() && qc::detail::cpu_has_avx512())) GTEST_SKIP() << "no AVX-512";
+  int calls = 0;  // one batch in 10 has one component 1 ulp off
+  EXPECT_GE(mul_n_disagreements<double>(mul_dd8,
+                                        [&calls](std::vector<qc::Quat<double>>& out) {
+                                          if (++calls % 10 == 0)
+                                            out[3].z = std::nextafter(out[3].z, HUGE_VAL);
+                                        }),
+            30);
 }
 
 // The double kernels at a width: 4 (AVX2 and FMA) or 8 (AVX-512).
