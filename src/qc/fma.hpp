@@ -122,7 +122,10 @@ __attribute__((target("avx2,fma"))) inline bool mul_fma(const Quat<double>& p, c
                                          _mm256_cmp_pd(S, _mm256_set1_pd(0x1p-960), _CMP_GE_OQ));
   if (_mm256_movemask_pd(in_range) != 0xF) return false;
   // round_dd4's test with l -+ err each one FMA, l -+ 2^-101 S (err can be
-  // subnormal, so inexact: the fused and unfused forms may round apart).
+  // subnormal, so inexact: the fused and unfused forms may round apart, and
+  // decide differently -- the review of d7b405d found such pairs, now in
+  // test_batch.cpp). One rounding of the exact value: <= u |l -+ err|, or
+  // 2^-1075 below the normal range, inside the 14u^2 S >= 2^-1062 margin.
   // GCC contracted round_dd4's form into these; explicit, the batch kernel
   // (mul_n_dd8, qc/batch.hpp) matches them lane for lane under any compiler.
   const __m256d k = _mm256_set1_pd(0x1p-101);

@@ -701,6 +701,38 @@ TEST(BatchKernels, mul_n_dd_kernel_equals_mul_bitwise) {
       EXPECT_GT(open_f, 0u) << "family " << family;  // range bounds reached
     }
   }
+  // Pairs with err subnormal (S ~ 2^-937) and w's Ziv bound on a rounding
+  // boundary (found by the independent review of d7b405d): mul_fma's fused
+  // l -+ 2^-101 S decides the first three and leaves the last three open,
+  // and an unfused err would do the opposite. The kernel must decide exactly
+  // what mul_fma decides (qc::mul's slow path may round w otherwise: half an
+  // ulp normwise).
+  const double crafted[6][8] = {
+      {0x1.beffffffff459p-469, 0x1.beffffffff459p-469, 0, 0x1.7ffffffffffbcp-470, 0x1p-470, -0x1p-470, 0,
+       0x1.0000000000001p-470},
+      {0x1.aeffffffff458p-469, 0x1.aeffffffff458p-469, 0, 0x1.7ffffffffffbep-470, 0x1p-470, -0x1p-470, 0,
+       0x1.0000000000001p-470},
+      {0x1.9effffffff458p-469, 0x1.9effffffff458p-469, 0, 0x1.7ffffffffffc0p-470, 0x1p-470, -0x1p-470, 0,
+       0x1.0000000000001p-470},
+      {0x1.590000000000cp-466, 0x1.590000000000cp-466, 0, 0x1.7fffffffffe9bp-470, 0x1p-470, -0x1p-470, 0,
+       0x1.0000000000001p-470},
+      {0x1.290000000000bp-466, 0x1.290000000000bp-466, 0, 0x1.7fffffffffecbp-470, 0x1p-470, -0x1p-470, 0,
+       0x1.0000000000001p-470},
+      {0x1.090000000000ap-466, 0x1.090000000000ap-466, 0, 0x1.7fffffffffeebp-470, 0x1p-470, -0x1p-470, 0,
+       0x1.0000000000001p-470}};
+  for (int c = 0; c < 6; ++c) {
+    const qc::Quat<double> cp{crafted[c][0], crafted[c][1], crafted[c][2], crafted[c][3]},
+        cq{crafted[c][4], crafted[c][5], crafted[c][6], crafted[c][7]};
+    qc::Quat<double> r;
+    const bool decided = qc::detail::mul_fma(cp, cq, r);
+    EXPECT_EQ(decided, c < 3) << "crafted pair " << c;
+    const std::vector<qc::Quat<double>> cps(8, cp), cqs(8, cq);
+    std::vector<qc::Quat<double>> co(8);
+    std::size_t copen = 0;
+    mul_dd8(cps.data(), cqs.data(), co.data(), 8, &copen);
+    EXPECT_EQ(copen, decided ? 0u : 8u) << "crafted pair " << c;
+    for (const auto& e : co) EXPECT_TRUE(identical(e, qc::mul(cp, cq))) << "crafted pair " << c;
+  }
   std::vector<qc::Quat<double>> p(21), q(21), out21(21);
   for (std::size_t i = 0; i < 21; ++i) p[i] = {nd(g), nd(g), nd(g), nd(g)}, q[i] = {nd(g), nd(g), nd(g), nd(g)};
   EXPECT_EQ(qc::detail::mul_n_d(p.data(), q.data(), out21.data(), 21), 16u);  // mul_batch's dispatch
