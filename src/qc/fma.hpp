@@ -133,7 +133,9 @@ __attribute__((target("avx2,fma"))) inline bool mul_fma(const Quat<double>& p, c
   if (_mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_castpd_si256(down), _mm256_castpd_si256(up)))) !=
       0xF)
     return false;
-  _mm256_storeu_pd(&r.x, down);
+  double o[4];
+  _mm256_storeu_pd(o, down);
+  r = {o[0], o[1], o[2], o[3]};
   return true;
 }
 
@@ -233,15 +235,15 @@ struct RotationDD {
 // 2005), not as a double-double sum: each hi_j v_j = p_j + e_j exactly (FMA),
 // p_0 + p_1 = s_1 + q_1 and s_1 + p_2 = s_2 + q_2 exactly (TwoSum), so
 // M v = s_2 + T exactly with T = sum_j (lo_j v_j + e_j) + q_1 + q_2. T is
-// summed in plain double as c = ((c_0 + c_1) + c_2) + (q_1 + q_2), c_j =
+// summed in plain double as t = ((c_0 + c_1) + c_2) + (q_1 + q_2), c_j =
 // fma(lo_j, v_j, e_j): every term rounded at most 4 times, and with
 // V = sum_j |hi_j v_j| <= (1 + 2u) |v|_1 the terms sum to at most
 // |lo_j v_j + e_j| <= 2u |hi_j v_j| (1 + u), |q_1| + |q_2| <= 2u V (1 + 4u):
-// <= 4u V (1 + 4u), so |c - T| <= gamma_4 4u V < 16.1u^2 |v|_1. With the
-// matrix's 96u^2 |v|_1, |s_2 + c - X_i| < 113u^2 |v|_1; the rounding of
-// c -+ err adds <= u (|c| + err) < 4.1u^2 |v|_1, well inside err =
+// <= 4u V (1 + 4u), so |t - T| <= gamma_4 4u V < 16.1u^2 |v|_1. With the
+// matrix's 96u^2 |v|_1, |s_2 + t - X_i| < 113u^2 |v|_1; the rounding of
+// t -+ err adds <= u (|t| + err) < 4.1u^2 |v|_1, well inside err =
 // 256u^2 |v|_1 (computed: a power of two times l1 >= (1 - 2u) |v|_1). Then
-// s_2 + (c -+ err), two correctly rounded additions, bracket X_i (rounding
+// s_2 + (t -+ err), two correctly rounded additions, bracket X_i (rounding
 // is monotone): equal bits -> X_i correctly rounded. About half the adds of
 // the double-double sum it replaced (TwoSum per product and two dd adds),
 // which bound the batch kernels of qc/batch.hpp that run it lane for lane.

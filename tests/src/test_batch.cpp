@@ -553,7 +553,7 @@ TEST(BatchKernels, nxn_comparison_negative_control) {
 
 // mul_batch's kernels (AVX-512 blocks of 8, AVX2 blocks of 4: `kernel`)
 // against qc::mul element by element, bitwise, on hard inputs: zeros of both signs, small integers
-// (exact products, ties), exponents across float's range (products that
+// (exact products, ties), exponents across the type's range (products that
 // overflow to Inf or fall below the subnormals), NaN and Inf, out = p and
 // out = q. Returns the disagreements; `edit` may alter the results first
 // (negative control). `open` counts the lanes the kernel left to qc::mul.
