@@ -46,10 +46,11 @@ constexpr const char* tname = sizeof(T) == 4 ? "float" : "double";
 
 // For the batch table's AVX2 rows: the batch API with its AVX-512 kernels
 // switched off for one call, so it runs the AVX2 kernels a CPU without
-// AVX-512 would (registered only on a CPU with it).
+// AVX-512 would.
 struct NoAvx512 {
+  bool was = detail::avx512_kernels_switch();
   NoAvx512() { detail::avx512_kernels_switch() = false; }
-  ~NoAvx512() { detail::avx512_kernels_switch() = true; }
+  ~NoAvx512() { detail::avx512_kernels_switch() = was; }
   NoAvx512(const NoAvx512&) = delete;
   NoAvx512& operator=(const NoAvx512&) = delete;
 };
@@ -88,6 +89,18 @@ void batch(const std::string& op, const std::string& lib, F f) {
     st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * N));
     st.counters["elems"] = static_cast<double>(N);
   })->Unit(benchmark::kMicrosecond);
+}
+
+// A batch-API loop, and on a CPU with AVX-512 the same loop with those
+// kernels switched off as lib + "-avx2" (the AVX2 rows).
+template <class T, class Out, class F>
+void batch_api(const std::string& op, const std::string& lib, F f) {
+  batch<T, Out>(op, lib, f);
+  if (detail::cpu_has_avx512())
+    batch<T, Out>(op, lib + "-avx2", [f](const Data<T>& d, std::size_t k, Out* out) {
+      const NoAvx512 off;
+      f(d, k, out);
+    });
 }
 
 
@@ -217,28 +230,15 @@ void register_ops() {
 
   // ---- batch loops (per element) ----
   // rotate N vectors by ONE quaternion (q changes every iteration).
-  batch<T, Vec3<T>>("rotate_1xN", "qc", [](const D& d, std::size_t k, Vec3<T>* out) {
+  batch_api<T, Vec3<T>>("rotate_1xN", "qc", [](const D& d, std::size_t k, Vec3<T>* out) {
     rotate_batch(d.q[k], std::span<const Vec3<T>>(d.v), std::span<Vec3<T>>(out, N));
   });
-  batch<T, T>("rotate_1xN", "qc-soa", [](const D& d, std::size_t k, T*) {
+  batch_api<T, T>("rotate_1xN", "qc-soa", [](const D& d, std::size_t k, T*) {
     static thread_local Soa<T> s(d.v);
     rotate_batch(d.q[k], Vec3SoaConst<T>{s.x.data(), s.y.data(), s.z.data(), N},
                  Vec3Soa<T>{s.ox.data(), s.oy.data(), s.oz.data(), N});
     benchmark::DoNotOptimize(s.ox.data());
   });
-  if (detail::cpu_has_avx512()) {
-    batch<T, Vec3<T>>("rotate_1xN", "qc-avx2", [](const D& d, std::size_t k, Vec3<T>* out) {
-      const NoAvx512 off;
-      rotate_batch(d.q[k], std::span<const Vec3<T>>(d.v), std::span<Vec3<T>>(out, N));
-    });
-    batch<T, T>("rotate_1xN", "qc-soa-avx2", [](const D& d, std::size_t k, T*) {
-      static thread_local Soa<T> s(d.v);
-      const NoAvx512 off;
-      rotate_batch(d.q[k], Vec3SoaConst<T>{s.x.data(), s.y.data(), s.z.data(), N},
-                   Vec3Soa<T>{s.ox.data(), s.oy.data(), s.oz.data(), N});
-      benchmark::DoNotOptimize(s.ox.data());
-    });
-  }
   batch<T, Vec3<T>>("rotate_1xN", "qc-loop", [](const D& d, std::size_t k, Vec3<T>* out) {
     const Quat<T> q = d.q[k];
     for (std::size_t i = 0; i < N; ++i) out[i] = rotate(q, d.v[i]);
@@ -260,14 +260,9 @@ void register_ops() {
     const glm::mat<3, 3, T> m = glm::mat3_cast(d.gq[k]);
     for (std::size_t i = 0; i < N; ++i) out[i] = m * d.gv[i];
   });
-  batch<T, Vec3<T>>("rotate_NxN", "qc", [](const D& d, std::size_t, Vec3<T>* out) {
+  batch_api<T, Vec3<T>>("rotate_NxN", "qc", [](const D& d, std::size_t, Vec3<T>* out) {
     rotate_batch(std::span<const Quat<T>>(d.q), std::span<const Vec3<T>>(d.v), std::span<Vec3<T>>(out, N));
   });
-  if (detail::cpu_has_avx512())
-    batch<T, Vec3<T>>("rotate_NxN", "qc-avx2", [](const D& d, std::size_t, Vec3<T>* out) {
-      const NoAvx512 off;
-      rotate_batch(std::span<const Quat<T>>(d.q), std::span<const Vec3<T>>(d.v), std::span<Vec3<T>>(out, N));
-    });
   batch<T, Vec3<T>>("rotate_NxN", "qc-loop", [](const D& d, std::size_t, Vec3<T>* out) {
     for (std::size_t i = 0; i < N; ++i) out[i] = rotate(d.q[i], d.v[i]);
   });
@@ -278,14 +273,9 @@ void register_ops() {
     for (std::size_t i = 0; i < N; ++i) out[i] = d.gq[i] * d.gv[i];
   });
 
-  batch<T, Quat<T>>("mul_N", "qc", [](const D& d, std::size_t, Quat<T>* out) {
+  batch_api<T, Quat<T>>("mul_N", "qc", [](const D& d, std::size_t, Quat<T>* out) {
     mul_batch(std::span<const Quat<T>>(d.q), std::span<const Quat<T>>(d.p), std::span<Quat<T>>(out, N));
   });
-  if (detail::cpu_has_avx512())
-    batch<T, Quat<T>>("mul_N", "qc-avx2", [](const D& d, std::size_t, Quat<T>* out) {
-      const NoAvx512 off;
-      mul_batch(std::span<const Quat<T>>(d.q), std::span<const Quat<T>>(d.p), std::span<Quat<T>>(out, N));
-    });
   batch<T, Quat<T>>("mul_N", "qc-loop", [](const D& d, std::size_t, Quat<T>* out) {
     for (std::size_t i = 0; i < N; ++i) out[i] = mul(d.q[i], d.p[i]);
   });
