@@ -1,17 +1,18 @@
-// AVX2+FMA kernels of qc<float> from_euler and euler_to_matrix: the three
-// half angles' sines and cosines from trig::sincos4_v (kept in registers),
-// the product of the three axis quaternions as its expansion into monomials
-// (EulerTerms), and for euler_to_matrix the columns of qc/simd_rotation.hpp
-// on that double quaternion. These ops round a double
-// value once (they are not certified: from_euler_w's is a few double ulps
-// from the exact one, 2^-29 of a float ulp); the kernels' double value
-// differs from the scalar path's only in those last bits, so the two agree
-// but where it lies within ~2^-50 of a float rounding boundary
-// (tests/src/test_euler.cpp counts it; the columns' products and sums may be
-// fused here, which only moves those last bits). A lane sincos4_v declines
-// (NaN, Inf, |angle| > 2^20, a half angle within 2^-10 of a nonzero multiple
-// of pi/2) makes the kernel return false and the op take the scalar path. Internal to the op headers; callers check have_euler_kernel and
-// use_fma_kernels().
+// AVX2+FMA kernels of qc<float> from_euler and euler_to_matrix. from_euler:
+// the three half angles' sines and cosines from trig::sincos4_v (kept in
+// registers), and the product of the three axis quaternions as its
+// expansion into monomials (EulerTerms). euler_to_matrix: the full angles'
+// sines and cosines, and the product of the three axis matrices as its
+// expansion (MatrixTerms). These ops round a double value once (they are
+// not certified: from_euler_w's is a few double ulps from the exact one,
+// 2^-29 of a float ulp); the kernels' double value differs from the scalar
+// path's only in those last bits, so the two agree but where it lies within
+// ~2^-48 of a float rounding boundary (tests/src/test_euler.cpp counts it;
+// products and sums may be fused here, which only moves those last bits).
+// Declined, to the scalar path: NaN, Inf, |angle| > 2^20 (from_euler) or
+// 2^19 (euler_to_matrix), and for from_euler a half angle within 2^-10 of a
+// nonzero multiple of pi/2. Internal to the op headers; callers check
+// have_euler_kernel and use_fma_kernels().
 #pragma once
 
 #include <array>
@@ -100,6 +101,18 @@ __attribute__((target("avx2,fma"), always_inline)) inline __m256d euler_term(con
                                       E.neg[T][3] ? -0.0 : 0.0);
   return _mm256_xor_pd(_mm256_mul_pd(_mm256_mul_pd(f0, f1), f2), sign);
 }
+// The angles in double lanes (x, y, z, 0): two loads (no read past the
+// twelve bytes) and one conversion, where three scalar conversions and
+// their inserts took ~1 ns of euler_to_matrix's 12.6 (bench, min of 5).
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d angles_pd(const Vec3<float>& a) {
+  static_assert(sizeof(Vec3<float>) == 3 * sizeof(float), "Vec3<float> must be three packed floats");
+  return _mm256_cvtps_pd(
+      _mm_movelh_ps(_mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(&a.x)), _mm_load_ss(&a.z)));
+}
+// Lanes 0, 1, 2 of v, each in all four lanes.
+__attribute__((target("avx2,fma"), always_inline)) inline void broadcast3(__m256d v, __m256d (&b)[3]) {
+  b[0] = _mm256_permute4x64_pd(v, 0x00), b[1] = _mm256_permute4x64_pd(v, 0x55), b[2] = _mm256_permute4x64_pd(v, 0xAA);
+}
 // from_euler_w's quaternion in double: q_i = +-A0 A1 A2 +- B0 B1 B2, each
 // factor the sine or cosine of its half angle (rounded twice in the products,
 // once in the sum: a few double ulps, as from_euler_w's). One instance per
@@ -116,13 +129,9 @@ __attribute__((target("avx2,fma"), always_inline)) inline bool from_euler_pd(con
     return false;
   } else {
     trig::f64x4 s, c;
-    if (trig::sincos4_v(trig::f64x4{double(a.x) / 2, double(a.y) / 2, double(a.z) / 2, 0.0}, s, c) != 0xF)
-      return false;
-    const __m256d Sv = __m256d(s), Cv = __m256d(c);
-    const __m256d S[3] = {_mm256_permute4x64_pd(Sv, 0x00), _mm256_permute4x64_pd(Sv, 0x55),
-                          _mm256_permute4x64_pd(Sv, 0xAA)};
-    const __m256d C[3] = {_mm256_permute4x64_pd(Cv, 0x00), _mm256_permute4x64_pd(Cv, 0x55),
-                          _mm256_permute4x64_pd(Cv, 0xAA)};
+    if (trig::sincos4_v(trig::f64x4(_mm256_mul_pd(angles_pd(a), _mm256_set1_pd(0.5))), s, c) != 0xF) return false;
+    __m256d S[3], C[3];
+    broadcast3(__m256d(s), S), broadcast3(__m256d(c), C);
     // (Where a term negates no lane, GCC may fuse its last product into the
     // sum: one rounding fewer, within the same bound.)
     q = _mm256_add_pd(euler_term<Code, 0>(S, C), euler_term<Code, 1>(S, C));
@@ -138,19 +147,137 @@ __attribute__((target("avx2,fma"))) inline bool from_euler_k(const Vec3<float>& 
   return true;
 }
 
-// to_matrix_w of that quaternion, each entry rounded to float, with s = 2
-// in place of 2/|q|^2: the sines and cosines are within 2 double ulps, so
-// |q|^2 is 1 to within ~2^-48, which moves the entries by less than that --
-// 2^-24 of a float ulp -- and saves the sum and the division the matrix of
-// a general q needs.
+// euler_to_matrix expands the product of the three axis matrices directly:
+// R_a(t) has 1 at (a, a), cos t at the other two diagonal places and
+// -eps_aij sin t at (i, j) for i != j, both != a, so each entry of
+// R_0 R_1 R_2 (intrinsic; R_2 R_1 R_0 extrinsic) is a sum of products of
+// one factor per angle, each 1, cos or sin with a sign -- at most two such
+// products for every order but XXX, YYY, ZZZ (four on the diagonal: those
+// take the scalar path). Built at compile time per order as MatrixTerms.
+// Two products deep from the full angles' sines and cosines, where the
+// matrix of from_euler's quaternion was five (the quaternion, then its
+// columns, then a transposition): euler_to_matrix 15.3 -> 11.4 ns against
+// GLM's 12.1 (bench, min of 5; from_euler 9.0 in the same runs).
+struct MatrixTerms {
+  bool valid = true;
+  // [row i][term t][angle k]: bit j (column) set where the factor is sin /
+  // 1 (else cos); neg and absent: the columns whose term t is negated / zero.
+  unsigned char sin_lanes[3][2][3] = {}, one_lanes[3][2][3] = {}, neg[3][2] = {}, absent[3][2] = {};
+};
+// Entry (i, j) of R_a as kind (0 zero, 1 one, 2 cos, 3 sin) and sign.
+struct Factor {
+  int kind, sign;
+};
+constexpr Factor axis_entry(int a, int i, int j) {
+  if (i == a || j == a) return {i == j ? 1 : 0, 1};
+  if (i == j) return {2, 1};
+  return {3, i == (a + 1) % 3 ? -1 : 1};  // -eps_aij: (a, i, j) cyclic iff i == a + 1
+}
+constexpr MatrixTerms matrix_terms(int a0, int a1, int a2, bool intrinsic) {
+  MatrixTerms r;
+  const int ax[3] = {a0, a1, a2};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      int terms = 0;
+      for (int m = 0; m < 3; ++m)
+        for (int n = 0; n < 3; ++n) {
+          // The factors in product order (left to right), then by angle.
+          const int angle[3] = {intrinsic ? 0 : 2, 1, intrinsic ? 2 : 0};
+          const Factor f[3] = {axis_entry(ax[angle[0]], i, m), axis_entry(ax[angle[1]], m, n),
+                               axis_entry(ax[angle[2]], n, j)};
+          if (f[0].kind == 0 || f[1].kind == 0 || f[2].kind == 0) continue;
+          if (terms == 2) return MatrixTerms{false};
+          for (int p = 0; p < 3; ++p) {
+            const int k = angle[p];
+            r.sin_lanes[i][terms][k] |= static_cast<unsigned char>((f[p].kind == 3) << j);
+            r.one_lanes[i][terms][k] |= static_cast<unsigned char>((f[p].kind == 1) << j);
+          }
+          r.neg[i][terms] |= static_cast<unsigned char>((f[0].sign * f[1].sign * f[2].sign < 0) << j);
+          ++terms;
+        }
+      for (int t = terms; t < 2; ++t) r.absent[i][t] |= static_cast<unsigned char>(1 << j);
+    }
+  return r;
+}
+inline constexpr auto matrix_terms_table = [] {
+  std::array<MatrixTerms, 54> t{};
+  for (int i = 0; i < 54; ++i) t[std::size_t(i)] = matrix_terms(i / 18, i / 6 % 3, i / 2 % 3, i % 2 == 0);
+  return t;
+}();
+static_assert(matrix_terms_table[code_of(euler_order(0))].valid &&
+                  matrix_terms_table[code_of(EulerOrder{Axis::X, Axis::X, Axis::Y, Frame::extrinsic})].valid &&
+                  !matrix_terms_table[code_of(EulerOrder{Axis::Z, Axis::Z, Axis::Z, Frame::intrinsic})].valid,
+              "every Euler order but XXX, YYY, ZZZ expands into two products per matrix entry");
+
+// Row I, term T: the factors by blends (1.0 where one_lanes), their
+// product, the sign and the absent lanes as constants; then the row, the
+// two terms summed, in float.
+// (Masks as template arguments: clang takes only constants in a blend.)
+template <int SinLanes, int OneLanes>
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d matrix_factor(__m256d c, __m256d s) {
+  const __m256d f = _mm256_blend_pd(c, s, SinLanes);
+  if constexpr (OneLanes != 0)
+    return _mm256_blend_pd(f, _mm256_set1_pd(1.0), OneLanes);
+  else
+    return f;
+}
+template <int Code, int I, int T>
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d matrix_term(const __m256d (&S)[3],
+                                                                              const __m256d (&C)[3]) {
+  constexpr const MatrixTerms& E = matrix_terms_table[Code];
+  const __m256d f0 = matrix_factor<E.sin_lanes[I][T][0], E.one_lanes[I][T][0]>(C[0], S[0]),
+                f1 = matrix_factor<E.sin_lanes[I][T][1], E.one_lanes[I][T][1]>(C[1], S[1]),
+                f2 = matrix_factor<E.sin_lanes[I][T][2], E.one_lanes[I][T][2]>(C[2], S[2]);
+  constexpr int neg = E.neg[I][T], absent = E.absent[I][T];
+  const __m256d sign = _mm256_setr_pd(neg & 1 ? -0.0 : 0.0, neg & 2 ? -0.0 : 0.0, neg & 4 ? -0.0 : 0.0, 0.0);
+  const __m256d p = _mm256_xor_pd(_mm256_mul_pd(_mm256_mul_pd(f0, f1), f2), sign);
+  if constexpr (absent != 0)
+    return _mm256_blend_pd(p, _mm256_setzero_pd(), absent);
+  else
+    return p;
+}
+template <int Code, int I>
+__attribute__((target("avx2,fma"), always_inline)) inline __m128 matrix_row(const __m256d (&S)[3],
+                                                                            const __m256d (&C)[3]) {
+  return _mm256_cvtpd_ps(_mm256_add_pd(matrix_term<Code, I, 0>(S, C), matrix_term<Code, I, 1>(S, C)));
+}
+// The sines and cosines of the full angles from sincos4_v, taken wherever
+// its reduction is exact (|t| <= 2^19), also next to the multiples of pi/2
+// where it declines for from_euler: that decline keeps the *relative*
+// error of a small reduced argument r small (|r - r_true| <= 2^-53 |r| +
+// 2^-66), while an entry of a rotation matrix needs only an absolute error
+// small against 1 (the budget is normwise). So each factor is within ~2u of
+// its exact value (u = 2^-53; |factor| <= 1, quarter turns exact), a term
+// of three within ~8u with its two roundings, an entry of two terms within
+// ~17u plus one rounding: well inside 2^-48, as from_euler_w's matrix,
+// against 2^-25 for a quarter of a float ulp of 1. (GCC may fuse a product
+// whose sign is not flipped into the sum: one rounding fewer.) Rounded once
+// to float, each entry is within 0.25 + 2^-25 normwise ulps
+// (tests/src/test_euler.cpp: EulerKernels). Rows are built in lanes j =
+// 0, 1, 2 (lane 3 junk) and stored in order, each row's fourth float
+// overwritten by the next row's first, instead of columns transposed.
 template <int Code>
 __attribute__((target("avx2,fma"))) inline bool euler_to_matrix_k(const Vec3<float>& a, Mat3<float>& m) {
-  __m256d q;
-  if (!from_euler_pd<Code>(a, q)) return false;
-  const __m256d s = _mm256_set1_pd(2.0);
-  store_columns(_mm256_cvtpd_ps(column_avx2<0>(q, s)), _mm256_cvtpd_ps(column_avx2<1>(q, s)),
-                _mm256_cvtpd_ps(column_avx2<2>(q, s)), m);
-  return true;
+  if constexpr (!matrix_terms_table[Code].valid) {
+    (void)a, (void)m;
+    return false;
+  } else {
+    const __m256d t = angles_pd(a);
+    const __m256d abs_t = _mm256_andnot_pd(_mm256_set1_pd(-0.0), t);  // (NaN fails the ordered compare)
+    if (_mm256_movemask_pd(_mm256_cmp_pd(abs_t, _mm256_set1_pd(0x1p19), _CMP_LE_OQ)) != 0xF) return false;
+    trig::f64x4 s, c;
+    trig::sincos4_v(trig::f64x4(t), s, c);  // (its mask ignored: above)
+    __m256d S[3], C[3];
+    broadcast3(__m256d(s), S), broadcast3(__m256d(c), C);
+    static_assert(sizeof(Mat3<float>) == 9 * sizeof(float), "Mat3<float> must be nine packed floats");
+    float* f = &m(0, 0);
+    const __m128 r0 = matrix_row<Code, 0>(S, C), r1 = matrix_row<Code, 1>(S, C), r2 = matrix_row<Code, 2>(S, C);
+    _mm_storeu_ps(f, r0);
+    _mm_storeu_ps(f + 3, r1);
+    _mm_storel_pi(reinterpret_cast<__m64*>(f + 6), r2);
+    _mm_store_ss(f + 8, _mm_movehl_ps(r2, r2));
+    return true;
+  }
 }
 
 // The kernels of all 54 codes, indexed as euler_terms_table.

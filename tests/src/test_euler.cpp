@@ -329,9 +329,11 @@ TYPED_TEST(Euler, OrdersOutsideTheirEnumsAndDegenerateSequences) {
 // (qc/simd_euler.hpp) round a double value within ~2^-48 of the exact one
 // once, so each result is within 0.25 + 2^-20 ulp (normwise: half an ulp of
 // a component below 1 is a quarter of the unit norm's) of the long double
-// reference -- with the kernels and without them -- over all 24
-// orders and angles in +-pi, near 0 and +-pi/2 and pi, large (up to 2^19,
-// the kernel's reach) and beyond (left to the scalar path). Returns the worst
+// reference -- with the kernels and without them -- over all 54 axis
+// sequences and frames (the 24 orders, and the degenerate ones such as XXY,
+// which the kernels expand too, and XXX, which they decline) and angles in
+// +-pi, near 0 and +-pi/2 and pi, large (up to 2^19, the kernels' reach)
+// and beyond (left to the scalar path). Returns the worst
 // error of the kernel path over from_euler and euler_to_matrix; `edit` may
 // alter the quaternion first (negative control). declined: angles the
 // kernels left to the scalar path.
@@ -345,9 +347,11 @@ EulerKernelWorst euler_kernel_worst(const std::function<void(qc::Quat<float>&, q
   std::uniform_real_distribution<float> turn(-3.1415926f, 3.1415926f), small(-1e-3f, 1e-3f), big(-3e6f, 3e6f);
   EulerKernelWorst w;
   for (int i = 0; i < 48000; ++i) {
-    const qc::EulerOrder o = qc::euler_order(i % qc::euler_order_count);
+    const int code = i % 54;
+    const qc::EulerOrder o{qc::Axis(code / 18), qc::Axis(code / 6 % 3), qc::Axis(code / 2 % 3),
+                           code % 2 == 0 ? qc::Frame::intrinsic : qc::Frame::extrinsic};
     auto pick = [&](int k) -> float {
-      switch ((i / 24 + k) % 6) {
+      switch ((i / 54 + k) % 6) {
         case 0: return small(g);
         case 1: return 1.5707964f + small(g);
         case 2: return k == 1 ? 0.0f : 3.1415927f;
