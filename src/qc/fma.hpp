@@ -74,6 +74,20 @@ __attribute__((target("avx2,fma"))) inline bool round_dd4(__m256d hi, __m256d lo
   _mm256_storeu_pd(o, a);
   return (_mm256_movemask_pd(_mm256_castsi256_pd(same)) & lanes) == lanes;
 }
+// The same test for err = k base, each bound lo -+ k base one FMA (one
+// rounding of the exact value). A product err can be subnormal, so inexact,
+// and then the fused and unfused forms round apart and may decide
+// differently (the review of d7b405d found such inputs for mul_fma): written
+// as FMAs, the result does not depend on whether the compiler contracts a
+// product into the sum. GCC contracted the two-step form into exactly these.
+__attribute__((target("avx2,fma"), always_inline)) inline bool round_dd4_scaled(__m256d hi, __m256d lo, __m256d k,
+                                                                                __m256d base, int lanes,
+                                                                                double (&o)[4]) {
+  const __m256d a = _mm256_add_pd(hi, _mm256_fnmadd_pd(k, base, lo)), b = _mm256_add_pd(hi, _mm256_fmadd_pd(k, base, lo));
+  const __m256i same = _mm256_cmpeq_epi64(_mm256_castpd_si256(a), _mm256_castpd_si256(b));
+  _mm256_storeu_pd(o, a);
+  return (_mm256_movemask_pd(_mm256_castsi256_pd(same)) & lanes) == lanes;
+}
 
 // p*q, lane i = component i (x, y, z, w), as the signed sum of four products
 //   term 0: pw (qx, qy, qz, qw)      term 1: px (qw, -qz, qy, -qx)
@@ -121,20 +135,13 @@ __attribute__((target("avx2,fma"))) inline bool mul_fma(const Quat<double>& p, c
   const __m256d in_range = _mm256_and_pd(_mm256_cmp_pd(S, _mm256_set1_pd(0x1p1020), _CMP_LT_OQ),
                                          _mm256_cmp_pd(S, _mm256_set1_pd(0x1p-960), _CMP_GE_OQ));
   if (_mm256_movemask_pd(in_range) != 0xF) return false;
-  // round_dd4's test with l -+ err each one FMA, l -+ 2^-101 S (err can be
-  // subnormal, so inexact: the fused and unfused forms may round apart, and
-  // decide differently -- the review of d7b405d found such pairs, now in
-  // test_batch.cpp). One rounding of the exact value: <= u |l -+ err|, or
+  // err = 2^-101 S (the pairs the review of d7b405d found are in
+  // test_batch.cpp). One rounding of the exact l -+ err: <= u |l -+ err|, or
   // 2^-1075 below the normal range, inside the 14u^2 S >= 2^-1062 margin.
-  // GCC contracted round_dd4's form into these; explicit, the batch kernel
-  // (mul_n_dd8, qc/batch.hpp) matches them lane for lane under any compiler.
-  const __m256d k = _mm256_set1_pd(0x1p-101);
-  const __m256d down = _mm256_add_pd(s3, _mm256_fnmadd_pd(k, S, l)), up = _mm256_add_pd(s3, _mm256_fmadd_pd(k, S, l));
-  if (_mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_castpd_si256(down), _mm256_castpd_si256(up)))) !=
-      0xF)
-    return false;
+  // The batch kernel (mul_n_dd8, qc/batch.hpp) does the same FMAs, so it
+  // matches this lane for lane under any compiler.
   double o[4];
-  _mm256_storeu_pd(o, down);
+  if (!round_dd4_scaled(s3, l, _mm256_set1_pd(0x1p-101), S, 0xF, o)) return false;
   r = {o[0], o[1], o[2], o[3]};
   return true;
 }
@@ -179,9 +186,10 @@ __attribute__((target("fma"))) inline DD div(DD x, DD y) {
 // Rounds a double-double approximation x of X with |x.hi + x.lo - X| <= e to
 // double if that decides it: x.hi + (x.lo -+ err) are two correctly rounded
 // additions bracketing X when err >= e plus the rounding of x.lo -+ err
-// (<= u (|x.lo| + err)). Bitwise equal -> X correctly rounded.
-__attribute__((target("fma"))) inline bool round_dd(DD x, double err, double& out) {
-  const double a = x.hi + (x.lo - err), b = x.hi + (x.lo + err);
+// (<= u (|x.lo| + err)). Bitwise equal -> X correctly rounded. err = k base,
+// each bound one FMA, as round_dd4_scaled and for its reason.
+__attribute__((target("fma"))) inline bool round_dd(DD x, double k, double base, double& out) {
+  const double a = x.hi + __builtin_fma(-k, base, x.lo), b = x.hi + __builtin_fma(k, base, x.lo);
   std::uint64_t ba, bb;
   std::memcpy(&ba, &a, sizeof ba);
   std::memcpy(&bb, &b, sizeof bb);
@@ -219,7 +227,7 @@ __attribute__((target("avx2,fma"))) inline bool dot_fma(const Quat<double>& p, c
   const __m128d sp = _mm_add_pd(_mm256_castpd256_pd128(ap), _mm256_extractf128_pd(ap, 1));
   const double S = _mm_cvtsd_f64(sp) + _mm_cvtsd_f64(_mm_unpackhi_pd(sp, sp));
   if (!(S >= 0x1p-960 && S < 0x1p1020)) return false;
-  return round_dd(DD{s.hi, l}, 0x1p-101 * S, r);
+  return round_dd(DD{s.hi, l}, 0x1p-101, S, r);
 }
 
 // The rotation matrix of q/|q| in double-double as padded columns (lane i of
@@ -302,7 +310,7 @@ __attribute__((target("avx2,fma"))) inline bool quotients_dd(__m256d x, DD d, Qu
                     _mm256_cmp_pd(ahi, _mm256_set1_pd(0x1p1020), _CMP_LT_OQ));
   if (_mm256_movemask_pd(in_range) != 0xF) return false;
   double o[4];
-  if (!round_dd4(hi, lo, _mm256_mul_pd(_mm256_set1_pd(0x1p-100), ahi), 0xF, o)) return false;
+  if (!round_dd4_scaled(hi, lo, _mm256_set1_pd(0x1p-100), ahi, 0xF, o)) return false;  // (ahi: err can be subnormal)
   r = {o[0], o[1], o[2], o[3]};
   return true;
 }
@@ -349,7 +357,7 @@ inline bool normalize_fma(const Quat<double>&, Quat<double>&) { return false; }
 struct DD {
   double hi, lo;
 };
-inline bool round_dd(DD, double, double&) { return false; }
+inline bool round_dd(DD, double, double, double&) { return false; }
 inline bool dot_fma(const Quat<double>&, const Quat<double>&, double&) { return false; }
 struct RotationDD {
   double hi[3][4], lo[3][4];
