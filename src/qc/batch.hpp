@@ -924,30 +924,42 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_soa_dd8(const Rotatio
   }
 }
 // AoS: eight Vec3<double> (24 doubles, three 64-byte loads) as x, y, z lanes
-// (component c of element i is double 3i + c: indices below 16 from the
-// first two registers, the rest from the third) and back.
+// and back. Component c of element i is double 3i + c, in register
+// (3i + c) / 8 at lane (3i + c) mod 8; for each c those eight lanes are
+// distinct (3 is odd), so two blends gather a component's eight values
+// into one register, lane (3i + c) mod 8 holding element i's, and one
+// permute puts them in element order (and back: 3 is its own inverse mod
+// 8). Three permutes and six blends each way, where six two-source and
+// masked permutes were: rotate_batch AoS 6.07-6.22 -> 5.78-6.05 us per
+// 4096 (standalone loop, min of 15, two runs each; SoA 4.6-4.9). What is
+// left is not the shuffles' count: loads and stores with no transposition
+// at all (wrong results, timing only) ran 4.70, and one with four
+// rotations (valignq) instead of these permutes 5.54-5.66. (The
+// zero-masked permute: GCC 12's unmasked form warns, as cvt8_pd.)
 __attribute__((target("avx512f,avx2"), always_inline)) inline void load_vec8_d(const double* in, __m512d& x, __m512d& y,
                                                                                __m512d& z) {
-  const __m512i g0 = _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 2, 5), g1 = _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 3, 6),
-                g2 = _mm512_setr_epi64(2, 5, 8, 11, 14, 1, 4, 7);
   const __m512d a = _mm512_loadu_pd(in), b = _mm512_loadu_pd(in + 8), c = _mm512_loadu_pd(in + 16);
-  // x: 0 3 6 9 12 15 | 18 21 (c's 2, 5); y: 1 4 7 10 13 | 16 19 22 (c's 0, 3, 6); z: 2 5 8 11 14 | 17 20 23.
-  x = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, g0, b), 0xC0, g0, c);
-  y = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, g1, b), 0xE0, g1, c);
-  z = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(a, g2, b), 0xE0, g2, c);
+  // x at a's lanes 0 3 6, b's 1 4 7, c's 2 5; y at a's 1 4 7, b's 2 5, c's
+  // 0 3 6; z at a's 2 5, b's 0 3 6, c's 1 4 7.
+  const __m512d tx = _mm512_mask_blend_pd(0x24, _mm512_mask_blend_pd(0x92, a, b), c),
+                ty = _mm512_mask_blend_pd(0x49, _mm512_mask_blend_pd(0x24, a, b), c),
+                tz = _mm512_mask_blend_pd(0x92, _mm512_mask_blend_pd(0x49, a, b), c);
+  x = _mm512_maskz_permutexvar_pd(0xFF, _mm512_setr_epi64(0, 3, 6, 1, 4, 7, 2, 5), tx);  // lane (3i) mod 8
+  y = _mm512_maskz_permutexvar_pd(0xFF, _mm512_setr_epi64(1, 4, 7, 2, 5, 0, 3, 6), ty);  // (3i + 1) mod 8
+  z = _mm512_maskz_permutexvar_pd(0xFF, _mm512_setr_epi64(2, 5, 0, 3, 6, 1, 4, 7), tz);  // (3i + 2) mod 8
 }
 __attribute__((target("avx512f,avx2"), always_inline)) inline void store_vec8_d(double* o, __m512d ox, __m512d oy,
                                                                                 __m512d oz) {
-  // Output doubles 0..7, 8..15, 16..23: element k / 3, component k % 3; from
-  // (x | y) pairs (index i or 8 + i) and z (second source of the third).
-  const __m512i s0 = _mm512_setr_epi64(0, 8, 0, 1, 9, 1, 2, 10), s1 = _mm512_setr_epi64(2, 3, 11, 3, 4, 12, 4, 5),
-                s2 = _mm512_setr_epi64(13, 5, 6, 14, 6, 7, 15, 7);
-  // Block 0 is x0 y0 z0 x1 y1 z1 x2 y2, block 1 z2 x3 y3 z3 x4 y4 z4 x5, block 2
-  // y5 z5 x6 y6 z6 x7 y7 z7 (the z lanes, masked, from oz).
-  const __m512d b0 = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(ox, s0, oy), 0x24, s0, oz);
-  const __m512d b1 = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(ox, s1, oy), 0x49, s1, oz);
-  const __m512d b2 = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(ox, s2, oy), 0x92, s2, oz);
-  _mm512_storeu_pd(o, b0), _mm512_storeu_pd(o + 8, b1), _mm512_storeu_pd(o + 16, b2);
+  // Element i's components to lanes (3i + c) mod 8 (i = 3 (lane - c) mod 8),
+  // then each block blends the lanes its elements hold: block 0 is
+  // x0 y0 z0 x1 y1 z1 x2 y2, block 1 z2 x3 y3 z3 x4 y4 z4 x5, block 2
+  // y5 z5 x6 y6 z6 x7 y7 z7.
+  const __m512d tx = _mm512_maskz_permutexvar_pd(0xFF, _mm512_setr_epi64(0, 3, 6, 1, 4, 7, 2, 5), ox),
+                ty = _mm512_maskz_permutexvar_pd(0xFF, _mm512_setr_epi64(5, 0, 3, 6, 1, 4, 7, 2), oy),
+                tz = _mm512_maskz_permutexvar_pd(0xFF, _mm512_setr_epi64(2, 5, 0, 3, 6, 1, 4, 7), oz);
+  _mm512_storeu_pd(o, _mm512_mask_blend_pd(0x24, _mm512_mask_blend_pd(0x92, tx, ty), tz));
+  _mm512_storeu_pd(o + 8, _mm512_mask_blend_pd(0x49, _mm512_mask_blend_pd(0x24, tx, ty), tz));
+  _mm512_storeu_pd(o + 16, _mm512_mask_blend_pd(0x92, _mm512_mask_blend_pd(0x49, tx, ty), tz));
 }
 __attribute__((target("avx512f,avx2"))) inline void rotate_aos_dd8(const Rotation<double>& r, const RotationDD& m,
                                                                    const Vec3<double>* v, Vec3<double>* out,
