@@ -183,7 +183,9 @@ inline Quat<T> from_euler(const Vec3<T>& angles, EulerOrder order) {
 }
 
 // The product of the three axis matrices (e.g. intrinsic "XYZ": Rx(a) Ry(b)
-// Rz(c)), row-major; evaluated as the matrix of from_euler in wide_t<T>.
+// Rz(c)), row-major; evaluated as the matrix of from_euler in wide_t<T>
+// (qc<float> with AVX2+FMA: as the expanded product of the axis matrices,
+// qc/simd_euler.hpp).
 // Orders as from_euler's (outside its enums: all NaN).
 template <class T>
 inline Mat3<T> euler_to_matrix(const Vec3<T>& angles, EulerOrder order) {

@@ -137,7 +137,7 @@ __attribute__((target("avx2,fma"))) inline bool mul_fma(const Quat<double>& p, c
   if (_mm256_movemask_pd(in_range) != 0xF) return false;
   // err = 2^-101 S (the pairs the review of d7b405d found are in
   // test_batch.cpp). One rounding of the exact l -+ err: <= u |l -+ err|, or
-  // 2^-1075 below the normal range, inside the 14u^2 S >= 2^-1062 margin.
+  // 2^-1075 below the normal range, inside the 14u^2 S > 2^-1063 margin.
   // The batch kernel (mul_n_dd8, qc/batch.hpp) does the same FMAs, so it
   // matches this lane for lane under any compiler.
   double o[4];
@@ -186,8 +186,9 @@ __attribute__((target("fma"))) inline DD div(DD x, DD y) {
 // Rounds a double-double approximation x of X with |x.hi + x.lo - X| <= e to
 // double if that decides it: x.hi + (x.lo -+ err) are two correctly rounded
 // additions bracketing X when err >= e plus the rounding of x.lo -+ err
-// (<= u (|x.lo| + err)). Bitwise equal -> X correctly rounded. err = k base,
-// each bound one FMA, as round_dd4_scaled and for its reason.
+// (<= u (|x.lo| + err), or 2^-1075 below the normal range). Bitwise equal
+// -> X correctly rounded. err = k base, each bound one FMA, as
+// round_dd4_scaled and for its reason.
 __attribute__((target("fma"))) inline bool round_dd(DD x, double k, double base, double& out) {
   const double a = x.hi + __builtin_fma(-k, base, x.lo), b = x.hi + __builtin_fma(k, base, x.lo);
   std::uint64_t ba, bb;

@@ -152,8 +152,8 @@ __attribute__((target("avx2,fma"))) inline bool from_euler_k(const Vec3<float>& 
 // -eps_aij sin t at (i, j) for i != j, both != a, so each entry of
 // R_0 R_1 R_2 (intrinsic; R_2 R_1 R_0 extrinsic) is a sum of products of
 // one factor per angle, each 1, cos or sin with a sign -- at most two such
-// products for every order but XXX, YYY, ZZZ (four on the diagonal: those
-// take the scalar path). Built at compile time per order as MatrixTerms.
+// products for every order but XXX, YYY, ZZZ (four in each entry of the
+// 2 x 2 block off the axis: those take the scalar path). Built at compile time per order as MatrixTerms.
 // Two products deep from the full angles' sines and cosines, where the
 // matrix of from_euler's quaternion was five (the quaternion, then its
 // columns, then a transposition): euler_to_matrix 15.3 -> 11.4 ns against
@@ -236,24 +236,38 @@ __attribute__((target("avx2,fma"), always_inline)) inline __m256d matrix_term(co
   else
     return p;
 }
+// Exactly zero entries are +0, as the scalar path gives: a product is zero
+// only through a sine of +-0 (a cosine of a float angle is never 0), made +0
+// by the caller (sin(-0) = -0), so a zero entry is -0 only where both its
+// terms are negated products of +0 (the identity of the proper-Euler
+// orders); + 0.0 turns that into +0 and leaves every other value as it is.
+// Only rows with an entry whose two terms are both negated get it (not
+// XYZ's: in every row it cost ~5% of euler_to_matrix, bench).
 template <int Code, int I>
 __attribute__((target("avx2,fma"), always_inline)) inline __m128 matrix_row(const __m256d (&S)[3],
                                                                             const __m256d (&C)[3]) {
-  return _mm256_cvtpd_ps(_mm256_add_pd(matrix_term<Code, I, 0>(S, C), matrix_term<Code, I, 1>(S, C)));
+  constexpr const MatrixTerms& E = matrix_terms_table[Code];
+  const __m256d r = _mm256_add_pd(matrix_term<Code, I, 0>(S, C), matrix_term<Code, I, 1>(S, C));
+  if constexpr ((E.neg[I][0] & E.neg[I][1] & 7) != 0)
+    return _mm256_cvtpd_ps(_mm256_add_pd(r, _mm256_setzero_pd()));
+  else
+    return _mm256_cvtpd_ps(r);
 }
 // The sines and cosines of the full angles from sincos4_v, taken wherever
-// its reduction is exact (|t| <= 2^19), also next to the multiples of pi/2
-// where it declines for from_euler: that decline keeps the *relative*
-// error of a small reduced argument r small (|r - r_true| <= 2^-53 |r| +
-// 2^-66), while an entry of a rotation matrix needs only an absolute error
-// small against 1 (the budget is normwise). So each factor is within ~2u of
-// its exact value (u = 2^-53; |factor| <= 1, quarter turns exact), a term
-// of three within ~8u with its two roundings, an entry of two terms within
-// ~17u plus one rounding: well inside 2^-48, as from_euler_w's matrix,
-// against 2^-25 for a quarter of a float ulp of 1. (GCC may fuse a product
-// whose sign is not flipped into the sum: one rounding fewer.) Rounded once
-// to float, each entry is within 0.25 + 2^-25 normwise ulps
-// (tests/src/test_euler.cpp: EulerKernels). Rows are built in lanes j =
+// its reduction's bound holds (|t| <= 2^19: n pio2_1 and its subtraction
+// exact, |r - r_true| <= 2^-53 |r| + 2^-66), also next to the multiples of
+// pi/2 where its mask declines for from_euler: that decline keeps the
+// *relative* error of a small r small, while an entry of a rotation matrix
+// needs only an absolute error small against 1 (the metric is normwise;
+// trig.hpp states the absolute bound, test_trig.cpp tests it on the
+// declined lanes). So each factor is within ~2u of its exact value (u =
+// 2^-53; |factor| <= 1, quarter turns exact), a term of three within ~8u
+// with its two roundings, an entry of two terms within ~17u = 2^-48.9 plus
+// one rounding (an independent review measured 2.9u at worst over the 48
+// orders and 10^6 angle triples each). (GCC may fuse a product whose sign
+// is not flipped into the sum: one rounding fewer.) Rounded once to float,
+// each entry is within 0.25 + 2^-25 ulps of 1 (tests/src/test_euler.cpp:
+// EulerKernels). Rows are built in lanes j =
 // 0, 1, 2 (lane 3 junk) and stored in order, each row's fourth float
 // overwritten by the next row's first, instead of columns transposed.
 template <int Code>
@@ -268,7 +282,7 @@ __attribute__((target("avx2,fma"))) inline bool euler_to_matrix_k(const Vec3<flo
     trig::f64x4 s, c;
     trig::sincos4_v(trig::f64x4(t), s, c);  // (its mask ignored: above)
     __m256d S[3], C[3];
-    broadcast3(__m256d(s), S), broadcast3(__m256d(c), C);
+    broadcast3(_mm256_add_pd(__m256d(s), _mm256_setzero_pd()), S), broadcast3(__m256d(c), C);  // (+0: matrix_row)
     static_assert(sizeof(Mat3<float>) == 9 * sizeof(float), "Mat3<float> must be nine packed floats");
     float* f = &m(0, 0);
     const __m128 r0 = matrix_row<Code, 0>(S, C), r1 = matrix_row<Code, 1>(S, C), r2 = matrix_row<Code, 2>(S, C);

@@ -101,7 +101,11 @@ __attribute__((target("avx2,fma"))) inline int lanes(i64x4 m) { return _mm256_mo
 // four separately stored doubles as one 32-byte load they would defeat store
 // forwarding (measured: 26 instead of 10 ns a call on the bench machine).
 // (sincos4_v: the same on a vector, results in registers, for kernels that
-// go on computing with them.)
+// go on computing with them.) The mask is about relative error: on every
+// lane with |x| <= 2^19, declined or not, the reduction bound above holds,
+// so sin and cos are within ~2u = 2^-52 absolute (test_trig.cpp:
+// SinCosAbsoluteErrorOnEveryLaneInReach, 1.04u measured). euler_to_matrix's
+// kernel (qc/simd_euler.hpp) relies on that and ignores the mask there.
 __attribute__((target("avx2,fma"), always_inline)) inline int sincos4_v(f64x4 x, f64x4& s, f64x4& c) {
   const f64x4 fn = (x * inv_pio2 + round_magic) - round_magic;
   const f64x4 r = (x - fn * pio2_1) - fn * pio2_1t;

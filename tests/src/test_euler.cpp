@@ -327,42 +327,52 @@ TYPED_TEST(Euler, OrdersOutsideTheirEnumsAndDegenerateSequences) {
 
 // The AVX2+FMA kernels of qc<float> from_euler and euler_to_matrix
 // (qc/simd_euler.hpp) round a double value within ~2^-48 of the exact one
-// once, so each result is within 0.25 + 2^-20 ulp (normwise: half an ulp of
+// once, so each result is within 0.25 + 2^-25 ulp (normwise: half an ulp of
 // a component below 1 is a quarter of the unit norm's) of the long double
 // reference -- with the kernels and without them -- over all 54 axis
 // sequences and frames (the 24 orders, and the degenerate ones such as XXY,
 // which the kernels expand too, and XXX, which they decline) and angles in
-// +-pi, near 0 and +-pi/2 and pi, large (up to 2^19, the kernels' reach)
-// and beyond (left to the scalar path). Returns the worst
-// error of the kernel path over from_euler and euler_to_matrix; `edit` may
-// alter the quaternion first (negative control). declined: angles the
-// kernels left to the scalar path.
+// +-pi, near 0 and +-pi/2 and pi, large (up to 2^19, euler_to_matrix's reach; from_euler's is 2^20)
+// and beyond (left to the scalar path), and the floats nearest to k pi/2
+// for k up to 2^19 / (pi/2). Returns the worst error of the kernel path
+// over from_euler and euler_to_matrix; `edit` may alter the quaternion
+// first (negative control). declined: angles from_euler's kernel left to the
+// scalar path; matrix_declined: angles within euler_to_matrix's reach
+// (finite, |angle| <= 2^19, an order with not all axes equal) its kernel
+// declined, which must be none (it ignores sincos4_v's decline next to
+// multiples of pi/2); matrix_only: taken by the matrix kernel where
+// from_euler's declined.
 namespace {
 struct EulerKernelWorst {
   LD worst = 0, worst_off = 0;
-  long declined = 0, differ = 0;
+  long declined = 0, differ = 0, matrix_declined = 0, matrix_only = 0;
 };
 EulerKernelWorst euler_kernel_worst(const std::function<void(qc::Quat<float>&, qc::Mat3<float>&)>& edit = {}) {
   std::mt19937 g(37);
   std::uniform_real_distribution<float> turn(-3.1415926f, 3.1415926f), small(-1e-3f, 1e-3f), big(-3e6f, 3e6f);
+  std::uniform_int_distribution<int> quarter(-333772, 333772);
   EulerKernelWorst w;
   for (int i = 0; i < 48000; ++i) {
     const int code = i % 54;
     const qc::EulerOrder o{qc::Axis(code / 18), qc::Axis(code / 6 % 3), qc::Axis(code / 2 % 3),
                            code % 2 == 0 ? qc::Frame::intrinsic : qc::Frame::extrinsic};
     auto pick = [&](int k) -> float {
-      switch ((i / 54 + k) % 6) {
+      switch ((i / 54 + k) % 7) {
         case 0: return small(g);
         case 1: return 1.5707964f + small(g);
         case 2: return k == 1 ? 0.0f : 3.1415927f;
         case 3: return big(g);
+        case 4: return float(quarter(g) * 1.57079632679489661923132169163975144L);
         default: return turn(g);
       }
     };
     const qc::Vec3<float> a{pick(0), pick(1), pick(2)};
     qc::Quat<float> q;
     qc::Mat3<float> m;
-    w.declined += !(qc::detail::from_euler_avx2(a, o, q) && qc::detail::euler_to_matrix_avx2(a, o, m));
+    const bool fe = qc::detail::from_euler_avx2(a, o, q), em = qc::detail::euler_to_matrix_avx2(a, o, m);
+    const bool in_reach = !(o.a0 == o.a1 && o.a1 == o.a2) && std::fabs(a.x) <= 0x1p19f &&
+                          std::fabs(a.y) <= 0x1p19f && std::fabs(a.z) <= 0x1p19f;
+    w.declined += !fe, w.matrix_declined += in_reach && !em, w.matrix_only += em && !fe;
     qc::Quat<float> on = qc::from_euler(a, o);
     qc::Mat3<float> m_on = qc::euler_to_matrix(a, o);
     qc::detail::fma_kernels_switch() = false;
@@ -383,19 +393,41 @@ EulerKernelWorst euler_kernel_worst(const std::function<void(qc::Quat<float>&, q
 TEST(EulerKernels, RoundOnceFromAValueWithin2ToThe48) {
   if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";
   const auto w = euler_kernel_worst();
-  std::printf("kernels worst %.6Lf ulp, without them %.6Lf; %ld of 48000 differ in some bit; %ld declined\n", w.worst,
-              w.worst_off, w.differ, w.declined);
-  EXPECT_LE(w.worst, 0.25L + 0x1p-20L);
-  EXPECT_LE(w.worst_off, 0.25L + 0x1p-20L);
-  // Declined: angles beyond 2^19 and next to nonzero multiples of pi/2.
+  std::printf("kernels worst %.6Lf ulp, without them %.6Lf; %ld of 48000 differ in some bit; from_euler's kernel "
+              "declined %ld, euler_to_matrix's %ld within its reach (%ld taken where from_euler's declined)\n",
+              w.worst, w.worst_off, w.differ, w.declined, w.matrix_declined, w.matrix_only);
+  EXPECT_LE(w.worst, 0.25L + 0x1p-25L);
+  EXPECT_LE(w.worst_off, 0.25L + 0x1p-25L);
+  // from_euler's kernel declines angles beyond 2^20 and half angles next to
+  // nonzero multiples of pi/2; euler_to_matrix's nothing within its reach.
   EXPECT_GT(w.declined, 1000);
-  EXPECT_LT(w.declined, 36000);
+  EXPECT_LT(w.declined, 40000);
+  EXPECT_EQ(w.matrix_declined, 0);
+  EXPECT_GT(w.matrix_only, 1000);
 }
 
 // The kernels decline orders holding values outside their enums (legal for
 // the uint8_t enums): their table index would run past the table or alias
 // another order. (The public ops return all NaN for those first:
 // OrdersOutsideTheirEnumsAndDegenerateSequences.)
+// Zero angles (either sign) give the identity bit for bit, kernel or not:
+// the kernel's exactly zero entries are +0 (two negated products of +0 sum
+// to -0 in the proper-Euler orders, which its rows' + 0.0 turns into +0).
+TEST(EulerKernels, ZeroAnglesGiveTheIdentityBitwise) {
+  const qc::Mat3<float> id = qc::Mat3<float>::identity();
+  for (int code = 0; code < 54; ++code) {
+    const qc::EulerOrder o{qc::Axis(code / 18), qc::Axis(code / 6 % 3), qc::Axis(code / 2 % 3),
+                           code % 2 == 0 ? qc::Frame::intrinsic : qc::Frame::extrinsic};
+    for (const float z : {0.0f, -0.0f})
+      for (const bool kernels : {true, false}) {
+        qc::detail::fma_kernels_switch() = kernels;
+        const qc::Mat3<float> m = qc::euler_to_matrix(qc::Vec3<float>{z, z, z}, o);
+        qc::detail::fma_kernels_switch() = true;
+        EXPECT_EQ(std::memcmp(&m, &id, sizeof m), 0) << code << " " << z << " kernels " << kernels;
+      }
+  }
+}
+
 TEST(EulerKernels, OutOfRangeOrdersTakeTheScalarPath) {
   const qc::Vec3<float> a{0.3f, -1.1f, 2.0f};
   for (const qc::EulerOrder o : {qc::EulerOrder{qc::Axis::X, qc::Axis::Y, qc::Axis(3), qc::Frame::intrinsic},
@@ -423,6 +455,6 @@ TEST(EulerKernels, NegativeControl) {
         if (std::fabs(*c[i]) > std::fabs(*c[k])) k = i;
       *c[k] = std::nextafter(std::nextafter(*c[k], 2.0f), 2.0f);
     });
-    EXPECT_GT(w.worst, 0.25L + 0x1p-20L) << (matrix ? "matrix" : "quaternion");
+    EXPECT_GT(w.worst, 0.25L + 0x1p-25L) << (matrix ? "matrix" : "quaternion");
   }
 }

@@ -149,6 +149,66 @@ TEST(Trig, SinCosNegativeControl) {
   EXPECT_GT(w, kBar);
 }
 
+// sincos4_v's absolute error on every lane with |x| <= 2^19, including the
+// lanes its mask declines next to nonzero multiples of pi/2 (where the
+// reduced argument's relative error grows): |r - r_true| <= 2^-53 |r| +
+// 2^-66 still holds there, so sin and cos stay within ~2u absolute (u =
+// 2^-53). euler_to_matrix's kernel (qc/simd_euler.hpp) relies on this: it
+// ignores the mask for |angle| <= 2^19. Arguments: the floats nearest to
+// k pi/2 (every k to 2000, then every 7th to 2^19 / (pi/2)) and their
+// neighbours, both signs, and sincos_args() within the range. Returns the
+// worst absolute error in u; counts the lanes the mask declines; `perturb`
+// edits the results of declined lanes (negative control).
+struct AbsWorst {
+  LD worst = 0;
+  long declined = 0, lanes = 0;
+};
+AbsWorst sincos_abs_worst(const std::function<void(double&)>& perturb = {}) {
+  AbsWorst w;
+#if defined(__GNUC__) && defined(__x86_64__)
+  const LD pio2 = 1.57079632679489661923132169163975144L;
+  std::vector<double> xs;
+  for (long k = 1; k <= 333772; k += k < 2000 ? 1 : 7) {
+    float f = float(LD(k) * pio2);
+    for (int d = 0; d < 3; ++d) f = std::nextafter(f, 0.0f);
+    for (int d = -3; d <= 3; ++d, f = std::nextafter(f, 1e9f))
+      if (std::fabs(f) <= 0x1p19f) xs.push_back(f), xs.push_back(-f);
+  }
+  for (const double x : sincos_args())
+    if (std::fabs(x) <= 0x1p19) xs.push_back(x);
+  while (xs.size() % 4) xs.push_back(0.5);
+  for (std::size_t k = 0; k < xs.size(); k += 4) {
+    double s[4], c[4];
+    const int ok = qc::detail::trig::sincos4(xs[k], xs[k + 1], xs[k + 2], xs[k + 3], s, c);
+    for (int i = 0; i < 4; ++i) {
+      const bool declined = !(ok >> i & 1);
+      w.declined += declined, ++w.lanes;
+      if (declined && perturb) perturb(s[i]);
+      const LD x = xs[k + std::size_t(i)];
+      w.worst = std::max({w.worst, std::abs(LD(s[i]) - std::sin(x)) / 0x1p-53L, std::abs(LD(c[i]) - std::cos(x)) / 0x1p-53L});
+    }
+  }
+#else
+  (void)perturb;
+#endif
+  return w;
+}
+
+TEST(Trig, SinCosAbsoluteErrorOnEveryLaneInReach) {
+  if (!qc::detail::cpu_has_fma()) GTEST_SKIP() << "no AVX2+FMA: the kernel does not run here";
+  const AbsWorst w = sincos_abs_worst();
+  std::printf("sincos4_v worst absolute error %.3Lf u over %ld lanes (%ld declined by its mask)\n", w.worst, w.lanes,
+              w.declined);
+  EXPECT_LE(w.worst, 3.0L);
+  EXPECT_GT(w.declined, 100000);  // the declined lanes are measured too
+}
+
+TEST(Trig, SinCosAbsoluteErrorNegativeControl) {
+  if (!qc::detail::cpu_has_fma()) GTEST_SKIP() << "no AVX2+FMA: the kernel does not run here";
+  // 4u added to the sine of each declined lane only: the measurement must see it.
+  EXPECT_GT(sincos_abs_worst([](double& v) { v += 0x1p-51; }).worst, 3.0L);
+}
+
 std::pair<std::vector<double>, std::vector<double>> atan2_args() {
   std::mt19937_64 g(7);
   std::vector<double> ys, xs;
