@@ -2,8 +2,10 @@
 #pragma once
 
 #include <cmath>
+#include <type_traits>
 
 #include "qc/detail.hpp"
+#include "qc/simd_axis_angle.hpp"
 #include "qc/trig.hpp"
 #include "qc/types.hpp"
 
@@ -21,6 +23,11 @@ struct AxisAngle {
 // Contract: NaN/Inf in axis or angle -> all NaN.
 template <class T>
 inline Quat<T> from_axis_angle(const Vec3<T>& axis, T angle) {
+  if constexpr (detail::have_axis_angle_kernel && std::is_same_v<T, float>) {
+    Quat<T> q;  // (the kernel declines NaN and Inf)
+    if (detail::use_fma_kernels() && detail::from_axis_angle_avx2(axis, angle, q)) [[likely]]
+      return q;
+  }
   if (!detail::finite(axis.x, axis.y, axis.z, angle)) [[unlikely]]
     return detail::nan_quat<T>();
   using W = detail::wide_t<T>;

@@ -180,6 +180,15 @@ __attribute__((target("avx2,fma"))) inline bool quotients_avx2(const Quat<float>
   r = store(_mm256_cvtpd_ps(x));
   return true;
 }
+
+// A Vec3<float> in double lanes (x, y, z, 0): two loads (no read past its
+// twelve bytes) and one conversion, where three scalar conversions and their
+// inserts took ~1 ns of euler_to_matrix's 12.6 (bench, min of 5).
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d vec3_pd(const Vec3<float>& a) {
+  static_assert(sizeof(Vec3<float>) == 3 * sizeof(float), "Vec3<float> must be three packed floats");
+  return _mm256_cvtps_pd(
+      _mm_movelh_ps(_mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(&a.x)), _mm_load_ss(&a.z)));
+}
 #else
 // Only keep the discarded branches well-formed (have_fma_kernel is false).
 int mul_avx2(const Quat<float>& p, const Quat<float>& q, Quat<float>& r);

@@ -101,14 +101,6 @@ __attribute__((target("avx2,fma"), always_inline)) inline __m256d euler_term(con
                                       E.neg[T][3] ? -0.0 : 0.0);
   return _mm256_xor_pd(_mm256_mul_pd(_mm256_mul_pd(f0, f1), f2), sign);
 }
-// The angles in double lanes (x, y, z, 0): two loads (no read past the
-// twelve bytes) and one conversion, where three scalar conversions and
-// their inserts took ~1 ns of euler_to_matrix's 12.6 (bench, min of 5).
-__attribute__((target("avx2,fma"), always_inline)) inline __m256d angles_pd(const Vec3<float>& a) {
-  static_assert(sizeof(Vec3<float>) == 3 * sizeof(float), "Vec3<float> must be three packed floats");
-  return _mm256_cvtps_pd(
-      _mm_movelh_ps(_mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(&a.x)), _mm_load_ss(&a.z)));
-}
 // Lanes 0, 1, 2 of v, each in all four lanes.
 __attribute__((target("avx2,fma"), always_inline)) inline void broadcast3(__m256d v, __m256d (&b)[3]) {
   b[0] = _mm256_permute4x64_pd(v, 0x00), b[1] = _mm256_permute4x64_pd(v, 0x55), b[2] = _mm256_permute4x64_pd(v, 0xAA);
@@ -129,7 +121,7 @@ __attribute__((target("avx2,fma"), always_inline)) inline bool from_euler_pd(con
     return false;
   } else {
     trig::f64x4 s, c;
-    if (trig::sincos4_v(trig::f64x4(_mm256_mul_pd(angles_pd(a), _mm256_set1_pd(0.5))), s, c) != 0xF) return false;
+    if (trig::sincos4_v(trig::f64x4(_mm256_mul_pd(vec3_pd(a), _mm256_set1_pd(0.5))), s, c) != 0xF) return false;
     __m256d S[3], C[3];
     broadcast3(__m256d(s), S), broadcast3(__m256d(c), C);
     // (Where a term negates no lane, GCC may fuse its last product into the
@@ -276,7 +268,7 @@ __attribute__((target("avx2,fma"))) inline bool euler_to_matrix_k(const Vec3<flo
     (void)a, (void)m;
     return false;
   } else {
-    const __m256d t = angles_pd(a);
+    const __m256d t = vec3_pd(a);
     const __m256d abs_t = _mm256_andnot_pd(_mm256_set1_pd(-0.0), t);  // (NaN fails the ordered compare)
     if (_mm256_movemask_pd(_mm256_cmp_pd(abs_t, _mm256_set1_pd(0x1p19), _CMP_LE_OQ)) != 0xF) return false;
     trig::f64x4 s, c;

@@ -1,5 +1,9 @@
 #include "test_common.hpp"
 
+#include <cstdio>
+#include <cstring>
+#include <functional>
+
 using namespace qct;
 
 template <class T>
@@ -77,4 +81,72 @@ TYPED_TEST(AxisAngleT, RoundTripIncludingNearPi) {
       EXPECT_LE(qerr_sf(qc::from_axis_angle(aa.axis, aa.angle), qnormalize(e)), 3.0L);
     }
   }
+}
+
+// The AVX2+FMA kernel of qc<float> from_axis_angle (qc/simd_axis_angle.hpp)
+// against the scalar path's formula -- sincos_x of angle/2 (which takes the
+// same four-lane sincos where it applies, libm elsewhere), the axis times the
+// sine in double, each rounded to float -- bit for bit, over unit, scaled,
+// tiny and huge axes, angles in +-7, +-0, next to multiples of 2 pi (half
+// angles next to multiples of pi/2, which the kernel declines), beyond its
+// reach, and NaN/Inf in each input (all NaN). `edit` may alter the op's
+// result first (negative control). Returns the mismatches.
+namespace {
+struct AxisAngleKernelCount {
+  long taken = 0, declined = 0, differ = 0;
+};
+AxisAngleKernelCount axis_angle_kernel_count(const std::function<void(qc::Quat<float>&)>& edit = {}) {
+  std::mt19937 g(41);
+  std::uniform_real_distribution<float> u(-1, 1), turn(-7, 7), tiny(-1e-30f, 1e-30f), big(-3e6f, 3e6f);
+  std::uniform_int_distribution<int> k(-200, 200);
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  AxisAngleKernelCount c;
+  for (int i = 0; i < 60000; ++i) {
+    qc::Vec3<float> a{u(g), u(g), u(g)};
+    if (i % 5 == 1) a = {a.x * 1e30f, a.y * 1e-30f, a.z};
+    if (i % 5 == 2) a = {tiny(g), tiny(g), tiny(g)};
+    float t = turn(g);
+    switch (i % 7) {
+      case 1: t = float(k(g) * 6.283185307179586476925286766559L) * (1 + u(g) * 1e-6f); break;
+      case 2: t = big(g); break;
+      case 3: t = i % 2 ? 0.0f : -0.0f; break;
+      default: break;
+    }
+    if (i % 101 == 0) (i % 3 == 0 ? a.y : i % 3 == 1 ? t : a.z) = i % 2 ? nan : -inf;
+    qc::Quat<float> q;
+    ++(qc::detail::from_axis_angle_avx2(a, t, q) ? c.taken : c.declined);
+    qc::Quat<float> on = qc::from_axis_angle(a, t);
+    if (edit) edit(on);
+    qc::Quat<float> want;
+    if (!(std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z) && std::isfinite(t))) {
+      want = {nan, nan, nan, nan};
+      c.differ += !(std::isnan(on.x) && std::isnan(on.y) && std::isnan(on.z) && std::isnan(on.w));
+      continue;
+    }
+    double s, co;
+    qc::detail::sincos_x(double(t) / 2, s, co);
+    want = {float(double(a.x) * s), float(double(a.y) * s), float(double(a.z) * s), float(co)};
+    c.differ += std::memcmp(&on, &want, sizeof on) != 0;
+  }
+  return c;
+}
+}  // namespace
+
+TEST(AxisAngleKernel, EqualsTheScalarPathBitwise) {
+  const auto c = axis_angle_kernel_count();
+  std::printf("from_axis_angle kernel took %ld, declined %ld of 60000; %ld differ\n", c.taken, c.declined, c.differ);
+  EXPECT_EQ(c.differ, 0);
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only the scalar path ran";
+  EXPECT_GT(c.taken, 40000);
+  EXPECT_GT(c.declined, 8000);  // beyond 2^20, next to multiples of 2 pi, NaN/Inf
+}
+
+TEST(AxisAngleKernel, NegativeControl) {
+  // One result in 1000 one ulp off in w, or a zero's sign flipped: caught.
+  int n = 0;
+  EXPECT_GT(axis_angle_kernel_count([&n](qc::Quat<float>& q) {
+              if (++n % 1000 == 0) q.w = std::nextafter(q.w, 2.0f);
+              if (n % 1000 == 500 && q.x == 0) q.x = -q.x;
+            }).differ,
+            0);
 }
