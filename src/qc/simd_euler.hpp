@@ -120,8 +120,13 @@ __attribute__((target("avx2,fma"), always_inline)) inline bool from_euler_pd(con
     (void)a, (void)q;
     return false;
   } else {
+    // NaN and Inf declined by a quiet test first: sincos4_v's range compare
+    // (vcmplepd) signals FE_INVALID on a quiet NaN, the scalar path's x - x
+    // test does not.
+    const __m256d t = vec3_pd(a), d = _mm256_sub_pd(t, t);
+    if (_mm256_movemask_pd(_mm256_cmp_pd(d, d, _CMP_UNORD_Q)) != 0) return false;
     trig::f64x4 s, c;
-    if (trig::sincos4_v(trig::f64x4(_mm256_mul_pd(vec3_pd(a), _mm256_set1_pd(0.5))), s, c) != 0xF) return false;
+    if (trig::sincos4_v(trig::f64x4(_mm256_mul_pd(t, _mm256_set1_pd(0.5))), s, c) != 0xF) return false;
     __m256d S[3], C[3];
     broadcast3(__m256d(s), S), broadcast3(__m256d(c), C);
     // (Where a term negates no lane, GCC may fuse its last product into the
@@ -145,7 +150,8 @@ __attribute__((target("avx2,fma"))) inline bool from_euler_k(const Vec3<float>& 
 // R_0 R_1 R_2 (intrinsic; R_2 R_1 R_0 extrinsic) is a sum of products of
 // one factor per angle, each 1, cos or sin with a sign -- at most two such
 // products for every order but XXX, YYY, ZZZ (four in each entry of the
-// 2 x 2 block off the axis: those take the scalar path). Built at compile time per order as MatrixTerms.
+// 2 x 2 block off the axis: those take the scalar path). Built at compile
+// time per order as MatrixTerms.
 // Two products deep from the full angles' sines and cosines, where the
 // matrix of from_euler's quaternion was five (the quaternion, then its
 // columns, then a transposition): euler_to_matrix 15.3 -> 11.4 ns against

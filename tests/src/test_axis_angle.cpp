@@ -1,5 +1,6 @@
 #include "test_common.hpp"
 
+#include <cfenv>
 #include <cstdio>
 #include <cstring>
 #include <functional>
@@ -86,46 +87,58 @@ TYPED_TEST(AxisAngleT, RoundTripIncludingNearPi) {
 // The AVX2+FMA kernel of qc<float> from_axis_angle (qc/simd_axis_angle.hpp)
 // against the scalar path's formula -- sincos_x of angle/2 (which takes the
 // same four-lane sincos where it applies, libm elsewhere), the axis times the
-// sine in double, each rounded to float -- bit for bit, over unit, scaled,
-// tiny and huge axes, angles in +-7, +-0, next to multiples of 2 pi (half
-// angles next to multiples of pi/2, which the kernel declines), beyond its
-// reach, and NaN/Inf in each input (all NaN). `edit` may alter the op's
-// result first (negative control). Returns the mismatches.
+// sine in double, each rounded to float -- bit for bit, over unit, scaled
+// (to 1e30, and near FLT_MAX), tiny axes, angles in +-7, +-0, next to
+// multiples of 2 pi (half angles next to multiples of pi/2, which the kernel
+// declines), beyond its reach up to FLT_MAX, and NaN/Inf in each input (all
+// NaN). And input by input, the kernel must take exactly the inputs that
+// are finite and whose half angle sincos4 covers (where sincos_x would not
+// call libm). `edit` may alter the op's result first (negative control).
 namespace {
 struct AxisAngleKernelCount {
-  long taken = 0, declined = 0, differ = 0;
+  long taken = 0, declined = 0, differ = 0, wrong_decision = 0;
 };
 AxisAngleKernelCount axis_angle_kernel_count(const std::function<void(qc::Quat<float>&)>& edit = {}) {
   std::mt19937 g(41);
-  std::uniform_real_distribution<float> u(-1, 1), turn(-7, 7), tiny(-1e-30f, 1e-30f), big(-3e6f, 3e6f);
+  std::uniform_real_distribution<float> u(-1, 1), turn(-7, 7), tiny(-1e-30f, 1e-30f), big(-3e6f, 3e6f),
+      huge(-3e38f, 3e38f);
   std::uniform_int_distribution<int> k(-200, 200);
   const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const bool kernel = qc::detail::use_fma_kernels();
   AxisAngleKernelCount c;
   for (int i = 0; i < 60000; ++i) {
     qc::Vec3<float> a{u(g), u(g), u(g)};
     if (i % 5 == 1) a = {a.x * 1e30f, a.y * 1e-30f, a.z};
     if (i % 5 == 2) a = {tiny(g), tiny(g), tiny(g)};
+    if (i % 5 == 3 && i % 3 == 0) a = {huge(g), huge(g), huge(g)};
     float t = turn(g);
     switch (i % 7) {
       case 1: t = float(k(g) * 6.283185307179586476925286766559L) * (1 + u(g) * 1e-6f); break;
-      case 2: t = big(g); break;
+      case 2: t = i % 2 ? big(g) : huge(g); break;
       case 3: t = i % 2 ? 0.0f : -0.0f; break;
       default: break;
     }
     if (i % 101 == 0) (i % 3 == 0 ? a.y : i % 3 == 1 ? t : a.z) = i % 2 ? nan : -inf;
-    qc::Quat<float> q;
-    ++(qc::detail::from_axis_angle_avx2(a, t, q) ? c.taken : c.declined);
+    const bool finite = std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z) && std::isfinite(t);
+    if (kernel) {
+      qc::Quat<float> q;
+      const bool took = qc::detail::from_axis_angle_avx2(a, t, q);
+      ++(took ? c.taken : c.declined);
+#if defined(__GNUC__) && defined(__x86_64__)
+      double s4[4], c4[4];
+      const double h = double(t) / 2;
+      c.wrong_decision += took != (finite && (qc::detail::trig::sincos4(h, h, h, h, s4, c4) & 1));
+#endif
+    }
     qc::Quat<float> on = qc::from_axis_angle(a, t);
     if (edit) edit(on);
-    qc::Quat<float> want;
-    if (!(std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z) && std::isfinite(t))) {
-      want = {nan, nan, nan, nan};
+    if (!finite) {
       c.differ += !(std::isnan(on.x) && std::isnan(on.y) && std::isnan(on.z) && std::isnan(on.w));
       continue;
     }
     double s, co;
     qc::detail::sincos_x(double(t) / 2, s, co);
-    want = {float(double(a.x) * s), float(double(a.y) * s), float(double(a.z) * s), float(co)};
+    const qc::Quat<float> want{float(double(a.x) * s), float(double(a.y) * s), float(double(a.z) * s), float(co)};
     c.differ += std::memcmp(&on, &want, sizeof on) != 0;
   }
   return c;
@@ -134,19 +147,45 @@ AxisAngleKernelCount axis_angle_kernel_count(const std::function<void(qc::Quat<f
 
 TEST(AxisAngleKernel, EqualsTheScalarPathBitwise) {
   const auto c = axis_angle_kernel_count();
-  std::printf("from_axis_angle kernel took %ld, declined %ld of 60000; %ld differ\n", c.taken, c.declined, c.differ);
+  std::printf("from_axis_angle kernel took %ld, declined %ld of 60000 (%ld wrongly); %ld differ\n", c.taken,
+              c.declined, c.wrong_decision, c.differ);
   EXPECT_EQ(c.differ, 0);
   if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only the scalar path ran";
-  EXPECT_GT(c.taken, 40000);
+  EXPECT_EQ(c.wrong_decision, 0);
+  EXPECT_GT(c.taken, 35000);
   EXPECT_GT(c.declined, 8000);  // beyond 2^20, next to multiples of 2 pi, NaN/Inf
 }
 
 TEST(AxisAngleKernel, NegativeControl) {
-  // One result in 1000 one ulp off in w, or a zero's sign flipped: caught.
+  // One result in 1000 one ulp off in w; separately, a zero's sign flipped
+  // in one in 1000: each is caught.
   int n = 0;
   EXPECT_GT(axis_angle_kernel_count([&n](qc::Quat<float>& q) {
               if (++n % 1000 == 0) q.w = std::nextafter(q.w, 2.0f);
-              if (n % 1000 == 500 && q.x == 0) q.x = -q.x;
             }).differ,
             0);
+  n = 0;
+  EXPECT_GT(axis_angle_kernel_count([&n](qc::Quat<float>& q) {
+              if (++n % 1000 == 0 && q.x == 0) q.x = -q.x;
+            }).differ,
+            0);
+}
+
+// A quiet NaN in any input raises no flag, with the kernel and without (as
+// the scalar path's finiteness test: x - x is quiet on a quiet NaN).
+TEST(AxisAngleKernel, QuietNaNRaisesNoFlag) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (const bool kernels : {true, false})
+    for (int slot = 0; slot < 4; ++slot) {
+      qc::Vec3<float> a{0.6f, 0.0f, 0.8f};
+      float t = 1.0f;
+      (slot == 0 ? a.x : slot == 1 ? a.y : slot == 2 ? a.z : t) = nan;
+      qc::detail::fma_kernels_switch() = kernels;
+      std::feclearexcept(FE_ALL_EXCEPT);
+      const qc::Quat<float> q = qc::from_axis_angle(a, t);
+      const int flags = std::fetestexcept(FE_INVALID | FE_OVERFLOW | FE_DIVBYZERO);
+      qc::detail::fma_kernels_switch() = true;
+      EXPECT_EQ(flags, 0) << "slot " << slot << " kernels " << kernels;
+      EXPECT_TRUE(std::isnan(q.x) && std::isnan(q.y) && std::isnan(q.z) && std::isnan(q.w));
+    }
 }

@@ -2,6 +2,7 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/mat4x4.hpp>
 
+#include <cfenv>
 #include <cstdio>
 #include <cstring>
 #include <functional>
@@ -332,9 +333,9 @@ TYPED_TEST(Euler, OrdersOutsideTheirEnumsAndDegenerateSequences) {
 // reference -- with the kernels and without them -- over all 54 axis
 // sequences and frames (the 24 orders, and the degenerate ones such as XXY,
 // which the kernels expand too, and XXX, which they decline) and angles in
-// +-pi, near 0 and +-pi/2 and pi, large (up to 2^19, euler_to_matrix's reach; from_euler's is 2^20)
-// and beyond (left to the scalar path), and the floats nearest to k pi/2
-// for k up to 2^19 / (pi/2). Returns the worst error of the kernel path
+// +-pi, near 0 and +-pi/2 and pi, large (up to 2^19, euler_to_matrix's
+// reach; from_euler's is 2^20) and beyond (left to the scalar path), and the
+// floats nearest to k pi/2 for k up to 2^19 / (pi/2). Returns the worst error of the kernel path
 // over from_euler and euler_to_matrix; `edit` may alter the quaternion
 // first (negative control). declined: angles from_euler's kernel left to the
 // scalar path; matrix_declined: angles within euler_to_matrix's reach
@@ -343,6 +344,12 @@ TYPED_TEST(Euler, OrdersOutsideTheirEnumsAndDegenerateSequences) {
 // multiples of pi/2); matrix_only: taken by the matrix kernel where
 // from_euler's declined.
 namespace {
+// The 54 axis sequences and frames, in the kernels' table order (a0, a1, a2,
+// frame; qc/simd_euler.hpp's code_of).
+qc::EulerOrder order_of_code(int code) {
+  return {qc::Axis(code / 18), qc::Axis(code / 6 % 3), qc::Axis(code / 2 % 3),
+          code % 2 == 0 ? qc::Frame::intrinsic : qc::Frame::extrinsic};
+}
 struct EulerKernelWorst {
   LD worst = 0, worst_off = 0;
   long declined = 0, differ = 0, matrix_declined = 0, matrix_only = 0;
@@ -353,9 +360,7 @@ EulerKernelWorst euler_kernel_worst(const std::function<void(qc::Quat<float>&, q
   std::uniform_int_distribution<int> quarter(-333772, 333772);
   EulerKernelWorst w;
   for (int i = 0; i < 48000; ++i) {
-    const int code = i % 54;
-    const qc::EulerOrder o{qc::Axis(code / 18), qc::Axis(code / 6 % 3), qc::Axis(code / 2 % 3),
-                           code % 2 == 0 ? qc::Frame::intrinsic : qc::Frame::extrinsic};
+    const qc::EulerOrder o = order_of_code(i % 54);
     auto pick = [&](int k) -> float {
       switch ((i / 54 + k) % 7) {
         case 0: return small(g);
@@ -406,18 +411,13 @@ TEST(EulerKernels, RoundOnceFromAValueWithin2ToThe48) {
   EXPECT_GT(w.matrix_only, 1000);
 }
 
-// The kernels decline orders holding values outside their enums (legal for
-// the uint8_t enums): their table index would run past the table or alias
-// another order. (The public ops return all NaN for those first:
-// OrdersOutsideTheirEnumsAndDegenerateSequences.)
 // Zero angles (either sign) give the identity bit for bit, kernel or not:
 // the kernel's exactly zero entries are +0 (two negated products of +0 sum
 // to -0 in the proper-Euler orders, which its rows' + 0.0 turns into +0).
 TEST(EulerKernels, ZeroAnglesGiveTheIdentityBitwise) {
   const qc::Mat3<float> id = qc::Mat3<float>::identity();
   for (int code = 0; code < 54; ++code) {
-    const qc::EulerOrder o{qc::Axis(code / 18), qc::Axis(code / 6 % 3), qc::Axis(code / 2 % 3),
-                           code % 2 == 0 ? qc::Frame::intrinsic : qc::Frame::extrinsic};
+    const qc::EulerOrder o = order_of_code(code);
     for (const float z : {0.0f, -0.0f})
       for (const bool kernels : {true, false}) {
         qc::detail::fma_kernels_switch() = kernels;
@@ -428,6 +428,30 @@ TEST(EulerKernels, ZeroAnglesGiveTheIdentityBitwise) {
   }
 }
 
+// A quiet NaN angle raises no flag, with the kernels and without (the
+// scalar paths' finiteness test x - x is quiet on a quiet NaN; the kernels
+// test before sincos4_v, whose range compare would signal).
+TEST(EulerKernels, QuietNaNRaisesNoFlag) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (const bool kernels : {true, false})
+    for (int slot = 0; slot < 3; ++slot) {
+      qc::Vec3<float> a{0.3f, -1.1f, 2.0f};
+      (slot == 0 ? a.x : slot == 1 ? a.y : a.z) = nan;
+      qc::detail::fma_kernels_switch() = kernels;
+      std::feclearexcept(FE_ALL_EXCEPT);
+      const qc::Quat<float> q = qc::from_euler(a, qc::euler_order(0));
+      const qc::Mat3<float> m = qc::euler_to_matrix(a, qc::euler_order(5));
+      const int flags = std::fetestexcept(FE_INVALID | FE_OVERFLOW | FE_DIVBYZERO);
+      qc::detail::fma_kernels_switch() = true;
+      EXPECT_EQ(flags, 0) << "slot " << slot << " kernels " << kernels;
+      EXPECT_TRUE(std::isnan(q.x) && std::isnan(q.w) && std::isnan(m(0, 0)) && std::isnan(m(2, 2)));
+    }
+}
+
+// The kernels decline orders holding values outside their enums (legal for
+// the uint8_t enums): their table index would run past the table or alias
+// another order. (The public ops return all NaN for those first:
+// OrdersOutsideTheirEnumsAndDegenerateSequences.)
 TEST(EulerKernels, OutOfRangeOrdersTakeTheScalarPath) {
   const qc::Vec3<float> a{0.3f, -1.1f, 2.0f};
   for (const qc::EulerOrder o : {qc::EulerOrder{qc::Axis::X, qc::Axis::Y, qc::Axis(3), qc::Frame::intrinsic},
