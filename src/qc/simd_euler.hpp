@@ -154,8 +154,8 @@ __attribute__((target("avx2,fma"))) inline bool from_euler_k(const Vec3<float>& 
 // time per order as MatrixTerms.
 // Two products deep from the full angles' sines and cosines, where the
 // matrix of from_euler's quaternion was five (the quaternion, then its
-// columns, then a transposition): euler_to_matrix 15.3 -> 11.4 ns against
-// GLM's 12.1 (bench, min of 5; from_euler 9.0 in the same runs).
+// columns, then a transposition): euler_to_matrix from 1.23x GLM's time
+// to 0.94-0.95x (bench, min of 5; 0.96x in make bench at 09dde27).
 struct MatrixTerms {
   bool valid = true;
   // [row i][term t][angle k]: bit j (column) set where the factor is sin /
