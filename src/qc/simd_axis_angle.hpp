@@ -22,15 +22,12 @@ inline constexpr bool have_axis_angle_kernel = true;
 
 __attribute__((target("avx2,fma"))) inline bool from_axis_angle_avx2(const Vec3<float>& axis, float angle,
                                                                     Quat<float>& out) {
-  // The angle in lane 3, so one quiet test covers all four inputs: a NaN
-  // reaching sincos4_v's range compare (vcmplepd, which signals on a quiet
-  // NaN) would raise FE_INVALID where the scalar path raises nothing.
-  const __m256d v = _mm256_blend_pd(vec3_pd(axis), _mm256_set1_pd(double(angle)), 0x8);
-  const __m256d d = _mm256_sub_pd(v, v);  // NaN exactly in a NaN or Inf lane
+  const __m256d v = vec3_pd(axis);
+  const __m256d d = _mm256_sub_pd(v, v);  // NaN exactly in a NaN or Inf lane (quiet on a quiet NaN)
   if (_mm256_movemask_pd(_mm256_cmp_pd(d, d, _CMP_UNORD_Q)) != 0) return false;
   trig::f64x4 s, c;
   // (set1, not trig::splat: 0 + -0 would lose the sign of sin(-0).)
-  if ((trig::sincos4_v(trig::f64x4(_mm256_set1_pd(double(angle) / 2)), s, c) & 1) == 0) return false;
+  if ((trig::sincos4_v(trig::f64x4(_mm256_set1_pd(double(angle) / 2)), s, c) & 1) == 0) return false;  // (NaN, Inf)
   out = store(_mm256_cvtpd_ps(_mm256_blend_pd(_mm256_mul_pd(v, __m256d(s)), __m256d(c), 0x8)));
   return true;
 }

@@ -120,13 +120,8 @@ __attribute__((target("avx2,fma"), always_inline)) inline bool from_euler_pd(con
     (void)a, (void)q;
     return false;
   } else {
-    // NaN and Inf declined by a quiet test first: sincos4_v's range compare
-    // (vcmplepd) signals FE_INVALID on a quiet NaN, the scalar path's x - x
-    // test does not.
-    const __m256d t = vec3_pd(a), d = _mm256_sub_pd(t, t);
-    if (_mm256_movemask_pd(_mm256_cmp_pd(d, d, _CMP_UNORD_Q)) != 0) return false;
-    trig::f64x4 s, c;
-    if (trig::sincos4_v(trig::f64x4(_mm256_mul_pd(t, _mm256_set1_pd(0.5))), s, c) != 0xF) return false;
+    trig::f64x4 s, c;  // (sincos4_v declines NaN and Inf, raising nothing on a quiet NaN)
+    if (trig::sincos4_v(trig::f64x4(_mm256_mul_pd(vec3_pd(a), _mm256_set1_pd(0.5))), s, c) != 0xF) return false;
     __m256d S[3], C[3];
     broadcast3(__m256d(s), S), broadcast3(__m256d(c), C);
     // (Where a term negates no lane, GCC may fuse its last product into the

@@ -126,7 +126,12 @@ __attribute__((target("avx2,fma"), always_inline)) inline int sincos4_v(f64x4 x,
   const i64x4 odd = i64x4{} - (n & 1);
   s = from_bits(bits(select(odd, cr, sr)) ^ ((n & 2) << 62));
   c = from_bits(bits(select(odd, sr, cr)) ^ (((n + 1) & 2) << 62));
-  return lanes((abs(x) <= 0x1p19) & ((fn == 0.0) | (abs(r) >= 0x1p-10)));
+  // (Quiet compares: the vector operators' <= and >= are the signalling
+  // ones, which raise FE_INVALID on a quiet NaN x; this raises nothing.)
+  const __m256d ax = __m256d(abs(x)), ar = __m256d(abs(r));
+  const i64x4 in_reach = i64x4(_mm256_cmp_pd(ax, _mm256_set1_pd(0x1p19), _CMP_LE_OQ)),
+              away = i64x4(_mm256_cmp_pd(ar, _mm256_set1_pd(0x1p-10), _CMP_GE_OQ));
+  return lanes(in_reach & ((fn == 0.0) | away));
 }
 __attribute__((target("avx2,fma"))) inline int sincos4(double x0, double x1, double x2, double x3, double (&sa)[4],
                                                         double (&ca)[4]) {
