@@ -9,6 +9,7 @@
 // and the op takes its certified long-double path.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 
@@ -227,7 +228,7 @@ __attribute__((target("avx2,fma"))) inline bool dot_fma(const Quat<double>& p, c
   const __m256d ap = _mm256_and_pd(P, abs);
   const __m128d sp = _mm_add_pd(_mm256_castpd256_pd128(ap), _mm256_extractf128_pd(ap, 1));
   const double S = _mm_cvtsd_f64(sp) + _mm_cvtsd_f64(_mm_unpackhi_pd(sp, sp));
-  if (!(S >= 0x1p-960 && S < 0x1p1020)) return false;
+  if (!(std::isgreaterequal(S, 0x1p-960) && std::isless(S, 0x1p1020))) return false;
   return round_dd(DD{s.hi, l}, 0x1p-101, S, r);
 }
 
@@ -263,7 +264,7 @@ struct RotationDD {
 __attribute__((target("avx2,fma"))) inline bool apply_dd(const RotationDD& r, double x, double y, double z,
                                                         Vec3<double>& out) {
   const double l1 = (__builtin_fabs(x) + __builtin_fabs(y)) + __builtin_fabs(z);
-  if (!(l1 >= 0x1p-900 && l1 < 0x1p1000)) return false;
+  if (!(std::isgreaterequal(l1, 0x1p-900) && std::isless(l1, 0x1p1000))) return false;
   const double v[3] = {x, y, z};
   __m256d p[3], c[3];
   for (int j = 0; j < 3; ++j) {
@@ -321,7 +322,7 @@ __attribute__((target("avx2,fma"))) inline bool quotients_dd(__m256d x, DD d, Qu
 // that matter; zero and NaN included).
 __attribute__((target("avx2,fma"))) inline bool inverse_fma(const Quat<double>& q, Quat<double>& r) {
   const DD n2 = norm2_dd(q);
-  if (!(n2.hi >= 0x1p-900 && n2.hi <= 0x1p900)) return false;
+  if (!(std::isgreaterequal(n2.hi, 0x1p-900) && std::islessequal(n2.hi, 0x1p900))) return false;
   __m256d x;
   std::memcpy(&x, &q, sizeof x);
   return quotients_dd(_mm256_xor_pd(x, _mm256_set_pd(0.0, -0.0, -0.0, -0.0)), n2, r);
@@ -339,7 +340,7 @@ __attribute__((target("fma"))) inline DD sqrt_dd(DD n) {
 // k = 9. Same range as inverse.
 __attribute__((target("avx2,fma"))) inline bool normalize_fma(const Quat<double>& q, Quat<double>& r) {
   const DD n2 = norm2_dd(q);
-  if (!(n2.hi >= 0x1p-900 && n2.hi <= 0x1p900)) return false;
+  if (!(std::isgreaterequal(n2.hi, 0x1p-900) && std::islessequal(n2.hi, 0x1p900))) return false;
   __m256d x;
   std::memcpy(&x, &q, sizeof x);
   return quotients_dd(x, sqrt_dd(n2), r);

@@ -8,6 +8,7 @@
 // once instead (mul_avx2, quotients_avx2). Internal to the op headers.
 #pragma once
 
+#include <cmath>
 #include <cstring>
 #include <limits>
 
@@ -165,7 +166,7 @@ __attribute__((target("avx2,fma"))) inline bool quotients_avx2(const Quat<float>
   const __m128d h = _mm_add_pd(_mm256_castpd256_pd128(sq), _mm256_extractf128_pd(sq, 1));  // (x2 + z2, y2 + w2)
   const __m128d n2_1 = _mm_add_sd(h, _mm_unpackhi_pd(h, h));
   const double n2 = _mm_cvtsd_f64(n2_1);
-  if (!(n2 > 0.0 && n2 < __builtin_inf())) [[unlikely]]
+  if (!(std::isgreater(n2, 0.0) && std::isless(n2, __builtin_inf()))) [[unlikely]]
     return false;
   const __m256d den = _mm256_set1_pd(inverse ? n2 : __builtin_sqrt(n2));
   const __m256d num = inverse ? _mm256_xor_pd(v, _mm256_set_pd(0.0, -0.0, -0.0, -0.0)) : v;

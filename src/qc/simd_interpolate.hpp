@@ -14,6 +14,8 @@
 // use_fma_kernels() (AVX2 present).
 #pragma once
 
+#include <cmath>
+
 #include "qc/fma.hpp"
 #include "qc/simd.hpp"
 #include "qc/trig_dd.hpp"
@@ -39,12 +41,12 @@ __attribute__((target("avx2"))) inline bool nlerp_avx2(const Quat<float>& q0, co
   // dot_sign's fast test: exact products, the pairwise sum, 4 eps sum |t_i|.
   const __m256d p = _mm256_mul_pd(a, b1);
   const double s_dot = pairwise_sum(p), e_dot = (4 * eps) * pairwise_sum(_mm256_and_pd(p, mag));
-  if (!(s_dot > e_dot || s_dot < -e_dot)) return false;
+  if (!(std::isgreater(s_dot, e_dot) || std::isless(s_dot, -e_dot))) return false;
   const __m256d b = s_dot < 0 ? _mm256_xor_pd(b1, _mm256_set1_pd(-0.0)) : b1;
   const double s = 1.0 - double(t), u = double(t);
   const __m256d c = _mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(s), a), _mm256_mul_pd(_mm256_set1_pd(u), b));
   const double n2 = norm2_pd(c);
-  if (!(n2 > 0.0 && n2 < __builtin_inf())) return false;
+  if (!(std::isgreater(n2, 0.0) && std::isless(n2, __builtin_inf()))) return false;
   const __m256d n = _mm256_set1_pd(__builtin_sqrt(n2));
   const __m256d d = _mm256_mul_pd(_mm256_set1_pd(2 * eps),
                                   _mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(__builtin_fabs(s)), _mm256_and_pd(a, mag)),
@@ -104,7 +106,7 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
   std::memcpy(&b, &q1, sizeof b);
   const __m256d p = _mm256_mul_pd(a, b);
   const double s_dot = pairwise_sum(p), e_dot = 0x1p-50 * pairwise_sum(_mm256_and_pd(p, mag)) + 0x1p-1000;
-  if (!(s_dot > e_dot || s_dot < -e_dot)) return false;
+  if (!(std::isgreater(s_dot, e_dot) || std::isless(s_dot, -e_dot))) return false;
   // The shorter arc's flip as the sign of s_dot on t b (no branch).
   const __m256d flip = _mm256_and_pd(_mm256_set1_pd(s_dot), _mm256_set1_pd(-0.0));
   const DD s = two_sum(1.0, -t);
@@ -124,13 +126,13 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
   add_dd4(nh, nl, _mm256_permute_pd(nh, 0x5), _mm256_permute_pd(nl, 0x5), xh, xl);
   add_dd4(xh, xl, _mm256_permute4x64_pd(xh, 0x4E), _mm256_permute4x64_pd(xl, 0x4E), nh, nl);
   const double N = _mm256_cvtsd_f64(nh), Nl = _mm256_cvtsd_f64(nl);
-  if (!(N >= 0x1p-900 && N <= 0x1p900)) return false;
+  if (!(std::isgreaterequal(N, 0x1p-900) && std::islessequal(N, 0x1p900))) return false;
   const double y0 = 1.0 / __builtin_sqrt(N);
   const double y2 = y0 * y0, y2e = __builtin_fma(y0, y0, -y2);
   const double rho = (__builtin_fma(-N, y2, 1.0) - N * y2e) - Nl * y2;
   const DD y = two_sum(y0, 0.5 * y0 * rho);
   const double d1 = 0x1p-103 * pairwise_sum(C);
-  if (!(d1 * y0 <= 0x1p-20)) return false;
+  if (!std::islessequal(d1 * y0, 0x1p-20)) return false;
   __m256d rh, rl;
   mul_dd4(ch, cl, _mm256_set1_pd(y.hi), _mm256_set1_pd(y.lo), rh, rl);
   const __m256d err = _mm256_fmadd_pd(_mm256_set1_pd(0x1p-102 * y0), C,
@@ -229,9 +231,11 @@ __attribute__((target("avx2,fma"))) inline bool slerp_dd4(const Quat<double>& q0
                                                          SlerpDD& r) {
   // t = -0 is declined too: the x87 path's c1 = sin(-0 ang)/sin ang is -0,
   // which flips the sign of an exact zero component (found by review).
-  if (!(t >= 0.0 && t <= 1.0) || __builtin_signbit(t)) return false;
+  if (!(std::isgreaterequal(t, 0.0) && std::islessequal(t, 1.0)) || __builtin_signbit(t)) return false;
   const DD n0 = norm2_dd(q0), n1 = norm2_dd(q1);
-  if (!(n0.hi >= 0x1p-900 && n0.hi <= 0x1p900 && n1.hi >= 0x1p-900 && n1.hi <= 0x1p900)) return false;
+  if (!(std::isgreaterequal(n0.hi, 0x1p-900) && std::islessequal(n0.hi, 0x1p900) && std::isgreaterequal(n1.hi, 0x1p-900) &&
+        std::islessequal(n1.hi, 0x1p900)))
+    return false;
   __m256d x0, x1, ah, al, bh, bl, dh, dl, sh, sl;
   std::memcpy(&x0, &q0, sizeof x0);
   std::memcpy(&x1, &q1, sizeof x1);
@@ -246,7 +250,7 @@ __attribute__((target("avx2,fma"))) inline bool slerp_dd4(const Quat<double>& q0
   add_dd4(ah, al, _mm256_xor_pd(bh, neg), _mm256_xor_pd(bl, neg), dh, dl);
   add_dd4(ah, al, bh, bl, sh, sl);
   const DD d2 = sum_squares_dd4(dh, dl), s2 = sum_squares_dd4(sh, sl);
-  if (!(d2.hi >= 0x1p-500)) return false;  // ang == 0 or below atan2_dd4's range
+  if (!std::isgreaterequal(d2.hi, 0x1p-500)) return false;  // ang == 0 or below atan2_dd4's range
   const DD dn = sqrt_dd(d2), sn = sqrt_dd(s2);
   __m256d hh, hl;  // lanes 1-3: atan2(0, 1)
   const __m256d one = _mm256_set1_pd(1.0);

@@ -26,6 +26,7 @@
 // ops take with or without that switch.
 #pragma once
 
+#include <cmath>
 #include <cstring>
 
 #include "qc/fma.hpp"
@@ -282,7 +283,7 @@ __attribute__((target("avx2,fma"), always_inline)) inline void column_dd4(__m256
 // s = 2/|q|^2 in double-double; false outside 2^-800 <= |q|^2 <= 2^800.
 __attribute__((target("avx2,fma"), always_inline)) inline bool two_over_norm2_dd(const Quat<double>& q, DD& s) {
   const DD n2 = add(add(two_prod(q.w, q.w), two_prod(q.x, q.x)), add(two_prod(q.y, q.y), two_prod(q.z, q.z)));
-  if (!(n2.hi >= 0x1p-800 && n2.hi <= 0x1p800)) return false;
+  if (!(std::isgreaterequal(n2.hi, 0x1p-800) && std::islessequal(n2.hi, 0x1p800))) return false;
   s = div(DD{2, 0}, n2);
   return true;
 }
@@ -348,11 +349,11 @@ __attribute__((target("avx2,fma"))) inline bool column_dd(const Quat<double>& q,
 __attribute__((target("avx2,fma"))) inline bool rotate_fma(const Quat<double>& q, const Vec3<double>& v,
                                                           Vec3<double>& out) {
   const double l1 = (__builtin_fabs(v.x) + __builtin_fabs(v.y)) + __builtin_fabs(v.z);
-  if (!(l1 >= 0x1p-500 && l1 <= 0x1p590)) return false;
+  if (!(std::isgreaterequal(l1, 0x1p-500) && std::islessequal(l1, 0x1p590))) return false;
   DD s;
   {
     const DD n2 = norm2_dd(q);
-    if (!(n2.hi >= 0x1p-400 && n2.hi <= 0x1p400)) return false;
+    if (!(std::isgreaterequal(n2.hi, 0x1p-400) && std::islessequal(n2.hi, 0x1p400))) return false;
     s = div(DD{2, 0}, n2);
   }
   __m256d u;
@@ -502,7 +503,7 @@ __attribute__((target("avx2,fma"), always_inline)) inline bool from_matrix_dd4(c
                              _mm256_setr_pd(m20, m21, m22, 0.0), from_matrix_dd_gap))
     return false;
   const double det = m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) + m02 * (m10 * m21 - m11 * m20);
-  if (!(det > 0.5)) return false;
+  if (!std::isgreater(det, 0.5)) return false;
   // K's diagonal (xx, yy, zz, ww) = 1 + (+-m00) + (+-m11) + (+-m22), and its
   // off-diagonal entries (xy, xz, yz, -) and (xw, yw, zw, -), exact.
   __m256d dh, dl, oh, ol, wh, wl;

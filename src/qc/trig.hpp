@@ -84,6 +84,13 @@ __attribute__((target("avx2,fma"))) inline void store(f64x4 v, double (&a)[4]) {
 // vmovmskpd, where reading the lanes one by one took a third of from_euler's
 // kernel).
 __attribute__((target("avx2,fma"))) inline int lanes(i64x4 m) { return _mm256_movemask_pd(__m256d(m)); }
+// Lane-wise a P b for a quiet predicate P (_CMP_*_OQ): the vector operators'
+// <, <=, >, >= are the signalling predicates, which raise FE_INVALID on a
+// quiet NaN lane where libm raises nothing.
+template <int P>
+__attribute__((target("avx2,fma"), always_inline)) inline i64x4 quiet(f64x4 a, f64x4 b) {
+  return i64x4(_mm256_cmp_pd(__m256d(a), __m256d(b), P));
+}
 
 // sin x and cos x; returns the lanes whose error analysis holds.
 // Reduction x = n pi/2 + r: for |x| <= 2^19, |n| < 2^19, so n pio2_1 is exact
@@ -126,11 +133,8 @@ __attribute__((target("avx2,fma"), always_inline)) inline int sincos4_v(f64x4 x,
   const i64x4 odd = i64x4{} - (n & 1);
   s = from_bits(bits(select(odd, cr, sr)) ^ ((n & 2) << 62));
   c = from_bits(bits(select(odd, sr, cr)) ^ (((n + 1) & 2) << 62));
-  // (Quiet compares: the vector operators' <= and >= are the signalling
-  // ones, which raise FE_INVALID on a quiet NaN x; this raises nothing.)
-  const __m256d ax = __m256d(abs(x)), ar = __m256d(abs(r));
-  const i64x4 in_reach = i64x4(_mm256_cmp_pd(ax, _mm256_set1_pd(0x1p19), _CMP_LE_OQ)),
-              away = i64x4(_mm256_cmp_pd(ar, _mm256_set1_pd(0x1p-10), _CMP_GE_OQ));
+  // (Quiet compares: a quiet NaN x raises nothing.)
+  const i64x4 in_reach = quiet<_CMP_LE_OQ>(abs(x), splat(0x1p19)), away = quiet<_CMP_GE_OQ>(abs(r), splat(0x1p-10));
   return lanes(in_reach & ((fn == 0.0) | away));
 }
 __attribute__((target("avx2,fma"))) inline int sincos4(double x0, double x1, double x2, double x3, double (&sa)[4],
@@ -156,13 +160,13 @@ __attribute__((target("avx2,fma"))) inline int atan2_4(double y0, double y1, dou
                                                         double x1, double x2, double x3, double (&out)[4]) {
   const f64x4 y = {y0, y1, y2, y3}, x = {x0, x1, x2, x3};
   const f64x4 ax = abs(x), ay = abs(y);
-  const i64x4 steep = ay > ax, neg = x < 0.0;
+  const i64x4 steep = quiet<_CMP_GT_OQ>(ay, ax), neg = quiet<_CMP_LT_OQ>(x, f64x4{});
   const f64x4 a_in = select(steep, ax, ay), b_in = select(steep, ay, ax);  // min and max
   // Declined lanes compute atan2(0, 1) instead: 0/0 or Inf arithmetic there
   // would raise FE_INVALID where libm's atan2 raises nothing (atan2(0, 0)).
-  const i64x4 ok = (b_in > 0x1p-1000) & (b_in < 0x1p1000);
+  const i64x4 ok = quiet<_CMP_GT_OQ>(b_in, splat(0x1p-1000)) & quiet<_CMP_LT_OQ>(b_in, splat(0x1p1000));
   const f64x4 a = select(ok, a_in, f64x4{}), b = select(ok, b_in, splat(1.0));
-  const i64x4 half = a >= 0.4375 * b, one = a >= 0.6875 * b;
+  const i64x4 half = quiet<_CMP_GE_OQ>(a, 0.4375 * b), one = quiet<_CMP_GE_OQ>(a, 0.6875 * b);
   const f64x4 c = select(one, splat(1.0), select(half, splat(0.5), f64x4{}));
   const f64x4 t = (a - c * b) / (b + c * a);
   const f64x4 z = t * t, w = z * z;

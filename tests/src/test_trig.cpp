@@ -268,6 +268,23 @@ TEST(Trig, Atan2DeclinedLanesRaiseNothing) {
   EXPECT_TRUE(raises_invalid([&] { r[0] = zero / zero; }));  // negative control
 }
 
+// A quiet NaN lane gives NaN and raises nothing, as libm (the kernels'
+// compares are the quiet predicates): in y with x in range -- the lane
+// atan2_4 keeps -- in x, and in sincos's argument; the other lanes as
+// without it. The 0/0 control above shows the check can fail.
+TEST(Trig, QuietNaNLanesRaiseNothing) {
+  volatile double nan = std::numeric_limits<double>::quiet_NaN();
+  double r[4], s[4], c[4];
+  EXPECT_FALSE(raises_invalid([&] { qc::detail::atan2_4_x({nan, 1.0, 0.5, nan}, {0.5, nan, 2.0, nan}, r); }));
+  EXPECT_TRUE(std::isnan(r[0]) && std::isnan(r[1]) && std::isnan(r[3]));
+  EXPECT_EQ(r[2], std::atan2(0.5, 2.0));
+  EXPECT_FALSE(raises_invalid([&] { r[0] = qc::detail::atan2_x(nan, 0.5) + qc::detail::atan2_x(0.5, nan); }));
+  EXPECT_TRUE(std::isnan(r[0]));
+  EXPECT_FALSE(raises_invalid([&] { qc::detail::sincos4_x({nan, 0.5, -nan, 2.0}, s, c); }));
+  EXPECT_TRUE(std::isnan(s[0]) && std::isnan(c[0]) && std::isnan(s[2]) && std::isnan(c[2]));
+  EXPECT_EQ(s[1], std::sin(0.5));
+}
+
 TEST(Trig, FallbackIsLibmBitForBit) {
   qc::detail::fma_kernels_switch() = false;
   const auto xs = sincos_args();

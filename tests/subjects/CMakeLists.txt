@@ -6,6 +6,7 @@ add_executable(qc_subjects_tests
   test_registry.cpp
   test_conventions.cpp
   test_controls.cpp
+  test_flags.cpp
 )
 target_link_libraries(qc_subjects_tests PRIVATE qc_subjects GTest::gtest_main)
 gtest_discover_tests(qc_subjects_tests TEST_PREFIX "subjects." DISCOVERY_TIMEOUT 60)
