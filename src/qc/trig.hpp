@@ -74,9 +74,13 @@ inline constexpr long long sign_bit = (long long)(1ULL << 63);
 __attribute__((target("avx2,fma"))) inline i64x4 bits(f64x4 x) { return (i64x4)x; }
 __attribute__((target("avx2,fma"))) inline f64x4 from_bits(i64x4 b) { return (f64x4)b; }
 __attribute__((target("avx2,fma"))) inline f64x4 splat(double v) { return f64x4{} + v; }
-// Lane-wise m ? a : b for an all-ones/all-zeros mask (what a comparison gives).
+// Lane-wise m ? a : b for an all-ones/all-zeros mask (what a comparison
+// gives): one vblendvpd on the mask's sign bits. (The bitwise and/or form
+// became one only where GCC saw the mask come from a vector-extension
+// compare, not from the quiet compares' intrinsic: atan2_4 grew by six
+// instructions.)
 __attribute__((target("avx2,fma"))) inline f64x4 select(i64x4 m, f64x4 a, f64x4 b) {
-  return from_bits((m & bits(a)) | (~m & bits(b)));
+  return f64x4(_mm256_blendv_pd(__m256d(b), __m256d(a), __m256d(m)));
 }
 __attribute__((target("avx2,fma"))) inline f64x4 abs(f64x4 x) { return from_bits(bits(x) & ~sign_bit); }
 __attribute__((target("avx2,fma"))) inline void store(f64x4 v, double (&a)[4]) { std::memcpy(a, &v, sizeof v); }
