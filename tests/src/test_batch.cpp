@@ -6,6 +6,7 @@
 // cells, subjects/qc.cpp.)
 #include <gtest/gtest.h>
 
+#include <cfenv>
 #include <cmath>
 #include <cstdio>
 #include <bit>
@@ -1216,6 +1217,91 @@ TYPED_TEST(Batch, n_forms_equal_per_element_ops) {
   qc::mul_batch(std::span<const qc::Quat<T>>(shortp), std::span<const qc::Quat<T>>(q), std::span<qc::Quat<T>>(out2));
   EXPECT_EQ(out2[5].x, T(9));
   EXPECT_TRUE(same_bits(out2[4].w, qc::mul(p[4], q[4]).w));
+}
+
+// A quiet NaN (either sign) in one component of one element, among finite
+// elements, in every position of a kernel block and of the scalar tail
+// (lengths 1-19), for every batch form: that element all NaN, the others
+// the per-element op's results bit for bit, and no FE_INVALID, FE_OVERFLOW
+// or FE_DIVBYZERO -- with the kernels as the CPU allows, AVX-512 off, and
+// every kernel off (the switches restored after). The batch side of
+// subjects.Flags (whose batch entries repeat one element); a NaN vector
+// reaching apply_dd's signalling range test was the defect it guards.
+// `edit` may alter the batch's output first (negative control).
+template <class T>
+long batch_nan_lane_failures(const std::function<void(std::vector<qc::Vec3<T>>&)>& edit = {}) {
+  std::mt19937_64 g(23);
+  long bad = 0;
+  const int flags_of_interest = FE_INVALID | FE_OVERFLOW | FE_DIVBYZERO;
+  bool& fma = qc::detail::fma_kernels_switch();
+  bool& avx512 = qc::detail::avx512_kernels_switch();
+  const bool fma_was = fma, avx512_was = avx512;
+  for (const auto& [f, a] : {std::pair{true, true}, std::pair{true, false}, std::pair{false, false}}) {
+    fma = f, avx512 = a;
+    for (std::size_t n = 1; n <= 19; ++n)
+      for (std::size_t k = 0; k < n; ++k) {
+        const T nan = (n + k) % 2 ? std::numeric_limits<T>::quiet_NaN() : -std::numeric_limits<T>::quiet_NaN();
+        auto v = random_vecs<T>(g, n);
+        std::vector<qc::Quat<T>> qs(n), ps(n), qo(n);
+        std::vector<qc::Mat3<T>> ms(n);
+        for (std::size_t i = 0; i < n; ++i) qs[i] = random_quat<T>(g), ps[i] = random_quat<T>(g), ms[i] = qc::to_matrix(ps[i]);
+        const auto q = random_quat<T>(g);
+        const int slot = int((n * 7 + k) % 3);
+        (slot == 0 ? v[k].x : slot == 1 ? v[k].y : v[k].z) = nan;
+        (slot == 0 ? qs[k].y : slot == 1 ? qs[k].w : qs[k].x) = nan;
+        ms[k](slot, (slot + k) % 3) = nan;
+        std::vector<qc::Vec3<T>> out(n), soa(n);
+        std::feclearexcept(FE_ALL_EXCEPT);
+        qc::rotate_batch(q, std::span<const qc::Vec3<T>>(v), std::span<qc::Vec3<T>>(out));
+        Soa::run(q, v, soa);
+        const int f1 = std::fetestexcept(flags_of_interest);
+        std::vector<qc::Vec3<T>> nxn(n);
+        std::vector<qc::Quat<T>> fm(n);
+        std::feclearexcept(FE_ALL_EXCEPT);
+        qc::rotate_batch(std::span<const qc::Quat<T>>(qs), std::span<const qc::Vec3<T>>(v), std::span<qc::Vec3<T>>(nxn));
+        qc::mul_batch(std::span<const qc::Quat<T>>(ps), std::span<const qc::Quat<T>>(qs), std::span<qc::Quat<T>>(qo));
+        qc::from_matrix_batch(std::span<const qc::Mat3<T>>(ms), std::span<qc::Quat<T>>(fm));
+        const int f2 = std::fetestexcept(flags_of_interest);
+        if (edit) edit(out);
+        bool ok = f1 == 0 && f2 == 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          const auto pm = qc::mul(ps[i], qs[i]), pf = qc::from_matrix(ms[i]);
+          const qc::Quat<T> got_m = qo[i], got_f = fm[i];
+          if (i == k) {
+            ok = ok && all_nan(out[i]) && all_nan(soa[i]) && all_nan(nxn[i]) &&
+                 std::isnan(got_m.x) && std::isnan(got_m.y) && std::isnan(got_m.z) && std::isnan(got_m.w) &&
+                 std::isnan(got_f.x) && std::isnan(got_f.y) && std::isnan(got_f.z) && std::isnan(got_f.w);
+          } else {
+            ok = ok && same_bits(out[i], qc::rotate(q, v[i])) && same_bits(soa[i], out[i]) &&
+                 same_bits(nxn[i], qc::rotate(qs[i], v[i])) && std::memcmp(&got_m, &pm, sizeof pm) == 0 &&
+                 std::memcmp(&got_f, &pf, sizeof pf) == 0;
+          }
+        }
+        bad += !ok;
+      }
+  }
+  fma = fma_was, avx512 = avx512_was;
+  return bad;
+}
+
+TYPED_TEST(Batch, quiet_nan_lane_raises_no_flag) { EXPECT_EQ(batch_nan_lane_failures<TypeParam>(), 0); }
+
+TYPED_TEST(Batch, quiet_nan_lane_negative_control) {
+  using T = TypeParam;
+  // The NaN element's output made finite in one case in 50: caught.
+  int n = 0;
+  EXPECT_GT(batch_nan_lane_failures<T>([&n](std::vector<qc::Vec3<T>>& out) {
+              if (++n % 50 == 0)
+                for (auto& o : out) o = {T(0), T(0), T(0)};
+            }),
+            0);
+  // And a flag raised inside the checked region is seen: an ordered
+  // compare on a quiet NaN (what apply_dd's range test did).
+  volatile T nan = std::numeric_limits<T>::quiet_NaN();
+  std::feclearexcept(FE_ALL_EXCEPT);
+  volatile bool lt = nan < T(1);
+  EXPECT_FALSE(lt);
+  EXPECT_NE(std::fetestexcept(FE_INVALID), 0);
 }
 
 }  // namespace
