@@ -217,7 +217,7 @@ __attribute__((target("avx2,fma"), always_inline)) inline int rotate4_fma(const 
   const __m256d ty = _mm256_fmadd_pd(m[5], z, _mm256_fmadd_pd(m[4], y, _mm256_mul_pd(m[3], x)));
   const __m256d tz = _mm256_fmadd_pd(m[8], z, _mm256_fmadd_pd(m[7], y, _mm256_mul_pd(m[6], x)));
   const __m256d e = _mm256_mul_pd(k, l1_4(x, y, z));
-  const int non_finite = _mm256_movemask_pd(_mm256_cmp_pd(e, _mm256_set1_pd(__builtin_inf()), _CMP_NLT_UQ));
+  const int non_finite = _mm256_movemask_pd(cmp_pd<_CMP_NLT_UQ>(e, _mm256_set1_pd(__builtin_inf())));
   return ziv4_avx(tx, ty, tz, e, ox, oy, oz) | non_finite;
 }
 // RotationW's matrix, each entry in four lanes.
@@ -321,8 +321,8 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_avx2(const Quat<float
                   yw = _mm256_mul_pd(Y, W), zw = _mm256_mul_pd(Z, W);
     const __m256d dxx = _mm256_fmadd_pd(Y, Y, zz), dyy = _mm256_fmadd_pd(X, X, zz), dzz = _mm256_fmadd_pd(X, X, yy);
     const __m256d n2 = _mm256_fmadd_pd(W, W, _mm256_fmadd_pd(Z, Z, dzz));
-    const int bad_q = _mm256_movemask_pd(_mm256_cmp_pd(n2, inf, _CMP_NLT_UQ));
-    const __m256d s = _mm256_and_pd(_mm256_cmp_pd(n2, zero, _CMP_NEQ_UQ), _mm256_div_pd(c2, n2));
+    const int bad_q = _mm256_movemask_pd(cmp_pd<_CMP_NLT_UQ>(n2, inf));
+    const __m256d s = _mm256_and_pd(cmp_pd<_CMP_NEQ_UQ>(n2, zero), _mm256_div_pd(c2, n2));
     const __m256d pxy = _mm256_fmsub_pd(X, Y, zw), pxz = _mm256_fmadd_pd(X, Z, yw), pyx = _mm256_fmadd_pd(X, Y, zw),
                   pyz = _mm256_fmsub_pd(Y, Z, xw), pzx = _mm256_fmsub_pd(X, Z, yw), pzy = _mm256_fmadd_pd(Y, Z, xw);
     __m128 fx, fy, fz;
@@ -335,7 +335,7 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_avx2(const Quat<float
     const __m256d e = _mm256_mul_pd(k, l1_4(x, y, z));
     __m128 ox, oy, oz;
     const int ziv_open = ziv4_avx(tx, ty, tz, e, ox, oy, oz);
-    const int bad_v = _mm256_movemask_pd(_mm256_cmp_pd(e, inf, _CMP_NLT_UQ));
+    const int bad_v = _mm256_movemask_pd(cmp_pd<_CMP_NLT_UQ>(e, inf));
     const int open = (ziv_open | bad_q | bad_v) & 0xF;
     store_aos4(o + 3 * i, ox, oy, oz);
     if (open != 0) [[unlikely]] {
@@ -372,7 +372,7 @@ __attribute__((target("avx"), always_inline)) inline __m256d add4(__m256d a, __m
 __attribute__((target("avx"), always_inline)) inline __m256d sub4(__m256d a, __m256d b) { return _mm256_sub_pd(a, b); }
 // |x| <= g lane by lane (false for NaN).
 __attribute__((target("avx"), always_inline)) inline __m256d within(__m256d x, __m256d g) {
-  return _mm256_cmp_pd(_mm256_and_pd(x, _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL))), g, _CMP_LE_OQ);
+  return cmp_pd<_CMP_LE_OQ>(_mm256_and_pd(x, _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL))), g);
 }
 // from_matrix_w's orthonormality gap test lane by lane (a matrix per lane):
 // every entry of m^T m - I within gap (false for NaN and Inf) -- the
@@ -398,11 +398,11 @@ __attribute__((target("avx"), always_inline)) inline void shepperd_weights4(__m2
                                                                             __m256d tr, __m256d& wt, __m256d& wx,
                                                                             __m256d& wy, __m256d& wz) {
   const __m256d one = _mm256_set1_pd(1.0);
-  const __m256d t_max = _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(tr, m00, _CMP_GE_OQ), _mm256_cmp_pd(tr, m11, _CMP_GE_OQ)),
-                                      _mm256_cmp_pd(tr, m22, _CMP_GE_OQ));
+  const __m256d t_max = _mm256_and_pd(_mm256_and_pd(cmp_pd<_CMP_GE_OQ>(tr, m00), cmp_pd<_CMP_GE_OQ>(tr, m11)),
+                                      cmp_pd<_CMP_GE_OQ>(tr, m22));
   const __m256d x_max =
-      _mm256_andnot_pd(t_max, _mm256_and_pd(_mm256_cmp_pd(m00, m11, _CMP_GE_OQ), _mm256_cmp_pd(m00, m22, _CMP_GE_OQ)));
-  const __m256d y_max = _mm256_andnot_pd(_mm256_or_pd(t_max, x_max), _mm256_cmp_pd(m11, m22, _CMP_GE_OQ));
+      _mm256_andnot_pd(t_max, _mm256_and_pd(cmp_pd<_CMP_GE_OQ>(m00, m11), cmp_pd<_CMP_GE_OQ>(m00, m22)));
+  const __m256d y_max = _mm256_andnot_pd(_mm256_or_pd(t_max, x_max), cmp_pd<_CMP_GE_OQ>(m11, m22));
   wt = _mm256_and_pd(t_max, one), wx = _mm256_and_pd(x_max, one), wy = _mm256_and_pd(y_max, one);
   wz = _mm256_andnot_pd(_mm256_or_pd(_mm256_or_pd(t_max, x_max), y_max), one);
 }
@@ -693,8 +693,8 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_avx512(const Quat
     // A quaternion with NaN or Inf has n2 NaN or Inf (float squares cannot
     // overflow double): qc::rotate does that lane. q = 0 is computed here
     // with s = 0, so t = v, as the scalar path's identity matrix gives.
-    const int bad_q = _mm512_cmp_pd_mask(n2, inf, _CMP_NLT_UQ);
-    const __m512d s = _mm512_maskz_div_pd(_mm512_cmp_pd_mask(n2, zero, _CMP_NEQ_UQ), c2, n2);
+    const int bad_q = cmp_pd_mask<_CMP_NLT_UQ>(n2, inf);
+    const __m512d s = _mm512_maskz_div_pd(cmp_pd_mask<_CMP_NEQ_UQ>(n2, zero), c2, n2);
     const __m512d pxy = fms8(X, Y, zw), pxz = fma8(X, Z, yw), pyx = fma8(X, Y, zw), pyz = fms8(Y, Z, xw),
                   pzx = fms8(X, Z, yw), pzy = fma8(Y, Z, xw);
     __m256 fx, fy, fz, ox, oy, oz;
@@ -711,7 +711,7 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_avx512(const Quat
     const __m512d tx = fma8(s, sx, x), ty = fma8(s, sy, y), tz = fma8(s, sz, z);
     const __m512d e = mul8(k, l1_8(x, y, z));
     const int ziv_open = ziv8_avx512(tx, ty, tz, e, ox, oy, oz);
-    const int bad_v = _mm512_cmp_pd_mask(e, inf, _CMP_NLT_UQ);
+    const int bad_v = cmp_pd_mask<_CMP_NLT_UQ>(e, inf);
     const int open = (ziv_open | bad_q | bad_v) & 0xFF;
     store_aos8(o + 3 * i, ox, oy, oz);
     if (open != 0) [[unlikely]] {
@@ -768,7 +768,7 @@ __attribute__((target("avx512f,avx2"))) inline void mul_n_avx512(const Quat<floa
     int bad = 0;
 #pragma GCC unroll 4
     for (int c = 0; c < 4; ++c) {
-      bad |= _mm512_cmp_pd_mask(_mm512_abs_pd(r[c]), inf, _CMP_NLT_UQ);
+      bad |= cmp_pd_mask<_CMP_NLT_UQ>(_mm512_abs_pd(r[c]), inf);
       const __m512d e = mul8(k, S[c]);
       down[c] = cvt8_ps(sub8(r[c], e));
       same = _mm256_and_si256(same, _mm256_cmpeq_epi32(_mm256_castps_si256(down[c]),
@@ -827,7 +827,7 @@ __attribute__((target("avx2,fma"))) inline void mul_n_avx2(const Quat<float>* p,
     int bad = 0;
 #pragma GCC unroll 4
     for (int c = 0; c < 4; ++c) {
-      bad |= _mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(r[c], mag), inf, _CMP_NLT_UQ));
+      bad |= _mm256_movemask_pd(cmp_pd<_CMP_NLT_UQ>(_mm256_and_pd(r[c], mag), inf));
       const __m256d e = _mm256_mul_pd(k, S[c]);
       down[c] = _mm256_cvtpd_ps(_mm256_sub_pd(r[c], e));
       same = _mm_and_si128(same, _mm_cmpeq_epi32(_mm_castps_si128(down[c]),
@@ -880,8 +880,8 @@ __attribute__((target("avx512f,avx2"), always_inline)) inline int apply_dd8(cons
                                                                              __m512d& oz) {
   const __m512d v[3] = {x, y, z};
   const __m512d l1 = add8(add8(_mm512_abs_pd(x), _mm512_abs_pd(y)), _mm512_abs_pd(z));
-  int ok = _mm512_cmp_pd_mask(l1, _mm512_set1_pd(0x1p-900), _CMP_GE_OQ) &
-           _mm512_cmp_pd_mask(l1, _mm512_set1_pd(0x1p1000), _CMP_LT_OQ);
+  int ok = cmp_pd_mask<_CMP_GE_OQ>(l1, _mm512_set1_pd(0x1p-900)) &
+           cmp_pd_mask<_CMP_LT_OQ>(l1, _mm512_set1_pd(0x1p1000));
   const __m512d err = mul8(_mm512_set1_pd(0x1p-98), l1);
   __m512d o[3];
 #pragma GCC unroll 3
@@ -1029,8 +1029,8 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_dd8(const Quat<do
     load_quat8_d(qin + 4 * i, c);
     load_vec8_d(in + 3 * i, vv[0], vv[1], vv[2]);
     const __m512d l1 = add8(add8(_mm512_abs_pd(vv[0]), _mm512_abs_pd(vv[1])), _mm512_abs_pd(vv[2]));
-    int ok = _mm512_cmp_pd_mask(l1, _mm512_set1_pd(0x1p-500), _CMP_GE_OQ) &
-             _mm512_cmp_pd_mask(l1, _mm512_set1_pd(0x1p590), _CMP_LE_OQ);
+    int ok = cmp_pd_mask<_CMP_GE_OQ>(l1, _mm512_set1_pd(0x1p-500)) &
+             cmp_pd_mask<_CMP_LE_OQ>(l1, _mm512_set1_pd(0x1p590));
     // norm2_dd: add(add(w^2, x^2), add(y^2, z^2)), then div(2, n2).
     __m512d sh, sl;
     {
@@ -1040,8 +1040,8 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_dd8(const Quat<do
       add_dd8(p[3], e[3], p[0], e[0], ah, al);
       add_dd8(p[1], e[1], p[2], e[2], bh, bl);
       add_dd8(ah, al, bh, bl, nh, nl);
-      ok &= _mm512_cmp_pd_mask(nh, _mm512_set1_pd(0x1p-400), _CMP_GE_OQ) &
-            _mm512_cmp_pd_mask(nh, _mm512_set1_pd(0x1p400), _CMP_LE_OQ);
+      ok &= cmp_pd_mask<_CMP_GE_OQ>(nh, _mm512_set1_pd(0x1p-400)) &
+            cmp_pd_mask<_CMP_LE_OQ>(nh, _mm512_set1_pd(0x1p400));
       const __m512d q1 = _mm512_maskz_div_pd(0xFF, two, nh);
       // (div's "- q1 * y.lo" as one FMA: compilers contract it, GCC under any -std.)
       const __m512d rem = _mm512_maskz_fnmadd_pd(0xFF, q1, nl, add8(_mm512_maskz_fnmadd_pd(0xFF, q1, nh, two), zero));
@@ -1152,7 +1152,7 @@ __attribute__((target("avx512f,avx2"))) inline void mul_n_dd8(const Quat<double>
       two_sum8(s2, P[3], s3, e3);
       const __m512d l = add8(add8(add8(E[0], E[1]), add8(E[2], E[3])), add8(add8(e1, e2), e3));
       const __m512d S = add8(add8(_mm512_abs_pd(P[0]), _mm512_abs_pd(P[1])), add8(_mm512_abs_pd(P[2]), _mm512_abs_pd(P[3])));
-      ok &= _mm512_cmp_pd_mask(S, hi_range, _CMP_LT_OQ) & _mm512_cmp_pd_mask(S, lo_range, _CMP_GE_OQ);
+      ok &= cmp_pd_mask<_CMP_LT_OQ>(S, hi_range) & cmp_pd_mask<_CMP_GE_OQ>(S, lo_range);
       res[c] = add8(s3, fnma8(k, S, l));
       ok &= _mm512_cmp_epi64_mask(_mm512_castpd_si512(res[c]), _mm512_castpd_si512(add8(s3, fma8(k, S, l))),
                                   _MM_CMPINT_EQ);
@@ -1210,8 +1210,8 @@ __attribute__((target("avx2,fma"), always_inline)) inline int apply_dd4x(const R
                                                                          __m256d& oz) {
   const __m256d v[3] = {x, y, z};
   const __m256d l1 = _mm256_add_pd(_mm256_add_pd(abs_d4(x), abs_d4(y)), abs_d4(z));
-  int ok = _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(l1, _mm256_set1_pd(0x1p-900), _CMP_GE_OQ),
-                                            _mm256_cmp_pd(l1, _mm256_set1_pd(0x1p1000), _CMP_LT_OQ)));
+  int ok = _mm256_movemask_pd(_mm256_and_pd(cmp_pd<_CMP_GE_OQ>(l1, _mm256_set1_pd(0x1p-900)),
+                                            cmp_pd<_CMP_LT_OQ>(l1, _mm256_set1_pd(0x1p1000))));
   const __m256d err = _mm256_mul_pd(_mm256_set1_pd(0x1p-98), l1);
   __m256d o[3];
 #pragma GCC unroll 3
@@ -1294,8 +1294,8 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_dd4(const Quat<double
     }
     load_vec4_d(in + 3 * i, vv[0], vv[1], vv[2]);
     const __m256d l1 = _mm256_add_pd(_mm256_add_pd(abs_d4(vv[0]), abs_d4(vv[1])), abs_d4(vv[2]));
-    __m256d okv = _mm256_and_pd(_mm256_cmp_pd(l1, _mm256_set1_pd(0x1p-500), _CMP_GE_OQ),
-                                _mm256_cmp_pd(l1, _mm256_set1_pd(0x1p590), _CMP_LE_OQ));
+    __m256d okv = _mm256_and_pd(cmp_pd<_CMP_GE_OQ>(l1, _mm256_set1_pd(0x1p-500)),
+                                cmp_pd<_CMP_LE_OQ>(l1, _mm256_set1_pd(0x1p590)));
     __m256d sh, sl;
     {  // norm2_dd, then div(2, n2)
       __m256d p[4], e[4], ah, al, bh, bl, nh, nl;
@@ -1304,8 +1304,8 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_dd4(const Quat<double
       add_dd4(p[3], e[3], p[0], e[0], ah, al);
       add_dd4(p[1], e[1], p[2], e[2], bh, bl);
       add_dd4(ah, al, bh, bl, nh, nl);
-      okv = _mm256_and_pd(okv, _mm256_and_pd(_mm256_cmp_pd(nh, _mm256_set1_pd(0x1p-400), _CMP_GE_OQ),
-                                             _mm256_cmp_pd(nh, _mm256_set1_pd(0x1p400), _CMP_LE_OQ)));
+      okv = _mm256_and_pd(okv, _mm256_and_pd(cmp_pd<_CMP_GE_OQ>(nh, _mm256_set1_pd(0x1p-400)),
+                                             cmp_pd<_CMP_LE_OQ>(nh, _mm256_set1_pd(0x1p400))));
       const __m256d q1 = _mm256_div_pd(two, nh);
       const __m256d rem = _mm256_fnmadd_pd(q1, nl, _mm256_add_pd(_mm256_fnmadd_pd(q1, nh, two), zero));
       two_sum4(q1, _mm256_div_pd(rem, nh), sh, sl);
@@ -1411,7 +1411,7 @@ __attribute__((target("avx2,fma"))) inline void from_matrix_n_dd4(const Mat3<dou
           _mm256_sub_pd(_mm256_mul_pd(m00, _mm256_sub_pd(_mm256_mul_pd(m11, m22), _mm256_mul_pd(m12, m21))),
                         _mm256_mul_pd(m01, _mm256_sub_pd(_mm256_mul_pd(m10, m22), _mm256_mul_pd(m12, m20)))),
           _mm256_mul_pd(m02, _mm256_sub_pd(_mm256_mul_pd(m10, m21), _mm256_mul_pd(m11, m20))));
-      near = _mm256_and_pd(near, _mm256_cmp_pd(det, _mm256_set1_pd(0.5), _CMP_GT_OQ));
+      near = _mm256_and_pd(near, cmp_pd<_CMP_GT_OQ>(det, _mm256_set1_pd(0.5)));
     }
     // K[r][c] (symmetric), hi and lo.
     __m256d kh[4][4], kl[4][4];

@@ -15,7 +15,7 @@
 
 #include "qc/types.hpp"
 
-#if defined(__GNUC__) && defined(__x86_64__)
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
 #include <immintrin.h>
 #endif
 
@@ -26,6 +26,35 @@ namespace qc::detail {
 // v + round_magic hold that integer in two's complement: the argument
 // reductions of qc/trig.hpp and qc/trig_dd.hpp.
 inline constexpr double round_magic = 0x1.8p52;
+
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+// Lane-wise a P b for a quiet predicate P (_CMP_*_OQ, _CMP_*_UQ), as the
+// instruction with that predicate: GCC emits the intrinsics' predicates as
+// given, but clang, under its default -ffp-exception-behavior=ignore, may
+// emit a signalling one instead (vcmplepd for _CMP_LE_OQ), which raises
+// FE_INVALID on a quiet NaN lane where the ops raise nothing
+// (subjects.Flags); written out as the instruction the predicate stays.
+template <int P>
+__attribute__((target("avx"), always_inline)) inline __m256d cmp_pd(__m256d a, __m256d b) {
+#if defined(__clang__)
+  __m256d r;
+  __asm__("vcmppd %3, %2, %1, %0" : "=x"(r) : "x"(a), "x"(b), "i"(P));
+  return r;
+#else
+  return _mm256_cmp_pd(a, b, P);
+#endif
+}
+template <int P>
+__attribute__((target("avx512f"), always_inline)) inline __mmask8 cmp_pd_mask(__m512d a, __m512d b) {
+#if defined(__clang__)
+  __mmask8 k;
+  __asm__("vcmppd %3, %2, %1, %0" : "=k"(k) : "v"(a), "v"(b), "i"(P));
+  return k;
+#else
+  return _mm512_cmp_pd_mask(a, b, P);
+#endif
+}
+#endif
 
 #if defined(__GNUC__) && defined(__x86_64__)
 inline constexpr bool have_fma_kernel = true;
@@ -133,8 +162,8 @@ __attribute__((target("avx2,fma"))) inline bool mul_fma(const Quat<double>& p, c
   const __m256d abs = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
   const __m256d S = _mm256_add_pd(_mm256_add_pd(_mm256_and_pd(P0, abs), _mm256_and_pd(P1, abs)),
                                   _mm256_add_pd(_mm256_and_pd(P2, abs), _mm256_and_pd(P3, abs)));
-  const __m256d in_range = _mm256_and_pd(_mm256_cmp_pd(S, _mm256_set1_pd(0x1p1020), _CMP_LT_OQ),
-                                         _mm256_cmp_pd(S, _mm256_set1_pd(0x1p-960), _CMP_GE_OQ));
+  const __m256d in_range = _mm256_and_pd(cmp_pd<_CMP_LT_OQ>(S, _mm256_set1_pd(0x1p1020)),
+                                         cmp_pd<_CMP_GE_OQ>(S, _mm256_set1_pd(0x1p-960)));
   if (_mm256_movemask_pd(in_range) != 0xF) return false;
   // err = 2^-101 S (the pairs the review of d7b405d found are in
   // test_batch.cpp). One rounding of the exact l -+ err: <= u |l -+ err|, or
@@ -308,8 +337,8 @@ __attribute__((target("avx2,fma"))) inline bool quotients_dd(__m256d x, DD d, Qu
   const __m256d abs = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
   const __m256d ahi = _mm256_and_pd(hi, abs), tiny = _mm256_set1_pd(0x1p-960);
   const __m256d in_range =
-      _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(ahi, tiny, _CMP_GE_OQ), _mm256_cmp_pd(_mm256_and_pd(x, abs), tiny, _CMP_GE_OQ)),
-                    _mm256_cmp_pd(ahi, _mm256_set1_pd(0x1p1020), _CMP_LT_OQ));
+      _mm256_and_pd(_mm256_and_pd(cmp_pd<_CMP_GE_OQ>(ahi, tiny), cmp_pd<_CMP_GE_OQ>(_mm256_and_pd(x, abs), tiny)),
+                    cmp_pd<_CMP_LT_OQ>(ahi, _mm256_set1_pd(0x1p1020)));
   if (_mm256_movemask_pd(in_range) != 0xF) return false;
   double o[4];
   if (!round_dd4_scaled(hi, lo, _mm256_set1_pd(0x1p-100), ahi, 0xF, o)) return false;  // (ahi: err can be subnormal)

@@ -126,7 +126,7 @@ __attribute__((target("avx2,fma"))) inline int mul_avx2(const Quat<float>& p, co
       pz, _mm256_xor_pd(q3, s3),
       _mm256_fmadd_pd(py, _mm256_xor_pd(q2, s2), _mm256_fmadd_pd(px, _mm256_xor_pd(q1, s1), _mm256_mul_pd(pw, qd))));
   const __m256d mag = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
-  if (_mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(r4, mag), _mm256_set1_pd(__builtin_inf()), _CMP_LT_OQ)) != 0xF)
+  if (_mm256_movemask_pd(cmp_pd<_CMP_LT_OQ>(_mm256_and_pd(r4, mag), _mm256_set1_pd(__builtin_inf()))) != 0xF)
     [[unlikely]]
     return -1;
   const __m256d ap = _mm256_and_pd(pd, mag), aq = _mm256_and_pd(qd, mag);

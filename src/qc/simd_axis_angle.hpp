@@ -24,7 +24,7 @@ __attribute__((target("avx2,fma"))) inline bool from_axis_angle_avx2(const Vec3<
                                                                     Quat<float>& out) {
   const __m256d v = vec3_pd(axis);
   const __m256d d = _mm256_sub_pd(v, v);  // NaN exactly in a NaN or Inf lane (quiet on a quiet NaN)
-  if (_mm256_movemask_pd(_mm256_cmp_pd(d, d, _CMP_UNORD_Q)) != 0) return false;
+  if (_mm256_movemask_pd(cmp_pd<_CMP_UNORD_Q>(d, d)) != 0) return false;
   trig::f64x4 s, c;
   // (set1, not trig::splat: 0 + -0 would lose the sign of sin(-0).)
   if ((trig::sincos4_v(trig::f64x4(_mm256_set1_pd(double(angle) / 2)), s, c) & 1) == 0) return false;  // (NaN, Inf)

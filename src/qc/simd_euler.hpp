@@ -271,7 +271,7 @@ __attribute__((target("avx2,fma"))) inline bool euler_to_matrix_k(const Vec3<flo
   } else {
     const __m256d t = vec3_pd(a);
     const __m256d abs_t = _mm256_andnot_pd(_mm256_set1_pd(-0.0), t);  // (NaN fails the ordered compare)
-    if (_mm256_movemask_pd(_mm256_cmp_pd(abs_t, _mm256_set1_pd(0x1p19), _CMP_LE_OQ)) != 0xF) return false;
+    if (_mm256_movemask_pd(cmp_pd<_CMP_LE_OQ>(abs_t, _mm256_set1_pd(0x1p19))) != 0xF) return false;
     trig::f64x4 s, c;
     trig::sincos4_v(trig::f64x4(t), s, c);  // (its mask ignored: above)
     __m256d S[3], C[3];

@@ -118,7 +118,7 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
   two_sum4(p1, p2, h, e);
   two_sum4(h, _mm256_add_pd(e, _mm256_fmadd_pd(sl, a, _mm256_add_pd(p1e, p2e))), ch, cl);
   const __m256d C = _mm256_add_pd(_mm256_and_pd(p1, mag), _mm256_and_pd(tb, mag));
-  if (_mm256_movemask_pd(_mm256_cmp_pd(C, _mm256_set1_pd(0x1p500), _CMP_LT_OQ)) != 0xF) return false;
+  if (_mm256_movemask_pd(cmp_pd<_CMP_LT_OQ>(C, _mm256_set1_pd(0x1p500))) != 0xF) return false;
   // |c|^2: the squares, then (c0^2 + c1^2) + (c2^2 + c3^2) in every lane.
   const __m256d sq = _mm256_mul_pd(ch, ch);
   __m256d nh, nl, xh, xl;
@@ -224,7 +224,7 @@ __attribute__((target("avx2,fma"), always_inline)) inline DD sum_squares_dd4(__m
 // integer range test, as sincos_dd4 admits its zeros (no flags).
 __attribute__((target("avx2,fma"), always_inline)) inline __m256d zero_or_normal(__m256d v) {
   return _mm256_or_pd(trig_dd::magnitude_in(v, 0x1p-960, __builtin_inf()),
-                      _mm256_cmp_pd(v, _mm256_setzero_pd(), _CMP_EQ_OQ));
+                      cmp_pd<_CMP_EQ_OQ>(v, _mm256_setzero_pd()));
 }
 // The unrounded result and its bound; false where declined (above).
 __attribute__((target("avx2,fma"))) inline bool slerp_dd4(const Quat<double>& q0, const Quat<double>& q1, double t,
@@ -281,7 +281,7 @@ __attribute__((target("avx2,fma"))) inline bool slerp_dd4(const Quat<double>& q0
   // Both inputs zero: r_i = c0 (+-0) + c1 (+-0) exactly, -0 iff both are -0
   // (the inputs' signs: TwoSum in quotients_dd4 turns a_i = -0 into +0).
   const __m256d zero = _mm256_setzero_pd();
-  const __m256d both_zero = _mm256_and_pd(_mm256_cmp_pd(x0, zero, _CMP_EQ_OQ), _mm256_cmp_pd(x1, zero, _CMP_EQ_OQ));
+  const __m256d both_zero = _mm256_and_pd(cmp_pd<_CMP_EQ_OQ>(x0, zero), cmp_pd<_CMP_EQ_OQ>(x1, zero));
   _mm256_store_pd(r.hi, _mm256_blendv_pd(rh, _mm256_and_pd(x0, x1), both_zero));
   _mm256_store_pd(r.lo, _mm256_blendv_pd(rl, zero, both_zero));
   _mm256_store_pd(r.err, _mm256_blendv_pd(err, zero, both_zero));
@@ -294,7 +294,7 @@ __attribute__((target("avx2,fma"))) inline bool slerp_dd(const Quat<double>& q0,
   SlerpDD r;
   if (!slerp_dd4(q0, q1, t, r)) return false;
   const __m256d hi = _mm256_load_pd(r.hi), err = _mm256_load_pd(r.err);
-  const __m256d exact = _mm256_cmp_pd(err, _mm256_setzero_pd(), _CMP_EQ_OQ);
+  const __m256d exact = cmp_pd<_CMP_EQ_OQ>(err, _mm256_setzero_pd());
   double o[4];
   if (!round_dd4(hi, _mm256_load_pd(r.lo), err, 0xF & ~_mm256_movemask_pd(exact), o)) return false;
   _mm256_storeu_pd(o, _mm256_blendv_pd(_mm256_loadu_pd(o), hi, exact));

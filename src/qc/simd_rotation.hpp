@@ -190,8 +190,8 @@ __attribute__((target("avx2"), always_inline)) inline bool near_orthonormal_avx2
       _mm256_add_pd(_mm256_mul_pd(r0, _mm256_permute4x64_pd(r0, 0xC9)), _mm256_mul_pd(r1, _mm256_permute4x64_pd(r1, 0xC9))),
       _mm256_mul_pd(r2, _mm256_permute4x64_pd(r2, 0xC9)));
   const __m256d mag = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL)), g = _mm256_set1_pd(gap);
-  const int near = _mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(d, mag), g, _CMP_LE_OQ)) &
-                   _mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(o, mag), g, _CMP_LE_OQ));
+  const int near = _mm256_movemask_pd(cmp_pd<_CMP_LE_OQ>(_mm256_and_pd(d, mag), g)) &
+                   _mm256_movemask_pd(cmp_pd<_CMP_LE_OQ>(_mm256_and_pd(o, mag), g));
   return (near & 7) == 7;
 }
 // from_matrix(m)'s fast path (m within gap of orthonormal):

@@ -93,7 +93,7 @@ __attribute__((target("avx2,fma"))) inline int lanes(i64x4 m) { return _mm256_mo
 // quiet NaN lane where libm raises nothing.
 template <int P>
 __attribute__((target("avx2,fma"), always_inline)) inline i64x4 quiet(f64x4 a, f64x4 b) {
-  return i64x4(_mm256_cmp_pd(__m256d(a), __m256d(b), P));
+  return i64x4(cmp_pd<P>(__m256d(a), __m256d(b)));
 }
 
 // sin x and cos x; returns the lanes whose error analysis holds.

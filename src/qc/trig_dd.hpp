@@ -326,7 +326,7 @@ __attribute__((target("avx2,fma"), always_inline)) inline int sincos_dd4(__m256d
   const __m256d sign = _mm256_set1_pd(-0.0);
   const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
   const __m256d in_range =
-      _mm256_or_pd(magnitude_in(xh, sincos_min, sincos_max), _mm256_cmp_pd(xh, zero, _CMP_EQ_OQ));
+      _mm256_or_pd(magnitude_in(xh, sincos_min, sincos_max), cmp_pd<_CMP_EQ_OQ>(xh, zero));
   const __m256d x = _mm256_and_pd(in_range, xh), x_lo = _mm256_and_pd(in_range, xl);
   const __m256d magic = _mm256_set1_pd(round_magic);
   const __m256d fn = _mm256_sub_pd(_mm256_fmadd_pd(x, _mm256_set1_pd(inv_step), magic), magic);
@@ -373,15 +373,15 @@ __attribute__((target("avx2,fma"), always_inline)) inline int sincos_dd4(__m256d
   sum_products_dd4(Sh, Sl, crh, crl, Ch, Cl, srh, srl, sh, sl);
   sum_products_dd4(Ch, Cl, crh, crl, _mm256_xor_pd(Sh, sign), _mm256_xor_pd(Sl, sign), srh, srl, ch, cl);
   // x = +-0: sin x = x (the sign kept, as libm), cos x = 1 (from the sums).
-  const __m256d x_zero = _mm256_cmp_pd(x, zero, _CMP_EQ_OQ);
+  const __m256d x_zero = cmp_pd<_CMP_EQ_OQ>(x, zero);
   sh = _mm256_blendv_pd(sh, x, x_zero);
   sl = _mm256_blendv_pd(sl, x, x_zero);
   // Declined: r within 2^-60 of a nonzero multiple of pi/2 (k = 0 mod 32).
   const __m256d on_axis = _mm256_andnot_pd(
-      _mm256_cmp_pd(fn, zero, _CMP_EQ_OQ),
+      cmp_pd<_CMP_EQ_OQ>(fn, zero),
       _mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_and_si256(n, _mm256_set1_epi64x(31)), _mm256_setzero_si256())));
   const __m256d near_axis =
-      _mm256_and_pd(on_axis, _mm256_cmp_pd(_mm256_andnot_pd(sign, rh), _mm256_set1_pd(0x1p-60), _CMP_LT_OQ));
+      _mm256_and_pd(on_axis, cmp_pd<_CMP_LT_OQ>(_mm256_andnot_pd(sign, rh), _mm256_set1_pd(0x1p-60)));
   return _mm256_movemask_pd(_mm256_andnot_pd(near_axis, in_range));
 }
 
@@ -405,7 +405,7 @@ __attribute__((target("avx2,fma"), always_inline)) inline int atan2_dd4(__m256d 
   const __m256d a_h = _mm256_blendv_pd(ayh, axh, steep), a_l = _mm256_blendv_pd(ayl, axl, steep);
   const __m256d b_h = _mm256_blendv_pd(axh, ayh, steep), b_l = _mm256_blendv_pd(axl, ayl, steep);
   const __m256d ok = _mm256_and_pd(magnitude_in(b_h, atan2_min, atan2_max),
-                                   _mm256_or_pd(_mm256_cmp_pd(a_h, zero, _CMP_EQ_OQ),
+                                   _mm256_or_pd(cmp_pd<_CMP_EQ_OQ>(a_h, zero),
                                                 magnitude_in(a_h, atan2_min, __builtin_inf())));
   const __m256d ah = _mm256_and_pd(ok, a_h), al = _mm256_and_pd(ok, a_l);
   const __m256d bh = _mm256_blendv_pd(one, b_h, ok), bl = _mm256_and_pd(ok, b_l);

@@ -1295,12 +1295,13 @@ TYPED_TEST(Batch, quiet_nan_lane_negative_control) {
                 for (auto& o : out) o = {T(0), T(0), T(0)};
             }),
             0);
-  // And a flag raised inside the checked region is seen: an ordered
-  // compare on a quiet NaN (what apply_dd's range test did).
-  volatile T nan = std::numeric_limits<T>::quiet_NaN();
+  // And a flag raised inside the checked region is seen (0/0: what an
+  // ordered compare on a quiet NaN, as apply_dd's range test, raised under
+  // GCC).
+  volatile T zero = T(0);
   std::feclearexcept(FE_ALL_EXCEPT);
-  volatile bool lt = nan < T(1);
-  EXPECT_FALSE(lt);
+  volatile T q = zero / zero;
+  EXPECT_TRUE(std::isnan(q));
   EXPECT_NE(std::fetestexcept(FE_INVALID), 0);
 }
 

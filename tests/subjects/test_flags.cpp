@@ -131,21 +131,22 @@ TEST(Flags, QuietNaNRaisesNoFlagInAnyQcEntry) {
   EXPECT_EQ(subjects, 6);  // qc<float> and qc<double>, three configurations
 }
 
-// Negative control: the same loop sees a flag from an ordered comparison
-// on the NaN (what the kernels' range tests did), and a result that is
+// Negative control: the same loop sees a flag raised during the call when
+// the first input is NaN (0/0 there: what an ordered comparison on the NaN,
+// as the kernels' range tests did under GCC, raises), and a result that is
 // not all NaN.
 TEST(Flags, NegativeControl) {
   const Subject* s = qc::harness::find_subject("qc<double>");
   ASSERT_NE(s, nullptr);
   const Entry* e = s->find("dot");
   ASSERT_NE(e, nullptr);
-  const auto ordered = [&](const Call& c) {
-    volatile double x = c.in[0];
+  const auto raising = [&](const Call& c) {
     Values v = e->fn(c);
-    if (x < 0.5) v[0] = 1.0;  // an ordered compare: FE_INVALID on a NaN x
+    volatile double zero = 0.0;
+    if (std::isnan(c.in[0])) v[0] = zero / zero;  // FE_INVALID
     return v;
   };
-  const FlagCount c = quiet_nan_flags(*s, *e, 4, ordered);
+  const FlagCount c = quiet_nan_flags(*s, *e, 4, raising);
   EXPECT_GT(c.raised, 0);
   const auto finite_out = [&](const Call& c) {
     Values v = e->fn(c);
