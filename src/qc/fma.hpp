@@ -33,12 +33,21 @@ inline constexpr double round_magic = 0x1.8p52;
 // given, but clang, under its default -ffp-exception-behavior=ignore, may
 // emit a signalling one instead (vcmplepd for _CMP_LE_OQ), which raises
 // FE_INVALID on a quiet NaN lane where the ops raise nothing
-// (subjects.Flags); written out as the instruction the predicate stays.
+// (subjects.Flags); written out as the instruction the predicate stays
+// (both assembler syntaxes; b may be a memory operand, as the intrinsic's).
+constexpr bool quiet_predicate(int p) {
+  for (int q : {_CMP_EQ_OQ, _CMP_UNORD_Q, _CMP_NEQ_UQ, _CMP_ORD_Q, _CMP_EQ_UQ, _CMP_FALSE_OQ, _CMP_NEQ_OQ,
+                _CMP_TRUE_UQ, _CMP_LT_OQ, _CMP_LE_OQ, _CMP_NLT_UQ, _CMP_NLE_UQ, _CMP_NGE_UQ, _CMP_NGT_UQ,
+                _CMP_GE_OQ, _CMP_GT_OQ})
+    if (p == q) return true;
+  return false;
+}
 template <int P>
 __attribute__((target("avx"), always_inline)) inline __m256d cmp_pd(__m256d a, __m256d b) {
+  static_assert(quiet_predicate(P), "a signalling predicate raises FE_INVALID on a quiet NaN");
 #if defined(__clang__)
   __m256d r;
-  __asm__("vcmppd %3, %2, %1, %0" : "=x"(r) : "x"(a), "x"(b), "i"(P));
+  __asm__("vcmppd {%3, %2, %1, %0|%0, %1, %2, %3}" : "=x"(r) : "x"(a), "xm"(b), "i"(P));
   return r;
 #else
   return _mm256_cmp_pd(a, b, P);
@@ -46,9 +55,10 @@ __attribute__((target("avx"), always_inline)) inline __m256d cmp_pd(__m256d a, _
 }
 template <int P>
 __attribute__((target("avx512f"), always_inline)) inline __mmask8 cmp_pd_mask(__m512d a, __m512d b) {
+  static_assert(quiet_predicate(P), "a signalling predicate raises FE_INVALID on a quiet NaN");
 #if defined(__clang__)
   __mmask8 k;
-  __asm__("vcmppd %3, %2, %1, %0" : "=k"(k) : "v"(a), "v"(b), "i"(P));
+  __asm__("vcmppd {%3, %2, %1, %0|%0, %1, %2, %3}" : "=k"(k) : "v"(a), "vm"(b), "i"(P));
   return k;
 #else
   return _mm512_cmp_pd_mask(a, b, P);
