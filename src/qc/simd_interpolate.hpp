@@ -233,8 +233,8 @@ __attribute__((target("avx2,fma"))) inline bool slerp_dd4(const Quat<double>& q0
   // which flips the sign of an exact zero component (found by review).
   if (!(std::isgreaterequal(t, 0.0) && std::islessequal(t, 1.0)) || __builtin_signbit(t)) return false;
   const DD n0 = norm2_dd(q0), n1 = norm2_dd(q1);
-  if (!(std::isgreaterequal(n0.hi, 0x1p-900) && std::islessequal(n0.hi, 0x1p900) && std::isgreaterequal(n1.hi, 0x1p-900) &&
-        std::islessequal(n1.hi, 0x1p900)))
+  if (!(std::isgreaterequal(n0.hi, 0x1p-900) && std::islessequal(n0.hi, 0x1p900) &&
+        std::isgreaterequal(n1.hi, 0x1p-900) && std::islessequal(n1.hi, 0x1p900)))
     return false;
   __m256d x0, x1, ah, al, bh, bl, dh, dl, sh, sl;
   std::memcpy(&x0, &q0, sizeof x0);

@@ -1244,7 +1244,8 @@ long batch_nan_lane_failures(const std::function<void(std::vector<qc::Vec3<T>>&)
         auto v = random_vecs<T>(g, n);
         std::vector<qc::Quat<T>> qs(n), ps(n), qo(n);
         std::vector<qc::Mat3<T>> ms(n);
-        for (std::size_t i = 0; i < n; ++i) qs[i] = random_quat<T>(g), ps[i] = random_quat<T>(g), ms[i] = qc::to_matrix(ps[i]);
+        for (std::size_t i = 0; i < n; ++i)
+          qs[i] = random_quat<T>(g), ps[i] = random_quat<T>(g), ms[i] = qc::to_matrix(ps[i]);
         const auto q = random_quat<T>(g);
         const int slot = int((n * 7 + k) % 3);
         (slot == 0 ? v[k].x : slot == 1 ? v[k].y : v[k].z) = nan;
@@ -1258,7 +1259,8 @@ long batch_nan_lane_failures(const std::function<void(std::vector<qc::Vec3<T>>&)
         std::vector<qc::Vec3<T>> nxn(n);
         std::vector<qc::Quat<T>> fm(n);
         std::feclearexcept(FE_ALL_EXCEPT);
-        qc::rotate_batch(std::span<const qc::Quat<T>>(qs), std::span<const qc::Vec3<T>>(v), std::span<qc::Vec3<T>>(nxn));
+        qc::rotate_batch(std::span<const qc::Quat<T>>(qs), std::span<const qc::Vec3<T>>(v),
+                         std::span<qc::Vec3<T>>(nxn));
         qc::mul_batch(std::span<const qc::Quat<T>>(ps), std::span<const qc::Quat<T>>(qs), std::span<qc::Quat<T>>(qo));
         qc::from_matrix_batch(std::span<const qc::Mat3<T>>(ms), std::span<qc::Quat<T>>(fm));
         const int f2 = std::fetestexcept(flags_of_interest);

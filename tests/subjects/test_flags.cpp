@@ -92,9 +92,9 @@ FlagCount quiet_nan_flags(const Subject& s, const Entry& e, int draws,
       c.raised += flags != 0;
       c.not_nan += !nan;
       if ((flags != 0 || !nan) && c.first.empty())
-        c.first = s.name() + " " + e.id() + " slot " + std::to_string(slot) + (flags & FE_INVALID ? " FE_INVALID" : "") +
-                  (flags & FE_OVERFLOW ? " FE_OVERFLOW" : "") + (flags & FE_DIVBYZERO ? " FE_DIVBYZERO" : "") +
-                  (nan ? "" : " (not all NaN)");
+        c.first = s.name() + " " + e.id() + " slot " + std::to_string(slot) +
+                  (flags & FE_INVALID ? " FE_INVALID" : "") + (flags & FE_OVERFLOW ? " FE_OVERFLOW" : "") +
+                  (flags & FE_DIVBYZERO ? " FE_DIVBYZERO" : "") + (nan ? "" : " (not all NaN)");
     }
   }
   return c;
