@@ -29,8 +29,20 @@
 #include <limits>
 #include <type_traits>
 
-#if defined(__SIZEOF_FLOAT128__) && defined(__x86_64__) && __has_include(<quadmath.h>)
+#if defined(__SIZEOF_FLOAT128__) && defined(__x86_64__)
+#if __has_include(<quadmath.h>)
 #include <quadmath.h>
+#else
+// Clang does not ship quadmath.h (GCC keeps it in its own include
+// directory): the three libquadmath functions the slow paths call, declared
+// as that header does, so that a clang build's slow path is __float128 as
+// GCC's (the qc CMake target links libquadmath on x86-64 with either).
+extern "C" {
+__float128 sinq(__float128);
+__float128 atan2q(__float128, __float128);
+__float128 sqrtq(__float128);
+}
+#endif
 #endif
 
 #include "qc/detail.hpp"
@@ -47,9 +59,12 @@ using exact_t = long double;
 // Math in every working type, by overload (std:: has none for __float128;
 // the double and long double ones are in qc/trig.hpp).
 
-// Link with -lquadmath (the qc CMake target does). Clang does not ship
-// quadmath.h (GCC's does): there the slow path uses long double.
-#if defined(__SIZEOF_FLOAT128__) && defined(__x86_64__) && __has_include(<quadmath.h>)
+// Link with -lquadmath (the qc CMake target does). With clang, whose
+// include path has no quadmath.h, the functions are declared above; before
+// that, a clang build's slow path was long double, which rounded slerp<double>'s
+// near-ties from a value no more accurate than the fast path's (one ulp off:
+// InterpKernels.SlerpDoubleAgreesWithThePathWithoutIt, 45 cases in 10^5).
+#if defined(__SIZEOF_FLOAT128__) && defined(__x86_64__)
 using float128_t = __float128;
 inline __float128 sin_x(__float128 x) { return sinq(x); }
 inline __float128 atan2_x(__float128 y, __float128 x) { return atan2q(y, x); }
@@ -67,7 +82,7 @@ template <class X>
 inline constexpr X eps_x = std::numeric_limits<X>::epsilon();
 template <class X>
 inline constexpr int digits_x = std::numeric_limits<X>::digits;
-#if defined(__SIZEOF_FLOAT128__) && defined(__x86_64__) && __has_include(<quadmath.h>)
+#if defined(__SIZEOF_FLOAT128__) && defined(__x86_64__)
 template <>
 inline constexpr __float128 eps_x<__float128> = __float128(0x1p-112);
 template <>
