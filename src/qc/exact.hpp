@@ -35,12 +35,13 @@
 #else
 // Clang does not ship quadmath.h (GCC keeps it in its own include
 // directory): the three libquadmath functions the slow paths call, declared
-// as that header does, so that a clang build's slow path is __float128 as
-// GCC's (the qc CMake target links libquadmath on x86-64 with either).
+// as that header does in C++ (throw (), i.e. noexcept: a later #include of
+// it then agrees), so that a clang build's slow path is __float128 as GCC's
+// (the qc CMake target links libquadmath on x86-64 with either).
 extern "C" {
-__float128 sinq(__float128);
-__float128 atan2q(__float128, __float128);
-__float128 sqrtq(__float128);
+__float128 sinq(__float128) noexcept;
+__float128 atan2q(__float128, __float128) noexcept;
+__float128 sqrtq(__float128) noexcept;
 }
 #endif
 #endif
