@@ -88,9 +88,8 @@ __attribute__((target("avx2,fma"))) inline void store(f64x4 v, double (&a)[4]) {
 // vmovmskpd, where reading the lanes one by one took a third of from_euler's
 // kernel).
 __attribute__((target("avx2,fma"))) inline int lanes(i64x4 m) { return _mm256_movemask_pd(__m256d(m)); }
-// Lane-wise a P b for a quiet predicate P (_CMP_*_OQ): the vector operators'
-// <, <=, >, >= are the signalling predicates, which raise FE_INVALID on a
-// quiet NaN lane where libm raises nothing.
+// cmp_pd (qc/fma.hpp) on the lane types: a P b for a quiet predicate P
+// (the vector operators' <, <=, >, >= are the signalling ones).
 template <int P>
 __attribute__((target("avx2,fma"), always_inline)) inline i64x4 quiet(f64x4 a, f64x4 b) {
   return i64x4(cmp_pd<P>(__m256d(a), __m256d(b)));

@@ -14,9 +14,9 @@
 #include <cfenv>
 #include <cmath>
 #include <functional>
-#include <random>
 #include <string>
 
+#include "harness/generators.hpp"
 #include "harness/subject.hpp"
 #include "qc/batch.hpp"
 #include "qc/qc.hpp"
@@ -26,41 +26,11 @@ namespace {
 
 using qc::harness::Call;
 using qc::harness::Entry;
-using qc::harness::Kind;
 using qc::harness::Precision;
 using qc::harness::Subject;
 using qc::harness::Values;
 
 constexpr int kFlags = FE_INVALID | FE_OVERFLOW | FE_DIVBYZERO;
-
-// Ordinary inputs of each kind (rotations, directions, angles, t), exact
-// in the subject's precision, so the kernels take them when no NaN is there.
-void push_input(Values& in, Kind k, Precision p, std::mt19937& g) {
-  std::uniform_real_distribution<double> u(-1, 1), t(0, 1);
-  const auto exact = [p](double x) { return p == Precision::f32 ? double(float(x)) : x; };
-  switch (k) {
-    case Kind::scalar: in.push(exact(t(g))); return;
-    case Kind::vec3:
-    case Kind::angles:
-      for (int i = 0; i < 3; ++i) in.push(exact(u(g)));
-      return;
-    case Kind::quat: {
-      const auto q = qc::normalize(qc::Quat<double>{u(g), u(g), u(g), u(g)});
-      for (double c : {q.x, q.y, q.z, q.w}) in.push(exact(c));
-      return;
-    }
-    case Kind::mat3: {
-      const auto m = qc::to_matrix(qc::normalize(qc::Quat<double>{u(g), u(g), u(g), u(g)}));
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) in.push(exact(m(r, c)));
-      return;
-    }
-    case Kind::mat4:
-    case Kind::axis_angle:
-      break;  // no op takes these
-  }
-  ADD_FAILURE() << "no input of kind " << qc::harness::kind_name(k);
-}
 
 // Entry calls that raised a flag or did not give all NaN, over `draws`
 // inputs with a quiet NaN in each slot; `fn` replaces the entry's function
@@ -71,15 +41,14 @@ struct FlagCount {
 };
 FlagCount quiet_nan_flags(const Subject& s, const Entry& e, int draws,
                           const std::function<Values(const Call&)>& fn = {}) {
-  const auto& spec = qc::harness::spec(e.op);
-  std::mt19937 g(17);
+  // Ordinary inputs (the generators' uniform class, exact in the subject's
+  // precision), so the kernels take them when no NaN is there.
+  qc::harness::Rng g(17);
   FlagCount c;
   for (int d = 0; d < draws; ++d) {
-    Call call;
-    call.op = e.op;
-    call.order = qc::euler_order((7 * d) % qc::euler_order_count);
-    if (!e.supports(call.order)) call.order = qc::euler_order(0);
-    for (int a = 0; a < spec.nargs; ++a) push_input(call.in, spec.args[std::size_t(a)], s.precision, g);
+    const int order = (7 * d) % qc::euler_order_count;
+    const Call call = qc::harness::generate(e.op, qc::harness::InputClass::uniform, s.precision, g,
+                                            e.supports(qc::euler_order(order)) ? order : 0);
     for (int slot = 0; slot < call.in.n; ++slot) {
       Call bad = call;
       bad.in[slot] = std::numeric_limits<double>::quiet_NaN();
