@@ -120,13 +120,39 @@ __attribute__((target("avx2,fma"))) inline bool round_dd4(__m256d hi, __m256d lo
 // differently (the review of d7b405d found such inputs for mul_fma): written
 // as FMAs, the result does not depend on whether the compiler contracts a
 // product into the sum. GCC contracted the two-step form into exactly these.
-__attribute__((target("avx2,fma"), always_inline)) inline bool round_dd4_scaled(__m256d hi, __m256d lo, __m256d k,
-                                                                                __m256d base, int lanes,
-                                                                                double (&o)[4]) {
+__attribute__((target("avx2,fma"), always_inline)) inline int decided_dd4_scaled(__m256d hi, __m256d lo, __m256d k,
+                                                                                 __m256d base, double (&o)[4]) {
   const __m256d a = _mm256_add_pd(hi, _mm256_fnmadd_pd(k, base, lo)), b = _mm256_add_pd(hi, _mm256_fmadd_pd(k, base, lo));
   const __m256i same = _mm256_cmpeq_epi64(_mm256_castpd_si256(a), _mm256_castpd_si256(b));
   _mm256_storeu_pd(o, a);
-  return (_mm256_movemask_pd(_mm256_castsi256_pd(same)) & lanes) == lanes;
+  return _mm256_movemask_pd(_mm256_castsi256_pd(same));
+}
+__attribute__((target("avx2,fma"), always_inline)) inline bool round_dd4_scaled(__m256d hi, __m256d lo, __m256d k,
+                                                                                __m256d base, int lanes,
+                                                                                double (&o)[4]) {
+  return (decided_dd4_scaled(hi, lo, k, base, o) & lanes) == lanes;
+}
+// Lanes where a + b is exact in double (TwoSum's error is zero).
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d sum_exact4(__m256d a, __m256d b) {
+  __m256d s, e;
+  two_sum4(a, b, s, e);
+  return cmp_pd<_CMP_EQ_OQ>(e, _mm256_setzero_pd());
+}
+// Lanes where |x| is 0 or in [2^-480, 2^500): products of two such values
+// are exact zeros or normal with exact FMA error terms (their lowest bits,
+// >= 2^-1064, are representable) and cannot overflow a sum of four.
+__attribute__((target("avx2,fma"), always_inline)) inline int exact_range4(__m256d x) {
+  const __m256d a = _mm256_and_pd(x, _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL)));
+  return _mm256_movemask_pd(_mm256_or_pd(
+      cmp_pd<_CMP_EQ_OQ>(a, _mm256_setzero_pd()),
+      _mm256_and_pd(cmp_pd<_CMP_GE_OQ>(a, _mm256_set1_pd(0x1p-480)), cmp_pd<_CMP_LT_OQ>(a, _mm256_set1_pd(0x1p500)))));
+}
+__attribute__((target("avx2,fma"), always_inline)) inline bool exact_inputs4(const Quat<double>& p,
+                                                                             const Quat<double>& q) {
+  __m256d pv, qv;
+  std::memcpy(&pv, &p, sizeof pv);
+  std::memcpy(&qv, &q, sizeof qv);
+  return (exact_range4(pv) & exact_range4(qv)) == 0xF;
 }
 
 // p*q, lane i = component i (x, y, z, w), as the signed sum of four products
@@ -167,21 +193,48 @@ __attribute__((target("avx2,fma"))) inline bool mul_fma(const Quat<double>& p, c
   two_sum4(P0, P1, s1, e1);
   two_sum4(s1, P2, s2, e2);
   two_sum4(s2, P3, s3, e3);
-  const __m256d l = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(E0, E1), _mm256_add_pd(E2, E3)),
-                                  _mm256_add_pd(_mm256_add_pd(e1, e2), e3));
+  const __m256d lE01 = _mm256_add_pd(E0, E1), lE23 = _mm256_add_pd(E2, E3), lE = _mm256_add_pd(lE01, lE23),
+                le12 = _mm256_add_pd(e1, e2), le = _mm256_add_pd(le12, e3), l = _mm256_add_pd(lE, le);
   const __m256d abs = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
   const __m256d S = _mm256_add_pd(_mm256_add_pd(_mm256_and_pd(P0, abs), _mm256_and_pd(P1, abs)),
                                   _mm256_add_pd(_mm256_and_pd(P2, abs), _mm256_and_pd(P3, abs)));
   const __m256d in_range = _mm256_and_pd(cmp_pd<_CMP_LT_OQ>(S, _mm256_set1_pd(0x1p1020)),
                                          cmp_pd<_CMP_GE_OQ>(S, _mm256_set1_pd(0x1p-960)));
-  if (_mm256_movemask_pd(in_range) != 0xF) return false;
+  const int range = _mm256_movemask_pd(in_range);
+  // Structured inputs (zeros, axis rotations, the identity) give components
+  // that are exact sums, often exact zeros, which the test below cannot
+  // decide: r -+ err straddle them, and a component whose four products are
+  // all zero has S = 0, below the range. With every input an exact zero or
+  // in exact_range4's range, the split is exact (X = s3 + L, each E_j exact),
+  // so a lane whose l was summed without a rounding error has X = s3 + l
+  // exactly, and the one addition s3 + l rounds it correctly (an exact zero
+  // to +0, as the exact path does: s3 is -0 only when all four products are,
+  // and then l = +0 and the test below decides the lane). Otherwise (and for an
+  // all-zero product, whose zeros' signs the slow path decides) those lanes
+  // are declined, as before. Without this qc::mul<double> took the x87 path
+  // for them: 80 ns a call against 6 on random products.
+  if (range != 0xF && !(range != 0 && exact_inputs4(p, q) &&
+                        (range | _mm256_movemask_pd(cmp_pd<_CMP_EQ_OQ>(S, _mm256_setzero_pd()))) == 0xF))
+    return false;
   // err = 2^-101 S (the pairs the review of d7b405d found are in
   // test_batch.cpp). One rounding of the exact l -+ err: <= u |l -+ err|, or
   // 2^-1075 below the normal range, inside the 14u^2 S > 2^-1063 margin.
   // The batch kernel (mul_n_dd8, qc/batch.hpp) does the same FMAs, so it
   // matches this lane for lane under any compiler.
   double o[4];
-  if (!round_dd4_scaled(s3, l, _mm256_set1_pd(0x1p-101), S, 0xF, o)) return false;
+  const int decided = decided_dd4_scaled(s3, l, _mm256_set1_pd(0x1p-101), S, o);
+  if (decided != 0xF) [[unlikely]] {
+    if (!exact_inputs4(p, q)) return false;
+    const __m256d exact =
+        _mm256_and_pd(_mm256_and_pd(_mm256_and_pd(sum_exact4(E0, E1), sum_exact4(E2, E3)), sum_exact4(lE01, lE23)),
+                      _mm256_and_pd(_mm256_and_pd(sum_exact4(e1, e2), sum_exact4(le12, e3)), sum_exact4(lE, le)));
+    const int m = _mm256_movemask_pd(exact);
+    if ((decided | m) != 0xF) return false;
+    double x[4];
+    _mm256_storeu_pd(x, _mm256_add_pd(s3, l));
+    for (int i = 0; i < 4; ++i)
+      if (!(decided >> i & 1)) o[i] = x[i];
+  }
   r = {o[0], o[1], o[2], o[3]};
   return true;
 }

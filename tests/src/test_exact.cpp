@@ -345,6 +345,74 @@ TEST(FmaKernel, MulAcceptsOnlyCorrectlyRounded) {
   EXPECT_LE(unit_declined, n / 2 / 1000);  // unit products: the kernel decides (almost) all
 }
 
+// Structured quaternions, as rotation code meets them: the identity, quarter
+// and half turns about the axes and the diagonals' (+-1/2, ...) family, 3-4-5
+// and sqrt(1/2) components, signed zeros; and sparse random ones (about half
+// the components zero). Their products' components are often exact sums, or
+// exact zeros -- the cases Ziv's test cannot decide from a bound.
+std::vector<qc::Quat<double>> structured_quats(std::mt19937_64& g, int sparse) {
+  const double r = std::sqrt(0.5), h = 0.5;
+  std::vector<qc::Quat<double>> qs = {{0, 0, 0, 1},  {1, 0, 0, 0},   {0, 1, 0, 0},  {0, 0, 1, 0},   {r, 0, 0, r},
+                                      {0, r, 0, r},  {0, 0, r, r},   {-r, 0, 0, r}, {0, 0, -r, r},  {r, r, 0, 0},
+                                      {h, h, h, h},  {-h, h, -h, h}, {h, -h, h, h}, {0.6, 0, 0, 0.8}, {0, 0.8, 0, -0.6},
+                                      {-0.0, 0, 0, 1}, {0, -0.0, -0.0, -1}, {3, 0, 4, 0}};
+  std::normal_distribution<double> n;
+  std::uniform_int_distribution<int> bit(0, 1);
+  for (int k = 0; k < sparse; ++k) {
+    double c[4];
+    for (double& x : c) x = bit(g) ? 0.0 : n(g);
+    if (c[0] == 0 && c[1] == 0 && c[2] == 0 && c[3] == 0) c[3] = 1;
+    qs.push_back({c[0], c[1], c[2], c[3]});
+  }
+  return qs;
+}
+
+// mul_fma decides such products itself (an exact component, zero or not, by
+// the exactness of its split; qc/fma.hpp), where it had declined them to the
+// x87 path at ~13x the cost -- and every component it returns is still the
+// correctly rounded product, the sign of an exact zero (+0) included.
+TEST(FmaKernel, MulDecidesStructuredProducts) {
+  if (!(qc::detail::have_fma_kernel && qc::detail::cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
+  std::mt19937_64 g(31);
+  const auto qs = structured_quats(g, 200);
+  int declined = 0, wrong = 0, products = 0;
+  for (const auto& p : qs)
+    for (const auto& q : qs) {
+      ++products;
+      qc::Quat<double> r;
+      if (!qc::detail::mul_fma(p, q, r)) {
+        ++declined;
+        continue;
+      }
+      const auto x = qc::detail::mul_exact_terms(p, q);
+      const double got[4] = {r.x, r.y, r.z, r.w};
+      for (std::size_t i = 0; i < 4; ++i)
+        wrong += !correctly_rounded(got[i], [&](exact_t m) { return sign_minus(x[i], m); });
+    }
+  // Ties: pw qw = (1 + 2^-23)(1 + 2^-30) is the midpoint 1 + 2^-23 + 2^-30 +
+  // 2^-53 exactly (an exact sum, decided: ties to even); with a tiny second
+  // product t = 2^-120 (1 + 2^-39 + 2^-80) the split's low part sums
+  // inexactly and X lies just above the midpoint, so s3 + l (on the tie)
+  // would round it down: the kernel must decline that lane or round it up.
+  int ties_decided = 0;
+  const double a = 1 + 0x1p-23, b = 1 + 0x1p-30, c = (1 + 0x1p-40) * 0x1p-60;
+  for (const double sign : {1.0, -1.0})
+    for (const double tiny : {0.0, c}) {
+      const qc::Quat<double> p{-sign * tiny, 0, 0, sign * a}, q{tiny, 0, 0, b};
+      qc::Quat<double> r;
+      if (!qc::detail::mul_fma(p, q, r)) continue;
+      ++ties_decided;
+      const auto x = qc::detail::mul_exact_terms(p, q);
+      wrong += !correctly_rounded(r.w, [&](exact_t m) { return sign_minus(x[3], m); });
+    }
+  std::printf("mul_fma on structured products: %d of %d declined, %d components not correctly rounded; %d of 4 "
+              "ties decided\n",
+              declined, products, wrong, ties_decided);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(declined, 0);
+  EXPECT_GE(ties_decided, 2);  // the exact ties
+}
+
 // The same for dot<double>'s kernel (dot_fma), against dot_exact (the exact
 // sum of the exact products, correctly rounded): drifted pairs at every scale
 // (where it must decline outside its range), nearly orthogonal pairs (the
