@@ -47,6 +47,7 @@ __float128 sqrtq(__float128) noexcept;
 #endif
 
 #include "qc/detail.hpp"
+#include "qc/rounded.hpp"
 #include "qc/simd.hpp"
 #include "qc/trig.hpp"
 
@@ -329,72 +330,6 @@ template <class T, class F>
   // negative X, as IEEE rounding gives; +0 for X == 0 and tiny positive X).
   if (r == T(0)) return sign_minus(exact_t(0)) < 0 ? -T(0) : T(0);
   return r;
-}
-
-// Ziv's test: with |r - X| <= err (err including the rounding of r -+ err in
-// W, i.e. err >= 2 ulp_W(r) suffices), X rounds to one of the T values in
-// [T(r - err), T(r + err)] (rounding is monotone). One value: done.
-template <class T, class W>
-inline bool ziv_bounds(W r, W err, T& lo, T& hi) {
-  lo = T(r - err);
-  hi = T(r + err);
-  return lo == hi && std::signbit(lo) == std::signbit(hi);
-}
-
-// The largest power of two <= x, for normal positive x (clears the
-// significand bits; no libm call).
-template <class T>
-inline T pow2_floor(T x) {
-  using U = std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>;
-  U b;
-  std::memcpy(&b, &x, sizeof b);
-  b &= ~U(0) << (std::numeric_limits<T>::digits - 1);
-  std::memcpy(&x, &b, sizeof b);
-  return x;
-}
-
-// A group of K components (a quaternion, a vector, a matrix column: the unit
-// of the normwise metric) rounded from approximations r[i] with rigorous
-// bounds |r[i] - X[i]| <= err[i]. v[i] is final unless bit i of `open` is set;
-// then the exact X[i] rounds to one of v[i] .. hi[i] and round_by_sign decides.
-template <class T, std::size_t K>
-struct Rounded {
-  std::array<T, K> v{}, hi{};
-  unsigned open = 0;
-};
-
-// Accepts a component when Ziv's test decides it (then it is correctly
-// rounded), or when it lies below half the group's scale with a small enough
-// error bound (normwise rounding): with big a lower bound of max |X_j| (so of
-// ||X||) and half = 2^(floor(log2 big) - 1), a component with |r| + err < half
-// sits where T's spacing is at most ulp_T(half)/2, so T(r) is within
-// ulp_T(half)/4 + err <= ulp_T(half)/2 <= ulp_T(||X||)/4 of X: half an ulp
-// normwise with a factor 2 to spare (also against a norm estimate one binade
-// low). Without it, components much smaller than the result's norm (where
-// the wide evaluation's absolute error is large in their own ulps) would all
-// take the slow path for qc<double>, whose wide type has only 11 extra bits.
-template <class T, class W, std::size_t K>
-[[gnu::noinline]] inline Rounded<T, K> round_normwise(const std::array<W, K>& r, const std::array<W, K>& err) {
-  Rounded<T, K> g;
-  for (std::size_t i = 0; i < K; ++i)
-    if (!ziv_bounds(r[i], err[i], g.v[i], g.hi[i])) g.open |= 1u << i;
-  if (g.open == 0) return g;
-  W big = W(0);
-  for (std::size_t i = 0; i < K; ++i) big = std::max(big, std::abs(r[i]) - err[i]);
-  // In T (rounding down to T keeps a lower bound; below T's normal range the
-  // group's ulp is the subnormal spacing and the test below is never needed).
-  // half >= 2 min_T keeps both steps of the argument in the normal range
-  // (below min_T the spacing is denorm_min, not ulp(half)/2).
-  const T bt = std::nextafter(T(big), T(0));
-  if (!(bt >= T(4) * std::numeric_limits<T>::min()) || std::isinf(bt)) return g;
-  const W half = W(pow2_floor(bt)) / W(2);
-  const W quarter_ulp = half * W(std::numeric_limits<T>::epsilon()) / W(4);
-  for (std::size_t i = 0; i < K; ++i)
-    if ((g.open >> i & 1u) && std::abs(r[i]) + err[i] < half && err[i] <= quarter_ulp) {
-      g.v[i] = g.hi[i] = T(r[i]);
-      g.open &= ~(1u << i);
-    }
-  return g;
 }
 
 // The fast path: Ziv's test on every component, no stores (inlined into the

@@ -13,6 +13,7 @@
 #include <limits>
 
 #include "qc/fma.hpp"
+#include "qc/rounded.hpp"
 #include "qc/types.hpp"
 
 #if defined(__SSE2__)
@@ -106,13 +107,29 @@ inline int mul_ps(const Quat<float>& p, const Quat<float>& q, Quat<float>& r) {
 }
 
 #if defined(__GNUC__) && defined(__x86_64__)
+// A group of four lanes Ziv's test left open (an exact zero straddles every
+// bound: structured inputs -- the identity, axis turns -- give many):
+// decide_normwise (qc/rounded.hpp) on the kernel's r and err, into q when
+// it decides every lane.
+__attribute__((target("avx"))) inline bool decide_normwise4(__m256d r, __m256d err, Quat<float>& q) {
+  std::array<double, 4> a, b;
+  _mm256_storeu_pd(a.data(), r), _mm256_storeu_pd(b.data(), err);
+  std::array<float, 4> v;
+  if (!decide_normwise<float>(a, b, v)) return false;
+  q = {v[0], v[1], v[2], v[3]};
+  return true;
+}
 // mul_ps in one 4-lane register: r = pw q + px (qw, -qz, qy, -qx)
 // + py (qz, qw, -qx, -qy) + pz (-qy, qx, qw, -qz), the first product exact,
 // each fused multiply-add rounding once, so |r - X| <= 3u S (S as mul_ps:
 // the same products of |p| and |q|); the same Ziv test with err = 8u S and
 // the same results: the correctly rounded product, 0 when undecided, -1 when
 // not finite. 7.0 -> 3.8 ns a call on the bench machine (the lane shuffles
-// of the two-lane form were the bottleneck).
+// of the two-lane form were the bottleneck). Lanes the test leaves open get
+// decide_normwise4 (0 only when that leaves one open): the fused sums round
+// apart from mul_certified's, so a component rounded normwise may differ
+// from that path's, within a quarter ulp of the largest (tests/src/
+// test_algebra.cpp compares both paths so).
 __attribute__((target("avx2,fma"))) inline int mul_avx2(const Quat<float>& p, const Quat<float>& q, Quat<float>& r) {
   const __m256d pd = _mm256_cvtps_pd(load(p)), qd = _mm256_cvtps_pd(load(q));
   const __m256d px = _mm256_permute4x64_pd(pd, 0x00), py = _mm256_permute4x64_pd(pd, 0x55),
@@ -138,7 +155,7 @@ __attribute__((target("avx2,fma"))) inline int mul_avx2(const Quat<float>& p, co
   const __m256d e = _mm256_mul_pd(_mm256_set1_pd(0x1p-50), S);  // 8u
   const __m128 down = _mm256_cvtpd_ps(_mm256_sub_pd(r4, e)), up = _mm256_cvtpd_ps(_mm256_add_pd(r4, e));
   if (_mm_movemask_ps(same_bits_ps(down, up)) != 0xF) [[unlikely]]
-    return 0;
+    return decide_normwise4(r4, e, r) ? 1 : 0;
   r = store(down);
   return 1;
 }

@@ -280,18 +280,28 @@ KernelCount matrix_kernel_disagreements(
 TEST(MatrixKernels, EqualThePathsWithoutThemBitwise) {
   if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2 on this CPU: only one path";
   const auto c = matrix_kernel_disagreements();
+  // Without the kernels' own normwise decisions (qc/rounded.hpp
+  // decide_normwise) the groups Ziv's test leaves open all go to the scalar path.
+  qc::detail::kernel_normwise_switch() = false;
+  const auto z = matrix_kernel_disagreements();
+  qc::detail::kernel_normwise_switch() = true;
   EXPECT_EQ(c.bad, 0);
+  EXPECT_EQ(z.bad, 0);
   // The constants from_matrix passes its kernel (the test passes them too).
   EXPECT_EQ(qc::detail::from_matrix_err_eps * std::numeric_limits<double>::epsilon(), 6 * 0x1p-52);
-  // Both ways through the kernels are exercised.
+  // Every way through the kernels is exercised: Ziv's test, the normwise
+  // decisions (the groups it leaves open that the kernels now decide), the
+  // scalar path.
   // (from_matrix declines exact zeros in the result -- uniform err -- half
   // turns and matrices beyond the gap, so most of these hard inputs.)
   EXPECT_GT(c.decided, 100000);
-  EXPECT_GT(c.declined, 1000);
+  EXPECT_GT(z.declined, 1000);
+  EXPECT_GT(z.declined - c.declined, 1000);
+  EXPECT_GT(c.declined, 10);
   EXPECT_GT(c.fm_decided, 20000);
   EXPECT_GT(c.fm_declined, 20000);
-  std::printf("kernels decided %ld, left %ld open to the scalar path; from_matrix %ld and %ld\n", c.decided,
-              c.declined, c.fm_decided, c.fm_declined);
+  std::printf("kernels decided %ld (%ld of them normwise), left %ld open to the scalar path; from_matrix %ld and %ld\n",
+              c.decided, z.declined - c.declined, c.declined, c.fm_decided, c.fm_declined);
 }
 
 TEST(MatrixKernels, ComparisonNegativeControl) {
@@ -354,16 +364,31 @@ ColumnCount column_kernel_disagreements(const std::function<void(qc::Vec3<float>
 TEST(MatrixKernels, ColumnKernelEqualsTheScalarColumn) {
   if (!qc::detail::have_rotation_kernel) GTEST_SKIP() << "no SSE2 kernel here";
   const auto c = column_kernel_disagreements();
-  std::printf("column_ps decided %ld, declined %ld\n", c.decided, c.declined);
+  qc::detail::kernel_normwise_switch() = false;  // Ziv's test alone
+  const auto z = column_kernel_disagreements();
+  qc::detail::kernel_normwise_switch() = true;
+  std::printf("column_ps decided %ld, declined %ld (Ziv's test alone: %ld, %ld)\n", c.decided, c.declined, z.decided,
+              z.declined);
   EXPECT_EQ(c.bad, 0);
+  EXPECT_EQ(z.bad, 0);
   EXPECT_EQ(c.nonfinite_decided, 0);
-  EXPECT_GT(c.decided, 500000);   // random q: nearly all
-  EXPECT_GT(c.declined, 100000);  // hard values: zeros, tiny entries
+  EXPECT_EQ(z.nonfinite_decided, 0);
+  EXPECT_GT(z.decided, 500000);   // random q: nearly all
+  EXPECT_GT(z.declined, 100000);  // hard values: zeros, tiny entries, which
+  EXPECT_GT(z.declined - c.declined, 100000);  // the normwise decision takes
   const qc::Quat<float> zero{}, inf_w{0, 0, 0, std::numeric_limits<float>::infinity()};
   qc::Vec3<float> o;
-  EXPECT_FALSE(qc::detail::column_ps<2>(zero, o));
   EXPECT_FALSE(qc::detail::column_ps<0>(inf_w, o));
   EXPECT_EQ(qc::forward(zero), (qc::Vec3<float>{0, 0, 1}));
+  // q = 0: its columns are the identity's (the contract), exact zeros
+  // around a 1, decided normwise as the scalar path does.
+  ASSERT_TRUE(qc::detail::column_ps<2>(zero, o));
+  const qc::Vec3<float> e = qc::forward(zero);
+  qc::detail::kernel_normwise_switch() = false;
+  EXPECT_FALSE(qc::detail::column_ps<2>(zero, o));
+  qc::detail::kernel_normwise_switch() = true;
+  ASSERT_TRUE(qc::detail::column_ps<2>(zero, o));
+  EXPECT_EQ(std::memcmp(&o, &e, sizeof o), 0);
   EXPECT_TRUE(std::isnan(qc::right(inf_w).x) && std::isnan(qc::right(inf_w).y) && std::isnan(qc::right(inf_w).z));
 }
 
@@ -394,9 +419,11 @@ TEST(MatrixKernels, ColumnOpsRaiseNoFlagsOnNaNOrZeroInput) {
 
 // A tie the kernel must leave open: q = (1, 0, 0, 2) turns (0, 5, 5 * 2^-25)
 // into (0, 3 - 2^-23, 4 + 3 * 2^-25) exactly, and 3 - 2^-23 is the midpoint
-// between 3 - 2^-22 and 3 (ties to the even 3, decided exactly). And an
-// entry of 2^-29 (below the kernel's uniform bound's reach): left open, then
-// rounded by column()'s own bound.
+// between 3 - 2^-22 and 3 (ties to the even 3, decided exactly); too large
+// a component to round normwise. And an entry of 2^-29 (below the kernel's
+// uniform bound's reach): left open by Ziv's test, then rounded normwise by
+// the kernel (a quarter ulp of the column's 1 is 2^-27), to what column()'s
+// own tighter bound decides.
 TEST(MatrixKernels, OpenCasesGoToTheScalarPath) {
   if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2 on this CPU: only one path";
   const qc::Quat<float> q{1, 0, 0, 2};
@@ -406,9 +433,13 @@ TEST(MatrixKernels, OpenCasesGoToTheScalarPath) {
   EXPECT_EQ(qc::rotate(q, v), (qc::Vec3<float>{0, 3, 4}));
   const qc::Quat<float> p{0x1p-30f, 0, 0, 1};
   qc::Mat3<float> m;
+  ASSERT_TRUE(qc::detail::to_matrix_avx2(p, m));
+  EXPECT_EQ(m(2, 1), 0x1p-29f);
+  qc::detail::kernel_normwise_switch() = false;
   EXPECT_FALSE(qc::detail::to_matrix_avx2(p, m));
   EXPECT_EQ(qc::to_matrix(p)(2, 1), 0x1p-29f);  // 2 x w / (1 + 2^-60), correctly rounded
   EXPECT_EQ(qc::up(p).z, 0x1p-29f);
+  qc::detail::kernel_normwise_switch() = true;
   // from_matrix: a half turn (w == 0 and exact zeros), NaN and Inf (the gap
   // test fails on them), a matrix off orthonormal by 2^-12: all the scalar path's.
   qc::Quat<float> f;
