@@ -97,29 +97,4 @@ template <class T, class W, std::size_t K>
   return g;
 }
 
-// A SIMD kernel's group that Ziv's test left open: round_normwise on the
-// kernel's own approximations and bounds (both rigorous), true when it leaves
-// no component open. Structured inputs (the identity, axis turns, zero
-// components) give exact zeros, which straddle every bound; deciding them
-// here keeps those calls off the scalar path (rotate<float> of the identity
-// and axis turns: 56 -> 18 ns a call, against 7-9 on random inputs). Where the
-// kernel's r and err are the scalar path's (the float matrix kernels) the
-// result is that path's; otherwise it differs at most in a component
-// rounded normwise, as the kernels' contract allows.
-// (Tests switch it off to reach the scalar path with the inputs the kernels
-// now decide, and to count them.) r must be finite: round_normwise's
-// ordered compares would raise FE_INVALID on a NaN.
-inline bool& kernel_normwise_switch() {
-  static bool on = true;
-  return on;
-}
-template <class T, class W, std::size_t K>
-[[gnu::noinline]] inline bool decide_normwise(const std::array<W, K>& r, const std::array<W, K>& err,
-                                              std::array<T, K>& v) {
-  if (!kernel_normwise_switch()) return false;
-  const auto g = round_normwise<T>(r, err);
-  v = g.v;
-  return g.open == 0;
-}
-
 }  // namespace qc::detail

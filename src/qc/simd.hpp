@@ -24,6 +24,20 @@ namespace qc::detail {
 
 static_assert(sizeof(Quat<float>) == 4 * sizeof(float), "Quat<float> must be four packed floats");
 
+// A float kernel's group that Ziv's test left open: round_normwise
+// (qc/rounded.hpp) on the kernel's own approximations and bounds (both
+// rigorous). Structured inputs -- the identity, axis turns, zero components
+// -- give exact zeros, which straddle every bound; the kernels had handed
+// those groups to the whole scalar path (rotate<float> of such inputs 56 ns
+// a call against 7-9 on random ones; 14 now). Where the kernel's r and err
+// are the scalar path's (rotate, to_matrix) the result is that path's;
+// otherwise (column_ps, mul_avx2) it may differ in a component rounded
+// normwise, as the kernels' contract allows. Tests switch it off to reach
+// the scalar path with the inputs the kernels now decide, and to count them.
+inline bool& kernel_normwise_switch() {
+  static bool on = true;
+  return on;
+}
 #if defined(__SSE2__)
 inline constexpr bool have_sse2 = true;
 
@@ -56,6 +70,44 @@ inline bool finite_pd(__m128d a, __m128d b) {
 // two bounds round to zeros of different signs has not decided the sign.
 inline __m128 same_bits_ps(__m128 a, __m128 b) {
   return _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_castps_si128(a), _mm_castps_si128(b)));
+}
+
+// That decision for a group of three (lanes = 7) or four (lanes = 15)
+// components in double lanes (r01, r23) with bounds (e01, e23), r finite
+// (round_normwise's ordered compares would raise FE_INVALID on a NaN),
+// inlined: the same operations on the same values as round_normwise's --
+// Ziv's test per lane, big = max(0, |r_i| - e_i), bt = the float below
+// float(big), half and a quarter ulp of it in double, T(r_i) for an open
+// lane with |r_i| + e_i < half and e_i <= that -- so the same decisions and
+// values (tests/src/test_exact.cpp compares the two). True with v set when
+// no lane is left open. (round_normwise itself, a call, took 6-11 ns a
+// group: to_matrix of structured inputs ran 44 ns, 22 with this.)
+inline bool decide_normwise_pd(__m128d r01, __m128d r23, __m128d e01, __m128d e23, int lanes, __m128& v) {
+  if (!kernel_normwise_switch()) return false;
+  const __m128 lo = to_ps(_mm_sub_pd(r01, e01), _mm_sub_pd(r23, e23));
+  const int open = ~_mm_movemask_ps(same_bits_ps(lo, to_ps(_mm_add_pd(r01, e01), _mm_add_pd(r23, e23)))) & lanes;
+  if (open == 0) {
+    v = lo;
+    return true;
+  }
+  const __m128d mag = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL));
+  const __m128d a01 = _mm_and_pd(r01, mag), a23 = _mm_and_pd(r23, mag);
+  // Lane 3 out of a group of three: its d is +0, which leaves the max as is.
+  const __m128d keep3 = lanes & 8 ? _mm_castsi128_pd(_mm_set1_epi64x(-1)) : _mm_castsi128_pd(_mm_set_epi64x(0, -1));
+  const __m128d d = _mm_max_pd(_mm_sub_pd(a01, e01), _mm_and_pd(_mm_sub_pd(a23, e23), keep3));
+  const double big = _mm_cvtsd_f64(_mm_max_sd(_mm_max_sd(d, _mm_unpackhi_pd(d, d)), _mm_setzero_pd()));
+  const float bt = next_below(float(big));
+  if (!(bt >= 4 * std::numeric_limits<float>::min()) || !(bt <= std::numeric_limits<float>::max())) return false;
+  const double half = double(pow2_floor(bt)) / 2, quarter_ulp = half * double(std::numeric_limits<float>::epsilon()) / 4;
+  const __m128d h = _mm_set1_pd(half), qu = _mm_set1_pd(quarter_ulp);
+  const int accept =
+      _mm_movemask_pd(_mm_and_pd(_mm_cmplt_pd(_mm_add_pd(a01, e01), h), _mm_cmple_pd(e01, qu))) |
+      _mm_movemask_pd(_mm_and_pd(_mm_cmplt_pd(_mm_add_pd(a23, e23), h), _mm_cmple_pd(e23, qu))) << 2;
+  if ((open & ~accept) != 0) return false;
+  const __m128i bit = _mm_setr_epi32(1, 2, 4, 8);
+  const __m128 take = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(open), bit), bit));
+  v = _mm_or_ps(_mm_and_ps(take, to_ps(r01, r23)), _mm_andnot_ps(take, lo));
+  return true;
 }
 
 inline __m128d swap_pd(__m128d a) { return _mm_shuffle_pd(a, a, 1); }
@@ -107,16 +159,13 @@ inline int mul_ps(const Quat<float>& p, const Quat<float>& q, Quat<float>& r) {
 }
 
 #if defined(__GNUC__) && defined(__x86_64__)
-// A group of four lanes Ziv's test left open (an exact zero straddles every
-// bound: structured inputs -- the identity, axis turns -- give many):
-// decide_normwise (qc/rounded.hpp) on the kernel's r and err, into q when
-// it decides every lane.
+// decide_normwise_pd on four lanes, into q.
 __attribute__((target("avx"))) inline bool decide_normwise4(__m256d r, __m256d err, Quat<float>& q) {
-  std::array<double, 4> a, b;
-  _mm256_storeu_pd(a.data(), r), _mm256_storeu_pd(b.data(), err);
-  std::array<float, 4> v;
-  if (!decide_normwise<float>(a, b, v)) return false;
-  q = {v[0], v[1], v[2], v[3]};
+  __m128 v;
+  if (!decide_normwise_pd(_mm256_castpd256_pd128(r), _mm256_extractf128_pd(r, 1), _mm256_castpd256_pd128(err),
+                          _mm256_extractf128_pd(err, 1), 0xF, v))
+    return false;
+  q = store(v);
   return true;
 }
 // mul_ps in one 4-lane register: r = pw q + px (qw, -qz, qy, -qx)

@@ -7,8 +7,8 @@
 // ours) nothing can be contracted into an FMA: the values and error bounds
 // are the scalar path's bit for bit, Ziv's test decides the same components,
 // and what it leaves open (exact zeros, as the identity and axis turns give)
-// goes to the same normwise decision the scalar path makes (decide_normwise,
-// qc/rounded.hpp), on the same values; a kernel returns false for the
+// goes to the same normwise decision the scalar path makes
+// (decide_normwise_pd, qc/simd.hpp), on the same values; a kernel returns false for the
 // caller to take the scalar path only where that too leaves a component
 // open -- the results are the scalar path's exactly (tests/src/test_matrix.cpp
 // compares both, with and without the normwise step). Built with FMA enabled
@@ -82,29 +82,17 @@ __attribute__((target("avx2"), always_inline)) inline bool ziv3_avx2(__m256d r, 
   v = _mm256_cvtpd_ps(_mm256_sub_pd(r, err));
   return (_mm_movemask_ps(same_bits_ps(v, _mm256_cvtpd_ps(_mm256_add_pd(r, err)))) & 7) == 7;
 }
-// Lanes 0..2 left open by Ziv's test (an exact zero, as structured inputs
-// give: the identity, axis turns): decide_normwise (qc/rounded.hpp) on the
-// kernel's r and err -- the scalar path's, so what it accepts is that path's
-// result, which would have run the same round_normwise on the same values.
-__attribute__((target("avx"))) inline bool decide_normwise3(__m256d r, __m256d err, std::array<float, 3>& v) {
-  double a[4], b[4];
-  _mm256_storeu_pd(a, r), _mm256_storeu_pd(b, err);
-  return decide_normwise<float>(std::array<double, 3>{a[0], a[1], a[2]}, std::array<double, 3>{b[0], b[1], b[2]}, v);
-}
-__attribute__((target("avx"))) inline bool decide_normwise3(__m256d r, __m256d err, __m128& c) {
-  std::array<float, 3> v;
-  if (!decide_normwise3(r, err, v)) return false;
-  c = _mm_setr_ps(v[0], v[1], v[2], 0.0f);
-  return true;
+// Lanes 0..2 left open by Ziv's test: decide_normwise_pd on the kernel's r
+// and err -- the scalar path's, so what it accepts is that path's result,
+// which would have run the same round_normwise on the same values.
+__attribute__((target("avx2"), always_inline)) inline bool decide_normwise3(__m256d r, __m256d err, __m128& c) {
+  return decide_normwise_pd(_mm256_castpd256_pd128(r), _mm256_extractf128_pd(r, 1), _mm256_castpd256_pd128(err),
+                            _mm256_extractf128_pd(err, 1), 0x7, c);
 }
 __attribute__((target("avx2"), always_inline)) inline bool ziv3_avx2(__m256d r, __m256d err, Vec3<float>& out) {
   __m128 v;
-  if (!ziv3_avx2(r, err, v)) [[unlikely]] {
-    std::array<float, 3> c;
-    if (!decide_normwise3(r, err, c)) return false;
-    out = {c[0], c[1], c[2]};
-    return true;
-  }
+  if (!ziv3_avx2(r, err, v) && !decide_normwise3(r, err, v)) [[unlikely]]
+    return false;
   float o[4];
   _mm_storeu_ps(o, v);
   out = {o[0], o[1], o[2]};
@@ -159,13 +147,14 @@ inline bool column_ps(const Quat<float>& q, Vec3<float>& out) {
   if ((_mm_movemask_ps(_mm_cmpeq_ps(lo, hi)) & 7) != 7) [[unlikely]] {
     // decide_normwise3's reason; the group in component order. NaN lanes
     // (q not finite; ordered: every lane a number) stay declined.
-    if ((_mm_movemask_pd(_mm_and_pd(_mm_cmpord_pd(off, off), _mm_cmpord_pd(diag, diag))) & 3) != 3) return false;
-    std::array<double, 3> r, err;
-    r[K] = _mm_cvtsd_f64(off), r[L] = _mm_cvtsd_f64(swap_pd(off)), r[J] = _mm_cvtsd_f64(diag);
-    err.fill(column_err);
-    std::array<float, 3> v;
-    if (!decide_normwise<float>(r, err, v)) return false;
-    out = {v[0], v[1], v[2]};
+    __m128 v;
+    if ((_mm_movemask_pd(_mm_and_pd(_mm_cmpord_pd(off, off), _mm_cmpord_pd(diag, diag))) & 3) != 3 ||
+        !decide_normwise_pd(off, diag, e, e, 0x7, v))
+      return false;
+    float f[4];
+    _mm_storeu_ps(f, v);
+    c[K] = f[0], c[L] = f[1], c[J] = f[2];
+    out = {c[0], c[1], c[2]};
     return true;
   }
   float f[4];

@@ -345,6 +345,77 @@ TEST(FmaKernel, MulAcceptsOnlyCorrectlyRounded) {
   EXPECT_LE(unit_declined, n / 2 / 1000);  // unit products: the kernel decides (almost) all
 }
 
+// The float kernels' inlined normwise decision (qc/simd.hpp
+// decide_normwise_pd) makes round_normwise's decisions on the same values:
+// groups of three and four with exact zeros next to components of every
+// size, components at and around half and at powers of two, bounds from
+// far below to above a quarter ulp, and big at the edges of the float range.
+// Counts disagreements (either the decision or a value's bits); `edit` may
+// alter the kernel form's result first (negative control).
+#if defined(__SSE2__)
+long normwise_form_disagreements(const std::function<void(float*)>& edit = {}) {
+  std::mt19937_64 g(53);
+  std::uniform_int_distribution<int> pick(0, 9), ex(-40, 40);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double errs[] = {0x1p-60, 0x1p-48, 0x1p-40, 0x1p-30, 0x1p-27, 0x1p-26, 0x1p-20};
+  auto component = [&](double scale) {
+    switch (pick(g)) {
+      case 0: case 1: return 0.0;
+      case 2: return u(g) * 0x1p-60;
+      case 3: return std::ldexp(0.5, ex(g)) * (u(g) < 0 ? -1 : 1);
+      case 4: return scale / 2 * (1 + u(g) * 0x1p-40);
+      case 5: return std::ldexp(u(g), ex(g));
+      case 6: return scale * (1 - std::abs(u(g)) * 0x1p-45);
+      default: return u(g) * scale;
+    }
+  };
+  long bad = 0;
+  for (int k = 0; k < 400000; ++k) {
+    const int n = k % 2 ? 4 : 3;
+    const double scale = k % 97 == 0 ? std::ldexp(1.0, ex(g) * 3) : k % 89 == 0 ? 0x1p-124 : k % 83 == 0 ? 0x1p127 : 1.0;
+    std::array<double, 4> r{}, e{};
+    for (int i = 0; i < 4; ++i) r[i] = component(scale), e[i] = errs[std::size_t(pick(g)) % 7] * (k % 5 ? 1 : std::abs(r[i]));
+    if (k % 50 == 0) {
+      // The edges: |r_1| + e_1 == half (0.25 here, from big just below 1),
+      // e == a quarter ulp (2^-27), r_1 on the midpoint below 0.25; then
+      // the same a hair inside. Open lanes 1-3, lane 3 NaN-free and large
+      // in groups of three (where it must not count).
+      const double d = k % 100 == 0 ? 0 : 0x1p-40;
+      r = {1 - 0x1p-30, 0.25 - 0x1p-27 - d, 0, n == 3 ? 7.0 : 0};
+      e = {0x1p-27, 0x1p-27, 0x1p-27, 0x1p-27};
+    }
+    __m128 v = _mm_setzero_ps();
+    const bool got = qc::detail::decide_normwise_pd(_mm_setr_pd(r[0], r[1]), _mm_setr_pd(r[2], r[3]),
+                                                    _mm_setr_pd(e[0], e[1]), _mm_setr_pd(e[2], e[3]), n == 4 ? 15 : 7, v);
+    float f[4];
+    _mm_storeu_ps(f, v);
+    if (got && edit) edit(f);
+    bool want;
+    std::array<float, 4> w{};
+    if (n == 4) {
+      const auto q = qc::detail::round_normwise<float>(r, e);
+      want = q.open == 0, w = q.v;
+    } else {
+      const auto q = qc::detail::round_normwise<float>(std::array<double, 3>{r[0], r[1], r[2]},
+                                                       std::array<double, 3>{e[0], e[1], e[2]});
+      want = q.open == 0, w = {q.v[0], q.v[1], q.v[2], 0.0f};
+    }
+    bad += got != want || (got && std::memcmp(f, w.data(), sizeof(float) * std::size_t(n)) != 0);
+  }
+  return bad;
+}
+
+TEST(Rounded, NormwiseKernelFormEqualsRoundNormwise) { EXPECT_EQ(normwise_form_disagreements(), 0); }
+
+TEST(Rounded, NormwiseKernelFormComparisonNegativeControl) {
+  int n = 0;  // one decided group in 1000 with its first value one ulp off
+  EXPECT_GT(normwise_form_disagreements([&n](float* v) {
+              if (++n % 1000 == 0) v[0] = std::nextafter(v[0], 1e30f);
+            }),
+            50);
+}
+#endif
+
 // Structured quaternions, as rotation code meets them: the identity, quarter
 // and half turns about the axes and the diagonals' (+-1/2, ...) family, 3-4-5
 // and sqrt(1/2) components, signed zeros; and sparse random ones (about half

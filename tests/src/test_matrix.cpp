@@ -280,8 +280,8 @@ KernelCount matrix_kernel_disagreements(
 TEST(MatrixKernels, EqualThePathsWithoutThemBitwise) {
   if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2 on this CPU: only one path";
   const auto c = matrix_kernel_disagreements();
-  // Without the kernels' own normwise decisions (qc/rounded.hpp
-  // decide_normwise) the groups Ziv's test leaves open all go to the scalar path.
+  // Without the kernels' own normwise decisions (qc/simd.hpp
+  // decide_normwise_pd) the groups Ziv's test leaves open all go to the scalar path.
   qc::detail::kernel_normwise_switch() = false;
   const auto z = matrix_kernel_disagreements();
   qc::detail::kernel_normwise_switch() = true;
