@@ -81,15 +81,21 @@ inline __m128 same_bits_ps(__m128 a, __m128 b) {
 // lane with |r_i| + e_i < half and e_i <= that -- so the same decisions and
 // values (tests/src/test_exact.cpp compares the two). True with v set when
 // no lane is left open. (round_normwise itself, a call, took 6-11 ns a
-// group: to_matrix of structured inputs ran 44 ns, 22 with this.)
-inline bool decide_normwise_pd(__m128d r01, __m128d r23, __m128d e01, __m128d e23, int lanes, __m128& v) {
+// group: to_matrix of structured inputs ran 44 ns, 22 with this.) Lanes in
+// `exact` have r == X exactly (the kernel proved it): T(r) is X correctly
+// rounded, so they are decided too, as T(r), whatever their size.
+inline bool decide_normwise_pd(__m128d r01, __m128d r23, __m128d e01, __m128d e23, int lanes, __m128& v,
+                               int exact = 0) {
   if (!kernel_normwise_switch()) return false;
   const __m128 lo = to_ps(_mm_sub_pd(r01, e01), _mm_sub_pd(r23, e23));
   const int open = ~_mm_movemask_ps(same_bits_ps(lo, to_ps(_mm_add_pd(r01, e01), _mm_add_pd(r23, e23)))) & lanes;
-  if (open == 0) {
-    v = lo;
+  const __m128i bit = _mm_setr_epi32(1, 2, 4, 8);
+  auto with_r = [&](int take_lanes) {
+    const __m128 take = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(take_lanes), bit), bit));
+    v = _mm_or_ps(_mm_and_ps(take, to_ps(r01, r23)), _mm_andnot_ps(take, lo));
     return true;
-  }
+  };
+  if ((open & ~exact) == 0) return with_r(open);
   const __m128d mag = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL));
   const __m128d a01 = _mm_and_pd(r01, mag), a23 = _mm_and_pd(r23, mag);
   // Lane 3 out of a group of three: its d is +0, which leaves the max as is.
@@ -103,11 +109,8 @@ inline bool decide_normwise_pd(__m128d r01, __m128d r23, __m128d e01, __m128d e2
   const int accept =
       _mm_movemask_pd(_mm_and_pd(_mm_cmplt_pd(_mm_add_pd(a01, e01), h), _mm_cmple_pd(e01, qu))) |
       _mm_movemask_pd(_mm_and_pd(_mm_cmplt_pd(_mm_add_pd(a23, e23), h), _mm_cmple_pd(e23, qu))) << 2;
-  if ((open & ~accept) != 0) return false;
-  const __m128i bit = _mm_setr_epi32(1, 2, 4, 8);
-  const __m128 take = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(open), bit), bit));
-  v = _mm_or_ps(_mm_and_ps(take, to_ps(r01, r23)), _mm_andnot_ps(take, lo));
-  return true;
+  if ((open & ~(accept | exact)) != 0) return false;
+  return with_r(open);
 }
 
 inline __m128d swap_pd(__m128d a) { return _mm_shuffle_pd(a, a, 1); }
@@ -160,13 +163,20 @@ inline int mul_ps(const Quat<float>& p, const Quat<float>& q, Quat<float>& r) {
 
 #if defined(__GNUC__) && defined(__x86_64__)
 // decide_normwise_pd on four lanes, into q.
-__attribute__((target("avx"))) inline bool decide_normwise4(__m256d r, __m256d err, Quat<float>& q) {
+__attribute__((target("avx"))) inline bool decide_normwise4(__m256d r, __m256d err, Quat<float>& q, int exact = 0) {
   __m128 v;
   if (!decide_normwise_pd(_mm256_castpd256_pd128(r), _mm256_extractf128_pd(r, 1), _mm256_castpd256_pd128(err),
-                          _mm256_extractf128_pd(err, 1), 0xF, v))
+                          _mm256_extractf128_pd(err, 1), 0xF, v, exact))
     return false;
   q = store(v);
   return true;
+}
+// Lanes where sum is acc + prod exactly (TwoSum's error of the addition
+// that rounded to it is zero; prod exact).
+__attribute__((target("avx2,fma"), always_inline)) inline int exact_step4(__m256d prod, __m256d acc, __m256d sum) {
+  const __m256d v = _mm256_sub_pd(sum, acc);
+  const __m256d err = _mm256_add_pd(_mm256_sub_pd(acc, _mm256_sub_pd(sum, v)), _mm256_sub_pd(prod, v));
+  return _mm256_movemask_pd(cmp_pd<_CMP_EQ_OQ>(err, _mm256_setzero_pd()));
 }
 // mul_ps in one 4-lane register: r = pw q + px (qw, -qz, qy, -qx)
 // + py (qz, qw, -qx, -qy) + pz (-qy, qx, qw, -qz), the first product exact,
@@ -188,9 +198,8 @@ __attribute__((target("avx2,fma"))) inline int mul_avx2(const Quat<float>& p, co
                 q3 = _mm256_permute4x64_pd(qd, 0xB1);
   const __m256d s1 = _mm256_set_pd(-0.0, 0.0, -0.0, 0.0), s2 = _mm256_set_pd(-0.0, -0.0, 0.0, 0.0),
                 s3 = _mm256_set_pd(-0.0, 0.0, 0.0, -0.0);
-  const __m256d r4 = _mm256_fmadd_pd(
-      pz, _mm256_xor_pd(q3, s3),
-      _mm256_fmadd_pd(py, _mm256_xor_pd(q2, s2), _mm256_fmadd_pd(px, _mm256_xor_pd(q1, s1), _mm256_mul_pd(pw, qd))));
+  const __m256d b1 = _mm256_xor_pd(q1, s1), b2 = _mm256_xor_pd(q2, s2), b3 = _mm256_xor_pd(q3, s3);
+  const __m256d r4 = _mm256_fmadd_pd(pz, b3, _mm256_fmadd_pd(py, b2, _mm256_fmadd_pd(px, b1, _mm256_mul_pd(pw, qd))));
   const __m256d mag = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
   if (_mm256_movemask_pd(cmp_pd<_CMP_LT_OQ>(_mm256_and_pd(r4, mag), _mm256_set1_pd(__builtin_inf()))) != 0xF)
     [[unlikely]]
@@ -203,8 +212,20 @@ __attribute__((target("avx2,fma"))) inline int mul_avx2(const Quat<float>& p, co
                                       _mm256_mul_pd(_mm256_permute4x64_pd(ap, 0xFF), aq))));
   const __m256d e = _mm256_mul_pd(_mm256_set1_pd(0x1p-50), S);  // 8u
   const __m128 down = _mm256_cvtpd_ps(_mm256_sub_pd(r4, e)), up = _mm256_cvtpd_ps(_mm256_add_pd(r4, e));
-  if (_mm_movemask_ps(same_bits_ps(down, up)) != 0xF) [[unlikely]]
-    return decide_normwise4(r4, e, r) ? 1 : 0;
+  if (_mm_movemask_ps(same_bits_ps(down, up)) != 0xF) [[unlikely]] {
+    // Lanes where r4 is X exactly: each FMA adds an exact product of two
+    // floats to the sum so far, so it rounds exactly when that addition's
+    // TwoSum error is zero. Structured inputs give such exact components
+    // at float midpoints ((0.6, 0, 0, 0.8) (1/2, 1/2, 1/2, 1/2): 0.7 on the
+    // tie between two floats), which no bound decides.
+    const __m256d t0 = _mm256_mul_pd(pw, qd), t1 = _mm256_fmadd_pd(px, b1, t0), t2 = _mm256_fmadd_pd(py, b2, t1);
+    const int exact = exact_step4(_mm256_mul_pd(px, b1), t0, t1) & exact_step4(_mm256_mul_pd(py, b2), t1, t2) &
+                      exact_step4(_mm256_mul_pd(pz, b3), t2, r4);
+    // (A product that is zero in every component -- p or q zero -- is left
+    // to the scalar path, which gives the zeros their signs.)
+    if (_mm256_movemask_pd(cmp_pd<_CMP_EQ_OQ>(r4, _mm256_setzero_pd())) == 0xF) return 0;
+    return decide_normwise4(r4, e, r, exact) ? 1 : 0;
+  }
   r = store(down);
   return 1;
 }

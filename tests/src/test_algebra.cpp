@@ -242,6 +242,42 @@ TYPED_TEST(Algebra, KernelsAgreeWithThePathsWithoutThem) {
   EXPECT_EQ(kernel_disagreements<TypeParam>(), 0);
 }
 
+// mul<float>'s kernel decides structured products itself (qc/simd.hpp
+// mul_avx2: exact components by the exactness of its FMA chain, exact zeros
+// normwise), where it had left them to mul_certified: every pair of
+// structured and sparse quaternions but a zero product is decided, with
+// mul_certified's values. And a component just above a tie, whose chain
+// rounds onto the tie, is not taken as exact: w = (1 + 2^-12)^2 + 2^-80 =
+// 1 + 2^-11 + 2^-24 + 2^-80 rounds up to 1 + 2^-11 + 2^-23 (r4 sits on the
+// tie, which rounds to the even 1 + 2^-11).
+TEST(AlgebraKernels, MulFloatDecidesStructuredProducts) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU";
+  std::mt19937_64 g(37);
+  const auto qs = qct::structured_quats<float>(g, 100);
+  int declined = 0, wrong = 0;
+  for (const auto& p : qs)
+    for (const auto& q : qs) {
+      qc::Quat<float> r;
+      if (qc::detail::mul_avx2(p, q, r) != 1) {
+        ++declined;
+        continue;
+      }
+      const auto c = qc::detail::mul_certified(p, q);
+      wrong += !(r.x == c.x && r.y == c.y && r.z == c.z && r.w == c.w);
+    }
+  std::printf("mul_avx2 on %zu structured products: %d declined, %d not mul_certified's values\n",
+              qs.size() * qs.size(), declined, wrong);
+  EXPECT_EQ(declined, 0);
+  EXPECT_EQ(wrong, 0);
+  const float a = 1 + 0x1p-12f, t = 0x1p-40f;
+  const qc::Quat<float> p{t, 0, 0, a}, q{-t, 0, 0, a};
+  qc::Quat<float> r;
+  if (qc::detail::mul_avx2(p, q, r) == 1) {
+    EXPECT_EQ(r.w, 1 + 0x1p-11f + 0x1p-23f);
+  }
+  EXPECT_EQ(qc::mul(p, q).w, 1 + 0x1p-11f + 0x1p-23f);
+}
+
 TYPED_TEST(Algebra, KernelComparisonNegativeControl) {
   using T = TypeParam;
   if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";

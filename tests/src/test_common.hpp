@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include "qc/qc.hpp"
 
@@ -189,6 +190,29 @@ bool all_nan(const qc::Mat4<T>& m) {
     for (T x : r)
       if (!std::isnan(x)) return false;
   return true;
+}
+
+// Structured quaternions, as rotation code meets them: the identity, quarter
+// and half turns about the axes and the diagonals' (+-1/2, ...) family, 3-4-5
+// and sqrt(1/2) components, signed zeros; and sparse random ones (about half
+// the components zero). Their products' components are often exact sums, or
+// exact zeros -- the cases Ziv's test cannot decide from a bound.
+template <class T>
+std::vector<qc::Quat<T>> structured_quats(std::mt19937_64& g, int sparse) {
+  const T r = T(std::sqrt(0.5)), h = T(0.5), a = T(0.6), b = T(0.8);
+  std::vector<qc::Quat<T>> qs = {{0, 0, 0, 1},    {1, 0, 0, 0},        {0, 1, 0, 0},  {0, 0, 1, 0},  {r, 0, 0, r},
+                                 {0, r, 0, r},    {0, 0, r, r},        {-r, 0, 0, r}, {0, 0, -r, r}, {r, r, 0, 0},
+                                 {h, h, h, h},    {-h, h, -h, h},      {h, -h, h, h}, {a, 0, 0, b},  {0, b, 0, -a},
+                                 {-0.0, 0, 0, 1}, {0, -0.0, -0.0, -1}, {3, 0, 4, 0}};
+  std::normal_distribution<double> n;
+  std::uniform_int_distribution<int> bit(0, 1);
+  for (int k = 0; k < sparse; ++k) {
+    T c[4];
+    for (T& x : c) x = bit(g) ? T(0) : T(n(g));
+    if (c[0] == 0 && c[1] == 0 && c[2] == 0 && c[3] == 0) c[3] = 1;
+    qs.push_back({c[0], c[1], c[2], c[3]});
+  }
+  return qs;
 }
 
 }  // namespace qct

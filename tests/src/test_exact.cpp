@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "qc/qc.hpp"
+#include "test_common.hpp"
 
 namespace {
 
@@ -416,28 +417,6 @@ TEST(Rounded, NormwiseKernelFormComparisonNegativeControl) {
 }
 #endif
 
-// Structured quaternions, as rotation code meets them: the identity, quarter
-// and half turns about the axes and the diagonals' (+-1/2, ...) family, 3-4-5
-// and sqrt(1/2) components, signed zeros; and sparse random ones (about half
-// the components zero). Their products' components are often exact sums, or
-// exact zeros -- the cases Ziv's test cannot decide from a bound.
-std::vector<qc::Quat<double>> structured_quats(std::mt19937_64& g, int sparse) {
-  const double r = std::sqrt(0.5), h = 0.5;
-  std::vector<qc::Quat<double>> qs = {{0, 0, 0, 1},  {1, 0, 0, 0},   {0, 1, 0, 0},  {0, 0, 1, 0},   {r, 0, 0, r},
-                                      {0, r, 0, r},  {0, 0, r, r},   {-r, 0, 0, r}, {0, 0, -r, r},  {r, r, 0, 0},
-                                      {h, h, h, h},  {-h, h, -h, h}, {h, -h, h, h}, {0.6, 0, 0, 0.8}, {0, 0.8, 0, -0.6},
-                                      {-0.0, 0, 0, 1}, {0, -0.0, -0.0, -1}, {3, 0, 4, 0}};
-  std::normal_distribution<double> n;
-  std::uniform_int_distribution<int> bit(0, 1);
-  for (int k = 0; k < sparse; ++k) {
-    double c[4];
-    for (double& x : c) x = bit(g) ? 0.0 : n(g);
-    if (c[0] == 0 && c[1] == 0 && c[2] == 0 && c[3] == 0) c[3] = 1;
-    qs.push_back({c[0], c[1], c[2], c[3]});
-  }
-  return qs;
-}
-
 // mul_fma decides such products itself (an exact component, zero or not, by
 // the exactness of its split; qc/fma.hpp), where it had declined them to the
 // x87 path at ~13x the cost -- and every component it returns is still the
@@ -445,7 +424,7 @@ std::vector<qc::Quat<double>> structured_quats(std::mt19937_64& g, int sparse) {
 TEST(FmaKernel, MulDecidesStructuredProducts) {
   if (!(qc::detail::have_fma_kernel && qc::detail::cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
   std::mt19937_64 g(31);
-  const auto qs = structured_quats(g, 200);
+  const auto qs = qct::structured_quats<double>(g, 200);
   int declined = 0, wrong = 0, products = 0;
   for (const auto& p : qs)
     for (const auto& q : qs) {
