@@ -57,11 +57,20 @@ struct NoAvx512 {
 
 // One op call per iteration on input i (cycling through N), result kept alive
 // with DoNotOptimize (which also clobbers memory, so loads are not hoisted).
+// The inputs of the single-op benchmarks being registered: the random set,
+// or (op names prefixed "structured_") the structured one (bench/data.hpp).
+struct SingleInputs {
+  Inputs kind = Inputs::random;
+  std::string prefix;
+};
+SingleInputs single_inputs;
+
 template <class T, class F>
 void single(const std::string& op, const std::string& lib, F f) {
-  const std::string name = op + "/" + lib + "<" + tname<T> + ">";
-  benchmark::RegisterBenchmark(name.c_str(), [f](benchmark::State& st) {
-    const Data<T>& d = data<T>();
+  const std::string name = single_inputs.prefix + op + "/" + lib + "<" + tname<T> + ">";
+  const Inputs kind = single_inputs.kind;
+  benchmark::RegisterBenchmark(name.c_str(), [f, kind](benchmark::State& st) {
+    const Data<T>& d = kind == Inputs::structured ? structured_data<T>() : data<T>();
     std::size_t i = 0;
     for (auto _ : st) {
       auto r = f(d, i);
@@ -105,7 +114,7 @@ void batch_api(const std::string& op, const std::string& lib, F f) {
 
 
 template <class T>
-void register_ops() {
+void register_single_ops() {
   using D = Data<T>;
   using EQ = typename D::EQ;
   using EV = typename D::EV;
@@ -227,6 +236,20 @@ void register_ops() {
   single<T>("right", "qc", [](const D& d, std::size_t i) { return right(d.q[i]); });
   single<T>("right", "eigen", [](const D& d, std::size_t i) { return EV(d.eq[i] * EV::UnitX()); });
   single<T>("right", "glm", [](const D& d, std::size_t i) { return GV(d.gq[i] * GV(1, 0, 0)); });
+}
+
+template <class T>
+void register_ops() {
+  using D = Data<T>;
+  using EQ = typename D::EQ;
+  using EV = typename D::EV;
+  using GQ = typename D::GQ;
+  using GV = typename D::GV;
+  single_inputs = {Inputs::random, ""};
+  register_single_ops<T>();
+  single_inputs = {Inputs::structured, "structured_"};
+  register_single_ops<T>();
+  single_inputs = {};
 
   // ---- batch loops (per element) ----
   // rotate N vectors by ONE quaternion (q changes every iteration).
@@ -324,6 +347,8 @@ int main(int argc, char** argv) {
     // Build the inputs before timing anything.
     (void)qc::bench::data<float>();
     (void)qc::bench::data<double>();
+    (void)qc::bench::structured_data<float>();
+    (void)qc::bench::structured_data<double>();
     qc::bench::register_ops<float>();
     qc::bench::register_ops<double>();
   }

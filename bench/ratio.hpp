@@ -85,10 +85,11 @@ inline std::string fmt_ratio(double r) {
 
 inline std::string ratio_table(const std::vector<Timing>& ts) {
   std::map<std::string, double> t;  // "op|lib|type" -> ns
-  std::vector<std::string> ops, bops;
+  std::vector<std::string> ops, bops, sops;  // single ops, batch loops, single ops on structured inputs
+  const std::string structured = "structured_";
   for (const auto& x : ts) {
     t[x.op + "|" + x.lib + "|" + x.type] = x.ns;
-    auto& list = x.op.rfind("batch_", 0) == 0 ? bops : ops;
+    auto& list = x.op.rfind("batch_", 0) == 0 ? bops : x.op.rfind(structured, 0) == 0 ? sops : ops;
     if (std::find(list.begin(), list.end(), x.op) == list.end()) list.push_back(x.op);
   }
   auto get = [&](const std::string& op, const std::string& lib, const std::string& ty) {
@@ -144,6 +145,31 @@ inline std::string ratio_table(const std::vector<Timing>& ts) {
   }
   o << "\nqc<float> at <= 1.00x the faster peer: " << met << " of " << total << " ops"
     << (slower.empty() ? "" : " (slower: " + slower + ")") << ".\n\n";
+
+  if (!sops.empty()) {
+    o << "### Structured inputs (ns per op)\n\n"
+      << "The same calls on bench/data.hpp's structured set: the identity, quarter and half turns about the axes, "
+         "the (+-1/2, ...) family, 3-4-5 rotations, coordinate axes and small-integer vectors, angles at "
+         "multiples of pi/4, t at 0, 1/4, 1/2, 1 -- the inputs rotation code meets most, whose results have "
+         "exact zeros and exact values (a bound cannot decide those; the certified paths must). `random`: the "
+         "table above. struct/random: qc's time on these over its time on random inputs (the peers' times "
+         "do not depend on the values). ratio: qc / faster peer on the structured set.\n\n"
+      << "| op | qc<float> random | qc<float> structured | struct/random | faster peer | **ratio float** | "
+         "qc<double> random | qc<double> structured | struct/random | faster peer | **ratio double** |\n"
+         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const auto& sop : sops) {
+      const std::string op = sop.substr(structured.size());
+      o << "| " << op;
+      for (const char* ty : {"float", "double"}) {
+        const double qr = get(op, "qc", ty), qs = get(sop, "qc", ty);
+        const double peer = faster(get(sop, "eigen", ty), get(sop, "glm", ty));
+        o << " | " << fmt_ns(qr) << " | " << fmt_ns(qs) << " | " << fmt_ratio(qs / qr) << " | " << fmt_ns(peer)
+          << " | **" << fmt_ratio(qs / peer) << "**";
+      }
+      o << " |\n";
+    }
+    o << "\n";
+  }
 
   o << "### Batch loops (ns per element, 4096 elements per call)\n\n"
     << "`qc` is the batch API of src/qc/batch.hpp on AoS spans (rotate_batch, mul_batch, from_matrix_batch), "
