@@ -218,8 +218,11 @@ inline Mat3<T> to_matrix(const Quat<T>& q) {
     detail::RotationDD m;
     if (detail::use_fma_kernels() && detail::rotation_dd(q, m)) {
       Vec3<T> c[3];
-      const bool ok[3] = {detail::round_column_dd(m, 0, c[0]), detail::round_column_dd(m, 1, c[1]),
-                          detail::round_column_dd(m, 2, c[2])};
+      bool ok[3] = {detail::round_column_dd(m, 0, c[0]), detail::round_column_dd(m, 1, c[1]),
+                    detail::round_column_dd(m, 2, c[2])};
+      if (!(ok[0] && ok[1] && ok[2])) [[unlikely]] {
+        for (int j = 0; j < 3; ++j) ok[j] = ok[j] || detail::decide_column_dd(m.hi[j], m.lo[j], c[j]);
+      }
       if (!(ok[0] && ok[1] && ok[2])) [[unlikely]] {
         const auto a = detail::widen<detail::wide_t<T>>(q);
         const auto s = detail::two_over_norm2(a);

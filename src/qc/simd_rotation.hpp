@@ -356,6 +356,52 @@ __attribute__((target("avx2,fma"))) inline bool column_dd(const Quat<double>& q,
   column_dd4<J>(qd, s, h, l);
   return round_column_dd4(h, l, out);
 }
+// That column's double-double value (false where column_dd's range fails).
+template <int J>
+__attribute__((target("avx2,fma"))) inline bool column_dd_value(const Quat<double>& q, double (&hi)[4],
+                                                               double (&lo)[4]) {
+  DD s;
+  if (!two_over_norm2_dd(q, s)) return false;
+  __m256d qd, h, l;
+  std::memcpy(&qd, &q, sizeof qd);
+  column_dd4<J>(qd, s, h, l);
+  _mm256_storeu_pd(hi, h), _mm256_storeu_pd(lo, l);
+  return true;
+}
+// A column round_column_dd4 left open (exact zeros, as the identity and the
+// axis turns give, straddle every bound): its test lane by lane (the same
+// operations: hi + (lo -+ 2^-99), equal bits decide), then round_normwise's
+// acceptance (qc/rounded.hpp) of what stays open, on hi: within e = 2 (2^-99
+// + |lo|) of the entry (hi + lo is within 2^-99; doubled, e covers its own
+// rounding), so a lane with |hi| + e < half and e <= a quarter ulp of half
+// (big = max |hi_i| - e_i a lower bound of the largest entry) is hi, within
+// half an ulp normwise with a factor 2 to spare. Where the x87 path would
+// round such an entry normwise too, from its own value, the two may differ
+// within that quarter ulp (as from_matrix's kernel and x87 path do);
+// to_matrix and forward/up/right decide from the same values, so they agree.
+inline bool decide_column_dd(const double (&hi)[4], const double (&lo)[4], Vec3<double>& out) {
+  if (!kernel_normwise_switch()) return false;
+  constexpr double err = 0x1p-99;
+  double v[3], e[3], big = 0;
+  unsigned open = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double a = hi[i] + (lo[i] - err), b = hi[i] + (lo[i] + err);
+    v[i] = a;
+    if (std::memcmp(&a, &b, sizeof a) != 0) open |= 1u << i;
+    e[i] = 2 * (err + std::abs(lo[i]));
+    big = std::max(big, std::abs(hi[i]) - e[i]);
+  }
+  const double bt = next_below(big);
+  if (!(bt >= 4 * std::numeric_limits<double>::min()) || !(bt <= std::numeric_limits<double>::max())) return false;
+  const double half = pow2_floor(bt) / 2, quarter_ulp = half * std::numeric_limits<double>::epsilon() / 4;
+  for (int i = 0; i < 3; ++i)
+    if (open >> i & 1u) {
+      if (!(std::abs(hi[i]) + e[i] < half && e[i] <= quarter_ulp)) return false;
+      v[i] = hi[i];
+    }
+  out = {v[0], v[1], v[2]};
+  return true;
+}
 
 // rotate<double> without forming the matrix: R v = v + s (w t + u x t),
 // t = u x v, u = (x, y, z), s = 2/|q|^2 (for unit q, v + 2w(u x v) +
@@ -636,6 +682,9 @@ inline bool from_matrix_dd_value(const Mat3<double>&, double (&)[4], double (&)[
 inline bool from_matrix_dd(const Mat3<double>&, Quat<double>&) { return false; }
 template <int J>
 inline bool column_dd(const Quat<double>&, Vec3<double>&) { return false; }
+template <int J>
+inline bool column_dd_value(const Quat<double>&, double (&)[4], double (&)[4]) { return false; }
+inline bool decide_column_dd(const double (&)[4], const double (&)[4], Vec3<double>&) { return false; }
 #endif
 
 }  // namespace qc::detail

@@ -631,3 +631,86 @@ TEST(MatrixKernels, DoubleFromMatrixComparisonNegativeControl) {
   EXPECT_GT(c.too_far, c.decided * 9 / 10);
   EXPECT_GT(c.misrounded, c.decided / 10);
 }
+
+// to_matrix<double> and forward/up/right decide the columns their
+// double-double kernel leaves open -- exact zeros, as structured inputs give
+// -- normwise themselves (qc/simd_rotation.hpp decide_column_dd) instead of
+// taking the x87 column: on structured and sparse quaternions none is left
+// open, and every column agrees with the x87 path's (kernels off): bit for
+// bit in each entry of at least half the column's largest, within half an
+// ulp of the largest below that (the normwise contract of both). Counts
+// columns still open and disagreements; `edit` may alter a to_matrix result
+// first (negative control).
+namespace {
+struct DoubleColumnCount {
+  long open = 0, decided_normwise = 0, bad = 0;
+};
+DoubleColumnCount double_column_disagreements(const std::function<void(qc::Mat3<double>&)>& edit = {}) {
+  std::mt19937_64 g(41);
+  const auto qs = qct::structured_quats<double>(g, 400);
+  auto close = [](const qc::Vec3<double>& a, const qc::Vec3<double>& b) {
+    const double av[3] = {a.x, a.y, a.z}, bv[3] = {b.x, b.y, b.z};
+    double big = 0;
+    for (double v : bv) big = std::max(big, std::abs(v));
+    const double half_ulp = (std::nextafter(big, 2 * big + 1) - big) / 2;
+    for (int i = 0; i < 3; ++i)
+      if (std::memcmp(&av[i], &bv[i], sizeof(double)) != 0 && !(std::abs(bv[i]) < big / 2 && std::abs(av[i] - bv[i]) <= half_ulp))
+        return false;
+    return true;
+  };
+  DoubleColumnCount c;
+  for (const auto& q : qs) {
+    qc::detail::RotationDD m;
+    if (!qc::detail::rotation_dd(q, m)) continue;
+    for (int j = 0; j < 3; ++j) {
+      qc::Vec3<double> o;
+      if (qc::detail::round_column_dd(m, j, o)) continue;
+      if (qc::detail::decide_column_dd(m.hi[j], m.lo[j], o))
+        ++c.decided_normwise;
+      else
+        ++c.open;
+    }
+    qc::Mat3<double> on = qc::to_matrix(q);
+    const qc::Vec3<double> col_on[3] = {qc::right(q), qc::up(q), qc::forward(q)};
+    qc::detail::fma_kernels_switch() = false;
+    const qc::Mat3<double> off = qc::to_matrix(q);
+    const qc::Vec3<double> col_off[3] = {qc::right(q), qc::up(q), qc::forward(q)};
+    qc::detail::fma_kernels_switch() = true;
+    if (edit) edit(on);
+    for (int j = 0; j < 3; ++j) {
+      const qc::Vec3<double> a{on(0, j), on(1, j), on(2, j)}, b{off(0, j), off(1, j), off(2, j)};
+      c.bad += !close(a, b) + !close(col_on[j], col_off[j]) + (std::memcmp(&a, &col_on[j], sizeof a) != 0);
+    }
+  }
+  return c;
+}
+}  // namespace
+
+TEST(MatrixKernels, DoubleColumnsDecideStructuredInputs) {
+  if (!(qc::detail::have_fma_kernel && qc::detail::use_fma_kernels())) GTEST_SKIP() << "no AVX2+FMA on this CPU";
+  const auto c = double_column_disagreements();
+  std::printf("double columns: %ld decided normwise, %ld left open; %ld disagreements\n", c.decided_normwise, c.open,
+              c.bad);
+  EXPECT_GT(c.decided_normwise, 500);
+  EXPECT_EQ(c.open, 0);
+  EXPECT_EQ(c.bad, 0);
+  qc::detail::kernel_normwise_switch() = false;  // the x87 columns: all still agree
+  const auto z = double_column_disagreements();
+  qc::detail::kernel_normwise_switch() = true;
+  EXPECT_EQ(z.decided_normwise, 0);
+  EXPECT_EQ(z.open, c.open + c.decided_normwise);
+  EXPECT_EQ(z.bad, 0);
+}
+
+TEST(MatrixKernels, DoubleColumnComparisonNegativeControl) {
+  if (!(qc::detail::have_fma_kernel && qc::detail::use_fma_kernels())) GTEST_SKIP() << "no AVX2+FMA on this CPU";
+  int n = 0;  // one matrix in 100 with its largest entry of column 0 one ulp off
+  const auto c = double_column_disagreements([&n](qc::Mat3<double>& m) {
+    if (++n % 100 != 0) return;
+    int k = 0;
+    for (int i = 1; i < 3; ++i)
+      if (std::abs(m(i, 0)) > std::abs(m(k, 0))) k = i;
+    m(k, 0) = std::nextafter(m(k, 0), 2.0);
+  });
+  EXPECT_GT(c.bad, 2);
+}
