@@ -110,6 +110,10 @@ inline Vec3<T> column(const Quat<T>& q) {
   }
   if (!finite(q)) [[unlikely]]
     return nan_vec<T>();
+  if constexpr (have_rotation_kernel && std::is_same_v<T, float>) {
+    Vec3<T> out;
+    if (use_fma_kernels() && column_avx2_decided<J>(q, out)) return out;
+  }
   if constexpr (have_fma_kernel && std::is_same_v<T, double>) {
     Vec3<T> out;
     if (use_fma_kernels()) {
@@ -207,7 +211,10 @@ struct Rotation {
       Vec3<T> o;
       if (use_dd && apply_dd(dd, x, y, z, o)) [[likely]]
         return o;
-      if (use_fma_kernels() && !cross_tried && rotate_fma(q, Vec3<T>{x, y, z}, o)) return o;
+      if (use_fma_kernels()) {
+        if (!cross_tried && rotate_fma(q, Vec3<T>{x, y, z}, o)) return o;
+        if (rotate_fma_normwise(q, Vec3<T>{x, y, z}, o)) return o;
+      }
     }
     return wide().apply(x, y, z);
   }

@@ -111,11 +111,11 @@ __attribute__((target("avx2"), always_inline)) inline bool ziv3_avx2(__m256d r, 
 // ~6 eps of the exact entry X against column_err = 16 eps, so where this
 // kernel's Ziv test decides, X lies more than ~4 eps from every rounding
 // boundary: column()'s fast test decides too and rounds to the same float.
-// What the test leaves open (an exact zero: r -+ err straddle it) gets the
-// normwise decision on these values; in column()'s order they have been the
-// same in every case the tests compare (~900,000 columns, 183,000 of them
-// decided normwise), and they could differ only in a component rounded
-// normwise (within a quarter ulp of the largest), as FMA builds may.
+// What the test leaves open (an exact zero: r -+ err straddle it) goes to
+// column_avx2_decided where the CPU has AVX2, else to column(): a normwise
+// decision must see column()'s own values (this order's |q|^2 can be an ulp
+// off theirs, and a small entry made by cancellation then a float ulp or two
+// off -- the independent review found forward != to_matrix's column so).
 // q needs no finiteness check: a NaN or Inf component makes |q|^2 NaN or
 // Inf, s NaN or 0, and some off-diagonal lane NaN (every component enters
 // one of their products, and Inf times 0 is NaN), which the float compare
@@ -143,20 +143,9 @@ inline bool column_ps(const Quat<float>& q, Vec3<float>& out) {
   const __m128d e = _mm_set1_pd(column_err);
   // Lanes (K, L, J, J) rounded down and up.
   const __m128 lo = to_ps(_mm_sub_pd(off, e), _mm_sub_pd(diag, e)), hi = to_ps(_mm_add_pd(off, e), _mm_add_pd(diag, e));
+  if ((_mm_movemask_ps(_mm_cmpeq_ps(lo, hi)) & 7) != 7) [[unlikely]]
+    return false;
   float c[3];
-  if ((_mm_movemask_ps(_mm_cmpeq_ps(lo, hi)) & 7) != 7) [[unlikely]] {
-    // decide_normwise3's reason; the group in component order. NaN lanes
-    // (q not finite; ordered: every lane a number) stay declined.
-    __m128 v;
-    if ((_mm_movemask_pd(_mm_and_pd(_mm_cmpord_pd(off, off), _mm_cmpord_pd(diag, diag))) & 3) != 3 ||
-        !decide_normwise_pd(off, diag, e, e, 0x7, v))
-      return false;
-    float f[4];
-    _mm_storeu_ps(f, v);
-    c[K] = f[0], c[L] = f[1], c[J] = f[2];
-    out = {c[0], c[1], c[2]};
-    return true;
-  }
   float f[4];
   _mm_storeu_ps(f, lo);
   c[K] = f[0], c[L] = f[1], c[J] = f[2];
@@ -191,6 +180,17 @@ __attribute__((target("avx2"))) inline bool to_matrix_avx2(const Quat<float>& q,
   }
   store_columns(c0, c1, c2, m);
   return true;
+}
+
+// Column J of to_matrix(q) (q finite) by to_matrix_avx2's arithmetic: Ziv's
+// test, then the normwise decision, on column()'s values -- what forward,
+// up and right take where column_ps leaves the column open, so they return
+// to_matrix's columns bit for bit (and the scalar path's).
+template <int J>
+__attribute__((target("avx2"))) inline bool column_avx2_decided(const Quat<float>& q, Vec3<float>& out) {
+  __m256d s;
+  const __m256d qd = quat_pd(q, s);
+  return ziv3_avx2(column_avx2<J>(qd, s), _mm256_set1_pd(column_err), out);
 }
 
 // rotate(q, v) (q, v finite): RotationW::apply with the matrix of the
@@ -368,24 +368,25 @@ __attribute__((target("avx2,fma"))) inline bool column_dd_value(const Quat<doubl
   _mm256_storeu_pd(hi, h), _mm256_storeu_pd(lo, l);
   return true;
 }
-// A column round_column_dd4 left open (exact zeros, as the identity and the
-// axis turns give, straddle every bound): its test lane by lane (the same
-// operations: hi + (lo -+ 2^-99), equal bits decide), then round_normwise's
-// acceptance (qc/rounded.hpp) of what stays open, on hi: within e = 2 (2^-99
-// + |lo|) of the entry (hi + lo is within 2^-99; doubled, e covers its own
-// rounding), so a lane with |hi| + e < half and e <= a quarter ulp of half
+// A group of three double-double values hi + lo, each within err of its
+// entry, that a kernel's test left open (exact zeros, as the identity and the
+// axis turns give, straddle every bound) -- here first a column
+// round_column_dd4 left open (err = 2^-99): its test lane by lane (the same
+// operations: hi + (lo -+ err), equal bits decide), then round_normwise's
+// acceptance (qc/rounded.hpp) of what stays open, on hi: within e = 2 (err
+// + |lo|) of the entry (doubled, e covers its own rounding), so a lane with
+// |hi| + e < half and e <= a quarter ulp of half
 // (big = max |hi_i| - e_i a lower bound of the largest entry) is hi, within
 // half an ulp normwise with a factor 2 to spare. Where the x87 path would
 // round such an entry normwise too, from its own value, the two may differ
 // within that quarter ulp (as from_matrix's kernel and x87 path do);
 // to_matrix and forward/up/right decide from the same values, so they agree.
-inline bool decide_column_dd(const double (&hi)[4], const double (&lo)[4], Vec3<double>& out) {
+inline bool decide_normwise_dd(const double (&hi)[4], const double (&lo)[4], double err, Vec3<double>& out) {
   if (!kernel_normwise_switch()) return false;
-  constexpr double err = 0x1p-99;
   double v[3], e[3], big = 0;
   unsigned open = 0;
   for (int i = 0; i < 3; ++i) {
-    const double a = hi[i] + (lo[i] - err), b = hi[i] + (lo[i] + err);
+    const double a = hi[i] + (lo[i] - err), b = hi[i] + (lo[i] + err);  // (round_dd4's test)
     v[i] = a;
     if (std::memcmp(&a, &b, sizeof a) != 0) open |= 1u << i;
     e[i] = 2 * (err + std::abs(lo[i]));
@@ -401,6 +402,9 @@ inline bool decide_column_dd(const double (&hi)[4], const double (&lo)[4], Vec3<
     }
   out = {v[0], v[1], v[2]};
   return true;
+}
+inline bool decide_column_dd(const double (&hi)[4], const double (&lo)[4], Vec3<double>& out) {
+  return decide_normwise_dd(hi, lo, 0x1p-99, out);
 }
 
 // rotate<double> without forming the matrix: R v = v + s (w t + u x t),
@@ -424,8 +428,11 @@ inline bool decide_column_dd(const double (&hi)[4], const double (&lo)[4], Vec3<
 // below 2^-660, against u^2 L >= 2^-606. False also when a component is
 // undecided (an exact zero, for one): the caller takes the matrix path,
 // whose results are the same where both decide (each rounds correctly).
-__attribute__((target("avx2,fma"))) inline bool rotate_fma(const Quat<double>& q, const Vec3<double>& v,
-                                                          Vec3<double>& out) {
+// rotate_fma's value: components hi + lo (lanes 0..2), within err of R v;
+// false where its ranges fail.
+__attribute__((target("avx2,fma"), always_inline)) inline bool rotate_fma_value(const Quat<double>& q,
+                                                                               const Vec3<double>& v, __m256d& hi,
+                                                                               __m256d& lo, double& err) {
   const double l1 = (__builtin_fabs(v.x) + __builtin_fabs(v.y)) + __builtin_fabs(v.z);
   if (!(std::isgreaterequal(l1, 0x1p-500) && std::islessequal(l1, 0x1p590))) return false;
   DD s;
@@ -464,13 +471,35 @@ __attribute__((target("avx2,fma"))) inline bool rotate_fma(const Quat<double>& q
     two_sum4(s1, a, s2, e2);
     two_sum4(s2, _mm256_add_pd(_mm256_add_pd(e1, e2), _mm256_add_pd(errs, lows)), gh, gl);
   }
-  __m256d kh, kl, rh, re;
+  __m256d kh, kl, re;
   mul_dd4(gh, gl, _mm256_set1_pd(s.hi), _mm256_set1_pd(s.lo), kh, kl);
-  two_sum4(vv, kh, rh, re);
+  two_sum4(vv, kh, hi, re);
+  lo = _mm256_add_pd(re, kl);
+  err = 0x1p-97 * l1;
+  return true;
+}
+__attribute__((target("avx2,fma"))) inline bool rotate_fma(const Quat<double>& q, const Vec3<double>& v,
+                                                          Vec3<double>& out) {
+  __m256d h, l;
+  double err;
+  if (!rotate_fma_value(q, v, h, l, err)) return false;
   double o[4];
-  if (!round_dd4(rh, _mm256_add_pd(re, kl), _mm256_set1_pd(0x1p-97 * l1), 0x7, o)) return false;
+  if (!round_dd4(h, l, _mm256_set1_pd(err), 0x7, o)) return false;
   out = {o[0], o[1], o[2]};
   return true;
+}
+// rotate<double> where rotate_fma and apply_dd both leave a component open:
+// decide_normwise_dd on rotate_fma's value (err = 2^-97 |v|_1 absolute, so
+// the same argument), for qc::rotate and the batch kernels' open lanes alike
+// (detail::Rotation::apply), which therefore still agree bit for bit.
+__attribute__((target("avx2,fma"))) inline bool rotate_fma_normwise(const Quat<double>& q, const Vec3<double>& v,
+                                                                   Vec3<double>& out) {
+  __m256d h, l;
+  double err;
+  if (!rotate_fma_value(q, v, h, l, err)) return false;
+  double hi[4], lo[4];
+  _mm256_storeu_pd(hi, h), _mm256_storeu_pd(lo, l);
+  return decide_normwise_dd(hi, lo, err, out);
 }
 
 // from_matrix<double>'s fast path on a CPU with AVX2 and FMA. Its wide
@@ -672,6 +701,8 @@ __attribute__((target("avx2,fma"))) inline bool from_matrix_dd(const Mat3<double
 inline constexpr bool have_rotation_kernel = false;
 template <int J>
 inline bool column_ps(const Quat<float>&, Vec3<float>&) { return false; }
+template <int J>
+inline bool column_avx2_decided(const Quat<float>&, Vec3<float>&) { return false; }
 inline bool to_matrix_avx2(const Quat<float>&, Mat3<float>&) { return false; }
 inline bool rotate_avx2(const Quat<float>&, const Vec3<float>&, double, Vec3<float>&) { return false; }
 inline bool from_matrix_avx2(const Mat3<float>&, double, double, Quat<float>&) { return false; }
@@ -685,6 +716,7 @@ inline bool column_dd(const Quat<double>&, Vec3<double>&) { return false; }
 template <int J>
 inline bool column_dd_value(const Quat<double>&, double (&)[4], double (&)[4]) { return false; }
 inline bool decide_column_dd(const double (&)[4], const double (&)[4], Vec3<double>&) { return false; }
+inline bool rotate_fma_normwise(const Quat<double>&, const Vec3<double>&, Vec3<double>&) { return false; }
 #endif
 
 }  // namespace qc::detail

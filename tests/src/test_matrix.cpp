@@ -364,32 +364,55 @@ ColumnCount column_kernel_disagreements(const std::function<void(qc::Vec3<float>
 TEST(MatrixKernels, ColumnKernelEqualsTheScalarColumn) {
   if (!qc::detail::have_rotation_kernel) GTEST_SKIP() << "no SSE2 kernel here";
   const auto c = column_kernel_disagreements();
-  qc::detail::kernel_normwise_switch() = false;  // Ziv's test alone
-  const auto z = column_kernel_disagreements();
-  qc::detail::kernel_normwise_switch() = true;
-  std::printf("column_ps decided %ld, declined %ld (Ziv's test alone: %ld, %ld)\n", c.decided, c.declined, z.decided,
-              z.declined);
+  std::printf("column_ps decided %ld, declined %ld\n", c.decided, c.declined);
   EXPECT_EQ(c.bad, 0);
-  EXPECT_EQ(z.bad, 0);
   EXPECT_EQ(c.nonfinite_decided, 0);
-  EXPECT_EQ(z.nonfinite_decided, 0);
-  EXPECT_GT(z.decided, 500000);   // random q: nearly all
-  EXPECT_GT(z.declined, 100000);  // hard values: zeros, tiny entries, which
-  EXPECT_GT(z.declined - c.declined, 100000);  // the normwise decision takes
+  EXPECT_GT(c.decided, 500000);   // random q: nearly all
+  EXPECT_GT(c.declined, 100000);  // hard values: zeros, tiny entries
   const qc::Quat<float> zero{}, inf_w{0, 0, 0, std::numeric_limits<float>::infinity()};
   qc::Vec3<float> o;
+  EXPECT_FALSE(qc::detail::column_ps<2>(zero, o));
   EXPECT_FALSE(qc::detail::column_ps<0>(inf_w, o));
   EXPECT_EQ(qc::forward(zero), (qc::Vec3<float>{0, 0, 1}));
-  // q = 0: its columns are the identity's (the contract), exact zeros
-  // around a 1, decided normwise as the scalar path does.
-  ASSERT_TRUE(qc::detail::column_ps<2>(zero, o));
-  const qc::Vec3<float> e = qc::forward(zero);
-  qc::detail::kernel_normwise_switch() = false;
-  EXPECT_FALSE(qc::detail::column_ps<2>(zero, o));
-  qc::detail::kernel_normwise_switch() = true;
-  ASSERT_TRUE(qc::detail::column_ps<2>(zero, o));
-  EXPECT_EQ(std::memcmp(&o, &e, sizeof o), 0);
   EXPECT_TRUE(std::isnan(qc::right(inf_w).x) && std::isnan(qc::right(inf_w).y) && std::isnan(qc::right(inf_w).z));
+}
+
+// forward, up and right are to_matrix's columns bit for bit, with and without
+// the kernels' normwise decisions -- on hard values, random q, the
+// independent review's quaternions (a small diagonal entry made by
+// cancellation, where column_ps's |q|^2 order is an ulp off column()'s: a
+// normwise decision on its values was 1-2 float ulps off to_matrix's) and
+// unit q with one small entry. Counts columns that differ.
+long column_to_matrix_disagreements() {
+  qct::HardValues<float> val(13);
+  std::mt19937 g(14);
+  std::normal_distribution<float> nd;
+  long bad = 0;
+  auto check = [&](const qc::Quat<float>& q) {
+    const qc::Mat3<float> m = qc::to_matrix(q);
+    const qc::Vec3<float> c[3] = {qc::right(q), qc::up(q), qc::forward(q)};
+    for (int j = 0; j < 3; ++j) {
+      const qc::Vec3<float> e{m(0, j), m(1, j), m(2, j)};
+      const bool nan = std::isnan(e.x) && std::isnan(c[j].x);
+      bad += !nan && std::memcmp(&c[j], &e, sizeof e) != 0;
+    }
+  };
+  check({-0x1.ba670ep-3f, 0x1.787abep-8f, -0x1.6a06d8p-1f, 0x1.58bb26p-1f});
+  check({-0x1.5709e4p-1f, -0x1.b80fep-1f, 0x1.141764p-1f, 0x1.f74d1ap-6f});
+  for (int i = 0; i < 200000; ++i) {
+    qc::Quat<float> q = i % 2 ? qc::Quat<float>{val(), val(), val(), val()} : qc::Quat<float>{nd(g), nd(g), nd(g), nd(g)};
+    if (i % 4 == 0) q = qc::normalize(q);
+    if (i % 8 == 2) q.x = q.x * 0x1p-12f;  // one entry of a column small
+    check(q);
+  }
+  return bad;
+}
+
+TEST(MatrixKernels, BasisDirectionsAreToMatrixColumnsBitwise) {
+  EXPECT_EQ(column_to_matrix_disagreements(), 0);
+  qc::detail::kernel_normwise_switch() = false;
+  EXPECT_EQ(column_to_matrix_disagreements(), 0);
+  qc::detail::kernel_normwise_switch() = true;
 }
 
 TEST(MatrixKernels, ColumnKernelComparisonNegativeControl) {
@@ -642,22 +665,25 @@ TEST(MatrixKernels, DoubleFromMatrixComparisonNegativeControl) {
 // columns still open and disagreements; `edit` may alter a to_matrix result
 // first (negative control).
 namespace {
+// a == b bit for bit in each component of at least half b's largest, within
+// half an ulp of the largest below that (two results within the normwise
+// contract of each other).
+bool normwise_close(const qc::Vec3<double>& a, const qc::Vec3<double>& b) {
+  const double av[3] = {a.x, a.y, a.z}, bv[3] = {b.x, b.y, b.z};
+  double big = 0;
+  for (double v : bv) big = std::max(big, std::abs(v));
+  const double half_ulp = (std::nextafter(big, 2 * big + 1) - big) / 2;
+  for (int i = 0; i < 3; ++i)
+    if (std::memcmp(&av[i], &bv[i], sizeof(double)) != 0 && !(std::abs(bv[i]) < big / 2 && std::abs(av[i] - bv[i]) <= half_ulp))
+      return false;
+  return true;
+}
 struct DoubleColumnCount {
   long open = 0, decided_normwise = 0, bad = 0;
 };
 DoubleColumnCount double_column_disagreements(const std::function<void(qc::Mat3<double>&)>& edit = {}) {
   std::mt19937_64 g(41);
   const auto qs = qct::structured_quats<double>(g, 400);
-  auto close = [](const qc::Vec3<double>& a, const qc::Vec3<double>& b) {
-    const double av[3] = {a.x, a.y, a.z}, bv[3] = {b.x, b.y, b.z};
-    double big = 0;
-    for (double v : bv) big = std::max(big, std::abs(v));
-    const double half_ulp = (std::nextafter(big, 2 * big + 1) - big) / 2;
-    for (int i = 0; i < 3; ++i)
-      if (std::memcmp(&av[i], &bv[i], sizeof(double)) != 0 && !(std::abs(bv[i]) < big / 2 && std::abs(av[i] - bv[i]) <= half_ulp))
-        return false;
-    return true;
-  };
   DoubleColumnCount c;
   for (const auto& q : qs) {
     qc::detail::RotationDD m;
@@ -679,7 +705,7 @@ DoubleColumnCount double_column_disagreements(const std::function<void(qc::Mat3<
     if (edit) edit(on);
     for (int j = 0; j < 3; ++j) {
       const qc::Vec3<double> a{on(0, j), on(1, j), on(2, j)}, b{off(0, j), off(1, j), off(2, j)};
-      c.bad += !close(a, b) + !close(col_on[j], col_off[j]) + (std::memcmp(&a, &col_on[j], sizeof a) != 0);
+      c.bad += !normwise_close(a, b) + !normwise_close(col_on[j], col_off[j]) + (std::memcmp(&a, &col_on[j], sizeof a) != 0);
     }
   }
   return c;
@@ -713,4 +739,70 @@ TEST(MatrixKernels, DoubleColumnComparisonNegativeControl) {
     m(k, 0) = std::nextafter(m(k, 0), 2.0);
   });
   EXPECT_GT(c.bad, 2);
+}
+
+// rotate<double> decides what both of its double-double forms leave open
+// (exact zeros of structured inputs) normwise on rotate_fma's value
+// (rotate_fma_normwise, qc/simd_rotation.hpp), in qc::rotate and in the
+// batch kernels' open lanes alike: on structured and sparse quaternions and
+// structured vectors nothing is left to the x87 path, every result is within
+// the normwise tolerance of the x87 path's (kernels off), and rotate_batch
+// (1 x N and N x N) is qc::rotate bit for bit. Counts as above; `edit` may
+// alter a qc::rotate result first (negative control).
+namespace {
+DoubleColumnCount double_rotate_disagreements(const std::function<void(qc::Vec3<double>&)>& edit = {}) {
+  std::mt19937_64 g(43);
+  const auto qs = qct::structured_quats<double>(g, 60);
+  const std::vector<qc::Vec3<double>> vs = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {-1, 0, 0}, {0, 0, -1},
+                                            {1, 1, 0}, {0, 3, 4}, {1, 2, 3}, {0.5, 0, 0.5}, {0, -2, 0}};
+  DoubleColumnCount c;
+  for (const auto& q : qs) {
+    std::vector<qc::Vec3<double>> on(vs.size()), batch(vs.size()), nxn(vs.size());
+    const std::vector<qc::Quat<double>> qv(vs.size(), q);
+    for (std::size_t k = 0; k < vs.size(); ++k) {
+      const auto& v = vs[k];
+      qc::Vec3<double> o;
+      qc::detail::RotationDD m;
+      if (!qc::detail::rotate_fma(q, v, o) && !(qc::detail::rotation_dd(q, m) && qc::detail::apply_dd(m, v.x, v.y, v.z, o)))
+        ++(qc::detail::rotate_fma_normwise(q, v, o) ? c.decided_normwise : c.open);
+      on[k] = qc::rotate(q, v);
+      if (edit) edit(on[k]);
+    }
+    qc::rotate_batch(q, std::span<const qc::Vec3<double>>(vs), std::span<qc::Vec3<double>>(batch));
+    qc::rotate_batch(std::span<const qc::Quat<double>>(qv), std::span<const qc::Vec3<double>>(vs),
+                     std::span<qc::Vec3<double>>(nxn));
+    qc::detail::fma_kernels_switch() = false;
+    for (std::size_t k = 0; k < vs.size(); ++k) {
+      const qc::Vec3<double> off = qc::rotate(q, vs[k]);
+      c.bad += !normwise_close(on[k], off) + (std::memcmp(&on[k], &batch[k], sizeof off) != 0) +
+               (std::memcmp(&on[k], &nxn[k], sizeof off) != 0);
+    }
+    qc::detail::fma_kernels_switch() = true;
+  }
+  return c;
+}
+}  // namespace
+
+TEST(MatrixKernels, DoubleRotateDecidesStructuredInputs) {
+  if (!(qc::detail::have_fma_kernel && qc::detail::use_fma_kernels())) GTEST_SKIP() << "no AVX2+FMA on this CPU";
+  const auto c = double_rotate_disagreements();
+  std::printf("rotate<double>: %ld decided normwise, %ld left open; %ld disagreements\n", c.decided_normwise, c.open,
+              c.bad);
+  EXPECT_GT(c.decided_normwise, 100);
+  EXPECT_EQ(c.open, 0);
+  EXPECT_EQ(c.bad, 0);
+  qc::detail::kernel_normwise_switch() = false;  // the x87 path for them: still all agree
+  const auto z = double_rotate_disagreements();
+  qc::detail::kernel_normwise_switch() = true;
+  EXPECT_EQ(z.decided_normwise, 0);
+  EXPECT_EQ(z.bad, 0);
+}
+
+TEST(MatrixKernels, DoubleRotateComparisonNegativeControl) {
+  if (!(qc::detail::have_fma_kernel && qc::detail::use_fma_kernels())) GTEST_SKIP() << "no AVX2+FMA on this CPU";
+  int n = 0;  // one result in 50 with x one ulp off
+  const auto c = double_rotate_disagreements([&n](qc::Vec3<double>& r) {
+    if (++n % 50 == 0) r.x = std::nextafter(r.x, 2.0);
+  });
+  EXPECT_GT(c.bad, 5);
 }
