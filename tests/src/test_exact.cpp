@@ -455,6 +455,43 @@ TEST(FmaKernel, MulDecidesStructuredProducts) {
       const auto x = qc::detail::mul_exact_terms(p, q);
       wrong += !correctly_rounded(r.w, [&](exact_t m) { return sign_minus(x[3], m); });
     }
+  // Products whose split's low part sums inexactly in one of its six
+  // additions, each misrounded by a kernel without that addition's
+  // exactness test (found by the independent review's dyadic fuzzer, one
+  // mutant per addition, in the order of the code: E0 + E1, E2 + E3, their
+  // sum, e1 + e2, + e3, the total): declined or correctly rounded.
+  const qc::Quat<double> inexact[][2] = {
+      {{-0x1.0395ce60897b7p-1, -0x1p-1, -0x1p-2, 0x1.2000000000001p+2},  // 0
+       {-0x1.0000000000001p+5, 0x1.2000000000001p+0, 0x1.1p+5, 0x1.70f7a27b9293p+1}},
+      {{0x1.4p+3, 0x1.dp+3, 0x1p+0, 0x1.2000000000001p+2},  // 0
+       {0x1p+0, 0x1.41244f7d67e05p+3, 0x1.c000000000002p+0, 0x1p-1}},
+      {{-0x1p+0, 0x1.3p+6, 0x1.0000000000001p+4, -0x1p-1},  // 1
+       {0x1.0000000000001p-1, -0x1.0020000000001p+3, -0x1.0000000010001p+2, 0x1.0000000000001p-3}},
+      {{0x1p+3, -0x1p+0, 0x1.1000000000001p+3, 0x1.316717e9fb2b3p+2},  // 2
+       {-0x1.44d27b9209c6dp-1, -0x1.0000002p+1, 0x1.ep+1, -0x1.0000000000001p-3}},
+      {{0x1.a23dfa960af42p+1, 0x1.0000000000001p+0, -0x1p-2, -0x1.cp+2},  // 2
+       {-0x0p+0, 0x1.0000000000001p+3, -0x0p+0, 0x1.0000000000001p+2}},
+      {{-0x1p-227, -0x1p-1, 0x1.0000000000004p+469, 0x1p+404},  // 3
+       {-0x0p+0, -0x1p-1, 0x1.a3d2e2126bc42p-379, 0x1.0000000000021p+457}},
+      {{0x1p+0, 0x1.5d5de615b6313p-2, -0x1.0002p-104, -0x1p+0},  // 3
+       {0x1p-343, -0x1p+0, -0x0p+0, 0x1p+0}},
+      {{-0x1.7000024p-256, -0x1.8f0e45d28ec4ep+0, -0x1p-1, 0x0p+0},  // 4
+       {0x1.1d81c7e8b5967p+0, 0x1p-130, -0x1p+0, 0x1p-1}},
+      {{-0x1p+0, -0x0p+0, 0x1p+139, 0x1.861a673a08b48p+379},  // 4
+       {-0x1p-313, 0x1.0000000000041p-476, -0x1p+0, -0x1p+71}},
+      {{0x1.0001p-225, 0x1.1p+299, -0x1.8p+388, 0x0p+0},  // 5
+       {-0x1.3p+220, 0x1.580571a009b36p+0, 0x0p+0, 0x1p-1}},
+      {{0x0p+0, 0x0p+0, -0x1.cp-412, -0x1.0000000004001p+273},  // 5
+       {0x1.8p-302, 0x1.8p-395, 0x1.04p-416, -0x1p-45}},
+  };
+  for (const auto& f : inexact) {
+    qc::Quat<double> r;
+    if (!qc::detail::mul_fma(f[0], f[1], r)) continue;
+    const auto x = qc::detail::mul_exact_terms(f[0], f[1]);
+    const double got[4] = {r.x, r.y, r.z, r.w};
+    for (std::size_t i = 0; i < 4; ++i)
+      wrong += !correctly_rounded(got[i], [&](exact_t m) { return sign_minus(x[i], m); });
+  }
   std::printf("mul_fma on structured products: %d of %d declined, %d components not correctly rounded; %d of 4 "
               "ties decided\n",
               declined, products, wrong, ties_decided);
