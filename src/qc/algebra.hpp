@@ -54,6 +54,8 @@ inline Quat<T> mul(const Quat<T>& p, const Quat<T>& q) {
       return r;
     if (s < 0) [[unlikely]]
       return detail::nan_quat<T>();
+    if constexpr (detail::have_fma_kernel)
+      if (detail::use_fma_kernels() && detail::mul_avx2_open(p, q, r)) return r;
     return detail::mul_certified(p, q);
   }
   if constexpr (detail::have_fma_kernel && std::is_same_v<T, double>) {

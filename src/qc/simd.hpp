@@ -184,50 +184,70 @@ __attribute__((target("avx2,fma"), always_inline)) inline int exact_step4(__m256
 // the same products of |p| and |q|); the same Ziv test with err = 8u S and
 // the same results: the correctly rounded product, 0 when undecided, -1 when
 // not finite. 7.0 -> 3.8 ns a call on the bench machine (the lane shuffles
-// of the two-lane form were the bottleneck). Lanes the test leaves open get
-// decide_normwise4 (0 only when that leaves one open): the fused sums round
-// apart from mul_certified's, so a component rounded normwise may differ
-// from that path's, within a quarter ulp of the largest (tests/src/
-// test_algebra.cpp compares both paths so).
-__attribute__((target("avx2,fma"))) inline int mul_avx2(const Quat<float>& p, const Quat<float>& q, Quat<float>& r) {
+// of the two-lane form were the bottleneck). What the test leaves open
+// mul_avx2_open decides where it can: the fused sums round apart from
+// mul_certified's, so a component rounded normwise may differ from that
+// path's, within a quarter ulp of the largest (tests/src/test_algebra.cpp
+// compares both paths so).
+// mul_avx2's values: r4 (and the FMA chain's parts), its bound e; false when
+// r4 is not finite.
+struct MulAvx2 {
+  __m256d px, py, pz, pw, qd, b1, b2, b3, r4, e;
+};
+__attribute__((target("avx2,fma"), always_inline)) inline bool mul_avx2_value(const Quat<float>& p, const Quat<float>& q,
+                                                                              MulAvx2& m) {
   const __m256d pd = _mm256_cvtps_pd(load(p)), qd = _mm256_cvtps_pd(load(q));
-  const __m256d px = _mm256_permute4x64_pd(pd, 0x00), py = _mm256_permute4x64_pd(pd, 0x55),
-                pz = _mm256_permute4x64_pd(pd, 0xAA), pw = _mm256_permute4x64_pd(pd, 0xFF);
+  m.px = _mm256_permute4x64_pd(pd, 0x00), m.py = _mm256_permute4x64_pd(pd, 0x55);
+  m.pz = _mm256_permute4x64_pd(pd, 0xAA), m.pw = _mm256_permute4x64_pd(pd, 0xFF);
+  m.qd = qd;
   // q permuted to (w, z, y, x), (z, w, x, y), (y, x, w, z), each with its signs.
-  const __m256d q1 = _mm256_permute4x64_pd(qd, 0x1B), q2 = _mm256_permute4x64_pd(qd, 0x4E),
-                q3 = _mm256_permute4x64_pd(qd, 0xB1);
-  const __m256d s1 = _mm256_set_pd(-0.0, 0.0, -0.0, 0.0), s2 = _mm256_set_pd(-0.0, -0.0, 0.0, 0.0),
-                s3 = _mm256_set_pd(-0.0, 0.0, 0.0, -0.0);
-  const __m256d b1 = _mm256_xor_pd(q1, s1), b2 = _mm256_xor_pd(q2, s2), b3 = _mm256_xor_pd(q3, s3);
-  const __m256d r4 = _mm256_fmadd_pd(pz, b3, _mm256_fmadd_pd(py, b2, _mm256_fmadd_pd(px, b1, _mm256_mul_pd(pw, qd))));
+  m.b1 = _mm256_xor_pd(_mm256_permute4x64_pd(qd, 0x1B), _mm256_set_pd(-0.0, 0.0, -0.0, 0.0));
+  m.b2 = _mm256_xor_pd(_mm256_permute4x64_pd(qd, 0x4E), _mm256_set_pd(-0.0, -0.0, 0.0, 0.0));
+  m.b3 = _mm256_xor_pd(_mm256_permute4x64_pd(qd, 0xB1), _mm256_set_pd(-0.0, 0.0, 0.0, -0.0));
+  m.r4 = _mm256_fmadd_pd(m.pz, m.b3, _mm256_fmadd_pd(m.py, m.b2, _mm256_fmadd_pd(m.px, m.b1, _mm256_mul_pd(m.pw, qd))));
   const __m256d mag = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
-  if (_mm256_movemask_pd(cmp_pd<_CMP_LT_OQ>(_mm256_and_pd(r4, mag), _mm256_set1_pd(__builtin_inf()))) != 0xF)
+  if (_mm256_movemask_pd(cmp_pd<_CMP_LT_OQ>(_mm256_and_pd(m.r4, mag), _mm256_set1_pd(__builtin_inf()))) != 0xF)
     [[unlikely]]
-    return -1;
+    return false;
   const __m256d ap = _mm256_and_pd(pd, mag), aq = _mm256_and_pd(qd, mag);
   const __m256d S = _mm256_fmadd_pd(
       _mm256_permute4x64_pd(ap, 0xAA), _mm256_permute4x64_pd(aq, 0xB1),
       _mm256_fmadd_pd(_mm256_permute4x64_pd(ap, 0x55), _mm256_permute4x64_pd(aq, 0x4E),
                       _mm256_fmadd_pd(_mm256_permute4x64_pd(ap, 0x00), _mm256_permute4x64_pd(aq, 0x1B),
                                       _mm256_mul_pd(_mm256_permute4x64_pd(ap, 0xFF), aq))));
-  const __m256d e = _mm256_mul_pd(_mm256_set1_pd(0x1p-50), S);  // 8u
-  const __m128 down = _mm256_cvtpd_ps(_mm256_sub_pd(r4, e)), up = _mm256_cvtpd_ps(_mm256_add_pd(r4, e));
-  if (_mm_movemask_ps(same_bits_ps(down, up)) != 0xF) [[unlikely]] {
-    // Lanes where r4 is X exactly: each FMA adds an exact product of two
-    // floats to the sum so far, so it rounds exactly when that addition's
-    // TwoSum error is zero. Structured inputs give such exact components
-    // at float midpoints ((0.6, 0, 0, 0.8) (1/2, 1/2, 1/2, 1/2): 0.7 on the
-    // tie between two floats), which no bound decides.
-    const __m256d t0 = _mm256_mul_pd(pw, qd), t1 = _mm256_fmadd_pd(px, b1, t0), t2 = _mm256_fmadd_pd(py, b2, t1);
-    const int exact = exact_step4(_mm256_mul_pd(px, b1), t0, t1) & exact_step4(_mm256_mul_pd(py, b2), t1, t2) &
-                      exact_step4(_mm256_mul_pd(pz, b3), t2, r4);
-    // (A product that is zero in every component -- p or q zero -- is left
-    // to the scalar path, which gives the zeros their signs.)
-    if (_mm256_movemask_pd(cmp_pd<_CMP_EQ_OQ>(r4, _mm256_setzero_pd())) == 0xF) return 0;
-    return decide_normwise4(r4, e, r, exact) ? 1 : 0;
-  }
+  m.e = _mm256_mul_pd(_mm256_set1_pd(0x1p-50), S);  // 8u
+  return true;
+}
+__attribute__((target("avx2,fma"))) inline int mul_avx2(const Quat<float>& p, const Quat<float>& q, Quat<float>& r) {
+  MulAvx2 m;
+  if (!mul_avx2_value(p, q, m)) [[unlikely]]
+    return -1;
+  const __m128 down = _mm256_cvtpd_ps(_mm256_sub_pd(m.r4, m.e)), up = _mm256_cvtpd_ps(_mm256_add_pd(m.r4, m.e));
+  if (_mm_movemask_ps(same_bits_ps(down, up)) != 0xF) [[unlikely]]
+    return 0;
   r = store(down);
   return 1;
+}
+// Where mul_avx2 leaves a lane open (returned 0), qc::mul calls this: the
+// same values again (a call in mul_avx2 itself cost its fast path ~5 %,
+// 3.38 -> 3.56 ns), then lanes where r4 is X exactly -- each FMA adds an
+// exact product of two floats to the sum so far, so it rounds exactly when
+// that addition's TwoSum error is zero; structured inputs give such exact
+// components at float midpoints ((0.6, 0, 0, 0.8) (1/2, 1/2, 1/2, 1/2): 0.7 on
+// the tie between two floats), which no bound decides -- and the normwise
+// decision (decide_normwise4). True with r set when no lane is left open. A
+// product that is zero in every component (p or q zero) is left to the
+// scalar path, which gives the zeros their signs.
+[[gnu::noinline]] __attribute__((target("avx2,fma"))) inline bool mul_avx2_open(const Quat<float>& p,
+                                                                                const Quat<float>& q, Quat<float>& r) {
+  MulAvx2 m;
+  if (!mul_avx2_value(p, q, m)) return false;
+  const __m256d t0 = _mm256_mul_pd(m.pw, m.qd), t1 = _mm256_fmadd_pd(m.px, m.b1, t0),
+                t2 = _mm256_fmadd_pd(m.py, m.b2, t1);
+  const int exact = exact_step4(_mm256_mul_pd(m.px, m.b1), t0, t1) & exact_step4(_mm256_mul_pd(m.py, m.b2), t1, t2) &
+                    exact_step4(_mm256_mul_pd(m.pz, m.b3), t2, m.r4);
+  if (_mm256_movemask_pd(cmp_pd<_CMP_EQ_OQ>(m.r4, _mm256_setzero_pd())) == 0xF) return false;
+  return decide_normwise4(m.r4, m.e, r, exact);
 }
 
 // |c|^2 of four double lanes summed x, y, z, w in order (norm2_w's order).
@@ -280,6 +300,7 @@ __attribute__((target("avx2,fma"), always_inline)) inline __m256d vec3_pd(const 
 #else
 // Only keep the discarded branches well-formed (have_fma_kernel is false).
 int mul_avx2(const Quat<float>& p, const Quat<float>& q, Quat<float>& r);
+bool mul_avx2_open(const Quat<float>& p, const Quat<float>& q, Quat<float>& r);
 bool quotients_avx2(const Quat<float>& q, bool inverse, Quat<float>& r);
 #endif
 
@@ -321,6 +342,7 @@ inline Quat<double> conjugate_pd(const Quat<double>& q) {
 inline constexpr bool have_sse2 = false;
 int mul_ps(const Quat<float>& p, const Quat<float>& q, Quat<float>& r);
 int mul_avx2(const Quat<float>& p, const Quat<float>& q, Quat<float>& r);
+bool mul_avx2_open(const Quat<float>& p, const Quat<float>& q, Quat<float>& r);
 bool quotients_avx2(const Quat<float>& q, bool inverse, Quat<float>& r);
 void dot_terms_ps(const Quat<float>& p, const Quat<float>& q, double& s, double& abs_sum);
 Quat<float> conjugate_ps(const Quat<float>& q);

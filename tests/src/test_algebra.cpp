@@ -243,8 +243,9 @@ TYPED_TEST(Algebra, KernelsAgreeWithThePathsWithoutThem) {
 }
 
 // mul<float>'s kernel decides structured products itself (qc/simd.hpp
-// mul_avx2: exact components by the exactness of its FMA chain, exact zeros
-// normwise), where it had left them to mul_certified: every pair of
+// mul_avx2 and, for what its test leaves open, mul_avx2_open: exact
+// components by the exactness of its FMA chain, exact zeros normwise), where
+// it had left them to mul_certified: every pair of
 // structured and sparse quaternions but a zero product is decided, with
 // mul_certified's values. And a component just above a tie, whose chain
 // rounds onto the tie, is not taken as exact: w = (1 + 2^-12)^2 + 2^-80 =
@@ -258,7 +259,8 @@ TEST(AlgebraKernels, MulFloatDecidesStructuredProducts) {
   for (const auto& p : qs)
     for (const auto& q : qs) {
       qc::Quat<float> r;
-      if (qc::detail::mul_avx2(p, q, r) != 1) {
+      const int k = qc::detail::mul_avx2(p, q, r);
+      if (!(k == 1 || (k == 0 && qc::detail::mul_avx2_open(p, q, r)))) {
         ++declined;
         continue;
       }
@@ -272,7 +274,8 @@ TEST(AlgebraKernels, MulFloatDecidesStructuredProducts) {
   const float a = 1 + 0x1p-12f, t = 0x1p-40f;
   const qc::Quat<float> p{t, 0, 0, a}, q{-t, 0, 0, a};
   qc::Quat<float> r;
-  if (qc::detail::mul_avx2(p, q, r) == 1) {
+  const int k = qc::detail::mul_avx2(p, q, r);
+  if (k == 1 || (k == 0 && qc::detail::mul_avx2_open(p, q, r))) {
     EXPECT_EQ(r.w, 1 + 0x1p-11f + 0x1p-23f);
   }
   EXPECT_EQ(qc::mul(p, q).w, 1 + 0x1p-11f + 0x1p-23f);
