@@ -104,7 +104,8 @@ inline bool decide_normwise_pd(__m128d r01, __m128d r23, __m128d e01, __m128d e2
   const double big = _mm_cvtsd_f64(_mm_max_sd(_mm_max_sd(d, _mm_unpackhi_pd(d, d)), _mm_setzero_pd()));
   const float bt = next_below(float(big));
   if (!(bt >= 4 * std::numeric_limits<float>::min()) || !(bt <= std::numeric_limits<float>::max())) return false;
-  const double half = double(pow2_floor(bt)) / 2, quarter_ulp = half * double(std::numeric_limits<float>::epsilon()) / 4;
+  const double half = double(pow2_floor(bt)) / 2;
+  const double quarter_ulp = half * double(std::numeric_limits<float>::epsilon()) / 4;
   const __m128d h = _mm_set1_pd(half), qu = _mm_set1_pd(quarter_ulp);
   const int accept =
       _mm_movemask_pd(_mm_and_pd(_mm_cmplt_pd(_mm_add_pd(a01, e01), h), _mm_cmple_pd(e01, qu))) |
@@ -194,8 +195,8 @@ __attribute__((target("avx2,fma"), always_inline)) inline int exact_step4(__m256
 struct MulAvx2 {
   __m256d px, py, pz, pw, qd, b1, b2, b3, r4, e;
 };
-__attribute__((target("avx2,fma"), always_inline)) inline bool mul_avx2_value(const Quat<float>& p, const Quat<float>& q,
-                                                                              MulAvx2& m) {
+__attribute__((target("avx2,fma"), always_inline)) inline bool mul_avx2_value(const Quat<float>& p,
+                                                                              const Quat<float>& q, MulAvx2& m) {
   const __m256d pd = _mm256_cvtps_pd(load(p)), qd = _mm256_cvtps_pd(load(q));
   m.px = _mm256_permute4x64_pd(pd, 0x00), m.py = _mm256_permute4x64_pd(pd, 0x55);
   m.pz = _mm256_permute4x64_pd(pd, 0xAA), m.pw = _mm256_permute4x64_pd(pd, 0xFF);

@@ -8,10 +8,11 @@
 // are the scalar path's bit for bit, Ziv's test decides the same components,
 // and what it leaves open (exact zeros, as the identity and axis turns give)
 // goes to the same normwise decision the scalar path makes
-// (decide_normwise_pd, qc/simd.hpp), on the same values; a kernel returns false for the
-// caller to take the scalar path only where that too leaves a component
-// open -- the results are the scalar path's exactly (tests/src/test_matrix.cpp
-// compares both, with and without the normwise step). Built with FMA enabled
+// (decide_normwise_pd, qc/simd.hpp), on the same values; a kernel returns
+// false for the caller to take the scalar path only where that too leaves a
+// component open -- the results are the scalar path's exactly
+// (tests/src/test_matrix.cpp compares both, with and without the normwise
+// step). Built with FMA enabled
 // throughout (-mfma, -march=native), GCC may contract the two paths
 // differently; they then still agree wherever Ziv's test decides (both are
 // correctly rounded there) and may differ only in a component rounded
@@ -145,9 +146,9 @@ inline bool column_ps(const Quat<float>& q, Vec3<float>& out) {
   const __m128 lo = to_ps(_mm_sub_pd(off, e), _mm_sub_pd(diag, e)), hi = to_ps(_mm_add_pd(off, e), _mm_add_pd(diag, e));
   if ((_mm_movemask_ps(_mm_cmpeq_ps(lo, hi)) & 7) != 7) [[unlikely]]
     return false;
-  float c[3];
   float f[4];
   _mm_storeu_ps(f, lo);
+  float c[3];
   c[K] = f[0], c[L] = f[1], c[J] = f[2];
   out = {c[0], c[1], c[2]};
   return true;
