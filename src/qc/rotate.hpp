@@ -116,12 +116,8 @@ inline Vec3<T> column(const Quat<T>& q) {
   }
   if constexpr (have_fma_kernel && std::is_same_v<T, double>) {
     Vec3<T> out;
-    if (use_fma_kernels()) {
-      if (column_dd<J>(q, out)) [[likely]]
-        return out;
-      double hi[4], lo[4];
-      if (column_dd_value<J>(q, hi, lo) && decide_column_dd(hi, lo, out)) return out;
-    }
+    if (use_fma_kernels() && column_dd_decided<J>(q, out)) [[likely]]
+      return out;
   }
   const auto a = widen<wide_t<T>>(q);
   return column<J>(q, a, two_over_norm2(a));

@@ -73,12 +73,10 @@ struct Rounded {
 // low). Without it, components much smaller than the result's norm (where
 // the wide evaluation's absolute error is large in their own ulps) would all
 // take the slow path for qc<double>, whose wide type has only 11 extra bits.
+// The second step alone, on the components of g that a Ziv test (this one's
+// or a kernel's) left open.
 template <class T, class W, std::size_t K>
-[[gnu::noinline]] inline Rounded<T, K> round_normwise(const std::array<W, K>& r, const std::array<W, K>& err) {
-  Rounded<T, K> g;
-  for (std::size_t i = 0; i < K; ++i)
-    if (!ziv_bounds(r[i], err[i], g.v[i], g.hi[i])) g.open |= 1u << i;
-  if (g.open == 0) return g;
+inline void accept_normwise(const std::array<W, K>& r, const std::array<W, K>& err, Rounded<T, K>& g) {
   W big = W(0);
   for (std::size_t i = 0; i < K; ++i) big = std::max(big, std::abs(r[i]) - err[i]);
   // In T (rounding down to T keeps a lower bound; below T's normal range the
@@ -86,7 +84,7 @@ template <class T, class W, std::size_t K>
   // half >= 2 min_T keeps both steps of the argument in the normal range
   // (below min_T the spacing is denorm_min, not ulp(half)/2).
   const T bt = next_below(T(big));
-  if (!(bt >= T(4) * std::numeric_limits<T>::min()) || std::isinf(bt)) return g;
+  if (!(bt >= T(4) * std::numeric_limits<T>::min()) || std::isinf(bt)) return;
   const W half = W(pow2_floor(bt)) / W(2);
   const W quarter_ulp = half * W(std::numeric_limits<T>::epsilon()) / W(4);
   for (std::size_t i = 0; i < K; ++i)
@@ -94,6 +92,13 @@ template <class T, class W, std::size_t K>
       g.v[i] = g.hi[i] = T(r[i]);
       g.open &= ~(1u << i);
     }
+}
+template <class T, class W, std::size_t K>
+[[gnu::noinline]] inline Rounded<T, K> round_normwise(const std::array<W, K>& r, const std::array<W, K>& err) {
+  Rounded<T, K> g;
+  for (std::size_t i = 0; i < K; ++i)
+    if (!ziv_bounds(r[i], err[i], g.v[i], g.hi[i])) g.open |= 1u << i;
+  if (g.open != 0) accept_normwise(r, err, g);
   return g;
 }
 

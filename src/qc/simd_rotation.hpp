@@ -348,33 +348,29 @@ __attribute__((target("avx2,fma"), always_inline)) inline bool round_column_dd4(
 __attribute__((target("avx2,fma"))) inline bool round_column_dd(const RotationDD& m, int j, Vec3<double>& out) {
   return round_column_dd4(_mm256_load_pd(m.hi[j]), _mm256_load_pd(m.lo[j]), out);
 }
+// Column J of q's double-double matrix from q alone (false outside
+// two_over_norm2_dd's range).
+template <int J>
+__attribute__((target("avx2,fma"), always_inline)) inline bool column_dd_value(const Quat<double>& q, __m256d& h,
+                                                                              __m256d& l) {
+  DD s;
+  if (!two_over_norm2_dd(q, s)) return false;
+  __m256d qd;
+  std::memcpy(&qd, &q, sizeof qd);
+  column_dd4<J>(qd, s, h, l);
+  return true;
+}
 template <int J>
 __attribute__((target("avx2,fma"))) inline bool column_dd(const Quat<double>& q, Vec3<double>& out) {
-  DD s;
-  if (!two_over_norm2_dd(q, s)) return false;
-  __m256d qd, h, l;
-  std::memcpy(&qd, &q, sizeof qd);
-  column_dd4<J>(qd, s, h, l);
-  return round_column_dd4(h, l, out);
-}
-// That column's double-double value (false where column_dd's range fails).
-template <int J>
-__attribute__((target("avx2,fma"))) inline bool column_dd_value(const Quat<double>& q, double (&hi)[4],
-                                                               double (&lo)[4]) {
-  DD s;
-  if (!two_over_norm2_dd(q, s)) return false;
-  __m256d qd, h, l;
-  std::memcpy(&qd, &q, sizeof qd);
-  column_dd4<J>(qd, s, h, l);
-  _mm256_storeu_pd(hi, h), _mm256_storeu_pd(lo, l);
-  return true;
+  __m256d h, l;
+  return column_dd_value<J>(q, h, l) && round_column_dd4(h, l, out);
 }
 // A group of three double-double values hi + lo, each within err of its
 // entry, that a kernel's test left open (exact zeros, as the identity and the
 // axis turns give, straddle every bound) -- here first a column
 // round_column_dd4 left open (err = 2^-99): its test lane by lane (the same
 // operations: hi + (lo -+ err), equal bits decide), then round_normwise's
-// acceptance (qc/rounded.hpp) of what stays open, on hi: within e = 2 (err
+// acceptance (accept_normwise, qc/rounded.hpp) of what stays open, on hi: within e = 2 (err
 // + |lo|) of the entry (doubled, e covers its own rounding), so a lane with
 // |hi| + e < half and e <= a quarter ulp of half
 // (big = max |hi_i| - e_i a lower bound of the largest entry) is hi, within
@@ -384,28 +380,32 @@ __attribute__((target("avx2,fma"))) inline bool column_dd_value(const Quat<doubl
 // to_matrix and forward/up/right decide from the same values, so they agree.
 inline bool decide_normwise_dd(const double (&hi)[4], const double (&lo)[4], double err, Vec3<double>& out) {
   if (!kernel_normwise_switch()) return false;
-  double v[3], e[3], big = 0;
-  unsigned open = 0;
-  for (int i = 0; i < 3; ++i) {
-    const double a = hi[i] + (lo[i] - err), b = hi[i] + (lo[i] + err);  // (round_dd4's test)
-    v[i] = a;
-    if (std::memcmp(&a, &b, sizeof a) != 0) open |= 1u << i;
-    e[i] = 2 * (err + std::abs(lo[i]));
-    big = std::max(big, std::abs(hi[i]) - e[i]);
+  Rounded<double, 3> g;
+  std::array<double, 3> r{}, e{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    g.v[i] = hi[i] + (lo[i] - err), g.hi[i] = hi[i] + (lo[i] + err);  // (round_dd4's test)
+    if (std::memcmp(&g.v[i], &g.hi[i], sizeof(double)) != 0) g.open |= 1u << i;
+    r[i] = hi[i], e[i] = 2 * (err + std::abs(lo[i]));
   }
-  const double bt = next_below(big);
-  if (!(bt >= 4 * std::numeric_limits<double>::min()) || !(bt <= std::numeric_limits<double>::max())) return false;
-  const double half = pow2_floor(bt) / 2, quarter_ulp = half * std::numeric_limits<double>::epsilon() / 4;
-  for (int i = 0; i < 3; ++i)
-    if (open >> i & 1u) {
-      if (!(std::abs(hi[i]) + e[i] < half && e[i] <= quarter_ulp)) return false;
-      v[i] = hi[i];
-    }
-  out = {v[0], v[1], v[2]};
+  accept_normwise(r, e, g);
+  if (g.open != 0) return false;
+  out = {g.v[0], g.v[1], g.v[2]};
   return true;
 }
 inline bool decide_column_dd(const double (&hi)[4], const double (&lo)[4], Vec3<double>& out) {
   return decide_normwise_dd(hi, lo, 0x1p-99, out);
+}
+// column_dd, then decide_column_dd on the same value for what it leaves open
+// (forward, up and right; to_matrix does the same from its formed matrix).
+template <int J>
+__attribute__((target("avx2,fma"))) inline bool column_dd_decided(const Quat<double>& q, Vec3<double>& out) {
+  __m256d h, l;
+  if (!column_dd_value<J>(q, h, l)) return false;
+  if (round_column_dd4(h, l, out)) [[likely]]
+    return true;
+  double hi[4], lo[4];
+  _mm256_storeu_pd(hi, h), _mm256_storeu_pd(lo, l);
+  return decide_column_dd(hi, lo, out);
 }
 
 // rotate<double> without forming the matrix: R v = v + s (w t + u x t),
@@ -715,7 +715,7 @@ inline bool from_matrix_dd(const Mat3<double>&, Quat<double>&) { return false; }
 template <int J>
 inline bool column_dd(const Quat<double>&, Vec3<double>&) { return false; }
 template <int J>
-inline bool column_dd_value(const Quat<double>&, double (&)[4], double (&)[4]) { return false; }
+inline bool column_dd_decided(const Quat<double>&, Vec3<double>&) { return false; }
 inline bool decide_column_dd(const double (&)[4], const double (&)[4], Vec3<double>&) { return false; }
 inline bool rotate_fma_normwise(const Quat<double>&, const Vec3<double>&, Vec3<double>&) { return false; }
 #endif
