@@ -172,13 +172,6 @@ __attribute__((target("avx"))) inline bool decide_normwise4(__m256d r, __m256d e
   q = store(v);
   return true;
 }
-// Lanes where sum is acc + prod exactly (TwoSum's error of the addition
-// that rounded to it is zero; prod exact).
-__attribute__((target("avx2,fma"), always_inline)) inline int exact_step4(__m256d prod, __m256d acc, __m256d sum) {
-  const __m256d v = _mm256_sub_pd(sum, acc);
-  const __m256d err = _mm256_add_pd(_mm256_sub_pd(acc, _mm256_sub_pd(sum, v)), _mm256_sub_pd(prod, v));
-  return _mm256_movemask_pd(cmp_pd<_CMP_EQ_OQ>(err, _mm256_setzero_pd()));
-}
 // mul_ps in one 4-lane register: r = pw q + px (qw, -qz, qy, -qx)
 // + py (qz, qw, -qx, -qy) + pz (-qy, qx, qw, -qz), the first product exact,
 // each fused multiply-add rounding once, so |r - X| <= 3u S (S as mul_ps:
@@ -245,8 +238,11 @@ __attribute__((target("avx2,fma"))) inline int mul_avx2(const Quat<float>& p, co
   if (!mul_avx2_value(p, q, m)) return false;
   const __m256d t0 = _mm256_mul_pd(m.pw, m.qd), t1 = _mm256_fmadd_pd(m.px, m.b1, t0),
                 t2 = _mm256_fmadd_pd(m.py, m.b2, t1);
-  const int exact = exact_step4(_mm256_mul_pd(m.px, m.b1), t0, t1) & exact_step4(_mm256_mul_pd(m.py, m.b2), t1, t2) &
-                    exact_step4(_mm256_mul_pd(m.pz, m.b3), t2, m.r4);
+  // (The products are exact, so TwoSum of the sum so far and the product
+  // rounds to the FMA's result: its error is the FMA's.)
+  const int exact = _mm256_movemask_pd(_mm256_and_pd(
+      _mm256_and_pd(sum_exact4(t0, _mm256_mul_pd(m.px, m.b1)), sum_exact4(t1, _mm256_mul_pd(m.py, m.b2))),
+      sum_exact4(t2, _mm256_mul_pd(m.pz, m.b3))));
   if (_mm256_movemask_pd(cmp_pd<_CMP_EQ_OQ>(m.r4, _mm256_setzero_pd())) == 0xF) return false;
   return decide_normwise4(m.r4, m.e, r, exact);
 }
