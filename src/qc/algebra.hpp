@@ -89,12 +89,21 @@ inline Quat<T> conjugate(const Quat<T>& q) {
 
 namespace detail {
 // Slow path of dot: the exact sum of the four exact products, correctly
-// rounded to T (detail::round_exact_sum).
+// rounded to T (detail::round_exact_sum). Structured inputs (exact zeros and
+// exact values, which Ziv's test cannot decide) mostly sum exactly in W:
+// where TwoSum's error is zero in all three additions, s is the exact sum
+// and T(s) its one rounding -- ties included; + 0 makes an exact zero +0, as
+// round_exact_sum's (-0 products: p = -1, q = 0).
 template <class T>
 [[gnu::noinline]] inline T dot_exact(const Quat<T>& p, const Quat<T>& q) {
   using W = wide_t<T>;
   if constexpr (std::numeric_limits<W>::digits >= 2 * std::numeric_limits<T>::digits) {
     const W t[4] = {W(p.x) * W(q.x), W(p.y) * W(q.y), W(p.z) * W(q.z), W(p.w) * W(q.w)};  // exact
+    W s01, e01, s23, e23, s, e;
+    two_sum(t[0], t[1], s01, e01);
+    two_sum(t[2], t[3], s23, e23);
+    two_sum(s01, s23, s, e);
+    if (e01 == W(0) && e23 == W(0) && e == W(0)) return T(s) + T(0);
     return round_exact_sum<T>(t);
   } else if constexpr (wide_two_product<T>) {
     W t[8];

@@ -291,6 +291,31 @@ __attribute__((target("fma"))) inline bool round_dd(DD x, double k, double base,
   return ba == bb;
 }
 
+// dot_fma's (below) slow path, out of line: inline, it cost random pairs
+// ~6 %. Structured inputs (the identity, axis turns, the (+-1/2, ...) family) give
+// exact zeros and exact values, which no bound decides. With every input 0
+// or in [2^-480, 2^500) (exact_inputs4) each product is P_j + E_j exactly
+// and none underflows or overflows; where each of the six additions forming
+// l is exact too (TwoSum's error zero: E0 + E2, E1 + E3, their sum, the
+// TwoSum errors' sum f0 + f1, + s.lo, the total), l = L, so X = s.hi + l
+// exactly and its one rounding is X correctly rounded -- ties included. An
+// exact zero is +0, as dot_exact's (its sum starts at +0): E_j of a zero
+// or exact product is a - a = +0, so l is never -0, and s.hi + l = 0 is +0.
+[[gnu::noinline]] __attribute__((target("avx2,fma"))) inline bool dot_fma_exact(const Quat<double>& p,
+                                                                                 const Quat<double>& q, __m256d E,
+                                                                                 __m128d e2, DD s, double l,
+                                                                                 double& r) {
+  if (!exact_inputs4(p, q)) return false;
+  double e[4], f[2];
+  _mm256_storeu_pd(e, E);
+  _mm_storeu_pd(f, e2);
+  const DD eh0 = two_sum(e[0], e[2]), eh1 = two_sum(e[1], e[3]), la = two_sum(eh0.hi, eh1.hi),
+           f01 = two_sum(f[0], f[1]), lb = two_sum(f01.hi, s.lo), sum = two_sum(la.hi, lb.hi);
+  if (eh0.lo != 0 || eh1.lo != 0 || la.lo != 0 || f01.lo != 0 || lb.lo != 0 || sum.lo != 0) return false;
+  r = s.hi + l;
+  return true;
+}
+
 // p.q, the four products exact as P_j + E_j (FMA) lane by lane, s = (P0 + P1)
 // + (P2 + P3) by TwoSum: exactly s + e01 + e23 + e', so X = s + L exactly with
 // L = (E0 + E1) + (E2 + E3) + ((e01 + e23) + e'). With u = 2^-53 and S = sum
@@ -299,8 +324,8 @@ __attribute__((target("fma"))) inline bool round_dd(DD x, double k, double base,
 // 3u (1 + 3u) 3u S < 10 u^2 S of L. err = 32 u^2 S_c (S_c the rounded S)
 // covers that and the rounding of l -+ err, as in mul_fma; so do its range
 // (2^-960 <= S_c < 2^1020, false otherwise, NaN and Inf included) and its
-// Ziv test (equal bits -> X correctly rounded). An exact zero is left open
-// (its sign is dot_exact's to decide).
+// Ziv test (equal bits -> X correctly rounded); what that leaves open,
+// dot_fma_exact (above) decides where the sums are exact.
 __attribute__((target("avx2,fma"))) inline bool dot_fma(const Quat<double>& p, const Quat<double>& q, double& r) {
   __m256d a, b;
   std::memcpy(&a, &p, sizeof a);
@@ -320,8 +345,10 @@ __attribute__((target("avx2,fma"))) inline bool dot_fma(const Quat<double>& p, c
   const __m256d ap = _mm256_and_pd(P, abs);
   const __m128d sp = _mm_add_pd(_mm256_castpd256_pd128(ap), _mm256_extractf128_pd(ap, 1));
   const double S = _mm_cvtsd_f64(sp) + _mm_cvtsd_f64(_mm_unpackhi_pd(sp, sp));
-  if (!(std::isgreaterequal(S, 0x1p-960) && std::isless(S, 0x1p1020))) return false;
-  return round_dd(DD{s.hi, l}, 0x1p-101, S, r);
+  if (std::isgreaterequal(S, 0x1p-960) && std::isless(S, 0x1p1020) && round_dd(DD{s.hi, l}, 0x1p-101, S, r))
+    [[likely]]
+    return true;
+  return dot_fma_exact(p, q, E, e2, s, l, r);
 }
 
 // The rotation matrix of q/|q| in double-double as padded columns (lane i of

@@ -503,9 +503,11 @@ TEST(FmaKernel, MulDecidesStructuredProducts) {
 // The same for dot<double>'s kernel (dot_fma), against dot_exact (the exact
 // sum of the exact products, correctly rounded): drifted pairs at every scale
 // (where it must decline outside its range), nearly orthogonal pairs (the
-// sum cancels to a few ulps of the products, or to exactly zero, whose sign
-// it must leave open), and the gate's former failures. Negative control:
-// dot_fma of p with x one ulp off, against p's exact dot, must be caught.
+// sum cancels to a few ulps of the products, or to exactly zero, which it
+// decides by the exactness of its sums, as dot_exact's +0), and the gate's
+// former failures; every accepted value's sign is compared too. Negative
+// control: dot_fma of p with x one ulp off, against p's exact dot, must be
+// caught.
 TEST(FmaKernel, DotAcceptsOnlyCorrectlyRounded) {
   using namespace qc::detail;
   if (!(have_fma_kernel && cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
@@ -545,9 +547,101 @@ TEST(FmaKernel, DotAcceptsOnlyCorrectlyRounded) {
               "control (p one ulp off) caught %d\n",
               accepted, n, wrong, unit_declined, zeros_decided, control_caught);
   EXPECT_EQ(wrong, 0);
-  EXPECT_EQ(zeros_decided, 0);
+  EXPECT_GT(zeros_decided, 0);  // the exact cancellations
   EXPECT_LE(unit_declined, n / 3 / 1000);
   EXPECT_GT(control_caught, accepted / 10) << "negative control";
+}
+
+// dot_fma on structured pairs (exact zeros and exact values: Ziv's test
+// cannot decide them; the exactness of the sums must): all decided, equal to
+// dot_exact with its sign. Pinned pairs, one per exactness check of the six
+// additions forming l (in the code's order: E0 + E2, E1 + E3, their sum,
+// the TwoSum errors' sum, + s.lo, the total): each misrounded by a kernel
+// without that check (the first three are exact ties perturbed only by a
+// product's error term, the others found by a dyadic search), so declined
+// or correctly rounded; an underflowing product (outside exact_inputs4's
+// range) just below a subnormal tie; and an exact zero of -0 products,
+// which must be +0.
+TEST(FmaKernel, DotDecidesStructuredProducts) {
+  using namespace qc::detail;
+  if (!(have_fma_kernel && cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
+  std::mt19937_64 g(47);
+  const auto qs = qct::structured_quats<double>(g, 200);
+  int declined = 0, wrong = 0, pairs = 0, zeros = 0;
+  auto same = [](double a, double b) { return a == b && std::signbit(a) == std::signbit(b); };
+  for (const auto& p : qs)
+    for (const auto& q : qs) {
+      ++pairs;
+      double r;
+      if (!dot_fma(p, q, r)) {
+        ++declined;
+        continue;
+      }
+      zeros += r == 0;
+      wrong += !same(r, dot_exact(p, q));
+    }
+  const double c = (1 + 0x1p-52) * 0x1p-10, d = -(1 + 0x1p-51) * 0x1p-10, a = 1 + 0x1p-23, b = 1 + 0x1p-30;
+  const qc::Quat<double> pinned[][2] = {
+      {{c, d, a, 0}, {c, 0x1p-10, b, 0}},
+      {{d, c, 0, a}, {0x1p-10, c, 0, b}},
+      {{d, c, a, 0}, {0x1p-10, c, b, 0}},
+      {{-0x1p-120, 0x1.0000004p-4, 0x1.4p+5, -0x1.000100000802p+0},
+       {-0x1.1p-216, 0x1.0012p-2, -0x1.831f1a363a76cp+0, -0x1p-1}},
+      {{0x1.00000012p-112, -0x1.00000000004p-3, 0x0p+0, 0x1.ab91def12ddb9p+1},
+       {0x1.4008p-2, 0x1p+0, -0x1.08044p+116, -0x1p+7}},
+      {{0x1.0024000000008p-2, 0x1.0002p+188, 0x1p+0, 0x0p+0},
+       {0x0p+0, -0x1.0080000004p+92, -0x1.00002p+112, -0x1.f54c68922d092p+5}},
+      {{3 * 0x1p-538, -0x1p-600, 0, 0}, {0x1p-537, 0x1p-600, 0, 0}},
+      {{-1, -2, -3, -4}, {0, 0, 0, 0}},
+  };
+  int pins_decided = 0;
+  for (const auto& f : pinned) {
+    double r;
+    if (!dot_fma(f[0], f[1], r)) continue;
+    ++pins_decided;
+    wrong += !same(r, dot_exact(f[0], f[1]));
+  }
+  std::printf("dot_fma on structured pairs: %d of %d declined, %d zeros decided, %d not correctly rounded (pinned "
+              "pairs included, %d of 8 decided)\n",
+              declined, pairs, zeros, wrong, pins_decided);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(declined, 0);
+  EXPECT_GT(zeros, pairs / 10);
+  double r;
+  EXPECT_TRUE(dot_fma(pinned[7][0], pinned[7][1], r) && same(r, 0.0));
+}
+
+// dot<float>'s slow path (dot_exact) on structured pairs: where its three
+// sums are exact it returns their one rounding, else round_exact_sum's; both
+// against round_exact_sum of the exact products, with the sign. Pinned
+// pairs, one per exactness check (e01, e23, e): the float tie
+// (1 + 2^-12)^2 = 1 + 2^-11 + 2^-24 raised by 2^-60, so rounded up, which a
+// sum that drops the 2^-60 rounds down to even; and -0 products, whose exact
+// zero must be +0.
+TEST(Certified, FloatDotDecidesExactSums) {
+  using namespace qc::detail;
+  std::mt19937_64 g(53);
+  const auto qs = qct::structured_quats<float>(g, 200);
+  auto exact = [](const qc::Quat<float>& p, const qc::Quat<float>& q) {
+    const double t[4] = {double(p.x) * q.x, double(p.y) * q.y, double(p.z) * q.z, double(p.w) * q.w};
+    return round_exact_sum<float>(t);
+  };
+  auto same = [](float a, float b) { return a == b && std::signbit(a) == std::signbit(b); };
+  int wrong = 0, pairs = 0;
+  for (const auto& p : qs)
+    for (const auto& q : qs) {
+      ++pairs;
+      wrong += !same(dot_exact(p, q), exact(p, q));
+    }
+  const float a = 1 + 0x1p-12f, b = 0x1p-30f;
+  const qc::Quat<float> pinned[][2] = {{{a, b, 0, 0}, {a, b, 0, 0}},
+                                       {{0, 0, a, -b}, {0, 0, a, -b}},
+                                       {{a, 0, -b, 0}, {a, 0, -b, 0}},
+                                       {{-1, -2, -3, -4}, {0, 0, 0, 0}}};
+  for (const auto& f : pinned) wrong += !same(dot_exact(f[0], f[1]), exact(f[0], f[1]));
+  std::printf("dot_exact<float>: %d structured pairs and 4 pinned, %d not correctly rounded\n", pairs, wrong);
+  EXPECT_EQ(wrong, 0);
+  for (const auto& f : {pinned[0], pinned[1], pinned[2]}) EXPECT_EQ(qc::dot(f[0], f[1]), 1 + 0x1p-11f + 0x1p-23f);
 }
 
 // The same for inverse and normalize (double-double quotients by |q|^2 and
