@@ -412,9 +412,9 @@ __attribute__((target("fma"))) inline DD norm2_dd(const Quat<double>& q) {
 // double where decided (quotients_dd): with |d - D| <= k u^2 D for the exact
 // D, the quotient div(x, d) is within (16 + k) u^2 (1 + O(u)) |x/D| of it; the test
 // uses err = 2^-100 |hi| = 64u^2 |hi| (k <= 32; the rounding of lo -+ err adds
-// <= 2u^2). Declines (false) unless every lane has 2^-960 <= |x|, 2^-960 <=
-// |hi| < 2^1020 (the remainder x - q1 d.hi is then exact by FMA; exact zeros,
-// whose sign the x87 path decides; NaN and Inf) and is decided.
+// <= 2u^2). Declines (false) unless every lane is an exact zero (x / d = x)
+// or has 2^-960 <= |x|, 2^-960 <= |hi| < 2^1020 (the remainder x - q1 d.hi
+// is then exact by FMA; NaN and Inf) and is decided.
 __attribute__((target("avx2,fma"), always_inline)) inline void quotients_dd4(__m256d x, DD d, __m256d& hi, __m256d& lo) {
   const __m256d yh = _mm256_set1_pd(d.hi), yl = _mm256_set1_pd(d.lo);
   const __m256d q1 = _mm256_div_pd(x, yh);
@@ -429,9 +429,20 @@ __attribute__((target("avx2,fma"))) inline bool quotients_dd(__m256d x, DD d, Qu
   const __m256d in_range =
       _mm256_and_pd(_mm256_and_pd(cmp_pd<_CMP_GE_OQ>(ahi, tiny), cmp_pd<_CMP_GE_OQ>(_mm256_and_pd(x, abs), tiny)),
                     cmp_pd<_CMP_LT_OQ>(ahi, _mm256_set1_pd(0x1p1020)));
-  if (_mm256_movemask_pd(in_range) != 0xF) return false;
   double o[4];
-  if (!round_dd4_scaled(hi, lo, _mm256_set1_pd(0x1p-100), ahi, 0xF, o)) return false;  // (ahi: err can be subnormal)
+  if (_mm256_movemask_pd(in_range) != 0xF) [[unlikely]] {
+    // Exact zeros (structured inputs: the identity, axis turns): x / d is x,
+    // its sign IEEE's, as the x87 path's; the other lanes as above. (A zero
+    // lane's hi + lo -+ 0 agree: the test passes it.)
+    const __m256d zero = cmp_pd<_CMP_EQ_OQ>(x, _mm256_setzero_pd());
+    const int z = _mm256_movemask_pd(zero);
+    if ((_mm256_movemask_pd(in_range) | z) != 0xF ||
+        !round_dd4_scaled(hi, lo, _mm256_set1_pd(0x1p-100), ahi, 0xF, o))
+      return false;
+    _mm256_storeu_pd(o, _mm256_blendv_pd(_mm256_loadu_pd(o), x, zero));
+  } else if (!round_dd4_scaled(hi, lo, _mm256_set1_pd(0x1p-100), ahi, 0xF, o)) {  // (ahi: err can be subnormal)
+    return false;
+  }
   r = {o[0], o[1], o[2], o[3]};
   return true;
 }

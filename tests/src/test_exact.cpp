@@ -677,10 +677,14 @@ TEST(FmaKernel, QuotientsAcceptOnlyCorrectlyRounded) {
         accepted += !control;
         const double got[4] = {r.x, r.y, r.z, r.w};
         for (std::size_t i = 0; i < 4; ++i) {
-          if (!correctly_rounded(got[i], [&](exact_t m) {
-                return inv ? sign_quotient_minus(ex(i == 3 ? p.w : -at(p, i)), d, m)
-                           : sign_sqrt_quotient_minus(ex(at(p, i)), d, m);
-              }))
+          // An exact zero x_i: x_i / d is x_i, sign included (IEEE's, as the
+          // x87 path's); correctly_rounded's sign oracle cannot tell a zero's sign.
+          const double x = inv && i != 3 ? -at(p, i) : at(p, i);
+          if (x == 0 ? !(got[i] == 0 && std::signbit(got[i]) == std::signbit(x))
+                     : !correctly_rounded(got[i], [&](exact_t m) {
+                         return inv ? sign_quotient_minus(ex(i == 3 ? p.w : -at(p, i)), d, m)
+                                    : sign_sqrt_quotient_minus(ex(at(p, i)), d, m);
+                       }))
             ++(control ? control_caught : wrong);
         }
       }
@@ -692,6 +696,45 @@ TEST(FmaKernel, QuotientsAcceptOnlyCorrectlyRounded) {
   EXPECT_EQ(wrong, 0);
   EXPECT_LE(unit_declined, n / 1000);
   EXPECT_GT(control_caught, accepted / 10) << "negative control";
+}
+
+// inverse_fma and normalize_fma on structured quaternions, whose exact zero
+// components no bound decides: all decided, each component bitwise the x87
+// path's (zeros' signs included) and correctly rounded.
+TEST(FmaKernel, QuotientsDecideStructuredQuaternions) {
+  using namespace qc::detail;
+  if (!(have_fma_kernel && cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
+  std::mt19937_64 g(59);
+  auto qs = qct::structured_quats<double>(g, 400);
+  int declined = 0, differ = 0, wrong = 0;
+  for (const auto& q : qs) {
+    const auto d = norm2_exact(q);
+    for (const bool inv : {true, false}) {
+      qc::Quat<double> r;
+      if (!(inv ? inverse_fma(q, r) : normalize_fma(q, r))) {
+        ++declined;
+        continue;
+      }
+      fma_kernels_switch() = false;
+      const auto x87 = inv ? qc::inverse(q) : qc::normalize(q);
+      fma_kernels_switch() = true;
+      const double got[4] = {r.x, r.y, r.z, r.w}, want[4] = {x87.x, x87.y, x87.z, x87.w};
+      for (std::size_t i = 0; i < 4; ++i) {
+        differ += !(got[i] == want[i] && std::signbit(got[i]) == std::signbit(want[i]));
+        const double x = inv && i != 3 ? -at(q, i) : at(q, i);
+        if (x != 0)
+          wrong += !correctly_rounded(got[i], [&](exact_t m) {
+            return inv ? sign_quotient_minus(ex(x), d, m) : sign_sqrt_quotient_minus(ex(x), d, m);
+          });
+      }
+    }
+  }
+  std::printf("inverse_fma/normalize_fma on %zu structured quaternions: %d declined, %d components differ from the "
+              "x87 path, %d not correctly rounded\n",
+              qs.size(), declined, differ, wrong);
+  EXPECT_EQ(declined, 0);
+  EXPECT_EQ(differ, 0);
+  EXPECT_EQ(wrong, 0);
 }
 
 // The same for rotate<double>'s double-double matrix and product, and the
