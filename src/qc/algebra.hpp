@@ -92,8 +92,9 @@ namespace detail {
 // rounded to T (detail::round_exact_sum). Structured inputs (exact zeros and
 // exact values, which Ziv's test cannot decide) mostly sum exactly in W:
 // where TwoSum's error is zero in all three additions, s is the exact sum
-// and T(s) its one rounding -- ties included; + 0 makes an exact zero +0, as
-// round_exact_sum's (-0 products: p = -1, q = 0).
+// and T(s) its one rounding -- ties included, and the sign of a sum that
+// underflows to zero. (An exact zero is +0 here: dot's fast test returns
+// the sums of zero products itself, with IEEE's sign.)
 template <class T>
 [[gnu::noinline]] inline T dot_exact(const Quat<T>& p, const Quat<T>& q) {
   using W = wide_t<T>;
@@ -103,7 +104,7 @@ template <class T>
     two_sum(t[0], t[1], s01, e01);
     two_sum(t[2], t[3], s23, e23);
     two_sum(s01, s23, s, e);
-    if (e01 == W(0) && e23 == W(0) && e == W(0)) return T(s) + T(0);
+    if (e01 == W(0) && e23 == W(0) && e == W(0)) return T(s);
     return round_exact_sum<T>(t);
   } else if constexpr (wide_two_product<T>) {
     W t[8];

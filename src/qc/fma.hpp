@@ -299,12 +299,14 @@ __attribute__((target("fma"))) inline bool round_dd(DD x, double k, double base,
 // l is exact too (TwoSum's error zero: E0 + E2, E1 + E3, their sum, the
 // TwoSum errors' sum f0 + f1, + s.lo, the total), l = L, so X = s.hi + l
 // exactly and its one rounding is X correctly rounded -- ties included. An
-// exact zero is +0, as dot_exact's (its sum starts at +0): E_j of a zero
-// or exact product is a - a = +0, so l is never -0, and s.hi + l = 0 is +0.
+// exact zero is +0 (E_j of a zero or exact product is a - a = +0, so l is
+// never -0), as the x87 path's (dot_exact's sum starts at +0), except where
+// every product is zero (S = 0): that path's fast test returns their IEEE
+// sum, s.hi, -0 when all are -0 (p = -1, q = 0).
 [[gnu::noinline]] __attribute__((target("avx2,fma"))) inline bool dot_fma_exact(const Quat<double>& p,
                                                                                  const Quat<double>& q, __m256d E,
                                                                                  __m128d e2, DD s, double l,
-                                                                                 double& r) {
+                                                                                 double S, double& r) {
   if (!exact_inputs4(p, q)) return false;
   double e[4], f[2];
   _mm256_storeu_pd(e, E);
@@ -312,7 +314,7 @@ __attribute__((target("fma"))) inline bool round_dd(DD x, double k, double base,
   const DD eh0 = two_sum(e[0], e[2]), eh1 = two_sum(e[1], e[3]), la = two_sum(eh0.hi, eh1.hi),
            f01 = two_sum(f[0], f[1]), lb = two_sum(f01.hi, s.lo), sum = two_sum(la.hi, lb.hi);
   if (eh0.lo != 0 || eh1.lo != 0 || la.lo != 0 || f01.lo != 0 || lb.lo != 0 || sum.lo != 0) return false;
-  r = s.hi + l;
+  r = S == 0 ? s.hi : s.hi + l;
   return true;
 }
 
@@ -323,9 +325,9 @@ __attribute__((target("fma"))) inline bool round_dd(DD x, double k, double base,
 // seven terms of L sum to <= 3u S (1 + u) and their depth-3 sum l is within
 // 3u (1 + 3u) 3u S < 10 u^2 S of L. err = 32 u^2 S_c (S_c the rounded S)
 // covers that and the rounding of l -+ err, as in mul_fma; so do its range
-// (2^-960 <= S_c < 2^1020, false otherwise, NaN and Inf included) and its
-// Ziv test (equal bits -> X correctly rounded); what that leaves open,
-// dot_fma_exact (above) decides where the sums are exact.
+// (2^-960 <= S_c < 2^1020; NaN and Inf fail it) and its Ziv test (equal
+// bits -> X correctly rounded). What those leave open (S = 0 among them),
+// dot_fma_exact (above) decides where the sums are exact, else false.
 __attribute__((target("avx2,fma"))) inline bool dot_fma(const Quat<double>& p, const Quat<double>& q, double& r) {
   __m256d a, b;
   std::memcpy(&a, &p, sizeof a);
@@ -348,7 +350,7 @@ __attribute__((target("avx2,fma"))) inline bool dot_fma(const Quat<double>& p, c
   if (std::isgreaterequal(S, 0x1p-960) && std::isless(S, 0x1p1020) && round_dd(DD{s.hi, l}, 0x1p-101, S, r))
     [[likely]]
     return true;
-  return dot_fma_exact(p, q, E, e2, s, l, r);
+  return dot_fma_exact(p, q, E, e2, s, l, S, r);
 }
 
 // The rotation matrix of q/|q| in double-double as padded columns (lane i of
@@ -429,20 +431,19 @@ __attribute__((target("avx2,fma"))) inline bool quotients_dd(__m256d x, DD d, Qu
   const __m256d in_range =
       _mm256_and_pd(_mm256_and_pd(cmp_pd<_CMP_GE_OQ>(ahi, tiny), cmp_pd<_CMP_GE_OQ>(_mm256_and_pd(x, abs), tiny)),
                     cmp_pd<_CMP_LT_OQ>(ahi, _mm256_set1_pd(0x1p1020)));
-  double o[4];
-  if (_mm256_movemask_pd(in_range) != 0xF) [[unlikely]] {
-    // Exact zeros (structured inputs: the identity, axis turns): x / d is x,
-    // its sign IEEE's, as the x87 path's; the other lanes as above. (A zero
-    // lane's hi + lo -+ 0 agree: the test passes it.)
-    const __m256d zero = cmp_pd<_CMP_EQ_OQ>(x, _mm256_setzero_pd());
-    const int z = _mm256_movemask_pd(zero);
-    if ((_mm256_movemask_pd(in_range) | z) != 0xF ||
-        !round_dd4_scaled(hi, lo, _mm256_set1_pd(0x1p-100), ahi, 0xF, o))
-      return false;
-    _mm256_storeu_pd(o, _mm256_blendv_pd(_mm256_loadu_pd(o), x, zero));
-  } else if (!round_dd4_scaled(hi, lo, _mm256_set1_pd(0x1p-100), ahi, 0xF, o)) {  // (ahi: err can be subnormal)
-    return false;
+  // Exact zeros (structured inputs: the identity, axis turns): x / d is x,
+  // its sign IEEE's, as the x87 path's. (Their hi + lo -+ 0 agree: the test
+  // passes them.)
+  const int range = _mm256_movemask_pd(in_range);
+  __m256d zero = _mm256_setzero_pd();
+  if (range != 0xF) [[unlikely]] {
+    zero = cmp_pd<_CMP_EQ_OQ>(x, zero);
+    if ((range | _mm256_movemask_pd(zero)) != 0xF) return false;
   }
+  double o[4];
+  if (!round_dd4_scaled(hi, lo, _mm256_set1_pd(0x1p-100), ahi, 0xF, o)) return false;  // (ahi: err can be subnormal)
+  if (range != 0xF) [[unlikely]]
+    _mm256_storeu_pd(o, _mm256_blendv_pd(_mm256_loadu_pd(o), x, zero));
   r = {o[0], o[1], o[2], o[3]};
   return true;
 }

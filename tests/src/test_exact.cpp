@@ -500,8 +500,20 @@ TEST(FmaKernel, MulDecidesStructuredProducts) {
   EXPECT_GE(ties_decided, 2);  // the exact ties
 }
 
+// dot<double>'s correct result: dot_exact (the exact sum correctly rounded),
+// and for an exact zero the x87 path's sign (dot_exact's +0, or the IEEE sum
+// of all-zero products, which its fast test returns).
+double dot_reference(const qc::Quat<double>& p, const qc::Quat<double>& q) {
+  const double e = qc::detail::dot_exact(p, q);
+  if (e != 0) return e;
+  qc::detail::fma_kernels_switch() = false;
+  const double x87 = qc::dot(p, q);
+  qc::detail::fma_kernels_switch() = true;
+  return x87;
+}
+
 // The same for dot<double>'s kernel (dot_fma), against dot_exact (the exact
-// sum of the exact products, correctly rounded): drifted pairs at every scale
+// sum of the exact products, correctly rounded; dot_reference): drifted pairs at every scale
 // (where it must decline outside its range), nearly orthogonal pairs (the
 // sum cancels to a few ulps of the products, or to exactly zero, which it
 // decides by the exactness of its sums, as dot_exact's +0), and the gate's
@@ -524,7 +536,7 @@ TEST(FmaKernel, DotAcceptsOnlyCorrectlyRounded) {
       if (k % 12 == 2) q.x = std::nextafter(q.x, (g() & 1) ? HUGE_VAL : -HUGE_VAL);  // no pair cancels exactly
     }
     const qc::Quat<double> p_off{std::nextafter(p.x, HUGE_VAL), p.y, p.z, p.w};
-    const double want = dot_exact(p, q);
+    const double want = dot_reference(p, q);
     for (const bool control : {false, true}) {
       double r;
       if (!dot_fma(control ? p_off : p, q, r)) {
@@ -539,7 +551,7 @@ TEST(FmaKernel, DotAcceptsOnlyCorrectlyRounded) {
   for (const auto& f : gate_failures()) {
     double r;
     if (dot_fma(f[0], f[1], r)) {
-      const double e = dot_exact(f[0], f[1]);
+      const double e = dot_reference(f[0], f[1]);
       EXPECT_TRUE(r == e && std::signbit(r) == std::signbit(e));
     }
   }
@@ -560,8 +572,8 @@ TEST(FmaKernel, DotAcceptsOnlyCorrectlyRounded) {
 // without that check (the first three are exact ties perturbed only by a
 // product's error term, the others found by a dyadic search), so declined
 // or correctly rounded; an underflowing product (outside exact_inputs4's
-// range) just below a subnormal tie; and an exact zero of -0 products,
-// which must be +0.
+// range) just below a subnormal tie; and an exact zero of -0 products
+// (dot_reference: -0, as the x87 path's).
 TEST(FmaKernel, DotDecidesStructuredProducts) {
   using namespace qc::detail;
   if (!(have_fma_kernel && cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
@@ -578,7 +590,7 @@ TEST(FmaKernel, DotDecidesStructuredProducts) {
         continue;
       }
       zeros += r == 0;
-      wrong += !same(r, dot_exact(p, q));
+      wrong += !same(r, dot_reference(p, q));
     }
   const double c = (1 + 0x1p-52) * 0x1p-10, d = -(1 + 0x1p-51) * 0x1p-10, a = 1 + 0x1p-23, b = 1 + 0x1p-30;
   const qc::Quat<double> pinned[][2] = {
@@ -599,7 +611,7 @@ TEST(FmaKernel, DotDecidesStructuredProducts) {
     double r;
     if (!dot_fma(f[0], f[1], r)) continue;
     ++pins_decided;
-    wrong += !same(r, dot_exact(f[0], f[1]));
+    wrong += !same(r, dot_reference(f[0], f[1]));
   }
   std::printf("dot_fma on structured pairs: %d of %d declined, %d zeros decided, %d not correctly rounded (pinned "
               "pairs included, %d of 8 decided)\n",
@@ -608,7 +620,7 @@ TEST(FmaKernel, DotDecidesStructuredProducts) {
   EXPECT_EQ(declined, 0);
   EXPECT_GT(zeros, pairs / 10);
   double r;
-  EXPECT_TRUE(dot_fma(pinned[7][0], pinned[7][1], r) && same(r, 0.0));
+  EXPECT_TRUE(dot_fma(pinned[7][0], pinned[7][1], r) && same(r, -0.0));
 }
 
 // dot<float>'s slow path (dot_exact) on structured pairs: where its three
@@ -616,15 +628,17 @@ TEST(FmaKernel, DotDecidesStructuredProducts) {
 // against round_exact_sum of the exact products, with the sign. Pinned
 // pairs, one per exactness check (e01, e23, e): the float tie
 // (1 + 2^-12)^2 = 1 + 2^-11 + 2^-24 raised by 2^-60, so rounded up, which a
-// sum that drops the 2^-60 rounds down to even; and -0 products, whose exact
-// zero must be +0.
+// sum that drops the 2^-60 rounds down to even; -0 products (an exact zero:
+// IEEE's sign, as dot's fast test returns it); and an exact sum -2^-151
+// (found by the independent review), which rounds to -0.
 TEST(Certified, FloatDotDecidesExactSums) {
   using namespace qc::detail;
   std::mt19937_64 g(53);
   const auto qs = qct::structured_quats<float>(g, 200);
   auto exact = [](const qc::Quat<float>& p, const qc::Quat<float>& q) {
     const double t[4] = {double(p.x) * q.x, double(p.y) * q.y, double(p.z) * q.z, double(p.w) * q.w};
-    return round_exact_sum<float>(t);
+    const double s = (t[0] + t[1]) + (t[2] + t[3]);  // an exact zero: IEEE's sign
+    return s == 0 && exact_sum(t) == 0 ? float(s) : round_exact_sum<float>(t);
   };
   auto same = [](float a, float b) { return a == b && std::signbit(a) == std::signbit(b); };
   int wrong = 0, pairs = 0;
@@ -637,11 +651,14 @@ TEST(Certified, FloatDotDecidesExactSums) {
   const qc::Quat<float> pinned[][2] = {{{a, b, 0, 0}, {a, b, 0, 0}},
                                        {{0, 0, a, -b}, {0, 0, a, -b}},
                                        {{a, 0, -b, 0}, {a, 0, -b, 0}},
-                                       {{-1, -2, -3, -4}, {0, 0, 0, 0}}};
+                                       {{-1, -2, -3, -4}, {0, 0, 0, 0}},
+                                       {{1, 1, 0x1p-76f, 0}, {1, -1, -0x1p-75f, 0}}};
   for (const auto& f : pinned) wrong += !same(dot_exact(f[0], f[1]), exact(f[0], f[1]));
-  std::printf("dot_exact<float>: %d structured pairs and 4 pinned, %d not correctly rounded\n", pairs, wrong);
+  std::printf("dot_exact<float>: %d structured pairs and 5 pinned, %d not correctly rounded\n", pairs, wrong);
   EXPECT_EQ(wrong, 0);
   for (const auto& f : {pinned[0], pinned[1], pinned[2]}) EXPECT_EQ(qc::dot(f[0], f[1]), 1 + 0x1p-11f + 0x1p-23f);
+  EXPECT_TRUE(same(qc::dot(pinned[3][0], pinned[3][1]), -0.0f));
+  EXPECT_TRUE(same(qc::dot(pinned[4][0], pinned[4][1]), -0.0f));
 }
 
 // The same for inverse and normalize (double-double quotients by |q|^2 and
@@ -699,8 +716,9 @@ TEST(FmaKernel, QuotientsAcceptOnlyCorrectlyRounded) {
 }
 
 // inverse_fma and normalize_fma on structured quaternions, whose exact zero
-// components no bound decides: all decided, each component bitwise the x87
-// path's (zeros' signs included) and correctly rounded.
+// components no bound decides: all decided, each component correctly
+// rounded, an exact zero's sign the x87 path's. (Other components may
+// differ from that path's: it rounds normwise.)
 TEST(FmaKernel, QuotientsDecideStructuredQuaternions) {
   using namespace qc::detail;
   if (!(have_fma_kernel && cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
@@ -720,17 +738,18 @@ TEST(FmaKernel, QuotientsDecideStructuredQuaternions) {
       fma_kernels_switch() = true;
       const double got[4] = {r.x, r.y, r.z, r.w}, want[4] = {x87.x, x87.y, x87.z, x87.w};
       for (std::size_t i = 0; i < 4; ++i) {
-        differ += !(got[i] == want[i] && std::signbit(got[i]) == std::signbit(want[i]));
         const double x = inv && i != 3 ? -at(q, i) : at(q, i);
-        if (x != 0)
+        if (x == 0)
+          differ += !(got[i] == 0 && want[i] == 0 && std::signbit(got[i]) == std::signbit(want[i]));
+        else
           wrong += !correctly_rounded(got[i], [&](exact_t m) {
             return inv ? sign_quotient_minus(ex(x), d, m) : sign_sqrt_quotient_minus(ex(x), d, m);
           });
       }
     }
   }
-  std::printf("inverse_fma/normalize_fma on %zu structured quaternions: %d declined, %d components differ from the "
-              "x87 path, %d not correctly rounded\n",
+  std::printf("inverse_fma/normalize_fma on %zu structured quaternions: %d declined, %d zeros differ from the x87 "
+              "path's, %d not correctly rounded\n",
               qs.size(), declined, differ, wrong);
   EXPECT_EQ(declined, 0);
   EXPECT_EQ(differ, 0);
