@@ -92,8 +92,8 @@ __attribute__((target("avx2"))) inline bool nlerp_avx2(const Quat<float>& q0, co
 // every product below 2^-969 being off by <= 2^-1075, times y <= 2^450.
 // Range: C_j < 2^500 (no overflow in the squares; NaN and Inf fail too) and
 // 2^-900 <= N <= 2^900 (y0^2 >= 2^-900: its FMA low part is exact).
-// Components within the bound of a rounding boundary, exact zeros among
-// them, make it return false and nlerp take the scalar path. The scalar
+// Components within the bound of a rounding boundary make it return false
+// and nlerp take the scalar path; exact zeros are decided (below). The scalar
 // path accepts components below half the largest normwise (exact.hpp
 // round_normwise), so the two can differ there by an ulp of that small
 // component, both within half an ulp normwise (tests/src/test_interpolate.cpp
@@ -105,9 +105,16 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
   std::memcpy(&a, &q0, sizeof a);
   std::memcpy(&b, &q1, sizeof b);
   const __m256d p = _mm256_mul_pd(a, b);
-  const double s_dot = pairwise_sum(p), e_dot = 0x1p-50 * pairwise_sum(_mm256_and_pd(p, mag)) + 0x1p-1000;
-  if (!(std::isgreater(s_dot, e_dot) || std::isless(s_dot, -e_dot))) return false;
-  // The shorter arc's flip as the sign of s_dot on t b (no branch).
+  double s_dot = pairwise_sum(p);
+  const double e_dot = 0x1p-50 * pairwise_sum(_mm256_and_pd(p, mag)) + 0x1p-1000;
+  if (!(std::isgreater(s_dot, e_dot) || std::isless(s_dot, -e_dot))) [[unlikely]] {
+    if (!dot_fma(q0, q1, s_dot)) return false;
+    if (s_dot == 0) s_dot = 0.0;  // (-0 where every product is -0: no flip)
+  }
+  // The shorter arc's flip as the sign of s_dot on t b (no branch); where the
+  // rounded dot cannot give that sign, dot_fma's correctly rounded one does
+  // (orthogonal structured pairs: an exact zero, no flip, as dot_sign's 0;
+  // a nonzero dot it decides is above 2^-1075, its sign kept).
   const __m256d flip = _mm256_and_pd(_mm256_set1_pd(s_dot), _mm256_set1_pd(-0.0));
   const DD s = two_sum(1.0, -t);
   const __m256d sh = _mm256_set1_pd(s.hi), sl = _mm256_set1_pd(s.lo), tv = _mm256_set1_pd(t);
@@ -139,7 +146,29 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
                                       _mm256_fmadd_pd(_mm256_set1_pd(2 * (d1 * y0 + 0x1p-100)), _mm256_and_pd(rh, mag),
                                                       _mm256_set1_pd(0x1p-600)));
   double o[4];
-  if (!round_dd4(rh, rl, err, 0xF, o)) return false;
+  if (!round_dd4(rh, rl, err, 0xF, o)) [[unlikely]] {
+    // Exact zeros (structured inputs): C_j = (p1 + p1e) + (p2 + p2e) + sl a_j
+    // is 0 where p1 = -p2 and p1e = -p2e (a rounded sum is 0 only when
+    // exact), sl a_j = 0 (sl = 0 or a_j = 0), and both products are exact:
+    // |p1| = |p2| >= 2^-960, or each a zero by a zero factor (an underflowing
+    // t b_j, e.g. t = -2^-1074, is not a zero). r_j is then p1 + p2, IEEE's
+    // signed zero: the x87 path's c_j / |c| where it computes that zero (it
+    // may keep a tiny value instead, accepted normwise). The other lanes as
+    // above.
+    // (No lambda for the compares: it would not inherit the target attribute.)
+    const __m256d zero = _mm256_setzero_pd();
+    const __m256d a0 = cmp_pd<_CMP_EQ_OQ>(a, zero);
+    const __m256d exact_products = _mm256_or_pd(
+        cmp_pd<_CMP_GE_OQ>(_mm256_and_pd(p1, mag), _mm256_set1_pd(0x1p-960)),
+        _mm256_and_pd(_mm256_or_pd(cmp_pd<_CMP_EQ_OQ>(sh, zero), a0),
+                      _mm256_or_pd(cmp_pd<_CMP_EQ_OQ>(tv, zero), cmp_pd<_CMP_EQ_OQ>(b, zero))));
+    const __m256d z = _mm256_and_pd(_mm256_and_pd(cmp_pd<_CMP_EQ_OQ>(_mm256_add_pd(p1, p2), zero),
+                                                  cmp_pd<_CMP_EQ_OQ>(_mm256_add_pd(p1e, p2e), zero)),
+                                    _mm256_and_pd(_mm256_or_pd(cmp_pd<_CMP_EQ_OQ>(sl, zero), a0), exact_products));
+    const int zm = _mm256_movemask_pd(z);
+    if (zm == 0 || !round_dd4(rh, rl, err, 0xF & ~zm, o)) return false;
+    _mm256_storeu_pd(o, _mm256_blendv_pd(_mm256_loadu_pd(o), _mm256_add_pd(p1, p2), z));
+  }
   out = {o[0], o[1], o[2], o[3]};
   return true;
 }

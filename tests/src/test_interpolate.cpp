@@ -271,13 +271,22 @@ NlerpCount nlerp_fma_misroundings(const std::function<void(qc::Quat<double>&)>& 
     const auto e = qc::detail::nlerp_exact_blend(q0, q1, t);
     const auto d = e[0] * e[0] + e[1] * e[1] + e[2] * e[2] + e[3] * e[3];
     const double got[4] = {k.x, k.y, k.z, k.w};
+    qc::detail::fma_kernels_switch() = false;
+    const auto x87 = qc::nlerp(q0, q1, t);
+    qc::detail::fma_kernels_switch() = true;
     bool ok = true;
     for (std::size_t j = 0; j < 4; ++j) {
       const double lo = std::nextafter(got[j], -std::numeric_limits<double>::infinity()),
                    hi = std::nextafter(got[j], std::numeric_limits<double>::infinity());
       const double want = qc::detail::round_by_sign(
           lo, hi, [&](exact_t m) { return qc::detail::sign_sqrt_quotient_minus(e[j], d, m); });
-      ok &= std::memcmp(&want, &got[j], sizeof want) == 0;
+      // An exact zero: the sign oracle cannot tell its sign; it must be the
+      // x87 path's where that gives a zero too (its normwise acceptance may
+      // keep a tiny nonzero value instead).
+      if (qc::detail::sign(e[j]) == 0)
+        ok &= got[j] == 0 && (qc::detail::at(x87, j) != 0 || std::signbit(qc::detail::at(x87, j)) == std::signbit(got[j]));
+      else
+        ok &= std::memcmp(&want, &got[j], sizeof want) == 0;
     }
     c.bad += !ok;
   }
@@ -319,6 +328,53 @@ TEST(InterpKernels, NlerpComparisonNegativeControl) {
               if (++n % 1000 == 0) r.z = std::nextafter(r.z, std::numeric_limits<float>::infinity());
             }).bad,
             150);
+}
+
+// nlerp_fma on structured pairs (the identity, axis turns, the (+-1/2, ...)
+// family, sparse ones) at dyadic and other t: orthogonal pairs, whose
+// rounded dot has no sign (dot_fma decides it), and exact zeros in the
+// blend, which no bound decides. All decided; each component correctly
+// rounded (the exact blend's sign test), an exact zero with the x87 path's
+// sign where that path gives a zero.
+TEST(InterpKernels, NlerpFmaDecidesStructuredPairs) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";
+  using qc::detail::exact_t;
+  std::mt19937_64 g(61);
+  const auto qs = qct::structured_quats<double>(g, 30);
+  long declined = 0, wrong = 0, calls = 0, zeros = 0;
+  for (const auto& q0 : qs)
+    for (const auto& q1 : qs)
+      for (const double t : {0.0, 0.125, 0.25, 0.5, 0.75, 1.0, 1.0 / 3}) {
+        ++calls;
+        qc::Quat<double> k;
+        if (!qc::detail::nlerp_fma(q0, q1, t, k)) {
+          ++declined;
+          continue;
+        }
+        qc::detail::fma_kernels_switch() = false;
+        const auto x87 = qc::nlerp(q0, q1, t);
+        qc::detail::fma_kernels_switch() = true;
+        const auto e = qc::detail::nlerp_exact_blend(q0, q1, t);
+        const auto d = e[0] * e[0] + e[1] * e[1] + e[2] * e[2] + e[3] * e[3];
+        for (std::size_t j = 0; j < 4; ++j) {
+          const double got = qc::detail::at(k, j), x = qc::detail::at(x87, j);
+          if (qc::detail::sign(e[j]) == 0) {
+            ++zeros;
+            wrong += !(got == 0 && (x != 0 || std::signbit(x) == std::signbit(got)));
+            continue;
+          }
+          const double lo = std::nextafter(got, -HUGE_VAL), hi = std::nextafter(got, HUGE_VAL);
+          const double want = qc::detail::round_by_sign(
+              lo, hi, [&](exact_t m) { return qc::detail::sign_sqrt_quotient_minus(e[j], d, m); });
+          wrong += std::memcmp(&want, &got, sizeof want) != 0;
+        }
+      }
+  std::printf("nlerp_fma on %ld structured calls: %ld declined, %ld components not correctly rounded (%ld exact "
+              "zeros)\n",
+              calls, declined, wrong, zeros);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(declined, 0);
+  EXPECT_GT(zeros, calls);
 }
 
 // qc<double>'s slerp kernel (slerp_dd: double-double, qc/simd_interpolate.hpp)
