@@ -106,9 +106,11 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
   std::memcpy(&b, &q1, sizeof b);
   const __m256d p = _mm256_mul_pd(a, b);
   double s_dot = pairwise_sum(p);
-  const double e_dot = 0x1p-50 * pairwise_sum(_mm256_and_pd(p, mag)) + 0x1p-1000;
+  const double s_abs = pairwise_sum(_mm256_and_pd(p, mag)), e_dot = 0x1p-50 * s_abs + 0x1p-1000;
   if (!(std::isgreater(s_dot, e_dot) || std::isless(s_dot, -e_dot))) [[unlikely]] {
-    if (!dot_fma(q0, q1, s_dot)) return false;
+    // (Products that overflow, or NaN: declined before dot_fma's TwoSums,
+    // which would raise FE_INVALID on Inf - Inf; it declines them anyway.)
+    if (!std::isless(s_abs, 0x1p1020) || !dot_fma(q0, q1, s_dot)) return false;
     if (s_dot == 0) s_dot = 0.0;  // (-0 where every product is -0: no flip)
   }
   // The shorter arc's flip as the sign of s_dot on t b (no branch); where the
@@ -153,8 +155,11 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
     // |p1| = |p2| >= 2^-960, or each a zero by a zero factor (an underflowing
     // t b_j, e.g. t = -2^-1074, is not a zero). r_j is then p1 + p2, IEEE's
     // signed zero: the x87 path's c_j / |c| where it computes that zero (it
-    // may keep a tiny value instead, accepted normwise). The other lanes as
-    // above.
+    // may keep a tiny value instead, accepted normwise) -- for t in [0, 1].
+    // Outside, the blend can be tiny next to its terms, the x87 path's
+    // normwise acceptance fails and its exact stage returns +0 (the
+    // independent review: q0 = (1, 0, 0, 0), q1 = (0.5, -0, 2^-30, 1.5 2^-499),
+    // t = 2): declined. The other lanes as above.
     // (No lambda for the compares: it would not inherit the target attribute.)
     const __m256d zero = _mm256_setzero_pd();
     const __m256d a0 = cmp_pd<_CMP_EQ_OQ>(a, zero);
@@ -166,7 +171,7 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
                                                   cmp_pd<_CMP_EQ_OQ>(_mm256_add_pd(p1e, p2e), zero)),
                                     _mm256_and_pd(_mm256_or_pd(cmp_pd<_CMP_EQ_OQ>(sl, zero), a0), exact_products));
     const int zm = _mm256_movemask_pd(z);
-    if (zm == 0 || !round_dd4(rh, rl, err, 0xF & ~zm, o)) return false;
+    if (zm == 0 || !(t >= 0 && t <= 1) || !round_dd4(rh, rl, err, 0xF & ~zm, o)) return false;
     _mm256_storeu_pd(o, _mm256_blendv_pd(_mm256_loadu_pd(o), _mm256_add_pd(p1, p2), z));
   }
   out = {o[0], o[1], o[2], o[3]};

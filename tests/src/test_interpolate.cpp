@@ -1,5 +1,6 @@
 #include "test_common.hpp"
 
+#include <cfenv>
 #include <cstdio>
 #include <cstring>
 #include <functional>
@@ -375,6 +376,28 @@ TEST(InterpKernels, NlerpFmaDecidesStructuredPairs) {
   EXPECT_EQ(wrong, 0);
   EXPECT_EQ(declined, 0);
   EXPECT_GT(zeros, calls);
+}
+
+// The independent review's cases for d053024: an exact zero at t outside
+// [0, 1] whose sign the x87 path's exact stage decides (+0; the kernel's
+// IEEE -0 differed), so nlerp<double> must give the x87 path's zeros; and
+// products that overflow (finite inputs), where dot_fma's TwoSums raised
+// FE_INVALID: nlerp_fma declines them without raising it.
+TEST(InterpKernels, NlerpFmaReviewCases) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";
+  const qc::Quat<double> q0{1, 0, 0, 0}, q1{0.5, -0.0, 0x1p-30, 0x1.8p-499};
+  const auto on = qc::nlerp(q0, q1, 2.0);
+  qc::detail::fma_kernels_switch() = false;
+  const auto off = qc::nlerp(q0, q1, 2.0);
+  qc::detail::fma_kernels_switch() = true;
+  EXPECT_EQ(std::memcmp(&on.y, &off.y, sizeof on.y), 0) << on.y << " vs " << off.y;
+  const double r = 0x1.6a09e667f3bcdp-1;
+  const qc::Quat<double> big0{0, 0, -std::ldexp(r, 858), std::ldexp(r, 858)},
+      big1{0, 0, -std::ldexp(r, 458), std::ldexp(r, 458)};
+  std::feclearexcept(FE_INVALID);
+  qc::Quat<double> k;
+  EXPECT_FALSE(qc::detail::nlerp_fma(big0, big1, -0.75, k));
+  EXPECT_FALSE(std::fetestexcept(FE_INVALID));
 }
 
 // qc<double>'s slerp kernel (slerp_dd: double-double, qc/simd_interpolate.hpp)
