@@ -93,8 +93,9 @@ namespace detail {
 // exact values, which Ziv's test cannot decide) mostly sum exactly in W:
 // where TwoSum's error is zero in all three additions, s is the exact sum
 // and T(s) its one rounding -- ties included, and the sign of a sum that
-// underflows to zero. (An exact zero is +0 here: dot's fast test returns
-// the sums of zero products itself, with IEEE's sign.)
+// underflows to zero. (An exact zero of nonzero products is +0, as
+// round_exact_sum's; zero products do not come here: dot's fast test
+// returns their IEEE sum itself.)
 template <class T>
 [[gnu::noinline]] inline T dot_exact(const Quat<T>& p, const Quat<T>& q) {
   using W = wide_t<T>;

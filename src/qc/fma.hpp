@@ -292,17 +292,17 @@ __attribute__((target("fma"))) inline bool round_dd(DD x, double k, double base,
 }
 
 // dot_fma's (below) slow path, out of line: inline, it cost random pairs
-// ~6 %. Structured inputs (the identity, axis turns, the (+-1/2, ...) family) give
-// exact zeros and exact values, which no bound decides. With every input 0
-// or in [2^-480, 2^500) (exact_inputs4) each product is P_j + E_j exactly
-// and none underflows or overflows; where each of the six additions forming
-// l is exact too (TwoSum's error zero: E0 + E2, E1 + E3, their sum, the
-// TwoSum errors' sum f0 + f1, + s.lo, the total), l = L, so X = s.hi + l
-// exactly and its one rounding is X correctly rounded -- ties included. An
-// exact zero is +0 (E_j of a zero or exact product is a - a = +0, so l is
-// never -0), as the x87 path's (dot_exact's sum starts at +0), except where
-// every product is zero (S = 0): that path's fast test returns their IEEE
-// sum, s.hi, -0 when all are -0 (p = -1, q = 0).
+// ~6 %. Structured inputs (the identity, axis turns, the (+-1/2, ...) family)
+// give exact zeros and exact values, which no bound decides. With every input
+// 0 or in [2^-480, 2^500) (exact_inputs4) each product is P_j + E_j exactly
+// and none underflows or overflows; where each of the six additions forming l
+// is exact too (TwoSum's error zero: E0 + E2, E1 + E3, their sum, the TwoSum
+// errors' sum f0 + f1, + s.lo, the total), l = L, so X = s.hi + l exactly and
+// its one rounding is X correctly rounded -- ties included. An exact zero is
+// +0 (E_j of a zero or exact product is a - a = +0, so l is never -0), as the
+// x87 path's (dot_exact's sum starts at +0), except where every product is
+// zero (S = 0): that path's fast test returns their IEEE sum, s.hi, -0 when
+// all are -0 (p = -1, q = 0).
 [[gnu::noinline]] __attribute__((target("avx2,fma"))) inline bool dot_fma_exact(const Quat<double>& p,
                                                                                  const Quat<double>& q, __m256d E,
                                                                                  __m128d e2, DD s, double l,
