@@ -207,10 +207,7 @@ struct Rotation {
       Vec3<T> o;
       if (use_dd && apply_dd(dd, x, y, z, o)) [[likely]]
         return o;
-      if (use_fma_kernels()) {
-        if (!cross_tried && rotate_fma(q, Vec3<T>{x, y, z}, o)) return o;
-        if (rotate_fma_normwise(q, Vec3<T>{x, y, z}, o)) return o;
-      }
+      if (use_fma_kernels() && rotate_fma_normwise(q, Vec3<T>{x, y, z}, o, cross_tried)) return o;
     }
     return wide().apply(x, y, z);
   }

@@ -366,13 +366,13 @@ __attribute__((target("avx2,fma"))) inline bool column_dd(const Quat<double>& q,
   return column_dd_value<J>(q, h, l) && round_column_dd4(h, l, out);
 }
 // A group of three double-double values hi + lo, each within err of its
-// entry, that a kernel's test left open (exact zeros, as the identity and the
-// axis turns give, straddle every bound) -- here first a column
+// entry, that a kernel's test left open (exact zeros, as the identity and
+// the axis turns give, straddle every bound) -- here first a column
 // round_column_dd4 left open (err = 2^-99): its test lane by lane (the same
 // operations: hi + (lo -+ err), equal bits decide), then round_normwise's
-// acceptance (accept_normwise, qc/rounded.hpp) of what stays open, on hi: within e = 2 (err
-// + |lo|) of the entry (doubled, e covers its own rounding), so a lane with
-// |hi| + e < half and e <= a quarter ulp of half
+// acceptance (accept_normwise, qc/rounded.hpp) of what stays open, on hi,
+// within e = 2 (err + |lo|) of the entry (doubled, e covers its own
+// rounding): a lane with |hi| + e < half and e <= a quarter ulp of half
 // (big = max |hi_i| - e_i a lower bound of the largest entry) is hi, within
 // half an ulp normwise with a factor 2 to spare. Where the x87 path would
 // round such an entry normwise too, from its own value, the two may differ
@@ -395,6 +395,13 @@ inline bool decide_normwise_dd(const double (&hi)[4], const double (&lo)[4], dou
 inline bool decide_column_dd(const double (&hi)[4], const double (&lo)[4], Vec3<double>& out) {
   return decide_normwise_dd(hi, lo, 0x1p-99, out);
 }
+// The same on a kernel's value in vector lanes 0..2.
+__attribute__((target("avx2,fma"))) inline bool decide_normwise_dd4(__m256d h, __m256d l, double err,
+                                                                   Vec3<double>& out) {
+  double hi[4], lo[4];
+  _mm256_storeu_pd(hi, h), _mm256_storeu_pd(lo, l);
+  return decide_normwise_dd(hi, lo, err, out);
+}
 // column_dd, then decide_column_dd on the same value for what it leaves open
 // (forward, up and right; to_matrix does the same from its formed matrix).
 template <int J>
@@ -403,9 +410,7 @@ __attribute__((target("avx2,fma"))) inline bool column_dd_decided(const Quat<dou
   if (!column_dd_value<J>(q, h, l)) return false;
   if (round_column_dd4(h, l, out)) [[likely]]
     return true;
-  double hi[4], lo[4];
-  _mm256_storeu_pd(hi, h), _mm256_storeu_pd(lo, l);
-  return decide_column_dd(hi, lo, out);
+  return decide_normwise_dd4(h, l, 0x1p-99, out);
 }
 
 // rotate<double> without forming the matrix: R v = v + s (w t + u x t),
@@ -489,18 +494,23 @@ __attribute__((target("avx2,fma"))) inline bool rotate_fma(const Quat<double>& q
   out = {o[0], o[1], o[2]};
   return true;
 }
-// rotate<double> where rotate_fma and apply_dd both leave a component open:
-// decide_normwise_dd on rotate_fma's value (err = 2^-97 |v|_1 absolute, so
-// the same argument), for qc::rotate and the batch kernels' open lanes alike
-// (detail::Rotation::apply), which therefore still agree bit for bit.
+// rotate<double> where apply_dd leaves a component open: rotate_fma's value,
+// its Ziv test unless the caller has run rotate_fma on this vector already
+// (ziv_tried), then decide_normwise_dd on that value (err = 2^-97 |v|_1
+// absolute, so the same argument) -- for qc::rotate and the batch kernels'
+// open lanes alike (detail::Rotation::apply), which therefore still agree
+// bit for bit.
 __attribute__((target("avx2,fma"))) inline bool rotate_fma_normwise(const Quat<double>& q, const Vec3<double>& v,
-                                                                   Vec3<double>& out) {
+                                                                   Vec3<double>& out, bool ziv_tried = true) {
   __m256d h, l;
   double err;
   if (!rotate_fma_value(q, v, h, l, err)) return false;
-  double hi[4], lo[4];
-  _mm256_storeu_pd(hi, h), _mm256_storeu_pd(lo, l);
-  return decide_normwise_dd(hi, lo, err, out);
+  double o[4];
+  if (!ziv_tried && round_dd4(h, l, _mm256_set1_pd(err), 0x7, o)) {
+    out = {o[0], o[1], o[2]};
+    return true;
+  }
+  return decide_normwise_dd4(h, l, err, out);
 }
 
 // from_matrix<double>'s fast path on a CPU with AVX2 and FMA. Its wide
@@ -717,7 +727,9 @@ inline bool column_dd(const Quat<double>&, Vec3<double>&) { return false; }
 template <int J>
 inline bool column_dd_decided(const Quat<double>&, Vec3<double>&) { return false; }
 inline bool decide_column_dd(const double (&)[4], const double (&)[4], Vec3<double>&) { return false; }
-inline bool rotate_fma_normwise(const Quat<double>&, const Vec3<double>&, Vec3<double>&) { return false; }
+inline bool rotate_fma_normwise(const Quat<double>&, const Vec3<double>&, Vec3<double>&, bool = true) {
+  return false;
+}
 #endif
 
 }  // namespace qc::detail
