@@ -42,6 +42,14 @@ constexpr bool quiet_predicate(int p) {
     if (p == q) return true;
   return false;
 }
+// IEEE sqrt of one double (sqrtsd). __builtin_sqrt keeps errno's contract:
+// a call to libm for x < 0 (or NaN), so a kernel holding ymm values across
+// it spills them to a 32-byte-aligned frame set up on every call, the hot
+// path included (nlerp_avx2: ~10 instructions a call); the callers have
+// checked x > 0 or want NaN, which sqrtsd gives without the call.
+__attribute__((target("sse2"), always_inline)) inline double sqrt_ieee(double x) {
+  return _mm_cvtsd_f64(_mm_sqrt_sd(_mm_setzero_pd(), _mm_set_sd(x)));
+}
 template <int P>
 __attribute__((target("avx"), always_inline)) inline __m256d cmp_pd(__m256d a, __m256d b) {
   static_assert(quiet_predicate(P), "a signalling predicate raises FE_INVALID on a quiet NaN");
@@ -464,7 +472,7 @@ __attribute__((target("avx2,fma"))) inline bool inverse_fma(const Quat<double>& 
 // N.lo (|e| <= 3u s^2), sqrt(N) ~ s + e / (2s): dropped term e^2 / (8 s^3) <=
 // 1.2u^2 s, roundings of e and e / 2s <= 3u^2 s, so within 5u^2 sqrt(N).
 __attribute__((target("fma"))) inline DD sqrt_dd(DD n) {
-  const double sq = __builtin_sqrt(n.hi);
+  const double sq = sqrt_ieee(n.hi);
   return two_sum(sq, (__builtin_fma(-sq, sq, n.hi) + n.lo) / (2 * sq));
 }
 // q / |q|: |q| = sqrt_dd(|q|^2), within 5u^2, and |q|^2's 8u^2 adds 4u^2:

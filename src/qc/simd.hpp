@@ -272,17 +272,19 @@ __attribute__((target("avx2,fma"))) inline bool quotients_avx2(const Quat<float>
   const double n2 = _mm_cvtsd_f64(n2_1);
   if (!(std::isgreater(n2, 0.0) && std::isless(n2, __builtin_inf()))) [[unlikely]]
     return false;
-  const __m256d den = _mm256_set1_pd(inverse ? n2 : __builtin_sqrt(n2));
+  const __m256d den = _mm256_set1_pd(inverse ? n2 : sqrt_ieee(n2));
   const __m256d num = inverse ? _mm256_xor_pd(v, _mm256_set_pd(0.0, -0.0, -0.0, -0.0)) : v;
   const __m256d x = _mm256_div_pd(num, den);
   const __m256d mag = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
   const __m256d e = _mm256_mul_pd(_mm256_and_pd(x, mag), _mm256_set1_pd(0x1p-50));  // 8u |x|
   // e < |x|, so both bounds have the sign of x and a value comparison decides
-  // (a zero lane is exact: e == 0); the result is x rounded, between them.
+  // (a zero lane is exact: e == 0); x rounded lies between them, so where
+  // they are equal it is `down` (bit for bit: same sign, and a zero lane's
+  // x - 0 is x).
   const __m128 down = _mm256_cvtpd_ps(_mm256_sub_pd(x, e)), up = _mm256_cvtpd_ps(_mm256_add_pd(x, e));
   if (_mm_movemask_ps(_mm_cmpeq_ps(down, up)) != 0xF) [[unlikely]]
     return false;
-  r = store(_mm256_cvtpd_ps(x));
+  r = store(down);
   return true;
 }
 

@@ -41,13 +41,15 @@ __attribute__((target("avx2"))) inline bool nlerp_avx2(const Quat<float>& q0, co
   // dot_sign's fast test: exact products, the pairwise sum, 4 eps sum |t_i|.
   const __m256d p = _mm256_mul_pd(a, b1);
   const double s_dot = pairwise_sum(p), e_dot = (4 * eps) * pairwise_sum(_mm256_and_pd(p, mag));
-  if (!(std::isgreater(s_dot, e_dot) || std::isless(s_dot, -e_dot))) return false;
-  const __m256d b = s_dot < 0 ? _mm256_xor_pd(b1, _mm256_set1_pd(-0.0)) : b1;
+  if (!std::isgreater(__builtin_fabs(s_dot), e_dot)) return false;  // (one test: the sign is a coin toss)
+  // The shorter arc's flip as s_dot's sign bit on b (s_dot != 0 here), not
+  // a branch: random pairs took it half the time, mispredicted (~2 ns a call).
+  const __m256d b = _mm256_xor_pd(b1, _mm256_and_pd(_mm256_set1_pd(s_dot), _mm256_set1_pd(-0.0)));
   const double s = 1.0 - double(t), u = double(t);
   const __m256d c = _mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(s), a), _mm256_mul_pd(_mm256_set1_pd(u), b));
   const double n2 = norm2_pd(c);
   if (!(std::isgreater(n2, 0.0) && std::isless(n2, __builtin_inf()))) return false;
-  const __m256d n = _mm256_set1_pd(__builtin_sqrt(n2));
+  const __m256d n = _mm256_set1_pd(sqrt_ieee(n2));
   const __m256d d = _mm256_mul_pd(_mm256_set1_pd(2 * eps),
                                   _mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(__builtin_fabs(s)), _mm256_and_pd(a, mag)),
                                                 _mm256_mul_pd(_mm256_set1_pd(__builtin_fabs(u)), _mm256_and_pd(b, mag))));
@@ -136,7 +138,7 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
   add_dd4(xh, xl, _mm256_permute4x64_pd(xh, 0x4E), _mm256_permute4x64_pd(xl, 0x4E), nh, nl);
   const double N = _mm256_cvtsd_f64(nh), Nl = _mm256_cvtsd_f64(nl);
   if (!(std::isgreaterequal(N, 0x1p-900) && std::islessequal(N, 0x1p900))) return false;
-  const double y0 = 1.0 / __builtin_sqrt(N);
+  const double y0 = 1.0 / sqrt_ieee(N);
   const double y2 = y0 * y0, y2e = __builtin_fma(y0, y0, -y2);
   const double rho = (__builtin_fma(-N, y2, 1.0) - N * y2e) - Nl * y2;
   const DD y = two_sum(y0, 0.5 * y0 * rho);

@@ -264,7 +264,7 @@ __attribute__((target("avx2"))) inline bool from_matrix_avx2(const Mat3<float>& 
                       _mm256_mul_pd(K3, _mm256_permute4x64_pd(c, 0xFF)));
   // normalize_w: 0 -> the identity.
   const double n2 = norm2_pd(c);
-  const __m256d u = n2 == 0.0 ? _mm256_setr_pd(0.0, 0.0, 0.0, 1.0) : _mm256_div_pd(c, _mm256_set1_pd(__builtin_sqrt(n2)));
+  const __m256d u = n2 == 0.0 ? _mm256_setr_pd(0.0, 0.0, 0.0, 1.0) : _mm256_div_pd(c, _mm256_set1_pd(sqrt_ieee(n2)));
   const __m256d e = _mm256_set1_pd(err);
   const __m128 lo = _mm256_cvtpd_ps(_mm256_sub_pd(u, e));
   if (_mm_movemask_ps(same_bits_ps(lo, _mm256_cvtpd_ps(_mm256_add_pd(u, e)))) != 0xF) [[unlikely]]
