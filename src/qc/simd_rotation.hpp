@@ -146,11 +146,10 @@ inline bool column_ps(const Quat<float>& q, Vec3<float>& out) {
   const __m128 lo = to_ps(_mm_sub_pd(off, e), _mm_sub_pd(diag, e)), hi = to_ps(_mm_add_pd(off, e), _mm_add_pd(diag, e));
   if ((_mm_movemask_ps(_mm_cmpeq_ps(lo, hi)) & 7) != 7) [[unlikely]]
     return false;
-  float f[4];
-  _mm_storeu_ps(f, lo);
-  float c[3];
-  c[K] = f[0], c[L] = f[1], c[J] = f[2];
-  out = {c[0], c[1], c[2]};
+  // Lanes (K, L, J) to (0, 1, 2) by one shuffle, not through memory.
+  constexpr int src[3] = {0 == K ? 0 : 0 == L ? 1 : 2, 1 == K ? 0 : 1 == L ? 1 : 2, 2 == K ? 0 : 2 == L ? 1 : 2};
+  const __m128 c = _mm_shuffle_ps(lo, lo, src[0] | src[1] << 2 | src[2] << 4);
+  out = {_mm_cvtss_f32(c), _mm_cvtss_f32(_mm_shuffle_ps(c, c, 1)), _mm_cvtss_f32(_mm_movehl_ps(c, c))};
   return true;
 }
 
