@@ -24,3 +24,11 @@ foreach(h IN LISTS QC_HEADERS)
 endforeach()
 add_library(qc_src_standalone_headers OBJECT ${QC_HEADER_TUS})
 target_link_libraries(qc_src_standalone_headers PRIVATE qc)
+
+# The same headers and tests under clang (tests/src/clang_syntax.sh), where
+# clang is installed (scripts/install-deps.sh installs clang-14).
+find_program(QC_CLANGXX NAMES clang++-14 clang++)
+if(QC_CLANGXX)
+  add_test(NAME qc_src.clang_syntax COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/clang_syntax.sh ${QC_CLANGXX}
+                                            ${PROJECT_SOURCE_DIR})
+endif()

@@ -263,7 +263,9 @@ void run(bool certified, int samples, int& failures, int& not_cr, std::size_t& c
   std::normal_distribution<double> n;
   std::uniform_real_distribution<double> tt(-0.25, 1.25);
   const int emax = std::is_same_v<T, float> ? 60 : 500;
-  for (const auto& [name, make] : ops<T>(certified)) {
+  for (const auto& op : ops<T>(certified)) {
+    const char* const name = op.first;  // (not a structured binding: clang 14 cannot capture one)
+    const Make<T>& make = op.second;
     int op_not_cr = 0, op_fail = 0;
     auto one = [&](const qc::Quat<T>& p, const qc::Quat<T>& q, const qc::Vec3<T>& v, T t) {
       ++checked;
@@ -954,7 +956,7 @@ TEST(Certified, ReviewEdgeCases) {
                    qc::Vec3Soa<float>{x.data(), y.data(), zz.data(), x.size()});
   for (std::size_t i = 0; i < x.size(); ++i) {
     const auto e = qc::rotate(rq, qc::Vec3<float>{x0[i], 0.0f, 0.0f});
-    ASSERT_EQ(qc::Vec3<float>(x[i], y[i], zz[i]), e) << i;
+    ASSERT_EQ((qc::Vec3<float>{x[i], y[i], zz[i]}), e) << i;
   }
 }
 }  // namespace
