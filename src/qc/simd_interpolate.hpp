@@ -32,18 +32,22 @@ __attribute__((target("avx2"), always_inline)) inline double pairwise_sum(__m256
   return _mm_cvtsd_f64(_mm_add_sd(h, _mm_unpackhi_pd(h, h)));
 }
 
-// dot_err<float> (4 eps of double) and nlerp_x's 2 eps and 4 eps.
-__attribute__((target("avx2"))) inline bool nlerp_avx2(const Quat<float>& q0, const Quat<float>& q1, float t,
-                                                      Quat<float>& out) {
+// decide_normwise4 out of line, for nlerp_blend_avx2 to reach by a tail call
+// (inlined, its stack operand gave nlerp_avx2 a 32-byte-aligned frame on
+// every call: +1.4 ns a call on random inputs).
+[[gnu::noinline]] __attribute__((target("avx2"))) inline bool nlerp_normwise_avx2(__m256d r, __m256d err,
+                                                                                  Quat<float>& out) {
+  return decide_normwise4(r, err, out);
+}
+// nlerp_avx2 after the shorter arc's sign: a (q0) and b1 (q1) in double
+// lanes, s_dot of the sign to take (not -0). dot_err<float> (4 eps of
+// double) and nlerp_x's 2 eps and 4 eps.
+__attribute__((target("avx2"), always_inline)) inline bool nlerp_blend_avx2(__m256d a, __m256d b1, double s_dot,
+                                                                            float t, Quat<float>& out) {
   constexpr double eps = 0x1p-52;
   const __m256d mag = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
-  const __m256d a = _mm256_cvtps_pd(load(q0)), b1 = _mm256_cvtps_pd(load(q1));
-  // dot_sign's fast test: exact products, the pairwise sum, 4 eps sum |t_i|.
-  const __m256d p = _mm256_mul_pd(a, b1);
-  const double s_dot = pairwise_sum(p), e_dot = (4 * eps) * pairwise_sum(_mm256_and_pd(p, mag));
-  if (!std::isgreater(__builtin_fabs(s_dot), e_dot)) return false;  // (one test: the sign is a coin toss)
-  // The shorter arc's flip as s_dot's sign bit on b (s_dot != 0 here), not
-  // a branch: random pairs took it half the time, mispredicted (~2 ns a call).
+  // The shorter arc's flip as s_dot's sign bit on b, not a branch: random
+  // pairs took it half the time, mispredicted (~2 ns a call).
   const __m256d b = _mm256_xor_pd(b1, _mm256_and_pd(_mm256_set1_pd(s_dot), _mm256_set1_pd(-0.0)));
   const double s = 1.0 - double(t), u = double(t);
   const __m256d c = _mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(s), a), _mm256_mul_pd(_mm256_set1_pd(u), b));
@@ -58,9 +62,44 @@ __attribute__((target("avx2"))) inline bool nlerp_avx2(const Quat<float>& q0, co
                                     _mm256_set1_pd(4 * eps));
   const __m128 lo = _mm256_cvtpd_ps(_mm256_sub_pd(r, err));
   if (_mm_movemask_ps(same_bits_ps(lo, _mm256_cvtpd_ps(_mm256_add_pd(r, err)))) != 0xF) [[unlikely]]
-    return false;
+    // Exact zeros of structured blends (t = 1/2 between axis turns, say)
+    // straddle every bound: the scalar path's normwise decision on its own
+    // r and err (these, bit for bit; r is finite: 0 < n2 < Inf), so what it
+    // accepts is that path's result; the rest go there.
+    return nlerp_normwise_avx2(r, err, out);
   out = store(lo);
   return true;
+}
+// Orthogonal structured pairs have an exact zero dot, which no bound
+// decides: where the pairwise sum of the exact products is exact (TwoSum's
+// error zero at each of its three additions), it is the exact dot and its
+// sign dot_sign's, a zero taken as +0 (no flip, as dot_sign's 0);
+// otherwise (NaN and Inf included) false. Out of line, reached by a tail
+// call: nlerp_avx2 keeps no vector live across a call.
+[[gnu::noinline]] __attribute__((target("avx2"))) inline bool nlerp_exact_dot_avx2(const Quat<float>& q0,
+                                                                                   const Quat<float>& q1, float t,
+                                                                                   Quat<float>& out) {
+  const __m256d a = _mm256_cvtps_pd(load(q0)), b1 = _mm256_cvtps_pd(load(q1));
+  double p[4];
+  _mm256_storeu_pd(p, _mm256_mul_pd(a, b1));
+  const double h01 = p[0] + p[1], h23 = p[2] + p[3], h = h01 + h23;
+  const double v01 = h01 - p[0], v23 = h23 - p[2], v = h - h01;
+  if ((p[0] - (h01 - v01)) + (p[1] - v01) != 0.0 || (p[2] - (h23 - v23)) + (p[3] - v23) != 0.0 ||
+      (h01 - (h - v)) + (h23 - v) != 0.0)
+    return false;
+  return nlerp_blend_avx2(a, b1, h + 0.0, t, out);
+}
+__attribute__((target("avx2"))) inline bool nlerp_avx2(const Quat<float>& q0, const Quat<float>& q1, float t,
+                                                      Quat<float>& out) {
+  const __m256d mag = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+  const __m256d a = _mm256_cvtps_pd(load(q0)), b1 = _mm256_cvtps_pd(load(q1));
+  // dot_sign's fast test: exact products, the pairwise sum, 4 eps sum |t_i|
+  // (one test on |s_dot|: its sign is a coin toss).
+  const __m256d p = _mm256_mul_pd(a, b1);
+  const double s_dot = pairwise_sum(p), e_dot = 0x1p-50 * pairwise_sum(_mm256_and_pd(p, mag));
+  if (!std::isgreater(__builtin_fabs(s_dot), e_dot)) [[unlikely]]
+    return nlerp_exact_dot_avx2(q0, q1, t, out);
+  return nlerp_blend_avx2(a, b1, s_dot, t, out);
 }
 
 // qc<double> nlerp where the CPU has AVX2 and FMA: the blend, its norm and

@@ -187,27 +187,27 @@ TYPED_TEST(Interp, SlerpBoundNegativeControl) {
 // agree bit for bit (all NaN both ways for NaN/Inf) -- on hard inputs: zeros
 // of both signs, small integers, wide exponents, near-parallel and
 // near-antipodal pairs (the shorter arc's sign), t in [0, 1], far outside it,
-// 0, 1, tiny. Counts disagreements; `edit` may alter the kernel-path result
-// (negative control). decided / declined: how often the kernel answered.
+// 0, 1, tiny; zero blends (t = 2 with q1 = q0 / 2), which it must decline;
+// pairs orthogonal up to a tiny term of the dot; and structured pairs (the
+// identity, axis turns, the (+-1/2, ...) family, sparse ones) at t = 0,
+// 1/4, 1/2, 3/4, 1, 1/3 -- orthogonal pairs, whose dot is an exact zero,
+// and exact zeros in the blend, which it decides by an exact sum and the
+// normwise decision. Counts disagreements; `edit` may alter the
+// kernel-path result (negative control). decided / declined: how often the
+// kernel answered.
 namespace {
 struct NlerpCount {
-  long bad = 0, decided = 0, declined = 0;
+  long bad = 0, decided = 0, declined = 0, structured_decided = 0;
 };
 NlerpCount nlerp_kernel_disagreements(const std::function<void(qc::Quat<float>&)>& edit = {}) {
   qct::HardValues<float> val(29);
   std::mt19937 g(31);
   std::uniform_real_distribution<float> unit(0, 1), tiny(-1e-6f, 1e-6f);
   NlerpCount c;
-  for (int i = 0; i < 200000; ++i) {
-    qc::Quat<float> q0{val(), val(), val(), val()}, q1{val(), val(), val(), val()};
-    if (i % 4 == 1) q1 = {q0.x + tiny(g), q0.y, q0.z - tiny(g), q0.w};      // near parallel
-    if (i % 4 == 2) q1 = {-q0.x, -q0.y + tiny(g), -q0.z, -q0.w + tiny(g)};  // near antipodal
-    const float ts[] = {unit(g), val(), 0.0f, 1.0f, 0x1p-30f};
-    const float t = ts[i % 5];
-    if (i % 1000 == 0) q0.y = std::numeric_limits<float>::infinity();
-    if (i % 1777 == 0) q1.w = std::numeric_limits<float>::quiet_NaN();
+  auto compare = [&](const qc::Quat<float>& q0, const qc::Quat<float>& q1, float t) {
     qc::Quat<float> k;
-    ++(qc::detail::nlerp_avx2(q0, q1, t, k) ? c.decided : c.declined);
+    const bool decided = qc::detail::nlerp_avx2(q0, q1, t, k);
+    ++(decided ? c.decided : c.declined);
     qc::Quat<float> on = qc::nlerp(q0, q1, t);
     qc::detail::fma_kernels_switch() = false;
     const qc::Quat<float> off = qc::nlerp(q0, q1, t);
@@ -216,7 +216,31 @@ NlerpCount nlerp_kernel_disagreements(const std::function<void(qc::Quat<float>&)
     const bool nan = std::isnan(on.x) && std::isnan(on.y) && std::isnan(on.z) && std::isnan(on.w) &&
                      std::isnan(off.x) && std::isnan(off.y) && std::isnan(off.z) && std::isnan(off.w);
     c.bad += !(nan || std::memcmp(&on, &off, sizeof on) == 0);
+    return decided;
+  };
+  for (int i = 0; i < 200000; ++i) {
+    qc::Quat<float> q0{val(), val(), val(), val()}, q1{val(), val(), val(), val()};
+    if (i % 4 == 1) q1 = {q0.x + tiny(g), q0.y, q0.z - tiny(g), q0.w};      // near parallel
+    if (i % 4 == 2) q1 = {-q0.x, -q0.y + tiny(g), -q0.z, -q0.w + tiny(g)};  // near antipodal
+    const float ts[] = {unit(g), val(), 0.0f, 1.0f, 0x1p-30f};
+    float t = ts[i % 5];
+    if (i % 1000 == 0) q0.y = std::numeric_limits<float>::infinity();
+    if (i % 1777 == 0) q1.w = std::numeric_limits<float>::quiet_NaN();
+    if (i % 113 == 7) q0 = {1.0f, -0.5f, 0.25f, 3.0f}, q1 = {0.5f, -0.25f, 0.125f, 1.5f}, t = 2.0f;  // zero blend
+    compare(q0, q1, t);
   }
+  // Orthogonal up to a tiny term: products 1, -2^-2k, -1, 0 (the dot -2^-2k
+  // exactly), which the pairwise sum keeps for 2k <= 52 and loses beyond --
+  // there only the exact sign may flip q1.
+  for (int k = 20; k <= 40; ++k)
+    for (const float t : {0.25f, 0.5f, 0.75f})
+      compare({1.0f, std::ldexp(1.0f, -k), 1.0f, 0.75f}, {1.0f, -std::ldexp(1.0f, -k), -1.0f, 0.0f}, t);
+  std::mt19937_64 g64(43);
+  const auto qs = qct::structured_quats<float>(g64, 30);
+  for (const auto& q0 : qs)
+    for (const auto& q1 : qs)
+      for (const float t : {0.0f, 0.25f, 0.5f, 0.75f, 1.0f, 1.0f / 3})
+        c.structured_decided += compare(q0, q1, t);
   return c;
 }
 }  // namespace
@@ -319,7 +343,9 @@ TEST(InterpKernels, NlerpEqualsThePathWithoutItBitwise) {
   EXPECT_EQ(c.bad, 0);
   EXPECT_GT(c.decided, 50000);
   EXPECT_GT(c.declined, 1000);
-  std::printf("nlerp kernel decided %ld, left %ld to the scalar path\n", c.decided, c.declined);
+  EXPECT_GT(c.structured_decided, 10000);  // (of 13,824: the exact-dot and normwise paths are reached)
+  std::printf("nlerp kernel decided %ld (%ld structured), left %ld to the scalar path\n", c.decided,
+              c.structured_decided, c.declined);
 }
 
 TEST(InterpKernels, NlerpComparisonNegativeControl) {
