@@ -45,8 +45,8 @@ constexpr bool quiet_predicate(int p) {
 // IEEE sqrt of one double (sqrtsd). __builtin_sqrt keeps errno's contract:
 // a call to libm for x < 0 (or NaN), so a kernel holding ymm values across
 // it spills them to a 32-byte-aligned frame set up on every call, the hot
-// path included (nlerp_avx2: ~10 instructions a call); the callers have
-// checked x > 0 or want NaN, which sqrtsd gives without the call.
+// path included (nlerp_avx2: ~10 instructions a call); the callers pass
+// x >= 0 or want NaN, which sqrtsd gives without the call.
 __attribute__((target("sse2"), always_inline)) inline double sqrt_ieee(double x) {
   return _mm_cvtsd_f64(_mm_sqrt_sd(_mm_setzero_pd(), _mm_set_sd(x)));
 }

@@ -279,8 +279,8 @@ __attribute__((target("avx2,fma"))) inline bool quotients_avx2(const Quat<float>
   const __m256d e = _mm256_mul_pd(_mm256_and_pd(x, mag), _mm256_set1_pd(0x1p-50));  // 8u |x|
   // e < |x|, so both bounds have the sign of x and a value comparison decides
   // (a zero lane is exact: e == 0); x rounded lies between them, so where
-  // they are equal it is `down` (bit for bit: same sign, and a zero lane's
-  // x - 0 is x).
+  // they are equal it is `down` (bit for bit: same sign, and in round to
+  // nearest, which the ops assume, a zero lane's x - 0 is x).
   const __m128 down = _mm256_cvtpd_ps(_mm256_sub_pd(x, e)), up = _mm256_cvtpd_ps(_mm256_add_pd(x, e));
   if (_mm_movemask_ps(_mm_cmpeq_ps(down, up)) != 0xF) [[unlikely]]
     return false;

@@ -7,7 +7,11 @@
 // cannot decide (the shorter arc's sign not settled by the fast dot test, a
 // blend that is zero or not finite -- NaN and Inf inputs land here -- or an
 // undecided component) it returns false and nlerp takes the scalar path:
-// the results are the scalar path's exactly (tests/src/test_interpolate.cpp).
+// the results are the scalar path's exactly (tests/src/test_interpolate.cpp)
+// -- in a build for the x86-64 baseline: where the build's flags let the
+// compiler contract the scalar path's s a + u b into an FMA (-march=haswell),
+// its r differs in the last bits, and a tiny component rounded normwise can
+// differ by an ulp of itself (both within half an ulp normwise).
 // Also qc<double>'s kernels: nlerp_fma and slerp_dd (double-double with
 // FMA, correctly rounded where they decide; see each).
 // Internal to the op headers; callers check have_interpolate_kernel and

@@ -147,8 +147,10 @@ inline bool column_ps(const Quat<float>& q, Vec3<float>& out) {
   if ((_mm_movemask_ps(_mm_cmpeq_ps(lo, hi)) & 7) != 7) [[unlikely]]
     return false;
   // Lanes (K, L, J) to (0, 1, 2) by one shuffle, not through memory.
+  // (The immediate as one constant: GCC's -O0 macro form takes no array element.)
   constexpr int src[3] = {0 == K ? 0 : 0 == L ? 1 : 2, 1 == K ? 0 : 1 == L ? 1 : 2, 2 == K ? 0 : 2 == L ? 1 : 2};
-  const __m128 c = _mm_shuffle_ps(lo, lo, src[0] | src[1] << 2 | src[2] << 4);
+  constexpr int imm = src[0] | src[1] << 2 | src[2] << 4;
+  const __m128 c = _mm_shuffle_ps(lo, lo, imm);
   out = {_mm_cvtss_f32(c), _mm_cvtss_f32(_mm_shuffle_ps(c, c, 1)), _mm_cvtss_f32(_mm_movehl_ps(c, c))};
   return true;
 }

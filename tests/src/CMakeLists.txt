@@ -11,6 +11,12 @@ add_library(qc_src_nosse2_check OBJECT nosse2_check.cpp)
 target_link_libraries(qc_src_nosse2_check PRIVATE qc)
 target_compile_options(qc_src_nosse2_check PRIVATE -U__SSE2__)
 
+# Every op and batch form at -O0 (compile-only): GCC expands the intrinsics
+# as macros there, which take only constant expressions as immediates.
+add_library(qc_src_o0_check OBJECT o0_check.cpp)
+target_link_libraries(qc_src_o0_check PRIVATE qc)
+target_compile_options(qc_src_o0_check PRIVATE -O0)
+
 # Every header of src/qc compiles on its own (compile-only, one translation
 # unit per header, generated at configure time): a header that leans on what
 # another happened to include first breaks the build.

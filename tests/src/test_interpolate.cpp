@@ -343,7 +343,7 @@ TEST(InterpKernels, NlerpEqualsThePathWithoutItBitwise) {
   EXPECT_EQ(c.bad, 0);
   EXPECT_GT(c.decided, 50000);
   EXPECT_GT(c.declined, 1000);
-  EXPECT_GT(c.structured_decided, 10000);  // (of 13,824: the exact-dot and normwise paths are reached)
+  EXPECT_GT(c.structured_decided, 13500);  // (of 13,824; without the exact-dot path 10,740, without normwise 3,746)
   std::printf("nlerp kernel decided %ld (%ld structured), left %ld to the scalar path\n", c.decided,
               c.structured_decided, c.declined);
 }
