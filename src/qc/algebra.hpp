@@ -101,11 +101,8 @@ template <class T>
   using W = wide_t<T>;
   if constexpr (std::numeric_limits<W>::digits >= 2 * std::numeric_limits<T>::digits) {
     const W t[4] = {W(p.x) * W(q.x), W(p.y) * W(q.y), W(p.z) * W(q.z), W(p.w) * W(q.w)};  // exact
-    W s01, e01, s23, e23, s, e;
-    two_sum(t[0], t[1], s01, e01);
-    two_sum(t[2], t[3], s23, e23);
-    two_sum(s01, s23, s, e);
-    if (e01 == W(0) && e23 == W(0) && e == W(0)) return T(s);
+    W s;
+    if (exact_pairwise_sum(t, s)) return T(s);
     return round_exact_sum<T>(t);
   } else if constexpr (wide_two_product<T>) {
     W t[8];

@@ -243,6 +243,18 @@ inline void two_sum(W a, W b, W& s, W& e) {
   const W bb = s - a;
   e = (a - (s - bb)) + (b - bb);
 }
+// s = (t0 + t1) + (t2 + t3); true when that sum is exact (TwoSum's error
+// zero at each of its three additions), so s is the exact sum of the t_i
+// (no overflow: products of T values, say). dot_exact's and the nlerp
+// kernel's exact shortcut for structured inputs.
+template <class W>
+inline bool exact_pairwise_sum(const W (&t)[4], W& s) {
+  W s01, e01, s23, e23, e;
+  two_sum(t[0], t[1], s01, e01);
+  two_sum(t[2], t[3], s23, e23);
+  two_sum(s01, s23, s, e);
+  return e01 == W(0) && e23 == W(0) && e == W(0);
+}
 
 // Nonoverlapping expansion of the exact sum of N values exact in W
 // (Shewchuk's grow-expansion with zero elimination): h[0..m) in increasing

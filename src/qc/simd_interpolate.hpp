@@ -20,6 +20,7 @@
 
 #include <cmath>
 
+#include "qc/detail.hpp"
 #include "qc/fma.hpp"
 #include "qc/simd.hpp"
 #include "qc/trig_dd.hpp"
@@ -84,13 +85,9 @@ __attribute__((target("avx2"), always_inline)) inline bool nlerp_blend_avx2(__m2
                                                                                    const Quat<float>& q1, float t,
                                                                                    Quat<float>& out) {
   const __m256d a = _mm256_cvtps_pd(load(q0)), b1 = _mm256_cvtps_pd(load(q1));
-  double p[4];
+  double p[4], h;
   _mm256_storeu_pd(p, _mm256_mul_pd(a, b1));
-  const double h01 = p[0] + p[1], h23 = p[2] + p[3], h = h01 + h23;
-  const double v01 = h01 - p[0], v23 = h23 - p[2], v = h - h01;
-  if ((p[0] - (h01 - v01)) + (p[1] - v01) != 0.0 || (p[2] - (h23 - v23)) + (p[3] - v23) != 0.0 ||
-      (h01 - (h - v)) + (h23 - v) != 0.0)
-    return false;
+  if (!exact_pairwise_sum(p, h)) return false;
   return nlerp_blend_avx2(a, b1, h + 0.0, t, out);
 }
 __attribute__((target("avx2"))) inline bool nlerp_avx2(const Quat<float>& q0, const Quat<float>& q1, float t,

@@ -5,6 +5,10 @@
 # takes: a lambda capturing a structured binding, parenthesised aggregate
 # initialisation). Usage: clang_syntax.sh CLANGXX SOURCE_DIR
 set -uo pipefail
+if [[ $# -ne 2 ]]; then
+  echo "usage: clang_syntax.sh CLANGXX SOURCE_DIR" >&2
+  exit 2
+fi
 cxx=$1 root=$2
 fail=0
 for h in qc/qc.hpp qc/batch.hpp; do
