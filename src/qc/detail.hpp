@@ -59,6 +59,19 @@ constexpr Vec3<T> nan_vec() {
   return {nan<T>(), nan<T>(), nan<T>()};
 }
 
+// Output sign convention: w >= 0; when w == 0, the first nonzero of x, y, z is
+// positive. Applied to the rounded T values.
+template <class T>
+inline Quat<T> canonical_sign(Quat<T> q) {
+  // A multiply by the sign of w, not a branch on it: for random rotations the
+  // sign is random and a mispredicted branch costs ~20 cycles. w == 0 (exact
+  // half turns) is rare and takes the branch.
+  T s = std::copysign(T(1), q.w);
+  if (q.w == T(0)) [[unlikely]]
+    s = (q.x < T(0) || (q.x == T(0) && (q.y < T(0) || (q.y == T(0) && q.z < T(0))))) ? T(-1) : T(1);
+  return {s * q.x + T(0), s * q.y + T(0), s * q.z + T(0), s * q.w + T(0)};  // -0 -> +0
+}
+
 // One branch for "is every input finite?": x - x is 0 for finite x and NaN for
 // +-Inf and NaN, and a sum containing a NaN is NaN. (Requires IEEE semantics:
 // do not compile with -ffinite-math-only / -ffast-math.)

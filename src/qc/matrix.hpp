@@ -184,18 +184,6 @@ template <class T, class W>
   g.open = 0;
 }
 
-// Output sign convention: w >= 0; when w == 0, the first nonzero of x, y, z is
-// positive. Applied to the rounded T values.
-template <class T>
-inline Quat<T> canonical_sign(Quat<T> q) {
-  // A multiply by the sign of w, not a branch on it: for random rotations the
-  // sign is random and a mispredicted branch costs ~20 cycles. w == 0 (exact
-  // half turns) is rare and takes the branch.
-  T s = std::copysign(T(1), q.w);
-  if (q.w == T(0)) [[unlikely]]
-    s = (q.x < T(0) || (q.x == T(0) && (q.y < T(0) || (q.y == T(0) && q.z < T(0))))) ? T(-1) : T(1);
-  return {s * q.x + T(0), s * q.y + T(0), s * q.z + T(0), s * q.w + T(0)};  // -0 -> +0
-}
 }  // namespace detail
 
 // M with M v == rotate(q, v), row-major. Non-unit q: the matrix of q/|q|

@@ -34,6 +34,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "qc/detail.hpp"
 #include "qc/fma.hpp"
 #include "qc/simd.hpp"
 #include "qc/types.hpp"
@@ -228,6 +229,22 @@ __attribute__((target("avx2"), always_inline)) inline bool near_orthonormal_avx2
                    _mm256_movemask_pd(cmp_pd<_CMP_LE_OQ>(_mm256_and_pd(o, mag), g));
   return (near & 7) == 7;
 }
+// from_matrix_avx2's u where Ziv's test leaves a lane open -- an exact zero
+// in the result (the identity, the quarter and half turns about the axes:
+// u -+ err straddle it) -- decided as the scalar path decides it: u is
+// from_matrix_w's c bit for bit (the same operations in the same order,
+// see below), so decide_normwise4 is certify's round_normwise on the same
+// values, and canonical_sign on its floats is from_matrix's own (w == 0,
+// the half turns, included). False where that leaves a lane open (the
+// scalar path then settles it). Out of line, by a tail call: the kernel's
+// hot path keeps no vector live across a call (no aligned frame).
+[[gnu::noinline]] __attribute__((target("avx2"))) inline bool from_matrix_open_avx2(__m256d u, __m256d e,
+                                                                                  Quat<float>& out) {
+  Quat<float> q;
+  if (!decide_normwise4(u, e, q)) return false;
+  out = canonical_sign(q);
+  return true;
+}
 // from_matrix(m)'s fast path (m within gap of orthonormal):
 // from_matrix_w's arithmetic in four lanes, K's columns as vectors -- the
 // orthonormality gap as three column norms and three column dot products,
@@ -235,8 +252,9 @@ __attribute__((target("avx2"), always_inline)) inline bool near_orthonormal_avx2
 // so lane i is from_matrix_w's row i in its order), the normalisation and
 // Ziv's test with the uniform err, and canonical_sign. False (the caller
 // runs from_matrix_w and its certified rounding) where m is not finite or
-// farther from orthonormal (the gap test fails on NaN and Inf), where a lane
-// is undecided or w rounds to 0; otherwise out is what that path returns.
+// farther from orthonormal (the gap test fails on NaN and Inf), and where
+// a lane Ziv's test leaves open is open to the normwise decision too
+// (from_matrix_open_avx2); otherwise out is what that path returns.
 __attribute__((target("avx2"))) inline bool from_matrix_avx2(const Mat3<float>& mt, double gap, double err,
                                                             Quat<float>& out) {
   const double m00 = mt(0, 0), m01 = mt(0, 1), m02 = mt(0, 2), m10 = mt(1, 0), m11 = mt(1, 1), m12 = mt(1, 2),
@@ -269,9 +287,10 @@ __attribute__((target("avx2"))) inline bool from_matrix_avx2(const Mat3<float>& 
   const __m256d e = _mm256_set1_pd(err);
   const __m128 lo = _mm256_cvtpd_ps(_mm256_sub_pd(u, e));
   if (_mm_movemask_ps(same_bits_ps(lo, _mm256_cvtpd_ps(_mm256_add_pd(u, e)))) != 0xF) [[unlikely]]
-    return false;
+    return from_matrix_open_avx2(u, e, out);
   // canonical_sign: q times the sign of w (a sign flip), + 0 turning -0 into
-  // +0; w == 0 (exact half turns, whose rule looks at x, y, z) is left to it.
+  // +0. (w == 0 cannot pass Ziv's test -- err = 6 eps_double -- so this
+  // decline is never taken; half turns come through the lane test above.)
   const __m128 w = _mm_shuffle_ps(lo, lo, 0xFF);
   if (_mm_cvtss_f32(w) == 0.0f) [[unlikely]]
     return false;

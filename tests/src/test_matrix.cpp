@@ -249,7 +249,9 @@ KernelCount matrix_kernel_disagreements(
     switch (i % 8) {
       case 1: for (auto& row : a.m) for (float& x : row) x *= 1 + 0x1p-23f * val(); break;  // within the gap
       case 2: a(0, 1) += 0x1p-12f; break;                                               // beyond it
-      case 3: a = qc::Mat3<float>{{{{1, 0, 0}, {0, -1, 0}, {0, 0, -1}}}}; break;         // half turn
+      case 3:  // half turns: about x, and about q's own axis (w == 0: the sign rule on x, y, z)
+        a = i % 16 == 3 ? qc::Mat3<float>{{{{1, 0, 0}, {0, -1, 0}, {0, 0, -1}}}} : qc::to_matrix(qc::Quat<float>{q.x, q.y, q.z, 0});
+        break;
       case 4: for (auto& row : a.m) for (float& x : row) x = float(int(val())); break;  // integers, zeros
       default: break;
     }
@@ -300,8 +302,12 @@ TEST(MatrixKernels, EqualThePathsWithoutThemBitwise) {
   EXPECT_GT(c.declined, 10);
   EXPECT_GT(c.fm_decided, 20000);
   EXPECT_GT(c.fm_declined, 20000);
-  std::printf("kernels decided %ld (%ld of them normwise), left %ld open to the scalar path; from_matrix %ld and %ld\n",
-              c.decided, z.declined - c.declined, c.declined, c.fm_decided, c.fm_declined);
+  // from_matrix's normwise decisions (from_matrix_open_avx2): exact zeros
+  // and half turns, which Ziv's test alone leaves to the scalar path.
+  EXPECT_GT(c.fm_decided - z.fm_decided, 100000);
+  std::printf("kernels decided %ld (%ld of them normwise), left %ld open to the scalar path; from_matrix decided %ld "
+              "(%ld of them normwise), declined %ld\n",
+              c.decided, z.declined - c.declined, c.declined, c.fm_decided, c.fm_decided - z.fm_decided, c.fm_declined);
 }
 
 TEST(MatrixKernels, ComparisonNegativeControl) {
@@ -463,12 +469,28 @@ TEST(MatrixKernels, OpenCasesGoToTheScalarPath) {
   EXPECT_EQ(qc::to_matrix(p)(2, 1), 0x1p-29f);  // 2 x w / (1 + 2^-60), correctly rounded
   EXPECT_EQ(qc::up(p).z, 0x1p-29f);
   qc::detail::kernel_normwise_switch() = true;
-  // from_matrix: a half turn (w == 0 and exact zeros), NaN and Inf (the gap
-  // test fails on them), a matrix off orthonormal by 2^-12: all the scalar path's.
+  // from_matrix: half turns (w == 0 and exact zeros, which Ziv's test leaves
+  // open) decided normwise by the kernel, the sign rule on x, y, z included
+  // ((0.6, -0.8, 0, 0): Shepperd's y column has x < 0, so the kernel flips
+  // it), and without that decision left to the scalar path; NaN and Inf (the
+  // gap test fails on them), a matrix off orthonormal by 2^-12: all the
+  // scalar path's.
   qc::Quat<float> f;
   const qc::Mat3<float> half{{{{1, 0, 0}, {0, -1, 0}, {0, 0, -1}}}};
+  const qc::Mat3<float> half_xy = qc::to_matrix(qc::Quat<float>{0.6f, -0.8f, 0, 0});
+  ASSERT_TRUE(qc::detail::from_matrix_avx2(half, qc::detail::fast_orthonormal_gap<double>, 6 * 0x1p-52, f));
+  EXPECT_EQ(f, (qc::Quat<float>{1, 0, 0, 0}));
+  ASSERT_TRUE(qc::detail::from_matrix_avx2(half_xy, qc::detail::fast_orthonormal_gap<double>, 6 * 0x1p-52, f));
+  EXPECT_TRUE(f.x > 0 && f.y < 0 && f.z == 0 && f.w == 0 && !std::signbit(f.z) && !std::signbit(f.w));
+  const qc::Quat<float> kernel_xy = f;
+  qc::detail::kernel_normwise_switch() = false;
   EXPECT_FALSE(qc::detail::from_matrix_avx2(half, qc::detail::fast_orthonormal_gap<double>, 6 * 0x1p-52, f));
+  EXPECT_FALSE(qc::detail::from_matrix_avx2(half_xy, qc::detail::fast_orthonormal_gap<double>, 6 * 0x1p-52, f));
   EXPECT_EQ(qc::from_matrix(half), (qc::Quat<float>{1, 0, 0, 0}));
+  const qc::Quat<float> scalar_xy = qc::from_matrix(half_xy);
+  qc::detail::kernel_normwise_switch() = true;
+  EXPECT_EQ(qc::from_matrix(half_xy), scalar_xy);
+  EXPECT_EQ(std::memcmp(&kernel_xy, &scalar_xy, sizeof f), 0);
   for (float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
     qc::Mat3<float> m = qc::Mat3<float>::identity();
     m(2, 1) = bad;
