@@ -72,47 +72,6 @@ inline __m128 same_bits_ps(__m128 a, __m128 b) {
   return _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_castps_si128(a), _mm_castps_si128(b)));
 }
 
-// That decision for a group of three (lanes = 7) or four (lanes = 15)
-// components in double lanes (r01, r23) with bounds (e01, e23), r finite
-// (round_normwise's ordered compares would raise FE_INVALID on a NaN),
-// inlined: the same operations on the same values as round_normwise's --
-// Ziv's test per lane, big = max(0, |r_i| - e_i), bt = the float below
-// float(big), half and a quarter ulp of it in double, T(r_i) for an open
-// lane with |r_i| + e_i < half and e_i <= that -- so the same decisions and
-// values (tests/src/test_exact.cpp compares the two). True with v set when
-// no lane is left open. (round_normwise itself, a call, took 6-11 ns a
-// group: to_matrix of structured inputs ran 44 ns, 22 with this.) Lanes in
-// `exact` have r == X exactly (the kernel proved it): T(r) is X correctly
-// rounded, so they are decided too, as T(r), whatever their size.
-inline bool decide_normwise_pd(__m128d r01, __m128d r23, __m128d e01, __m128d e23, int lanes, __m128& v,
-                               int exact = 0) {
-  if (!kernel_normwise_switch()) return false;
-  const __m128 lo = to_ps(_mm_sub_pd(r01, e01), _mm_sub_pd(r23, e23));
-  const int open = ~_mm_movemask_ps(same_bits_ps(lo, to_ps(_mm_add_pd(r01, e01), _mm_add_pd(r23, e23)))) & lanes;
-  const __m128i bit = _mm_setr_epi32(1, 2, 4, 8);
-  auto with_r = [&](int take_lanes) {
-    const __m128 take = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(take_lanes), bit), bit));
-    v = _mm_or_ps(_mm_and_ps(take, to_ps(r01, r23)), _mm_andnot_ps(take, lo));
-    return true;
-  };
-  if ((open & ~exact) == 0) return with_r(open);
-  const __m128d mag = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL));
-  const __m128d a01 = _mm_and_pd(r01, mag), a23 = _mm_and_pd(r23, mag);
-  // Lane 3 out of a group of three: its d is +0, which leaves the max as is.
-  const __m128d keep3 = lanes & 8 ? _mm_castsi128_pd(_mm_set1_epi64x(-1)) : _mm_castsi128_pd(_mm_set_epi64x(0, -1));
-  const __m128d d = _mm_max_pd(_mm_sub_pd(a01, e01), _mm_and_pd(_mm_sub_pd(a23, e23), keep3));
-  const double big = _mm_cvtsd_f64(_mm_max_sd(_mm_max_sd(d, _mm_unpackhi_pd(d, d)), _mm_setzero_pd()));
-  const float bt = next_below(float(big));
-  if (!(bt >= 4 * std::numeric_limits<float>::min()) || !(bt <= std::numeric_limits<float>::max())) return false;
-  const double half = double(pow2_floor(bt)) / 2;
-  const double quarter_ulp = half * double(std::numeric_limits<float>::epsilon()) / 4;
-  const __m128d h = _mm_set1_pd(half), qu = _mm_set1_pd(quarter_ulp);
-  const int accept =
-      _mm_movemask_pd(_mm_and_pd(_mm_cmplt_pd(_mm_add_pd(a01, e01), h), _mm_cmple_pd(e01, qu))) |
-      _mm_movemask_pd(_mm_and_pd(_mm_cmplt_pd(_mm_add_pd(a23, e23), h), _mm_cmple_pd(e23, qu))) << 2;
-  if ((open & ~(accept | exact)) != 0) return false;
-  return with_r(open);
-}
 
 inline __m128d swap_pd(__m128d a) { return _mm_shuffle_pd(a, a, 1); }
 inline __m128d neg_hi_pd(__m128d a) { return _mm_xor_pd(a, _mm_set_pd(-0.0, 0.0)); }  // (a0, -a1)
@@ -163,11 +122,66 @@ inline int mul_ps(const Quat<float>& p, const Quat<float>& q, Quat<float>& r) {
 }
 
 #if defined(__GNUC__) && defined(__x86_64__)
+// That decision for a group of three (lanes = 7) or four (lanes = 15)
+// components in the double lanes of r with bounds e, r finite
+// (round_normwise's ordered compares would raise FE_INVALID on a NaN), in
+// AVX for the AVX kernels that call it: the same operations on the same
+// values as round_normwise's --
+// Ziv's test per lane, big = max(0, |r_i| - e_i), bt = the float below
+// float(big), half and a quarter ulp of it in double, T(r_i) for an open
+// lane with |r_i| + e_i < half and e_i <= that -- so the same decisions and
+// values (tests/src/test_exact.cpp compares the two). True with v set when
+// no lane is left open. (round_normwise itself, a call, took 6-11 ns a
+// group: to_matrix of structured inputs ran 44 ns, 22 with this; the
+// SSE2 form on two register pairs, with bt through the integer registers,
+// ran ~80 instructions, 4.8 ns a call in a loop of calls.) Lanes in
+// `exact` have r == X exactly (the kernel proved it): T(r) is X correctly
+// rounded, so they are decided too, as T(r), whatever their size.
+__attribute__((target("avx"))) inline bool decide_normwise_pd(__m256d r, __m256d e, int lanes, __m128& v,
+                                                              int exact = 0) {
+  if (!kernel_normwise_switch()) return false;
+  const __m128 lo = _mm256_cvtpd_ps(_mm256_sub_pd(r, e));
+  const int open = ~_mm_movemask_ps(same_bits_ps(lo, _mm256_cvtpd_ps(_mm256_add_pd(r, e)))) & lanes;
+  // v: float(r) in the open lanes, lo (Ziv's rounding) in the rest. (No
+  // lambda: it would not inherit the target attribute.)
+  const __m128i bit = _mm_setr_epi32(1, 2, 4, 8);
+  const __m128 take = _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(open), bit), bit));
+  if ((open & ~exact) == 0) {
+    v = _mm_blendv_ps(lo, _mm256_cvtpd_ps(r), take);
+    return true;
+  }
+  const __m256d a = _mm256_and_pd(r, _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL)));
+  // Lane 3 out of a group of three: its d is +0, which leaves the max as is.
+  const __m256d keep3 = _mm256_castsi256_pd(_mm256_setr_epi64x(-1, -1, -1, lanes & 8 ? -1 : 0));
+  const __m256d d4 = _mm256_and_pd(_mm256_sub_pd(a, e), keep3);
+  const __m128d d = _mm_max_pd(_mm256_castpd256_pd128(d4), _mm256_extractf128_pd(d4, 1));
+  const __m128d big = _mm_max_sd(_mm_max_sd(d, _mm_unpackhi_pd(d, d)), _mm_setzero_pd());
+  // bt = next_below(float(big)) (0 for a zero big, else its bits minus one),
+  // the range test on it, and pow2_floor(bt) (its exponent bits), on the
+  // float's bits in vector registers. The range test is a lane mask folded
+  // into the one branch at the end.
+  const __m128 fb = _mm_cvtsd_ss(_mm_setzero_ps(), big);
+  const __m128 bt = _mm_and_ps(_mm_castsi128_ps(_mm_sub_epi32(_mm_castps_si128(fb), _mm_set1_epi32(1))),
+                               _mm_cmpgt_ps(fb, _mm_setzero_ps()));
+  const int in_range = _mm_movemask_ps(_mm_and_ps(_mm_cmpge_ps(bt, _mm_set1_ps(4 * std::numeric_limits<float>::min())),
+                                                  _mm_cmple_ps(bt, _mm_set1_ps(std::numeric_limits<float>::max())))) &
+                       1;
+  const __m128 p2 = _mm_and_ps(bt, _mm_castsi128_ps(_mm_set1_epi32(int(0xFF800000u))));
+  const __m128d half = _mm_mul_sd(_mm_cvtss_sd(_mm_setzero_pd(), p2), _mm_set_sd(0.5));
+  const __m128d quarter_ulp = _mm_mul_sd(half, _mm_set_sd(double(std::numeric_limits<float>::epsilon()) / 4));
+  const __m128d h2 = _mm_unpacklo_pd(half, half), q2 = _mm_unpacklo_pd(quarter_ulp, quarter_ulp);
+  const __m256d h = _mm256_insertf128_pd(_mm256_castpd128_pd256(h2), h2, 1),
+                qu = _mm256_insertf128_pd(_mm256_castpd128_pd256(q2), q2, 1);
+  const int accept = _mm256_movemask_pd(
+      _mm256_and_pd(_mm256_cmp_pd(_mm256_add_pd(a, e), h, _CMP_LT_OS), _mm256_cmp_pd(e, qu, _CMP_LE_OS)));
+  if (((open & ~(accept | exact)) | (in_range ^ 1)) != 0) return false;
+  v = _mm_blendv_ps(lo, _mm256_cvtpd_ps(r), take);
+  return true;
+}
 // decide_normwise_pd on four lanes, into q.
 __attribute__((target("avx"))) inline bool decide_normwise4(__m256d r, __m256d err, Quat<float>& q, int exact = 0) {
   __m128 v;
-  if (!decide_normwise_pd(_mm256_castpd256_pd128(r), _mm256_extractf128_pd(r, 1), _mm256_castpd256_pd128(err),
-                          _mm256_extractf128_pd(err, 1), 0xF, v, exact))
+  if (!decide_normwise_pd(r, err, 0xF, v, exact))
     return false;
   q = store(v);
   return true;

@@ -42,7 +42,9 @@ __attribute__((target("avx2"), always_inline)) inline double pairwise_sum(__m256
 // every call: +1.4 ns a call on random inputs).
 [[gnu::noinline]] __attribute__((target("avx2"))) inline bool nlerp_normwise_avx2(__m256d r, __m256d err,
                                                                                   Quat<float>& out) {
-  return decide_normwise4(r, err, out);
+  const bool decided = decide_normwise4(r, err, out);
+  _mm256_zeroupper();  // as from_matrix_open_avx2 (qc/simd_rotation.hpp): vector arguments, no automatic one
+  return decided;
 }
 // nlerp_avx2 after the shorter arc's sign: a (q0) and b1 (q1) in double
 // lanes, s_dot of the sign to take (not -0). dot_err<float> (4 eps of

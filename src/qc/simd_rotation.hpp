@@ -88,8 +88,7 @@ __attribute__((target("avx2"), always_inline)) inline bool ziv3_avx2(__m256d r, 
 // and err -- the scalar path's, so what it accepts is that path's result,
 // which would have run the same round_normwise on the same values.
 __attribute__((target("avx2"), always_inline)) inline bool decide_normwise3(__m256d r, __m256d err, __m128& c) {
-  return decide_normwise_pd(_mm256_castpd256_pd128(r), _mm256_extractf128_pd(r, 1), _mm256_castpd256_pd128(err),
-                            _mm256_extractf128_pd(err, 1), 0x7, c);
+  return decide_normwise_pd(r, err, 0x7, c);
 }
 __attribute__((target("avx2"), always_inline)) inline bool ziv3_avx2(__m256d r, __m256d err, Vec3<float>& out) {
   __m128 v;
@@ -241,7 +240,12 @@ __attribute__((target("avx2"), always_inline)) inline bool near_orthonormal_avx2
 [[gnu::noinline]] __attribute__((target("avx2"))) inline bool from_matrix_open_avx2(__m256d u, __m256d e,
                                                                                   Quat<float>& out) {
   Quat<float> q;
-  if (!decide_normwise4(u, e, q)) return false;
+  const bool decided = decide_normwise4(u, e, q);
+  // Vector arguments exempt a function from the compiler's vzeroupper at
+  // its return; the SSE code it returns to then ran with dirty upper halves
+  // (structured from_matrix 41 -> 47 ns).
+  _mm256_zeroupper();
+  if (!decided) return false;
   out = canonical_sign(q);
   return true;
 }

@@ -355,7 +355,15 @@ TEST(FmaKernel, MulAcceptsOnlyCorrectlyRounded) {
 // far below to above a quarter ulp, and big at the edges of the float range.
 // Counts disagreements (either the decision or a value's bits); `edit` may
 // alter the kernel form's result first (negative control).
-#if defined(__SSE2__)
+#if defined(__GNUC__) && defined(__x86_64__)
+// (An AVX caller: the decision takes and returns vectors of the AVX kernels.)
+__attribute__((target("avx"))) bool decide_normwise_avx(const std::array<double, 4>& r, const std::array<double, 4>& e,
+                                                        int lanes, float (&f)[4]) {
+  __m128 v = _mm_setzero_ps();
+  const bool got = qc::detail::decide_normwise_pd(_mm256_loadu_pd(r.data()), _mm256_loadu_pd(e.data()), lanes, v);
+  _mm_storeu_ps(f, v);
+  return got;
+}
 long normwise_form_disagreements(const std::function<void(float*)>& edit = {}) {
   std::mt19937_64 g(53);
   std::uniform_int_distribution<int> pick(0, 9), ex(-40, 40);
@@ -386,12 +394,15 @@ long normwise_form_disagreements(const std::function<void(float*)>& edit = {}) {
       const double d = k % 100 == 0 ? 0 : 0x1p-40;
       r = {1 - 0x1p-30, 0.25 - 0x1p-27 - d, 0, n == 3 ? 7.0 : 0};
       e = {0x1p-27, 0x1p-27, 0x1p-27, 0x1p-27};
+    } else if (k % 50 == 25) {
+      // The bottom of the range: big a hair above and below 4 min_float =
+      // 2^-124 (decided, then left open: the zeros' tiny bounds would pass
+      // the size test either way).
+      r = {k % 100 == 25 ? 0x1.00001p-124 : 0x1.8p-125, 0, 0, 0};
+      e = {0x1p-185, 0x1p-185, 0x1p-185, 0x1p-185};
     }
-    __m128 v = _mm_setzero_ps();
-    const bool got = qc::detail::decide_normwise_pd(_mm_setr_pd(r[0], r[1]), _mm_setr_pd(r[2], r[3]),
-                                                    _mm_setr_pd(e[0], e[1]), _mm_setr_pd(e[2], e[3]), n == 4 ? 15 : 7, v);
-    float f[4];
-    _mm_storeu_ps(f, v);
+    float f[4] = {};
+    const bool got = decide_normwise_avx(r, e, n == 4 ? 15 : 7, f);
     if (got && edit) edit(f);
     bool want;
     std::array<float, 4> w{};
@@ -408,9 +419,13 @@ long normwise_form_disagreements(const std::function<void(float*)>& edit = {}) {
   return bad;
 }
 
-TEST(Rounded, NormwiseKernelFormEqualsRoundNormwise) { EXPECT_EQ(normwise_form_disagreements(), 0); }
+TEST(Rounded, NormwiseKernelFormEqualsRoundNormwise) {
+  if (!__builtin_cpu_supports("avx")) GTEST_SKIP() << "no AVX on this CPU";
+  EXPECT_EQ(normwise_form_disagreements(), 0);
+}
 
 TEST(Rounded, NormwiseKernelFormComparisonNegativeControl) {
+  if (!__builtin_cpu_supports("avx")) GTEST_SKIP() << "no AVX on this CPU";
   int n = 0;  // one decided group in 1000 with its first value one ulp off
   EXPECT_GT(normwise_form_disagreements([&n](float* v) {
               if (++n % 1000 == 0) v[0] = std::nextafter(v[0], 1e30f);
