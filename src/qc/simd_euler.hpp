@@ -273,7 +273,7 @@ __attribute__((target("avx2,fma"))) inline bool euler_to_matrix_k(const Vec3<flo
     const __m256d abs_t = _mm256_andnot_pd(_mm256_set1_pd(-0.0), t);  // (NaN fails the ordered compare)
     if (_mm256_movemask_pd(cmp_pd<_CMP_LE_OQ>(abs_t, _mm256_set1_pd(0x1p19))) != 0xF) return false;
     trig::f64x4 s, c;
-    trig::sincos4_v(trig::f64x4(t), s, c);  // (its mask ignored: above)
+    trig::sincos4_v<false>(trig::f64x4(t), s, c);  // (its mask ignored: above; so its second reduction step skipped)
     __m256d S[3], C[3];
     broadcast3(_mm256_add_pd(__m256d(s), _mm256_setzero_pd()), S), broadcast3(__m256d(c), C);  // (+0: matrix_row)
     static_assert(sizeof(Mat3<float>) == 9 * sizeof(float), "Mat3<float> must be nine packed floats");

@@ -51,6 +51,9 @@ inline constexpr double C1 = 4.16666666666666019037e-02, C2 = -1.388888888887410
 // to double (fdlibm e_rem_pio2.c); N by round_magic (qc/fma.hpp).
 inline constexpr double pio2_1 = 1.57079632673412561417e+00, pio2_1t = 6.07710050650619224932e-11,
                         inv_pio2 = 6.36619772367581382433e-01;
+// fdlibm's second 33 bits of pi/2 and the rest after them rounded to double
+// (pi/2 - pio2_1 - pio2_2 - pio2_2t below 2^-122).
+inline constexpr double pio2_2 = 6.07710050630396597660e-11, pio2_2t = 2.02226624879595063154e-21;
 
 // fdlibm's atan (s_atan.c): atan(t) = t - t (z P1(w) + w P2(w)), z = t^2,
 // w = z^2, a minimax fit on |t| <= 7/16 better than 2^-57 relative; atan(1/2),
@@ -100,9 +103,10 @@ __attribute__((target("avx2,fma"), always_inline)) inline i64x4 quiet(f64x4 a, f
 // (19 + 33 bits) and so is x - n pio2_1 (Sterbenz: within a factor 2 of each
 // other, or n == 0); what remains is the rounding of n pio2_1t and of the
 // subtraction and n times pio2_1t's own error: |r - r_true| <= 2^-53 |r| +
-// 2^-66. Declined: |x| > 2^19 (and NaN, Inf), and r below 2^-10 from n != 0
-// (x next to a nonzero multiple of pi/2, where 2^-66 is no longer small
-// against r). Then sin r (the leading r kept out of the polynomial: a tiny r
+// 2^-66. Where r is below 2^-10 from n != 0 (x next to a nonzero multiple of
+// pi/2, where 2^-66 is no longer small against r), a second step (below)
+// reduces it again, off the hot path. Declined: |x| > 2^19 (and NaN, Inf),
+// and r below 2^-44 after the second step. Then sin r (the leading r kept out of the polynomial: a tiny r
 // returns itself) and cos r (1 - z/2 formed as w plus its exact rounding error
 // (1 - w) - z/2, musl's __cos); n mod 4 rotates them by quarter turns: swapped
 // when n is odd, sin negated when n & 2, cos when (n + 1) & 2 -- on the bits,
@@ -116,9 +120,32 @@ __attribute__((target("avx2,fma"), always_inline)) inline i64x4 quiet(f64x4 a, f
 // so sin and cos are within ~2u = 2^-52 absolute (test_trig.cpp:
 // SinCosAbsoluteErrorOnEveryLaneInReach, 1.04u measured). euler_to_matrix's
 // kernel (qc/simd_euler.hpp) relies on that and ignores the mask there.
+// Relative = false skips the second step (and its branch) for a caller that
+// ignores the mask (it needs only the absolute bound, which holds either way).
+template <bool Relative = true>
 __attribute__((target("avx2,fma"), always_inline)) inline int sincos4_v(f64x4 x, f64x4& s, f64x4& c) {
   const f64x4 fn = (x * inv_pio2 + round_magic) - round_magic;
-  const f64x4 r = (x - fn * pio2_1) - fn * pio2_1t;
+  f64x4 r = (x - fn * pio2_1) - fn * pio2_1t;
+  const i64x4 in_reach = quiet<_CMP_LE_OQ>(abs(x), splat(0x1p19));
+  i64x4 away = quiet<_CMP_GE_OQ>(abs(r), splat(0x1p-10));
+  const i64x4 near = ~away & quiet<_CMP_NEQ_OQ>(fn, f64x4{}) & in_reach;
+  if (Relative && lanes(near) != 0) [[unlikely]] {
+    // x next to a nonzero multiple of pi/2 (the half turns of from_euler's
+    // and from_axis_angle's half angles): pi/2 to 2 x 33 bits plus a rest,
+    // fdlibm's second step, with the subtraction's error kept exactly by
+    // TwoSum (t and n pio2_2 need not be ordered): n pio2_2 is exact (19 +
+    // 33 bits), t - n pio2_2 = r1 + e1 exactly, and what remains is the
+    // rounding of n pio2_2t (<= 2^-102.4: |n pio2_2t| <= 2^-49.4), of e1 -
+    // that and of the final sum, and n times the rest's error (2^-103):
+    // |r - r_true| <= 2^-53 |r| + 2^-100. Taken where |r| >= 2^-44, so the
+    // absolute part is at most 2^-56 |r|, as the first step's 2^-66 is at
+    // |r| >= 2^-10.
+    const f64x4 t = x - fn * pio2_1, p = fn * pio2_2;
+    const f64x4 r1 = t - p, v = r1 - t, e1 = (t - (r1 - v)) - (p + v);
+    const f64x4 r2 = r1 + (e1 - fn * pio2_2t);
+    r = select(near, r2, r);
+    away = away | (near & quiet<_CMP_GE_OQ>(abs(r2), splat(0x1p-44)));
+  }
   const f64x4 z = r * r, z2 = z * z, z4 = z2 * z2;
   // The tails S(z) and C(z) in Estrin's scheme, three products deep where
   // Horner's rule is six (fdlibm's own k_sin/k_cos split them in two): the
@@ -137,7 +164,6 @@ __attribute__((target("avx2,fma"), always_inline)) inline int sincos4_v(f64x4 x,
   s = from_bits(bits(select(odd, cr, sr)) ^ ((n & 2) << 62));
   c = from_bits(bits(select(odd, sr, cr)) ^ (((n + 1) & 2) << 62));
   // (Quiet compares: a quiet NaN x raises nothing.)
-  const i64x4 in_reach = quiet<_CMP_LE_OQ>(abs(x), splat(0x1p19)), away = quiet<_CMP_GE_OQ>(abs(r), splat(0x1p-10));
   return lanes(in_reach & ((fn == 0.0) | away));
 }
 __attribute__((target("avx2,fma"))) inline int sincos4(double x0, double x1, double x2, double x3, double (&sa)[4],

@@ -340,9 +340,10 @@ TYPED_TEST(Euler, OrdersOutsideTheirEnumsAndDegenerateSequences) {
 // first (negative control). declined: angles from_euler's kernel left to the
 // scalar path; matrix_declined: angles within euler_to_matrix's reach
 // (finite, |angle| <= 2^19, an order with not all axes equal) its kernel
-// declined, which must be none (it ignores sincos4_v's decline next to
-// multiples of pi/2); matrix_only: taken by the matrix kernel where
-// from_euler's declined.
+// declined, which must be none (it ignores sincos4_v's mask, and skips its
+// second reduction step next to multiples of pi/2); matrix_first_step_only:
+// taken by the matrix kernel with an angle within 2^-10 of a nonzero
+// multiple of pi/2, where it relies on the first step's absolute bound.
 namespace {
 // The 54 axis sequences and frames, in the kernels' table order (a0, a1, a2,
 // frame; qc/simd_euler.hpp's code_of).
@@ -352,7 +353,7 @@ qc::EulerOrder order_of_code(int code) {
 }
 struct EulerKernelWorst {
   LD worst = 0, worst_off = 0;
-  long declined = 0, differ = 0, matrix_declined = 0, matrix_only = 0;
+  long declined = 0, differ = 0, matrix_declined = 0, matrix_first_step_only = 0;
 };
 EulerKernelWorst euler_kernel_worst(const std::function<void(qc::Quat<float>&, qc::Mat3<float>&)>& edit = {}) {
   std::mt19937 g(37);
@@ -377,7 +378,12 @@ EulerKernelWorst euler_kernel_worst(const std::function<void(qc::Quat<float>&, q
     const bool fe = qc::detail::from_euler_avx2(a, o, q), em = qc::detail::euler_to_matrix_avx2(a, o, m);
     const bool in_reach = !(o.a0 == o.a1 && o.a1 == o.a2) && std::fabs(a.x) <= 0x1p19f &&
                           std::fabs(a.y) <= 0x1p19f && std::fabs(a.z) <= 0x1p19f;
-    w.declined += !fe, w.matrix_declined += in_reach && !em, w.matrix_only += em && !fe;
+    auto next_to_quarter_turn = [](float t) {
+      const LD pio2 = 1.57079632679489661923132169163975144L, n = std::nearbyint(LD(t) / pio2);
+      return n != 0 && std::abs(LD(t) - n * pio2) < 0x1p-10L;
+    };
+    w.declined += !fe, w.matrix_declined += in_reach && !em;
+    w.matrix_first_step_only += em && (next_to_quarter_turn(a.x) || next_to_quarter_turn(a.y) || next_to_quarter_turn(a.z));
     qc::Quat<float> on = qc::from_euler(a, o);
     qc::Mat3<float> m_on = qc::euler_to_matrix(a, o);
     qc::detail::fma_kernels_switch() = false;
@@ -399,16 +405,17 @@ TEST(EulerKernels, RoundOnceFromAValueWithin2ToThe48) {
   if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only one path";
   const auto w = euler_kernel_worst();
   std::printf("kernels worst %.6Lf ulp, without them %.6Lf; %ld of 48000 differ in some bit; from_euler's kernel "
-              "declined %ld, euler_to_matrix's %ld within its reach (%ld taken where from_euler's declined)\n",
-              w.worst, w.worst_off, w.differ, w.declined, w.matrix_declined, w.matrix_only);
+              "declined %ld, euler_to_matrix's %ld within its reach (%ld taken with an angle next to a quarter turn)\n",
+              w.worst, w.worst_off, w.differ, w.declined, w.matrix_declined, w.matrix_first_step_only);
   EXPECT_LE(w.worst, 0.25L + 0x1p-25L);
   EXPECT_LE(w.worst_off, 0.25L + 0x1p-25L);
-  // from_euler's kernel declines angles beyond 2^20 and half angles next to
-  // nonzero multiples of pi/2; euler_to_matrix's nothing within its reach.
+  // from_euler's kernel declines angles beyond 2^20 and the XXX orders
+  // (half angles next to nonzero multiples of pi/2 it reduces again);
+  // euler_to_matrix's nothing within its reach.
   EXPECT_GT(w.declined, 1000);
   EXPECT_LT(w.declined, 40000);
   EXPECT_EQ(w.matrix_declined, 0);
-  EXPECT_GT(w.matrix_only, 1000);
+  EXPECT_GT(w.matrix_first_step_only, 1000);
 }
 
 // Zero angles (either sign) give the identity bit for bit, kernel or not:

@@ -90,6 +90,36 @@ LD worst_atan2(const std::vector<double>& ys, const std::vector<double>& xs,
   return worst;
 }
 
+// The floats nearest to k pi/2 (every k to 2000, then every 7th to 2^19 /
+// (pi/2)) and their neighbours, both signs: what from_euler's and
+// from_axis_angle's half angles of half turns are (x = f / 2 is exact), where
+// the first reduction step leaves |r| < 2^-10 and the second one runs.
+std::vector<double> near_multiples_of_pio2_floats() {
+  const LD pio2 = 1.57079632679489661923132169163975144L;
+  std::vector<double> xs;
+  for (long k = 1; k <= 333772; k += k < 2000 ? 1 : 7) {
+    float f = float(LD(k) * pio2);
+    for (int d = 0; d < 3; ++d) f = std::nextafter(f, 0.0f);
+    for (int d = -3; d <= 3; ++d, f = std::nextafter(f, 1e9f))
+      if (std::fabs(f) <= 0x1p19f) xs.push_back(f), xs.push_back(-f);
+  }
+  return xs;
+}
+
+// The doubles within 2^-44 of k pi/2, k = 1 .. 16: below the second
+// step's reach (declined by the kernel, libm's).
+std::vector<double> within_2m44_of_multiples_of_pio2() {
+  const LD pio2 = 1.57079632679489661923132169163975144L;
+  std::vector<double> xs;
+  for (int k = 1; k <= 16; ++k) {
+    const double x0 = double(LD(k) * pio2);
+    double lo = x0, hi = x0;
+    for (int j = 0; j < 4096 && std::abs(LD(lo) - LD(k) * pio2) < 0x1p-44L; ++j) xs.push_back(lo), lo = std::nextafter(lo, 0.0);
+    for (int j = 0; j < 4096 && std::abs(LD(hi) - LD(k) * pio2) < 0x1p-44L; ++j) hi = std::nextafter(hi, kInf), xs.push_back(hi);
+  }
+  return xs;
+}
+
 std::vector<double> sincos_args() {
   std::mt19937_64 g(20261218);
   std::vector<double> v;
@@ -102,7 +132,7 @@ std::vector<double> sincos_args() {
   uni(-1e5, 1e5, 100000);        // reduction with |n| up to 6e4
   uni(-0x1p19, 0x1p19, 50000);   // the edge of the covered range
   uni(-0x1p30, 0x1p30, 4000);    // beyond it: libm's lanes
-  // Next to k pi/2: the kernel declines |r| < 2^-10, so both sides of that.
+  // Next to k pi/2: the first reduction step leaves |r| < 2^-10 to the second, so both sides of that.
   const LD pio2 = 1.57079632679489661923132169163975144L;
   std::uniform_int_distribution<int> kk(-2000, 2000);
   std::uniform_real_distribution<double> e(-40, -1);
@@ -110,6 +140,8 @@ std::vector<double> sincos_args() {
     const double off = std::ldexp(1.0, int(e(g))) * (g() & 1 ? 1 : -1);
     v.push_back(double(LD(kk(g)) * pio2 + off));
   }
+  for (const double x : near_multiples_of_pio2_floats()) v.push_back(x);
+  for (const double x : within_2m44_of_multiples_of_pio2()) v.push_back(x);
   for (int p = -1074; p < 0; ++p) v.push_back(std::ldexp(1.0, p)), v.push_back(-std::ldexp(1.0, p) * 1.5);
   for (double s : {0.0, -0.0, kInf, -kInf, std::nan(""), 0x1p19, -0x1p19, 0x1.0000000000001p19}) v.push_back(s);
   while (v.size() % 4) v.push_back(0.5);
@@ -154,26 +186,21 @@ TEST(Trig, SinCosNegativeControl) {
 // reduced argument's relative error grows): |r - r_true| <= 2^-53 |r| +
 // 2^-66 still holds there, so sin and cos stay within ~2u absolute (u =
 // 2^-53). euler_to_matrix's kernel (qc/simd_euler.hpp) relies on this: it
-// ignores the mask for |angle| <= 2^19. Arguments: the floats nearest to
-// k pi/2 (every k to 2000, then every 7th to 2^19 / (pi/2)) and their
-// neighbours, both signs, and sincos_args() within the range. Returns the
-// worst absolute error in u; counts the lanes the mask declines; `perturb`
-// edits the results of declined lanes (negative control).
+// ignores the mask for |angle| <= 2^19. Arguments: the floats next to k pi/2
+// (which the second reduction step now covers) and sincos_args() within the
+// range (among them the doubles within 2^-44 of k pi/2, still declined). Returns the worst absolute error in u; counts the lanes the mask
+// declines and the covered lanes within 2^-10 of a nonzero k pi/2 (the
+// second step's); `perturb` edits the results of declined lanes (negative
+// control).
 struct AbsWorst {
   LD worst = 0;
-  long declined = 0, lanes = 0;
+  long declined = 0, second_step = 0, lanes = 0;
 };
 AbsWorst sincos_abs_worst(const std::function<void(double&)>& perturb = {}) {
   AbsWorst w;
 #if defined(__GNUC__) && defined(__x86_64__)
   const LD pio2 = 1.57079632679489661923132169163975144L;
-  std::vector<double> xs;
-  for (long k = 1; k <= 333772; k += k < 2000 ? 1 : 7) {
-    float f = float(LD(k) * pio2);
-    for (int d = 0; d < 3; ++d) f = std::nextafter(f, 0.0f);
-    for (int d = -3; d <= 3; ++d, f = std::nextafter(f, 1e9f))
-      if (std::fabs(f) <= 0x1p19f) xs.push_back(f), xs.push_back(-f);
-  }
+  std::vector<double> xs = near_multiples_of_pio2_floats();
   for (const double x : sincos_args())
     if (std::fabs(x) <= 0x1p19) xs.push_back(x);
   while (xs.size() % 4) xs.push_back(0.5);
@@ -182,9 +209,11 @@ AbsWorst sincos_abs_worst(const std::function<void(double&)>& perturb = {}) {
     const int ok = qc::detail::trig::sincos4(xs[k], xs[k + 1], xs[k + 2], xs[k + 3], s, c);
     for (int i = 0; i < 4; ++i) {
       const bool declined = !(ok >> i & 1);
-      w.declined += declined, ++w.lanes;
-      if (declined && perturb) perturb(s[i]);
       const LD x = xs[k + std::size_t(i)];
+      const LD n = std::nearbyint(x / pio2);
+      w.declined += declined, ++w.lanes;
+      w.second_step += !declined && n != 0 && std::abs(x - n * pio2) < 0x1p-10L;
+      if (declined && perturb) perturb(s[i]);
       w.worst = std::max({w.worst, std::abs(LD(s[i]) - std::sin(x)) / 0x1p-53L, std::abs(LD(c[i]) - std::cos(x)) / 0x1p-53L});
     }
   }
@@ -197,10 +226,12 @@ AbsWorst sincos_abs_worst(const std::function<void(double&)>& perturb = {}) {
 TEST(Trig, SinCosAbsoluteErrorOnEveryLaneInReach) {
   if (!qc::detail::cpu_has_fma()) GTEST_SKIP() << "no AVX2+FMA: the kernel does not run here";
   const AbsWorst w = sincos_abs_worst();
-  std::printf("sincos4_v worst absolute error %.3Lf u over %ld lanes (%ld declined by its mask)\n", w.worst, w.lanes,
-              w.declined);
+  std::printf("sincos4_v worst absolute error %.3Lf u over %ld lanes (%ld declined by its mask, %ld covered by the "
+              "second reduction step)\n",
+              w.worst, w.lanes, w.declined, w.second_step);
   EXPECT_LE(w.worst, 3.0L);
-  EXPECT_GT(w.declined, 100000);  // the declined lanes are measured too
+  EXPECT_GT(w.declined, 1000);  // the declined lanes are measured too
+  EXPECT_GT(w.second_step, 150000);       // and the floats next to k pi/2 are the kernel's now
 }
 
 TEST(Trig, SinCosAbsoluteErrorNegativeControl) {
