@@ -463,9 +463,10 @@ __attribute__((target("avx2"))) inline void from_matrix_n_avx2(const Mat3<float>
                                               same_bits_ps(ly, _mm256_cvtpd_ps(add4(uy, e)))),
                                    _mm_and_ps(same_bits_ps(lz, _mm256_cvtpd_ps(add4(uz, e))),
                                               same_bits_ps(lw, _mm256_cvtpd_ps(add4(uw, e)))));
-    // canonical_sign: times the sign of w, + 0. (w == 0, which
-    // from_matrix_avx2 declines, cannot pass Ziv's test: err = 6 eps_double
-    // is far above float's underflow, so w -+ err round to nonzero floats.)
+    // canonical_sign: times the sign of w, + 0. (w == 0 cannot pass Ziv's
+    // test: err = 6 eps_double is far above float's underflow, so w -+ err
+    // round to nonzero floats; those lanes, half turns, go to qc::from_matrix,
+    // whose kernel decides them normwise.)
     const __m128 sign = _mm_and_ps(lw, _mm_set1_ps(-0.0f));
     const int open = (~_mm_movemask_ps(same) | ~_mm256_movemask_pd(near)) & 0xF;
     lx = _mm_add_ps(_mm_xor_ps(lx, sign), _mm_setzero_ps()), ly = _mm_add_ps(_mm_xor_ps(ly, sign), _mm_setzero_ps());

@@ -236,7 +236,7 @@ __attribute__((target("avx2"), always_inline)) inline bool near_orthonormal_avx2
 // values, and canonical_sign on its floats is from_matrix's own (w == 0,
 // the half turns, included). False where that leaves a lane open (the
 // scalar path then settles it). Out of line, by a tail call: the kernel's
-// hot path keeps no vector live across a call (no aligned frame).
+// hot path holds no vector across a call and does not grow by this code.
 [[gnu::noinline]] __attribute__((target("avx2"))) inline bool from_matrix_open_avx2(__m256d u, __m256d e,
                                                                                   Quat<float>& out) {
   Quat<float> q;

@@ -348,7 +348,7 @@ TEST(FmaKernel, MulAcceptsOnlyCorrectlyRounded) {
   EXPECT_LE(unit_declined, n / 2 / 1000);  // unit products: the kernel decides (almost) all
 }
 
-// The float kernels' inlined normwise decision (qc/simd.hpp
+// The float kernels' normwise decision (qc/simd.hpp
 // decide_normwise_pd) makes round_normwise's decisions on the same values:
 // groups of three and four with exact zeros next to components of every
 // size, components at and around half and at powers of two, bounds from

@@ -294,8 +294,9 @@ TEST(MatrixKernels, EqualThePathsWithoutThemBitwise) {
   // Every way through the kernels is exercised: Ziv's test, the normwise
   // decisions (the groups it leaves open that the kernels now decide), the
   // scalar path.
-  // (from_matrix declines exact zeros in the result -- uniform err -- half
-  // turns and matrices beyond the gap, so most of these hard inputs.)
+  // (from_matrix's Ziv test declines exact zeros in the result -- uniform
+  // err -- and half turns, which its normwise decision then takes (below),
+  // and matrices beyond the gap, which go to the scalar path.)
   EXPECT_GT(c.decided, 100000);
   EXPECT_GT(z.declined, 1000);
   EXPECT_GT(z.declined - c.declined, 1000);
