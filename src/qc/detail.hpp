@@ -105,7 +105,7 @@ inline bool finite(const Quat<T>& q) {
 template <class T>
 inline bool finite(const Quat<T>& p, const Quat<T>& q) {
   if constexpr (have_sse2 && std::is_same_v<T, float>)
-    return finite_ps(_mm_add_ps(_mm_sub_ps(load(p), load(p)), _mm_sub_ps(load(q), load(q))));
+    return finite_ps(load(p), load(q));
   else
     return finite(p.x, p.y, p.z, p.w, q.x, q.y, q.z, q.w);
 }
