@@ -6,8 +6,8 @@
 // through sincos4's arrays and converts lane by lane. Same results bit for
 // bit (tests/src/test_axis_angle.cpp: AxisAngleKernel). Declined (the op
 // takes the scalar path): a non-finite axis or angle, and the half angles
-// sincos4_v declines (|angle/2| > 2^19, next to nonzero multiples of pi/2),
-// for which sincos_x calls libm. Internal to qc/axis_angle.hpp; callers
+// sincos4_v declines (|angle/2| > 2^19, within 2^-44 of a nonzero multiple
+// of pi/2: no float is), for which sincos_x calls libm. Internal to qc/axis_angle.hpp; callers
 // check have_axis_angle_kernel and use_fma_kernels().
 #pragma once
 

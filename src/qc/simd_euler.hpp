@@ -10,8 +10,8 @@
 // ~2^-48 of a float rounding boundary (tests/src/test_euler.cpp counts it;
 // products and sums may be fused here, which only moves those last bits).
 // Declined, to the scalar path: NaN, Inf, |angle| > 2^20 (from_euler) or
-// 2^19 (euler_to_matrix), and for from_euler a half angle within 2^-10 of a
-// nonzero multiple of pi/2. Internal to the op headers; callers check
+// 2^19 (euler_to_matrix), the orders XXX, YYY, ZZZ, and for from_euler a
+// half angle within 2^-44 of a nonzero multiple of pi/2 (no float is). Internal to the op headers; callers check
 // have_euler_kernel and use_fma_kernels().
 #pragma once
 
@@ -249,8 +249,8 @@ __attribute__((target("avx2,fma"), always_inline)) inline __m128 matrix_row(cons
 // The sines and cosines of the full angles from sincos4_v, taken wherever
 // its reduction's bound holds (|t| <= 2^19: n pio2_1 and its subtraction
 // exact, |r - r_true| <= 2^-53 |r| + 2^-66), also next to the multiples of
-// pi/2 where its mask declines for from_euler: that decline keeps the
-// *relative* error of a small r small, while an entry of a rotation matrix
+// pi/2, with its second reduction step skipped (sincos4_v<false>): that step
+// keeps the *relative* error of a small r small, while an entry of a rotation matrix
 // needs only an absolute error small against 1 (the metric is normwise;
 // trig.hpp states the absolute bound, test_trig.cpp tests it on the
 // declined lanes). So each factor is within ~2u of its exact value (u =

@@ -135,11 +135,11 @@ __attribute__((target("avx2,fma"), always_inline)) inline int sincos4_v(f64x4 x,
     // fdlibm's second step, with the subtraction's error kept exactly by
     // TwoSum (t and n pio2_2 need not be ordered): n pio2_2 is exact (19 +
     // 33 bits), t - n pio2_2 = r1 + e1 exactly, and what remains is the
-    // rounding of n pio2_2t (<= 2^-102.4: |n pio2_2t| <= 2^-49.4), of e1 -
-    // that and of the final sum, and n times the rest's error (2^-103):
-    // |r - r_true| <= 2^-53 |r| + 2^-100. Taken where |r| >= 2^-44, so the
-    // absolute part is at most 2^-56 |r|, as the first step's 2^-66 is at
-    // |r| >= 2^-10.
+    // rounding of n pio2_2t (<= 2^-104: |n| <= 2^18.4, |n pio2_2t| < 2^-50),
+    // of e1 - that (<= 2^-104 + 2^-106 |r1|) and of the final sum (2^-53 |r|),
+    // and n times the rest's error (<= 2^-104.5): |r - r_true| <= 2^-53 |r|
+    // + 2^-102, stated as 2^-100. Taken where |r| >= 2^-44, so the absolute
+    // part is at most 2^-56 |r|, as the first step's 2^-66 is at |r| >= 2^-10.
     const f64x4 t = x - fn * pio2_1, p = fn * pio2_2;
     const f64x4 r1 = t - p, v = r1 - t, e1 = (t - (r1 - v)) - (p + v);
     const f64x4 r2 = r1 + (e1 - fn * pio2_2t);

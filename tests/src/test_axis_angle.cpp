@@ -89,8 +89,8 @@ TYPED_TEST(AxisAngleT, RoundTripIncludingNearPi) {
 // same four-lane sincos where it applies, libm elsewhere), the axis times the
 // sine in double, each rounded to float -- bit for bit, over unit, scaled
 // (to 1e30, and near FLT_MAX), tiny axes, angles in +-7, +-0, next to
-// multiples of 2 pi (half angles next to multiples of pi/2, which the kernel
-// declines), beyond its reach up to FLT_MAX, and NaN/Inf in each input (all
+// multiples of 2 pi (half angles next to multiples of pi/2, which sincos4_v
+// reduces a second time), beyond its reach up to FLT_MAX, and NaN/Inf in each input (all
 // NaN). And input by input, the kernel must take exactly the inputs that
 // are finite and whose half angle sincos4 covers (where sincos_x would not
 // call libm). `edit` may alter the op's result first (negative control).
@@ -153,7 +153,7 @@ TEST(AxisAngleKernel, EqualsTheScalarPathBitwise) {
   if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2+FMA on this CPU: only the scalar path ran";
   EXPECT_EQ(c.wrong_decision, 0);
   EXPECT_GT(c.taken, 35000);
-  EXPECT_GT(c.declined, 8000);  // beyond 2^20, next to multiples of 2 pi, NaN/Inf
+  EXPECT_GT(c.declined, 8000);  // beyond 2^20, NaN/Inf
 }
 
 TEST(AxisAngleKernel, NegativeControl) {

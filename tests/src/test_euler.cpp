@@ -353,7 +353,7 @@ qc::EulerOrder order_of_code(int code) {
 }
 struct EulerKernelWorst {
   LD worst = 0, worst_off = 0;
-  long declined = 0, differ = 0, matrix_declined = 0, matrix_first_step_only = 0;
+  long declined = 0, declined_in_reach = 0, differ = 0, matrix_declined = 0, matrix_first_step_only = 0;
 };
 EulerKernelWorst euler_kernel_worst(const std::function<void(qc::Quat<float>&, qc::Mat3<float>&)>& edit = {}) {
   std::mt19937 g(37);
@@ -382,7 +382,9 @@ EulerKernelWorst euler_kernel_worst(const std::function<void(qc::Quat<float>&, q
       const LD pio2 = 1.57079632679489661923132169163975144L, n = std::nearbyint(LD(t) / pio2);
       return n != 0 && std::abs(LD(t) - n * pio2) < 0x1p-10L;
     };
-    w.declined += !fe, w.matrix_declined += in_reach && !em;
+    const bool fe_reach = !(o.a0 == o.a1 && o.a1 == o.a2) && std::fabs(a.x) <= 0x1p20f && std::fabs(a.y) <= 0x1p20f &&
+                          std::fabs(a.z) <= 0x1p20f;
+    w.declined += !fe, w.declined_in_reach += fe_reach && !fe, w.matrix_declined += in_reach && !em;
     w.matrix_first_step_only += em && (next_to_quarter_turn(a.x) || next_to_quarter_turn(a.y) || next_to_quarter_turn(a.z));
     qc::Quat<float> on = qc::from_euler(a, o);
     qc::Mat3<float> m_on = qc::euler_to_matrix(a, o);
@@ -409,11 +411,11 @@ TEST(EulerKernels, RoundOnceFromAValueWithin2ToThe48) {
               w.worst, w.worst_off, w.differ, w.declined, w.matrix_declined, w.matrix_first_step_only);
   EXPECT_LE(w.worst, 0.25L + 0x1p-25L);
   EXPECT_LE(w.worst_off, 0.25L + 0x1p-25L);
-  // from_euler's kernel declines angles beyond 2^20 and the XXX orders
-  // (half angles next to nonzero multiples of pi/2 it reduces again);
-  // euler_to_matrix's nothing within its reach.
+  // from_euler's kernel declines angles beyond 2^20 and the XXX orders,
+  // nothing else (half angles next to nonzero multiples of pi/2 it reduces
+  // again); euler_to_matrix's nothing within its reach.
   EXPECT_GT(w.declined, 1000);
-  EXPECT_LT(w.declined, 40000);
+  EXPECT_EQ(w.declined_in_reach, 0);
   EXPECT_EQ(w.matrix_declined, 0);
   EXPECT_GT(w.matrix_first_step_only, 1000);
 }

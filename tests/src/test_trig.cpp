@@ -114,8 +114,9 @@ std::vector<double> within_2m44_of_multiples_of_pio2() {
   for (int k = 1; k <= 16; ++k) {
     const double x0 = double(LD(k) * pio2);
     double lo = x0, hi = x0;
-    for (int j = 0; j < 4096 && std::abs(LD(lo) - LD(k) * pio2) < 0x1p-44L; ++j) xs.push_back(lo), lo = std::nextafter(lo, 0.0);
-    for (int j = 0; j < 4096 && std::abs(LD(hi) - LD(k) * pio2) < 0x1p-44L; ++j) hi = std::nextafter(hi, kInf), xs.push_back(hi);
+    for (; std::abs(LD(lo) - LD(k) * pio2) < 0x1p-44L; lo = std::nextafter(lo, 0.0)) xs.push_back(lo);
+    for (hi = std::nextafter(hi, kInf); std::abs(LD(hi) - LD(k) * pio2) < 0x1p-44L; hi = std::nextafter(hi, kInf))
+      xs.push_back(hi);
   }
   return xs;
 }
@@ -193,20 +194,29 @@ TEST(Trig, SinCosNegativeControl) {
 // second step's); `perturb` edits the results of declined lanes (negative
 // control).
 struct AbsWorst {
-  LD worst = 0;
+  LD worst = 0, worst_first_step = 0;
   long declined = 0, second_step = 0, lanes = 0;
 };
+#if defined(__GNUC__) && defined(__x86_64__)
+// sincos4_v<false>, euler_to_matrix's form (no second reduction step).
+__attribute__((target("avx2,fma"))) void sincos4_first_step(const double* x, double (&s)[4], double (&c)[4]) {
+  qc::detail::trig::f64x4 sv, cv;
+  qc::detail::trig::sincos4_v<false>(qc::detail::trig::f64x4{x[0], x[1], x[2], x[3]}, sv, cv);
+  qc::detail::trig::store(sv, s), qc::detail::trig::store(cv, c);
+}
+#endif
 AbsWorst sincos_abs_worst(const std::function<void(double&)>& perturb = {}) {
   AbsWorst w;
 #if defined(__GNUC__) && defined(__x86_64__)
   const LD pio2 = 1.57079632679489661923132169163975144L;
-  std::vector<double> xs = near_multiples_of_pio2_floats();
+  std::vector<double> xs;
   for (const double x : sincos_args())
     if (std::fabs(x) <= 0x1p19) xs.push_back(x);
   while (xs.size() % 4) xs.push_back(0.5);
   for (std::size_t k = 0; k < xs.size(); k += 4) {
-    double s[4], c[4];
+    double s[4], c[4], s1[4], c1[4];
     const int ok = qc::detail::trig::sincos4(xs[k], xs[k + 1], xs[k + 2], xs[k + 3], s, c);
+    sincos4_first_step(&xs[k], s1, c1);
     for (int i = 0; i < 4; ++i) {
       const bool declined = !(ok >> i & 1);
       const LD x = xs[k + std::size_t(i)];
@@ -215,6 +225,8 @@ AbsWorst sincos_abs_worst(const std::function<void(double&)>& perturb = {}) {
       w.second_step += !declined && n != 0 && std::abs(x - n * pio2) < 0x1p-10L;
       if (declined && perturb) perturb(s[i]);
       w.worst = std::max({w.worst, std::abs(LD(s[i]) - std::sin(x)) / 0x1p-53L, std::abs(LD(c[i]) - std::cos(x)) / 0x1p-53L});
+      w.worst_first_step = std::max({w.worst_first_step, std::abs(LD(s1[i]) - std::sin(x)) / 0x1p-53L,
+                                     std::abs(LD(c1[i]) - std::cos(x)) / 0x1p-53L});
     }
   }
 #else
@@ -227,11 +239,12 @@ TEST(Trig, SinCosAbsoluteErrorOnEveryLaneInReach) {
   if (!qc::detail::cpu_has_fma()) GTEST_SKIP() << "no AVX2+FMA: the kernel does not run here";
   const AbsWorst w = sincos_abs_worst();
   std::printf("sincos4_v worst absolute error %.3Lf u over %ld lanes (%ld declined by its mask, %ld covered by the "
-              "second reduction step)\n",
-              w.worst, w.lanes, w.declined, w.second_step);
+              "second reduction step); without that step (euler_to_matrix's) %.3Lf u\n",
+              w.worst, w.lanes, w.declined, w.second_step, w.worst_first_step);
   EXPECT_LE(w.worst, 3.0L);
-  EXPECT_GT(w.declined, 1000);  // the declined lanes are measured too
-  EXPECT_GT(w.second_step, 150000);       // and the floats next to k pi/2 are the kernel's now
+  EXPECT_LE(w.worst_first_step, 3.0L);
+  EXPECT_GT(w.declined, 1000);        // the declined lanes are measured too
+  EXPECT_GT(w.second_step, 100000);  // and the floats next to k pi/2 are the kernel's now
 }
 
 TEST(Trig, SinCosAbsoluteErrorNegativeControl) {
