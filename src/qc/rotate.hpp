@@ -100,7 +100,8 @@ inline Vec3<T> column(const Quat<T>& q, const QuatW<wide_t<T>>& a, wide_t<T> s) 
 }
 // (forward, up, right.) q is checked after column_ps, which declines NaN
 // and Inf itself, raising no flag on a NaN (its Inf times 0 raises
-// FE_INVALID on an Inf). Checking first cost ~1 ns of 6 (bench).
+// FE_INVALID on an Inf that comes without a NaN). Checking first cost ~1 ns
+// of 6 (bench).
 template <int J, class T>
 inline Vec3<T> column(const Quat<T>& q) {
   if constexpr (have_rotation_kernel && std::is_same_v<T, float>) {

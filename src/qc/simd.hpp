@@ -58,9 +58,8 @@ inline __m128 to_ps(__m128d lo, __m128d hi) { return _mm_movelh_ps(_mm_cvtpd_ps(
 
 // Lanes of v that are NaN or +-Inf, all ones: the magnitude's bits above
 // FLT_MAX's, an integer compare. (The v - v form, NaN exactly for those,
-// raised FE_INVALID on an Inf, took one instruction more -- a copy, SSE
-// being two-operand -- and put conjugate<float> at 0.64 ns a call against
-// Eigen's 0.54; 0.56 with this.)
+// raised FE_INVALID on an Inf and took one instruction more -- a copy, SSE
+// being two-operand: dot<float> 2.50 -> 2.25 ns with this.)
 inline __m128i nonfinite_lanes_ps(__m128 v) {
   const __m128i mag = _mm_and_si128(_mm_castps_si128(v), _mm_set1_epi32(0x7fffffff));
   return _mm_cmpgt_epi32(mag, _mm_set1_epi32(0x7f7fffff));

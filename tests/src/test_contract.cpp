@@ -1,6 +1,8 @@
 // Bad-input contract: any NaN or +-Inf in any input -> every output component NaN.
 #include "test_common.hpp"
 
+#include <cfenv>
+
 using namespace qct;
 
 template <class T>
@@ -103,4 +105,33 @@ TYPED_TEST(Contract, ExtremeMagnitudesStayFinite) {
     const auto m = qc::to_matrix(q);
     EXPECT_NEAR(m(2, 1), T(1), 2 * std::numeric_limits<T>::epsilon());
   }
+}
+
+// The float ops' finiteness check (qc/simd.hpp finite_ps) compares the
+// magnitude's bits as integers, so it raises no flag on an Inf (the x - x
+// form raised FE_INVALID); the ops that do nothing else with a non-finite
+// input -- conjugate, norm, normalize, inverse, dot -- raise nothing either.
+// (Others may still: column_ps's products meet Inf times 0.)
+TEST(Contract, FloatFinitenessCheckRaisesNoFlagOnInf) {
+#if defined(__SSE2__)
+  const float inf = std::numeric_limits<float>::infinity();
+  const qc::Quat<float> good{0.5f, 0.5f, 0.5f, 0.5f};
+  long raised = 0, checks = 0;
+  for (float b : {inf, -inf}) {
+    for (int i = 0; i < 4; ++i) {
+      qc::Quat<float> q = good;
+      (i == 0 ? q.x : i == 1 ? q.y : i == 2 ? q.z : q.w) = b;
+      std::feclearexcept(FE_ALL_EXCEPT);
+      const bool all = all_nan(qc::conjugate(q)) && std::isnan(qc::norm(q)) && all_nan(qc::normalize(q)) &&
+                       all_nan(qc::inverse(q)) && std::isnan(qc::dot(q, good)) && std::isnan(qc::dot(good, q));
+      EXPECT_TRUE(all);
+      raised += std::fetestexcept(FE_INVALID | FE_OVERFLOW | FE_DIVBYZERO) != 0;
+      ++checks;
+    }
+  }
+  EXPECT_EQ(checks, 8);
+  EXPECT_EQ(raised, 0);
+#else
+  GTEST_SKIP() << "without SSE2 the scalar x - x check runs (FE_INVALID on an Inf)";
+#endif
 }

@@ -434,8 +434,8 @@ TEST(MatrixKernels, ColumnKernelComparisonNegativeControl) {
 // forward/up/right raise no floating-point exception for a quiet NaN in q
 // (NaN out) or for q = 0: column_ps meets a NaN with quiet operations only
 // (a max would raise FE_INVALID and, next to 3e38, 2^1001 x 9e76 would
-// overflow). (An Inf raises FE_INVALID in column_ps, whose products meet
-// Inf times 0; not tested here.)
+// overflow). (An Inf without a NaN raises FE_INVALID in column_ps, whose
+// products meet Inf times 0; not tested here.)
 TEST(MatrixKernels, ColumnOpsRaiseNoFlagsOnNaNOrZeroInput) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (const qc::Quat<float>& q : {qc::Quat<float>{3e38f, 0, 0, nan}, qc::Quat<float>{nan, 1, 1, 0},
