@@ -80,7 +80,6 @@ inline __m128 same_bits_ps(__m128 a, __m128 b) {
   return _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_castps_si128(a), _mm_castps_si128(b)));
 }
 
-
 inline __m128d swap_pd(__m128d a) { return _mm_shuffle_pd(a, a, 1); }
 inline __m128d neg_hi_pd(__m128d a) { return _mm_xor_pd(a, _mm_set_pd(-0.0, 0.0)); }  // (a0, -a1)
 inline __m128d neg_pd(__m128d a) { return _mm_xor_pd(a, _mm_set1_pd(-0.0)); }
@@ -134,10 +133,10 @@ inline int mul_ps(const Quat<float>& p, const Quat<float>& q, Quat<float>& r) {
 // components in the double lanes of r with bounds e, r finite
 // (round_normwise's ordered compares would raise FE_INVALID on a NaN), in
 // AVX for the AVX kernels that call it: the same operations on the same
-// values as round_normwise's --
-// Ziv's test per lane, big = max(0, |r_i| - e_i), bt = the float below
-// float(big), half and a quarter ulp of it in double, T(r_i) for an open
-// lane with |r_i| + e_i < half and e_i <= that -- so the same decisions and
+// values as round_normwise's -- Ziv's test per lane, big = max(0, |r_i| -
+// e_i), bt = the float below float(big), half and a quarter ulp of it in
+// double, T(r_i) for an open lane with |r_i| + e_i < half and e_i <= that
+// -- so the same decisions and
 // values (tests/src/test_exact.cpp compares the two). True with v set when
 // no lane is left open. (round_normwise itself, a call, took 6-11 ns a
 // group: to_matrix of structured inputs ran 44 ns, 22 with this; the
