@@ -187,12 +187,13 @@ TEST(Trig, SinCosNegativeControl) {
 // reduced argument's relative error grows): |r - r_true| <= 2^-53 |r| +
 // 2^-66 still holds there, so sin and cos stay within ~2u absolute (u =
 // 2^-53). euler_to_matrix's kernel (qc/simd_euler.hpp) relies on this: it
-// ignores the mask for |angle| <= 2^19. Arguments: the floats next to k pi/2
-// (which the second reduction step now covers) and sincos_args() within the
-// range (among them the doubles within 2^-44 of k pi/2, still declined). Returns the worst absolute error in u; counts the lanes the mask
-// declines and the covered lanes within 2^-10 of a nonzero k pi/2 (the
-// second step's); `perturb` edits the results of declined lanes (negative
-// control).
+// ignores the mask for |angle| <= 2^19 and skips the second reduction step
+// (sincos4_v<false>, measured too). Arguments: sincos_args() within the
+// range -- among them the floats next to k pi/2, which the second step now
+// covers, and the doubles within 2^-44 of k pi/2, still declined. Returns
+// the worst absolute errors in u; counts the lanes the mask declines and the
+// covered lanes within 2^-10 of a nonzero k pi/2 (the second step's);
+// `perturb` edits the results of declined lanes (negative control).
 struct AbsWorst {
   LD worst = 0, worst_first_step = 0;
   long declined = 0, second_step = 0, lanes = 0;
