@@ -193,6 +193,18 @@ __attribute__((target("avx"))) inline bool decide_normwise4(__m256d r, __m256d e
   q = store(v);
   return true;
 }
+// decide_normwise4 out of line, for a kernel to reach by a tail call from
+// its Ziv test (inlined, its stack operand gave nlerp_avx2 a 32-byte-aligned
+// frame on every call: +1.4 ns a call on random inputs). Vector arguments
+// exempt a function from the compiler's vzeroupper at its return, and the
+// SSE code it returns to ran slower with dirty upper halves (structured
+// from_matrix 41 -> 47 ns, nlerp 24 -> 27), so it clears them itself.
+[[gnu::noinline]] __attribute__((target("avx"))) inline bool decide_normwise4_cold(__m256d r, __m256d err,
+                                                                                 Quat<float>& q) {
+  const bool decided = decide_normwise4(r, err, q);
+  _mm256_zeroupper();
+  return decided;
+}
 // mul_ps in one 4-lane register: r = pw q + px (qw, -qz, qy, -qx)
 // + py (qz, qw, -qx, -qy) + pz (-qy, qx, qw, -qz), the first product exact,
 // each fused multiply-add rounding once, so |r - X| <= 3u S (S as mul_ps:

@@ -37,15 +37,6 @@ __attribute__((target("avx2"), always_inline)) inline double pairwise_sum(__m256
   return _mm_cvtsd_f64(_mm_add_sd(h, _mm_unpackhi_pd(h, h)));
 }
 
-// decide_normwise4 out of line, for nlerp_blend_avx2 to reach by a tail call
-// (inlined, its stack operand gave nlerp_avx2 a 32-byte-aligned frame on
-// every call: +1.4 ns a call on random inputs).
-[[gnu::noinline]] __attribute__((target("avx2"))) inline bool nlerp_normwise_avx2(__m256d r, __m256d err,
-                                                                                  Quat<float>& out) {
-  const bool decided = decide_normwise4(r, err, out);
-  _mm256_zeroupper();  // as from_matrix_open_avx2 (qc/simd_rotation.hpp): vector arguments, no automatic one
-  return decided;
-}
 // nlerp_avx2 after the shorter arc's sign: a (q0) and b1 (q1) in double
 // lanes, s_dot of the sign to take (not -0). dot_err<float> (4 eps of
 // double) and nlerp_x's 2 eps and 4 eps.
@@ -73,7 +64,7 @@ __attribute__((target("avx2"), always_inline)) inline bool nlerp_blend_avx2(__m2
     // straddle every bound: the scalar path's normwise decision on its own
     // r and err (these, bit for bit; r is finite: 0 < n2 < Inf), so what it
     // accepts is that path's result; the rest go there.
-    return nlerp_normwise_avx2(r, err, out);
+    return decide_normwise4_cold(r, err, out);
   out = store(lo);
   return true;
 }

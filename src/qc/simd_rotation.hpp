@@ -237,15 +237,12 @@ __attribute__((target("avx2"), always_inline)) inline bool near_orthonormal_avx2
 // the half turns, included). False where that leaves a lane open (the
 // scalar path then settles it). Out of line, by a tail call: the kernel's
 // hot path holds no vector across a call and does not grow by this code.
+// (decide_normwise4_cold leaves the upper halves clear, and nothing here
+// touches a vector after it.)
 [[gnu::noinline]] __attribute__((target("avx2"))) inline bool from_matrix_open_avx2(__m256d u, __m256d e,
                                                                                   Quat<float>& out) {
   Quat<float> q;
-  const bool decided = decide_normwise4(u, e, q);
-  // Vector arguments exempt a function from the compiler's vzeroupper at
-  // its return; the SSE code it returns to then ran with dirty upper halves
-  // (structured from_matrix 41 -> 47 ns).
-  _mm256_zeroupper();
-  if (!decided) return false;
+  if (!decide_normwise4_cold(u, e, q)) return false;
   out = canonical_sign(q);
   return true;
 }
