@@ -863,6 +863,19 @@ __attribute__((target("avx512f"))) inline void two_sum8(__m512d a, __m512d b, __
   const __m512d v = sub8(s, a);
   e = add8(sub8(a, sub8(s, v)), sub8(b, v));
 }
+// Three TwoSums, their operations interleaved.
+__attribute__((target("avx512f"), always_inline)) inline void two_sum8x3(const __m512d (&a)[3], const __m512d (&b)[3],
+                                                                         __m512d (&s)[3], __m512d (&e)[3]) {
+  __m512d v[3], w[3];
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i) s[i] = add8(a[i], b[i]);
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i) v[i] = sub8(s[i], a[i]);
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i) w[i] = sub8(s[i], v[i]);
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i) e[i] = add8(sub8(a[i], w[i]), sub8(b[i], v[i]));
+}
 // Double-double add lane by lane, as qc/fma.hpp's add.
 __attribute__((target("avx512f,avx2"), always_inline)) inline void add_dd8(__m512d xh, __m512d xl, __m512d yh,
                                                                            __m512d yl, __m512d& h, __m512d& l) {
@@ -884,24 +897,37 @@ __attribute__((target("avx512f,avx2"), always_inline)) inline int apply_dd8(cons
   int ok = cmp_pd_mask<_CMP_GE_OQ>(l1, _mm512_set1_pd(0x1p-900)) &
            cmp_pd_mask<_CMP_LT_OQ>(l1, _mm512_set1_pd(0x1p1000));
   const __m512d err = mul8(_mm512_set1_pd(0x1p-98), l1);
-  __m512d o[3];
+  // Stage by stage over the three components, each stage's operations
+  // independent of one another: GCC keeps x86 code near source order (no
+  // scheduling before register allocation at -O2), and written component by
+  // component the chains reach Zen 5's schedulers one after another.
+  // rotate_batch AoS 5.74 -> 5.32 us per 4096 (with rotate_aos_dd8's loads
+  // one block ahead, 5.07).
+  __m512d p[3][3], c[3][3], s1[3], q1[3], s2[3], q2[3], t[3], lo[3], up[3], o[3];
 #pragma GCC unroll 3
-  for (int i = 0; i < 3; ++i) {
-    __m512d p[3], c[3];
+  for (int i = 0; i < 3; ++i)
 #pragma GCC unroll 3
-    for (int j = 0; j < 3; ++j) {
-      const __m512d h = _mm512_set1_pd(r.hi[j][i]);
-      p[j] = mul8(h, v[j]);
-      c[j] = fma8(_mm512_set1_pd(r.lo[j][i]), v[j], fms8(h, v[j], p[j]));
-    }
-    __m512d s1, q1, s2, q2;
-    two_sum8(p[0], p[1], s1, q1);
-    two_sum8(s1, p[2], s2, q2);
-    const __m512d t = add8(add8(add8(c[0], c[1]), c[2]), add8(q1, q2));
-    o[i] = add8(s2, sub8(t, err));
-    ok &= _mm512_cmp_epi64_mask(_mm512_castpd_si512(o[i]), _mm512_castpd_si512(add8(s2, add8(t, err))),
-                                _MM_CMPINT_EQ);
-  }
+    for (int j = 0; j < 3; ++j) p[i][j] = mul8(_mm512_set1_pd(r.hi[j][i]), v[j]);
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i)
+#pragma GCC unroll 3
+    for (int j = 0; j < 3; ++j)
+      c[i][j] = fma8(_mm512_set1_pd(r.lo[j][i]), v[j], fms8(_mm512_set1_pd(r.hi[j][i]), v[j], p[i][j]));
+  two_sum8x3({p[0][0], p[1][0], p[2][0]}, {p[0][1], p[1][1], p[2][1]}, s1, q1);
+  two_sum8x3(s1, {p[0][2], p[1][2], p[2][2]}, s2, q2);
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i) t[i] = add8(c[i][0], c[i][1]), q1[i] = add8(q1[i], q2[i]);
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i) t[i] = add8(t[i], c[i][2]);
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i) t[i] = add8(t[i], q1[i]);  // (c0 + c1 + c2) + (q1 + q2)
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i) lo[i] = sub8(t[i], err), up[i] = add8(t[i], err);
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i) o[i] = add8(s2[i], lo[i]), up[i] = add8(s2[i], up[i]);
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i)
+    ok &= _mm512_cmp_epi64_mask(_mm512_castpd_si512(o[i]), _mm512_castpd_si512(up[i]), _MM_CMPINT_EQ);
   ox = o[0], oy = o[1], oz = o[2];
   return ~ok & 0xFF;
 }
@@ -968,9 +994,15 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_aos_dd8(const Rotatio
   static_assert(sizeof(Vec3<double>) == 3 * sizeof(double), "Vec3<double> must be three packed doubles");
   const double* in = reinterpret_cast<const double*>(v);  // (not &v[0].x: v may be null for n = 0)
   double* o = reinterpret_cast<double*>(out);
+  // Block i + 8 is loaded and transposed before block i's arithmetic, which
+  // then need not wait for its permutes (blocks are disjoint, so out may
+  // still be v): 5.32 -> 5.07 us per 4096.
+  __m512d nx, ny, nz;
+  if (n != 0) load_vec8_d(in, nx, ny, nz);
   for (std::size_t i = 0; i < n; i += 8) {
-    __m512d x, y, z, ox, oy, oz;
-    load_vec8_d(in + 3 * i, x, y, z);
+    const __m512d x = nx, y = ny, z = nz;
+    if (i + 8 < n) load_vec8_d(in + 3 * (i + 8), nx, ny, nz);
+    __m512d ox, oy, oz;
     const int open = apply_dd8(m, x, y, z, ox, oy, oz);
     store_vec8_d(o + 3 * i, ox, oy, oz);
     if (open != 0) [[unlikely]] {
