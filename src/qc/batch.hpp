@@ -1190,10 +1190,14 @@ __attribute__((target("avx512f,avx2"))) inline void mul_n_dd8(const Quat<double>
   const double* qin = reinterpret_cast<const double*>(q);
   double* o = reinterpret_cast<double*>(out);
   const __m512d k = _mm512_set1_pd(0x1p-101), lo_range = _mm512_set1_pd(0x1p-960), hi_range = _mm512_set1_pd(0x1p1020);
+  // Block i + 8 loaded ahead, as mul_n_avx512: 11.8 -> 10.3 us per 4096.
+  // (Written stage by stage over the components as well, as apply_dd8:
+  // 12.1.)
+  __m512d na[4], nb[4];
+  if (n != 0) load_quat8_d(pin, na), load_quat8_d(qin, nb);
   for (std::size_t i = 0; i < n; i += 8) {
-    __m512d a[4], b[4];  // p's and q's x, y, z, w lanes
-    load_quat8_d(pin + 4 * i, a);
-    load_quat8_d(qin + 4 * i, b);
+    const __m512d a[4] = {na[0], na[1], na[2], na[3]}, b[4] = {nb[0], nb[1], nb[2], nb[3]};  // p's and q's x, y, z, w lanes
+    if (i + 8 < n) load_quat8_d(pin + 4 * (i + 8), na), load_quat8_d(qin + 4 * (i + 8), nb);
     const __m512d px = a[0], py = a[1], pz = a[2], pw = a[3], qx = b[0], qy = b[1], qz = b[2], qw = b[3];
     const __m512d npx = neg8(px), npy = neg8(py), npz = neg8(pz);
     // Component c's terms j = 0..3 as (p factor, q factor), mul_fma's lanes:
