@@ -616,9 +616,12 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_aos_avx512(const Rota
                                                                       Vec3<float>* out, std::size_t n) {
   const float* in = reinterpret_cast<const float*>(v);  // (not &v[0].x: v may be null for n = 0)
   float* o = reinterpret_cast<float*>(out);
+  __m256 nx, ny, nz;  // block i + 8, loaded ahead (mul_n_avx512): 3.99 -> 3.51 us per 4096
+  if (n != 0) load_aos8(in, nx, ny, nz);
   for (std::size_t i = 0; i < n; i += 8) {
-    __m256 fx, fy, fz, ox, oy, oz;
-    load_aos8(in + 3 * i, fx, fy, fz);
+    const __m256 fx = nx, fy = ny, fz = nz;
+    if (i + 8 < n) load_aos8(in + 3 * (i + 8), nx, ny, nz);
+    __m256 ox, oy, oz;
     const int open = rotate8_avx512(r, fx, fy, fz, ox, oy, oz);
     store_aos8(o + 3 * i, ox, oy, oz);
     if (open != 0) [[unlikely]] {
@@ -684,10 +687,13 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_avx512(const Quat
   float* o = reinterpret_cast<float*>(out);
   const __m512d c2 = _mm512_set1_pd(2.0), inf = _mm512_set1_pd(__builtin_inf()), zero = _mm512_setzero_pd();
   const __m512d k = _mm512_set1_pd(3 * RotationW<float>::err_per_l1);
+  __m512d nq[4];  // block i + 8, loaded ahead (mul_n_avx512): 5.23 -> 4.60 us per 4096
+  __m256 nx, ny, nz;
+  if (n != 0) load_quat8(qf, nq), load_aos8(in, nx, ny, nz);
   for (std::size_t i = 0; i < n; i += 8) {
-    __m512d qd[4];
-    load_quat8(qf + 4 * i, qd);
-    const __m512d X = qd[0], Y = qd[1], Z = qd[2], W = qd[3];
+    const __m512d X = nq[0], Y = nq[1], Z = nq[2], W = nq[3];
+    const __m256 fx = nx, fy = ny, fz = nz;
+    if (i + 8 < n) load_quat8(qf + 4 * (i + 8), nq), load_aos8(in + 3 * (i + 8), nx, ny, nz);
     const __m512d yy = mul8(Y, Y), zz = mul8(Z, Z), xw = mul8(X, W), yw = mul8(Y, W), zw = mul8(Z, W);
     const __m512d dxx = fma8(Y, Y, zz), dyy = fma8(X, X, zz), dzz = fma8(X, X, yy);
     const __m512d n2 = fma8(W, W, fma8(Z, Z, dzz));
@@ -698,8 +704,7 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_avx512(const Quat
     const __m512d s = _mm512_maskz_div_pd(cmp_pd_mask<_CMP_NEQ_UQ>(n2, zero), c2, n2);
     const __m512d pxy = fms8(X, Y, zw), pxz = fma8(X, Z, yw), pyx = fma8(X, Y, zw), pyz = fms8(Y, Z, xw),
                   pzx = fms8(X, Z, yw), pzy = fma8(Y, Z, xw);
-    __m256 fx, fy, fz, ox, oy, oz;
-    load_aos8(in + 3 * i, fx, fy, fz);
+    __m256 ox, oy, oz;
     const __m512d x = cvt8_pd(fx), y = cvt8_pd(fy), z = cvt8_pd(fz);
     const __m512d sx = fma8(pxz, z, fms8(pxy, y, mul8(dxx, x)));
     const __m512d sy = fma8(pyz, z, fms8(pyx, x, mul8(dyy, y)));
