@@ -302,6 +302,11 @@ __attribute__((target("avx2,fma"))) inline void rotate_aos_fma(const RotationW<f
 // Ziv bound) four lanes at a time, for CPUs with AVX2 and FMA but not
 // AVX-512. Plain products and sums here may be contracted into FMAs by the
 // compiler: that only removes roundings, and the bound holds either way.
+// Four Quat<float> as x, y, z, w lanes.
+__attribute__((target("avx"), always_inline)) inline void load_quat4(const float* in, __m128 (&c)[4]) {
+  c[0] = _mm_loadu_ps(in), c[1] = _mm_loadu_ps(in + 4), c[2] = _mm_loadu_ps(in + 8), c[3] = _mm_loadu_ps(in + 12);
+  transpose4(c[0], c[1], c[2], c[3]);
+}
 __attribute__((target("avx2,fma"))) inline void rotate_nxn_avx2(const Quat<float>* q, const Vec3<float>* v,
                                                                 Vec3<float>* out, std::size_t n,
                                                                 std::size_t* open_lanes = nullptr) {
@@ -311,12 +316,15 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_avx2(const Quat<float
   float* o = reinterpret_cast<float*>(out);
   const __m256d c2 = _mm256_set1_pd(2.0), inf = _mm256_set1_pd(__builtin_inf()), zero = _mm256_setzero_pd();
   const __m256d k = _mm256_set1_pd(3 * RotationW<float>::err_per_l1);
+  // Block i + 4 loaded ahead (quaternions transposed to x, y, z, w lanes),
+  // as mul_n_avx512.
+  __m128 nq[4], nx, ny, nz;
+  if (n != 0) load_quat4(qf, nq), load_aos4(in, nx, ny, nz);
   for (std::size_t i = 0; i < n; i += 4) {
-    // Four quaternions transposed to x, y, z, w lanes.
-    __m128 a = _mm_loadu_ps(qf + 4 * i), b = _mm_loadu_ps(qf + 4 * i + 4), c = _mm_loadu_ps(qf + 4 * i + 8),
-           d = _mm_loadu_ps(qf + 4 * i + 12);
-    transpose4(a, b, c, d);
-    const __m256d X = _mm256_cvtps_pd(a), Y = _mm256_cvtps_pd(b), Z = _mm256_cvtps_pd(c), W = _mm256_cvtps_pd(d);
+    const __m256d X = _mm256_cvtps_pd(nq[0]), Y = _mm256_cvtps_pd(nq[1]), Z = _mm256_cvtps_pd(nq[2]),
+                  W = _mm256_cvtps_pd(nq[3]);
+    const __m128 fx = nx, fy = ny, fz = nz;
+    if (i + 4 < n) load_quat4(qf + 4 * (i + 4), nq), load_aos4(in + 3 * (i + 4), nx, ny, nz);
     const __m256d yy = _mm256_mul_pd(Y, Y), zz = _mm256_mul_pd(Z, Z), xw = _mm256_mul_pd(X, W),
                   yw = _mm256_mul_pd(Y, W), zw = _mm256_mul_pd(Z, W);
     const __m256d dxx = _mm256_fmadd_pd(Y, Y, zz), dyy = _mm256_fmadd_pd(X, X, zz), dzz = _mm256_fmadd_pd(X, X, yy);
@@ -325,8 +333,6 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_avx2(const Quat<float
     const __m256d s = _mm256_and_pd(cmp_pd<_CMP_NEQ_UQ>(n2, zero), _mm256_div_pd(c2, n2));
     const __m256d pxy = _mm256_fmsub_pd(X, Y, zw), pxz = _mm256_fmadd_pd(X, Z, yw), pyx = _mm256_fmadd_pd(X, Y, zw),
                   pyz = _mm256_fmsub_pd(Y, Z, xw), pzx = _mm256_fmsub_pd(X, Z, yw), pzy = _mm256_fmadd_pd(Y, Z, xw);
-    __m128 fx, fy, fz;
-    load_aos4(in + 3 * i, fx, fy, fz);
     const __m256d x = _mm256_cvtps_pd(fx), y = _mm256_cvtps_pd(fy), z = _mm256_cvtps_pd(fz);
     const __m256d sx = _mm256_fmadd_pd(pxz, z, _mm256_fmsub_pd(pxy, y, _mm256_mul_pd(dxx, x)));
     const __m256d sy = _mm256_fmadd_pd(pyz, z, _mm256_fmsub_pd(pyx, x, _mm256_mul_pd(dyy, y)));
@@ -808,13 +814,12 @@ __attribute__((target("avx2,fma"))) inline void mul_n_avx2(const Quat<float>* p,
   float* o = reinterpret_cast<float*>(out);
   const __m256d k = _mm256_set1_pd(0x1p-50), inf = _mm256_set1_pd(__builtin_inf());  // 8u
   const __m256d mag = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+  // Block i + 4 loaded ahead, as mul_n_avx512.
+  __m128 na[4], nb[4];
+  if (n != 0) load_quat4(pf, na), load_quat4(qf, nb);
   for (std::size_t i = 0; i < n; i += 4) {
-    __m128 a0 = _mm_loadu_ps(pf + 4 * i), a1 = _mm_loadu_ps(pf + 4 * i + 4), a2 = _mm_loadu_ps(pf + 4 * i + 8),
-           a3 = _mm_loadu_ps(pf + 4 * i + 12);
-    __m128 b0 = _mm_loadu_ps(qf + 4 * i), b1 = _mm_loadu_ps(qf + 4 * i + 4), b2 = _mm_loadu_ps(qf + 4 * i + 8),
-           b3 = _mm_loadu_ps(qf + 4 * i + 12);
-    transpose4(a0, a1, a2, a3);  // p's x, y, z, w lanes
-    transpose4(b0, b1, b2, b3);
+    const __m128 a0 = na[0], a1 = na[1], a2 = na[2], a3 = na[3], b0 = nb[0], b1 = nb[1], b2 = nb[2], b3 = nb[3];
+    if (i + 4 < n) load_quat4(pf + 4 * (i + 4), na), load_quat4(qf + 4 * (i + 4), nb);
     const __m256d px = _mm256_cvtps_pd(a0), py = _mm256_cvtps_pd(a1), pz = _mm256_cvtps_pd(a2),
                   pw = _mm256_cvtps_pd(a3), qx = _mm256_cvtps_pd(b0), qy = _mm256_cvtps_pd(b1),
                   qz = _mm256_cvtps_pd(b2), qw = _mm256_cvtps_pd(b3);
