@@ -876,7 +876,8 @@ __attribute__((target("avx512f"))) inline void two_sum8(__m512d a, __m512d b, __
   const __m512d v = sub8(s, a);
   e = add8(sub8(a, sub8(s, v)), sub8(b, v));
 }
-// N TwoSums, their operations interleaved (see apply_dd8).
+// N TwoSums, their operations interleaved (see apply_dd8). s must not be
+// a: s[i] is written before a[i] is read again.
 template <int N>
 __attribute__((target("avx512f"), always_inline)) inline void two_sum8n(const __m512d (&a)[N], const __m512d (&b)[N],
                                                                         __m512d (&s)[N], __m512d (&e)[N]) {
@@ -1201,8 +1202,8 @@ __attribute__((target("avx512f,avx2"))) inline void mul_n_dd8(const Quat<double>
   double* o = reinterpret_cast<double*>(out);
   const __m512d k = _mm512_set1_pd(0x1p-101), lo_range = _mm512_set1_pd(0x1p-960), hi_range = _mm512_set1_pd(0x1p1020);
   // Block i + 8 loaded ahead, as mul_n_avx512: 11.8 -> 10.3 us per 4096.
-  // (Written stage by stage over the components as well, as apply_dd8:
-  // 12.1.)
+  // (A form also written stage by stage over the components, as apply_dd8,
+  // measured 12.1 and was not kept.)
   __m512d na[4], nb[4];
   if (n != 0) load_quat8_d(pin, na), load_quat8_d(qin, nb);
   for (std::size_t i = 0; i < n; i += 8) {
