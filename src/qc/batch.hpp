@@ -298,15 +298,15 @@ __attribute__((target("avx2,fma"))) inline void rotate_aos_fma(const RotationW<f
   for (; i + 8 <= n; i += 8) rotate_aos_fma_step<2>(m, r, in + 3 * i, o + 3 * i, out + i, open_lanes);
   if (i < n) rotate_aos_fma_step<1>(m, r, in + 3 * i, o + 3 * i, out + i, open_lanes);
 }
-// The N x N kernel of rotate_nxn_avx512 (below: its formula, error bound and
-// Ziv bound) four lanes at a time, for CPUs with AVX2 and FMA but not
-// AVX-512. Plain products and sums here may be contracted into FMAs by the
-// compiler: that only removes roundings, and the bound holds either way.
 // Four Quat<float> as x, y, z, w lanes.
 __attribute__((target("avx"), always_inline)) inline void load_quat4(const float* in, __m128 (&c)[4]) {
   c[0] = _mm_loadu_ps(in), c[1] = _mm_loadu_ps(in + 4), c[2] = _mm_loadu_ps(in + 8), c[3] = _mm_loadu_ps(in + 12);
   transpose4(c[0], c[1], c[2], c[3]);
 }
+// The N x N kernel of rotate_nxn_avx512 (below: its formula, error bound and
+// Ziv bound) four lanes at a time, for CPUs with AVX2 and FMA but not
+// AVX-512. Plain products and sums here may be contracted into FMAs by the
+// compiler: that only removes roundings, and the bound holds either way.
 __attribute__((target("avx2,fma"))) inline void rotate_nxn_avx2(const Quat<float>* q, const Vec3<float>* v,
                                                                 Vec3<float>* out, std::size_t n,
                                                                 std::size_t* open_lanes = nullptr) {
