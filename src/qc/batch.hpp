@@ -765,7 +765,8 @@ __attribute__((target("avx512f,avx2"))) inline void mul_n_avx512(const Quat<floa
   __m512d na[4], nb[4];
   if (n != 0) load_quat8(pf, na), load_quat8(qf, nb);
   for (std::size_t i = 0; i < n; i += 8) {
-    const __m512d a[4] = {na[0], na[1], na[2], na[3]}, b[4] = {nb[0], nb[1], nb[2], nb[3]};  // p's and q's x, y, z, w lanes
+    // p's and q's x, y, z, w lanes
+    const __m512d a[4] = {na[0], na[1], na[2], na[3]}, b[4] = {nb[0], nb[1], nb[2], nb[3]};
     if (i + 8 < n) load_quat8(pf + 4 * (i + 8), na), load_quat8(qf + 4 * (i + 8), nb);
     const __m512d px = a[0], py = a[1], pz = a[2], pw = a[3], qx = b[0], qy = b[1], qz = b[2], qw = b[3];
     const __m512d r[4] = {fnma8(pz, qy, fma8(py, qz, fma8(px, qw, mul8(pw, qx)))),
@@ -1107,7 +1108,8 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_dd8(const Quat<do
     {
       __m512d p1[3], p2[3], e[3], h[3], he[3], np2[3];
 #pragma GCC unroll 3
-      for (int k = 0; k < 3; ++k) p1[k] = mul8(c[(k + 1) % 3], vv[(k + 2) % 3]), p2[k] = mul8(c[(k + 2) % 3], vv[(k + 1) % 3]);
+      for (int k = 0; k < 3; ++k)
+        p1[k] = mul8(c[(k + 1) % 3], vv[(k + 2) % 3]), p2[k] = mul8(c[(k + 2) % 3], vv[(k + 1) % 3]);
 #pragma GCC unroll 3
       for (int k = 0; k < 3; ++k)
         e[k] = sub8(fms8(c[(k + 1) % 3], vv[(k + 2) % 3], p1[k]), fms8(c[(k + 2) % 3], vv[(k + 1) % 3], p2[k]));
@@ -1207,7 +1209,8 @@ __attribute__((target("avx512f,avx2"))) inline void mul_n_dd8(const Quat<double>
   __m512d na[4], nb[4];
   if (n != 0) load_quat8_d(pin, na), load_quat8_d(qin, nb);
   for (std::size_t i = 0; i < n; i += 8) {
-    const __m512d a[4] = {na[0], na[1], na[2], na[3]}, b[4] = {nb[0], nb[1], nb[2], nb[3]};  // p's and q's x, y, z, w lanes
+    // p's and q's x, y, z, w lanes
+    const __m512d a[4] = {na[0], na[1], na[2], na[3]}, b[4] = {nb[0], nb[1], nb[2], nb[3]};
     if (i + 8 < n) load_quat8_d(pin + 4 * (i + 8), na), load_quat8_d(qin + 4 * (i + 8), nb);
     const __m512d px = a[0], py = a[1], pz = a[2], pw = a[3], qx = b[0], qy = b[1], qz = b[2], qw = b[3];
     const __m512d npx = neg8(px), npy = neg8(py), npz = neg8(pz);
