@@ -563,7 +563,10 @@ __attribute__((target("avx512f,avx2"), always_inline)) inline int rotate8_avx512
   const __m512d s =
       cvt8_pd(_mm256_add_ps(_mm256_add_ps(_mm256_sub_ps(fx, fx), _mm256_sub_ps(fy, fy)), _mm256_sub_ps(fz, fz)));
   __m512d e;
-  return apply8_avx512(m, fx, fy, fz, s, ox, oy, oz, e);
+  // A NaN/Inf lane (s NaN) is left to RotationW::apply, whose NaN is the
+  // per-element op's: here Inf - Inf would give the CPU's default NaN, -NaN,
+  // and both of its roundings agree, so Ziv's test would decide it.
+  return apply8_avx512(m, fx, fy, fz, s, ox, oy, oz, e) | cmp_pd_mask<_CMP_UNORD_Q>(s, s);
 }
 __attribute__((target("avx512f,avx2"))) inline void rotate_soa_avx512(const RotationW<float>& r,
                                                                       Vec3SoaConst<float> v, Vec3Soa<float> out,

@@ -122,10 +122,14 @@ TYPED_TEST(Batch, rotate_1xN_contract) {
     else
       Soa::run(q, v, out);
     for (std::size_t i = 0; i < v.size(); ++i) {
-      if (i == 1 || i == 5 || i == 9 || i == 12)
+      if (i == 1 || i == 5 || i == 9 || i == 12) {
         EXPECT_TRUE(all_nan(out[i])) << "layout " << layout << " i=" << i;
-      else
+        // The NaNs too are the per-element op's (the AVX-512 float kernel
+        // once decided these lanes itself, with the CPU's default NaN, -NaN).
+        EXPECT_TRUE(identical(out[i], qc::rotate(q, v[i]))) << "layout " << layout << " i=" << i;
+      } else {
         EXPECT_TRUE(same_bits(out[i], clean[i])) << "layout " << layout << " i=" << i;
+      }
     }
   }
   std::vector<qc::Vec3<T>> out(v.size());
