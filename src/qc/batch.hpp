@@ -126,8 +126,10 @@ __attribute__((target("avx"), always_inline)) inline int rotate4_avx(const Rotat
   const __m256d tx = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m00, x), _mm256_mul_pd(m01, y)), _mm256_mul_pd(m02, z)), s);
   const __m256d ty = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m10, x), _mm256_mul_pd(m11, y)), _mm256_mul_pd(m12, z)), s);
   const __m256d tz = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m20, x), _mm256_mul_pd(m21, y)), _mm256_mul_pd(m22, z)), s);
-  // Ziv's test of RotationW::apply, lane by lane: err = k |v|_1.
-  return ziv4_avx(tx, ty, tz, _mm256_mul_pd(k, l1_4(x, y, z)), ox, oy, oz);
+  // Ziv's test of RotationW::apply, lane by lane: err = k |v|_1. A NaN/Inf
+  // lane (s NaN) is left to RotationW::apply, as in rotate8_avx512.
+  return ziv4_avx(tx, ty, tz, _mm256_mul_pd(k, l1_4(x, y, z)), ox, oy, oz) |
+         _mm256_movemask_pd(_mm256_cmp_pd(s, s, _CMP_UNORD_Q));
 }
 __attribute__((target("avx"))) inline void rotate_soa_avx(const RotationW<float>& r, Vec3SoaConst<float> v,
                                                           Vec3Soa<float> out, std::size_t n) {
@@ -564,8 +566,9 @@ __attribute__((target("avx512f,avx2"), always_inline)) inline int rotate8_avx512
       cvt8_pd(_mm256_add_ps(_mm256_add_ps(_mm256_sub_ps(fx, fx), _mm256_sub_ps(fy, fy)), _mm256_sub_ps(fz, fz)));
   __m512d e;
   // A NaN/Inf lane (s NaN) is left to RotationW::apply, whose NaN is the
-  // per-element op's: here Inf - Inf would give the CPU's default NaN, -NaN,
-  // and both of its roundings agree, so Ziv's test would decide it.
+  // per-element op's (+NaN): here the lane's NaN would be an input NaN's
+  // (its sign and payload) or, from Inf - Inf, the CPU's default -NaN, and
+  // both of its roundings agree, so Ziv's test would decide it.
   return apply8_avx512(m, fx, fy, fz, s, ox, oy, oz, e) | cmp_pd_mask<_CMP_UNORD_Q>(s, s);
 }
 __attribute__((target("avx512f,avx2"))) inline void rotate_soa_avx512(const RotationW<float>& r,
@@ -1657,7 +1660,9 @@ inline void rotate_soa_sse2(const RotationW<float>& r, Vec3SoaConst<float> v, Ve
     _mm_storeu_ps(out.x + i, out4(m00, m01, m02));
     _mm_storeu_ps(out.y + i, out4(m10, m11, m12));
     _mm_storeu_ps(out.z + i, out4(m20, m21, m22));
-    const int open = ~_mm_movemask_ps(same) & 0xF;
+    // A NaN/Inf lane (sf NaN) is left to RotationW::apply, as in
+    // rotate8_avx512.
+    const int open = (~_mm_movemask_ps(same) | _mm_movemask_ps(_mm_cmpunord_ps(sf, sf))) & 0xF;
     if (open != 0) [[unlikely]]
       settle_lanes(r, fx, fy, fz, open, out, i);
   }

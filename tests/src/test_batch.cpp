@@ -115,23 +115,38 @@ TYPED_TEST(Batch, rotate_1xN_contract) {
   std::vector<qc::Vec3<T>> clean(v.size());
   qc::rotate_batch(q, std::span<const qc::Vec3<T>>(v), std::span<qc::Vec3<T>>(clean));
   v[1].x = inf, v[5].y = -inf, v[9].z = nan, v[12].x = inf;  // 12: in the scalar tail
+  // -NaN with a payload (an input NaN's bits must not come through), in the
+  // first block of 4 and of 8.
+  const T neg_nan = sizeof(T) == 4 ? T(std::bit_cast<float>(0xffd00001u))
+                                   : T(std::bit_cast<double>(0xfffa000000000001ULL));
+  v[2].z = neg_nan, v[6].x = neg_nan;
+  bool& fma = qc::detail::fma_kernels_switch();
+  bool& avx512 = qc::detail::avx512_kernels_switch();
+  const bool fma_was = fma, avx512_was = avx512;
+  // The kernels as the CPU allows, without AVX-512, and without FMA (the AVX
+  // kernel; the SSE2 one where the CPU has no AVX).
+  for (const auto& [f, a] : {std::pair{true, true}, std::pair{true, false}, std::pair{false, false}})
   for (int layout = 0; layout < 2; ++layout) {
+    fma = f, avx512 = a;
     std::vector<qc::Vec3<T>> out(v.size());
     if (layout == 0)
       qc::rotate_batch(q, std::span<const qc::Vec3<T>>(v), std::span<qc::Vec3<T>>(out));
     else
       Soa::run(q, v, out);
     for (std::size_t i = 0; i < v.size(); ++i) {
-      if (i == 1 || i == 5 || i == 9 || i == 12) {
+      if (i == 1 || i == 2 || i == 5 || i == 6 || i == 9 || i == 12) {
         EXPECT_TRUE(all_nan(out[i])) << "layout " << layout << " i=" << i;
-        // The NaNs too are the per-element op's (the AVX-512 float kernel
-        // once decided these lanes itself, with the CPU's default NaN, -NaN).
-        EXPECT_TRUE(identical(out[i], qc::rotate(q, v[i]))) << "layout " << layout << " i=" << i;
+        // The NaNs too are the per-element op's (the float kernels once
+        // decided these lanes themselves: an input NaN's bits, or the CPU's
+        // default -NaN from Inf - Inf).
+        EXPECT_TRUE(identical(out[i], qc::rotate(q, v[i])))
+            << "fma " << f << " avx512 " << a << " layout " << layout << " i=" << i;
       } else {
         EXPECT_TRUE(same_bits(out[i], clean[i])) << "layout " << layout << " i=" << i;
       }
     }
   }
+  fma = fma_was, avx512 = avx512_was;
   std::vector<qc::Vec3<T>> out(v.size());
   qc::rotate_batch(qc::Quat<T>{T(0), nan, T(0), T(1)}, std::span<const qc::Vec3<T>>(clean), std::span<qc::Vec3<T>>(out));
   for (const auto& o : out) EXPECT_TRUE(all_nan(o));
