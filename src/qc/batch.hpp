@@ -1037,9 +1037,9 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_aos_dd8(const Rotatio
 }
 // qc<double> rotate_batch(q[], v[]): rotate_fma (qc/simd_rotation.hpp) on
 // eight elements at a time, lane for lane its operations in its order (its
-// range tests, norm2_dd and div(2, |q|^2) of qc/fma.hpp, the cross products
-// t = u x v and w t + u x t with their TwoSums, the double-double product by
-// s, v + s g, the Ziv test with err = 2^-97 |v|_1), through the unfused
+// range tests, |q|^2 and 2/|q|^2, the cross products t = u x v and
+// w t + u x t with their TwoSums, the product by s, v + s g, none of them
+// renormalised, the Ziv test with err = 2^-97 |v|_1), through the unfused
 // mul8/add8 where the scalar form's products feed its FMAs (which keeps
 // compilers from contracting them there): decided lanes are rotate_fma's
 // results; the rest (a declined range, an undecided component, NaN/Inf) go
@@ -1089,30 +1089,29 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_dd8(const Quat<do
     const __m512d l1 = add8(add8(_mm512_abs_pd(vv[0]), _mm512_abs_pd(vv[1])), _mm512_abs_pd(vv[2]));
     int ok = cmp_pd_mask<_CMP_GE_OQ>(l1, _mm512_set1_pd(0x1p-500)) &
              cmp_pd_mask<_CMP_LE_OQ>(l1, _mm512_set1_pd(0x1p590));
-    // norm2_dd: add(add(w^2, x^2), add(y^2, z^2)), then div(2, n2).
+    // |q|^2 = nh + nl: (w^2 + x^2) + (y^2 + z^2) by TwoSums, nl their errors;
+    // then 2/|q|^2 = sh + sl (q1 and the remainder's quotient q2).
     __m512d sh, sl;
     {
-      __m512d p[4], e[4], h[2], l[2], nh, nl;
+      __m512d p[4], e[4], h[2], l[2], nh, se;
 #pragma GCC unroll 4
       for (int k = 0; k < 4; ++k) p[k] = mul8(c[k], c[k]);
 #pragma GCC unroll 4
       for (int k = 0; k < 4; ++k) e[k] = fms8(c[k], c[k], p[k]);
       two_sum8n<2>({p[3], p[1]}, {p[0], p[2]}, h, l);
-      __m512d hs[2] = {h[0], h[1]};
-      two_sum8n<2>(hs, {add8(l[0], add8(e[3], e[0])), add8(l[1], add8(e[1], e[2]))}, h, l);
-      add_dd8(h[0], l[0], h[1], l[1], nh, nl);
+      two_sum8(h[0], h[1], nh, se);
+      const __m512d nl = add8(se, add8(add8(l[0], add8(e[3], e[0])), add8(l[1], add8(e[1], e[2]))));
       ok &= cmp_pd_mask<_CMP_GE_OQ>(nh, _mm512_set1_pd(0x1p-400)) &
             cmp_pd_mask<_CMP_LE_OQ>(nh, _mm512_set1_pd(0x1p400));
-      const __m512d q1 = _mm512_maskz_div_pd(0xFF, two, nh);
-      // (div's "- q1 * y.lo" as one FMA: compilers contract it, GCC under any -std.)
-      const __m512d rem = _mm512_maskz_fnmadd_pd(0xFF, q1, nl, add8(_mm512_maskz_fnmadd_pd(0xFF, q1, nh, two), zero));
-      two_sum8(q1, _mm512_maskz_div_pd(0xFF, rem, nh), sh, sl);
+      sh = _mm512_maskz_div_pd(0xFF, two, nh);
+      const __m512d rem = _mm512_maskz_fnmadd_pd(0xFF, sh, nl, add8(_mm512_maskz_fnmadd_pd(0xFF, sh, nh, two), zero));
+      sl = _mm512_maskz_div_pd(0xFF, rem, nh);
     }
     const __m512d w = c[3];
     // t = u x v: t_k = u_{k+1} v_{k+2} - u_{k+2} v_{k+1} (indices mod 3).
     __m512d th[3], tl[3];
     {
-      __m512d p1[3], p2[3], e[3], h[3], he[3], np2[3];
+      __m512d p1[3], p2[3], e[3], he[3], np2[3];
 #pragma GCC unroll 3
       for (int k = 0; k < 3; ++k)
         p1[k] = mul8(c[(k + 1) % 3], vv[(k + 2) % 3]), p2[k] = mul8(c[(k + 2) % 3], vv[(k + 1) % 3]);
@@ -1121,17 +1120,16 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_dd8(const Quat<do
         e[k] = sub8(fms8(c[(k + 1) % 3], vv[(k + 2) % 3], p1[k]), fms8(c[(k + 2) % 3], vv[(k + 1) % 3], p2[k]));
 #pragma GCC unroll 3
       for (int k = 0; k < 3; ++k) np2[k] = neg8(p2[k]);
-      two_sum8n<3>(p1, np2, h, he);
+      two_sum8n<3>(p1, np2, th, he);
 #pragma GCC unroll 3
-      for (int k = 0; k < 3; ++k) he[k] = add8(he[k], e[k]);
-      two_sum8n<3>(h, he, th, tl);
+      for (int k = 0; k < 3; ++k) tl[k] = add8(he[k], e[k]);
     }
     __m512d res[3];
     int same = 0xFF;
     const __m512d err = mul8(_mm512_set1_pd(0x1p-97), l1);
     {
       // g = w t + u x t, then s g, then v + s g.
-      __m512d a[3], c1[3], nc2[3], errs[3], lows[3], s1[3], e1[3], s2[3], e2[3], gh[3], gl[3];
+      __m512d a[3], c1[3], nc2[3], errs[3], lows[3], s1[3], e1[3], e2[3], gh[3], gl[3];
 #pragma GCC unroll 3
       for (int k = 0; k < 3; ++k)
         a[k] = mul8(w, th[k]), c1[k] = mul8(c[(k + 1) % 3], th[(k + 2) % 3]),
@@ -1146,17 +1144,15 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_dd8(const Quat<do
 #pragma GCC unroll 3
       for (int k = 0; k < 3; ++k) nc2[k] = neg8(nc2[k]);
       two_sum8n<3>(c1, nc2, s1, e1);
-      two_sum8n<3>(s1, a, s2, e2);
+      two_sum8n<3>(s1, a, gh, e2);
 #pragma GCC unroll 3
-      for (int k = 0; k < 3; ++k) e1[k] = add8(add8(e1[k], e2[k]), add8(errs[k], lows[k]));
-      two_sum8n<3>(s2, e1, gh, gl);
-      // mul_dd4(gh, gl, sh, sl).
-      __m512d pp[3], pe[3], kh[3], kl[3], rh[3], re[3];
+      for (int k = 0; k < 3; ++k) gl[k] = add8(add8(e1[k], e2[k]), add8(errs[k], lows[k]));
+      // k = g s: gh sh exact (FMA), gh sl + gl sh.
+      __m512d kh[3], kl[3], rh[3], re[3];
 #pragma GCC unroll 3
-      for (int k = 0; k < 3; ++k) pp[k] = mul8(gh[k], sh);
+      for (int k = 0; k < 3; ++k) kh[k] = mul8(gh[k], sh);
 #pragma GCC unroll 3
-      for (int k = 0; k < 3; ++k) pe[k] = add8(fms8(gh[k], sh, pp[k]), fma8(gh[k], sl, mul8(gl[k], sh)));
-      two_sum8n<3>(pp, pe, kh, kl);
+      for (int k = 0; k < 3; ++k) kl[k] = add8(fms8(gh[k], sh, kh[k]), fma8(gh[k], sl, mul8(gl[k], sh)));
       two_sum8n<3>(vv, kh, rh, re);
 #pragma GCC unroll 3
       for (int k = 0; k < 3; ++k) re[k] = add8(re[k], kl[k]);
@@ -1388,18 +1384,19 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_dd4(const Quat<double
     __m256d okv = _mm256_and_pd(cmp_pd<_CMP_GE_OQ>(l1, _mm256_set1_pd(0x1p-500)),
                                 cmp_pd<_CMP_LE_OQ>(l1, _mm256_set1_pd(0x1p590)));
     __m256d sh, sl;
-    {  // norm2_dd, then div(2, n2)
-      __m256d p[4], e[4], ah, al, bh, bl, nh, nl;
+    {  // |q|^2 and 2/|q|^2 as rotate_fma_value's
+      __m256d p[4], e[4], ah, al, bh, bl, nh, se;
 #pragma GCC unroll 4
       for (int k = 0; k < 4; ++k) p[k] = _mm256_mul_pd(c[k], c[k]), e[k] = _mm256_fmsub_pd(c[k], c[k], p[k]);
-      add_dd4(p[3], e[3], p[0], e[0], ah, al);
-      add_dd4(p[1], e[1], p[2], e[2], bh, bl);
-      add_dd4(ah, al, bh, bl, nh, nl);
+      two_sum4(p[3], p[0], ah, al);
+      two_sum4(p[1], p[2], bh, bl);
+      two_sum4(ah, bh, nh, se);
+      const __m256d nl = _mm256_add_pd(se, _mm256_add_pd(_mm256_add_pd(al, _mm256_add_pd(e[3], e[0])),
+                                                         _mm256_add_pd(bl, _mm256_add_pd(e[1], e[2]))));
       okv = _mm256_and_pd(okv, _mm256_and_pd(cmp_pd<_CMP_GE_OQ>(nh, _mm256_set1_pd(0x1p-400)),
                                              cmp_pd<_CMP_LE_OQ>(nh, _mm256_set1_pd(0x1p400))));
-      const __m256d q1 = _mm256_div_pd(two, nh);
-      const __m256d rem = _mm256_fnmadd_pd(q1, nl, _mm256_add_pd(_mm256_fnmadd_pd(q1, nh, two), zero));
-      two_sum4(q1, _mm256_div_pd(rem, nh), sh, sl);
+      sh = _mm256_div_pd(two, nh);
+      sl = _mm256_div_pd(_mm256_fnmadd_pd(sh, nl, _mm256_add_pd(_mm256_fnmadd_pd(sh, nh, two), zero)), nh);
     }
     const __m256d w = c[3];
     __m256d th[3], tl[3];
@@ -1408,9 +1405,9 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_dd4(const Quat<double
       const __m256d u1 = c[(k + 1) % 3], b1 = vv[(k + 2) % 3], u2 = c[(k + 2) % 3], b2 = vv[(k + 1) % 3];
       const __m256d p1 = _mm256_mul_pd(u1, b1), p2 = _mm256_mul_pd(u2, b2);
       const __m256d e = _mm256_sub_pd(_mm256_fmsub_pd(u1, b1, p1), _mm256_fmsub_pd(u2, b2, p2));
-      __m256d h, he;
-      two_sum4(p1, neg_d4(p2), h, he);
-      two_sum4(h, _mm256_add_pd(he, e), th[k], tl[k]);
+      __m256d he;
+      two_sum4(p1, neg_d4(p2), th[k], he);
+      tl[k] = _mm256_add_pd(he, e);
     }
     __m256d res[3];
     int same = 0xF;
@@ -1423,12 +1420,12 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_dd4(const Quat<double
       const __m256d errs = _mm256_add_pd(_mm256_fmsub_pd(w, th[k], a),
                                          _mm256_sub_pd(_mm256_fmsub_pd(u1, th1, c1), _mm256_fmsub_pd(u2, th2, c2)));
       const __m256d lows = _mm256_fmadd_pd(w, tl[k], _mm256_fmsub_pd(u1, tl1, _mm256_mul_pd(u2, tl2)));
-      __m256d s1, e1, s2, e2, gh, gl, kh, kl, rh, re;
+      __m256d s1, e1, gh, e2, rh, re;
       two_sum4(c1, neg_d4(c2), s1, e1);
-      two_sum4(s1, a, s2, e2);
-      two_sum4(s2, _mm256_add_pd(_mm256_add_pd(e1, e2), _mm256_add_pd(errs, lows)), gh, gl);
-      const __m256d pp = _mm256_mul_pd(gh, sh), pe = _mm256_fmsub_pd(gh, sh, pp);
-      two_sum4(pp, _mm256_add_pd(pe, _mm256_fmadd_pd(gh, sl, _mm256_mul_pd(gl, sh))), kh, kl);
+      two_sum4(s1, a, gh, e2);
+      const __m256d gl = _mm256_add_pd(_mm256_add_pd(e1, e2), _mm256_add_pd(errs, lows));
+      const __m256d kh = _mm256_mul_pd(gh, sh);
+      const __m256d kl = _mm256_add_pd(_mm256_fmsub_pd(gh, sh, kh), _mm256_fmadd_pd(gh, sl, _mm256_mul_pd(gl, sh)));
       two_sum4(vv[k], kh, rh, re);
       const __m256d lo = _mm256_add_pd(re, kl);
       res[k] = _mm256_add_pd(rh, _mm256_sub_pd(lo, err));

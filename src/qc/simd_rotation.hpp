@@ -438,18 +438,35 @@ __attribute__((target("avx2,fma"))) inline bool column_dd_decided(const Quat<dou
 // t = u x v, u = (x, y, z), s = 2/|q|^2 (for unit q, v + 2w(u x v) +
 // 2u x (u x v)), in double-double on three lanes (a cross product is two
 // lane permutations of each side), each component correctly rounded where
-// decided. u = 2^-53, m = max |q_i| (m^2 <= n = |q|^2), L = |v|_1:
-//   t_i = u_j v_k - u_k v_j: exact products (FMA), TwoSum, the low parts
-//   rounded twice: within 3u^2 m L; |t_i| <= m L.
-//   g = w t + u x t from t = th + tl: the hi products exact, summed by
-//   TwoSum; the low parts (their errors, the TwoSum errors, w tl and u x tl)
-//   add to <= 4u M, M = |w th_i| + |u_j th_k| + |u_k th_j| <= 3 m^2 L (1 +
-//   3u), rounded into <= 15u^2 M; t's error adds 9u^2 m^2 L: g within
-//   54u^2 m^2 L; |g| <= sqrt(n) |t| <= n L.
-//   s = div(2, |q|^2) within 25u^2 (two_over_norm2_dd); mul(g, s) 8u^2 more:
-//   s g within (2/n) 54u^2 m^2 L + 25u^2 2L + 8u^2 2L <= 174u^2 L.
-//   v + s g: TwoSum and one rounding of the low parts, 5u^2 L.
-// 179u^2 L in all; err = 2^-97 L = 512u^2 L. Requires 2^-400 <= n <= 2^400 and
+// decided. No pair (hi, lo) is renormalised (no TwoSum of a hi part with
+// its own low part): a low part is only added to low parts or multiplied
+// into them, so a bound |lo| <= k u (its scale) is all the error bound
+// needs, and each renormalisation was a TwoSum on the dependent chain
+// (rotate_batch N x N, whose kernel is this one lane for lane: 20.0 ->
+// 12.3 us per 4096, Zen 5). u = 2^-53, m = max |q_i| (m^2 <= n = |q|^2),
+// L = |v|_1, P_k = |u_{k+1} v_{k+2}| + |u_{k+2} v_{k+1}| (sum P_k <= 2m L);
+// each bound below holds to a factor 1 + O(u):
+//   n: exact squares (FMA), TwoSums (w^2 + x^2) and (y^2 + z^2), nh their
+//   rounded sum; nl the seven errors (<= 3u n together) in six roundings
+//   that count them at most 8u n times over: |nh + nl - n| <= 8u^2 n.
+//   s = q1 + q2: q1 = 2/nh rounded, its remainder 2 - q1 nh exact (FMA),
+//   q2 = (that - q1 nl)/nh in two roundings. |nl| <= 3u n, so |q2| <= 4u
+//   (2/n), rounded to 5u of itself: |s - 2/n| <= (20 + 8) u^2 (2/n).
+//   t_k = u_{k+1} v_{k+2} - u_{k+2} v_{k+1}: exact products, th the TwoSum
+//   of their hi parts, tl its error plus theirs (two roundings): within
+//   3u^2 P_k; |tl_k| <= 2u P_k, |th_k| <= P_k.
+//   g_k = w t_k + (u x t)_k: the hi products exact, TwoSummed into gh; gl
+//   their errors, the TwoSum errors and w tl + u x tl in nine roundings.
+//   With M = |w th_k| + |u_{k+1} th_{k+2}| + |u_{k+2} th_{k+1}| <= 2m^2 L
+//   and Lambda the same of tl (<= 4u m^2 L): within 8u^2 M + 5u Lambda,
+//   plus t's error 6u^2 m^2 L: 43u^2 m^2 L; |gl| <= 3uM + Lambda <= 10.1u
+//   m^2 L; |g_k| <= n L (g = n (R v - v)/2).
+//   s g: gh q1 exact (FMA), gh q2 + gl q1 (<= 8u L + 20.2u L) in three
+//   roundings, 80u^2 L (gl q2, <= u^3 L, dropped); g's error times s,
+//   86u^2 L; g times s's error, 57u^2 L.
+//   v + s g: TwoSum, and the low parts (|kl| <= 31u L) rounded once, 34u^2 L.
+// 257u^2 L in all; the Ziv test's rounding of lo -+ err adds u |lo| <=
+// 34u^2 L: err = 2^-97 L = 512u^2 L. Requires 2^-400 <= n <= 2^400 and
 // 2^-500 <= L <= 2^590 (false otherwise): the products stay below 2^1000,
 // and the errors of those that underflow (<= 2^-1075 each, times s <= 2/m^2)
 // below 2^-660, against u^2 L >= 2^-606. False also when a component is
@@ -462,11 +479,14 @@ __attribute__((target("avx2,fma"), always_inline)) inline bool rotate_fma_value(
                                                                                __m256d& lo, double& err) {
   const double l1 = (__builtin_fabs(v.x) + __builtin_fabs(v.y)) + __builtin_fabs(v.z);
   if (!(std::isgreaterequal(l1, 0x1p-500) && std::islessequal(l1, 0x1p590))) return false;
-  DD s;
+  double q1, q2;
   {
-    const DD n2 = norm2_dd(q);
+    const DD ww = two_prod(q.w, q.w), xx = two_prod(q.x, q.x), yy = two_prod(q.y, q.y), zz = two_prod(q.z, q.z);
+    const DD a = two_sum(ww.hi, xx.hi), b = two_sum(yy.hi, zz.hi), n2 = two_sum(a.hi, b.hi);
+    const double nl = n2.lo + ((a.lo + (ww.lo + xx.lo)) + (b.lo + (yy.lo + zz.lo)));
     if (!(std::isgreaterequal(n2.hi, 0x1p-400) && std::islessequal(n2.hi, 0x1p400))) return false;
-    s = div(DD{2, 0}, n2);
+    q1 = 2 / n2.hi;
+    q2 = __builtin_fma(-q1, nl, __builtin_fma(-q1, n2.hi, 2.0) + 0.0) / n2.hi;
   }
   __m256d u;
   std::memcpy(&u, &q, sizeof u);
@@ -481,9 +501,9 @@ __attribute__((target("avx2,fma"), always_inline)) inline bool rotate_fma_value(
     const __m256d b1 = _mm256_permute4x64_pd(vv, zxy), b2 = _mm256_permute4x64_pd(vv, yzx);
     const __m256d p1 = _mm256_mul_pd(u1, b1), p2 = _mm256_mul_pd(u2, b2);
     const __m256d e = _mm256_sub_pd(_mm256_fmsub_pd(u1, b1, p1), _mm256_fmsub_pd(u2, b2, p2));
-    __m256d h, he;
-    two_sum4(p1, _mm256_xor_pd(p2, _mm256_set1_pd(-0.0)), h, he);
-    two_sum4(h, _mm256_add_pd(he, e), th, tl);
+    __m256d he;
+    two_sum4(p1, _mm256_xor_pd(p2, _mm256_set1_pd(-0.0)), th, he);
+    tl = _mm256_add_pd(he, e);
   }
   __m256d gh, gl;
   {
@@ -493,16 +513,26 @@ __attribute__((target("avx2,fma"), always_inline)) inline bool rotate_fma_value(
     const __m256d errs = _mm256_add_pd(_mm256_fmsub_pd(w, th, a),
                                        _mm256_sub_pd(_mm256_fmsub_pd(u1, th1, c1), _mm256_fmsub_pd(u2, th2, c2)));
     const __m256d lows = _mm256_fmadd_pd(w, tl, _mm256_fmsub_pd(u1, tl1, _mm256_mul_pd(u2, tl2)));
-    __m256d s1, e1, s2, e2;
+    __m256d s1, e1, e2;
     two_sum4(c1, _mm256_xor_pd(c2, _mm256_set1_pd(-0.0)), s1, e1);
-    two_sum4(s1, a, s2, e2);
-    two_sum4(s2, _mm256_add_pd(_mm256_add_pd(e1, e2), _mm256_add_pd(errs, lows)), gh, gl);
+    two_sum4(s1, a, gh, e2);
+    gl = _mm256_add_pd(_mm256_add_pd(e1, e2), _mm256_add_pd(errs, lows));
   }
-  __m256d kh, kl, re;
-  mul_dd4(gh, gl, _mm256_set1_pd(s.hi), _mm256_set1_pd(s.lo), kh, kl);
+  const __m256d sh = _mm256_set1_pd(q1), sl = _mm256_set1_pd(q2);
+  const __m256d kh = _mm256_mul_pd(gh, sh);
+  const __m256d kl = _mm256_add_pd(_mm256_fmsub_pd(gh, sh, kh), _mm256_fmadd_pd(gh, sl, _mm256_mul_pd(gl, sh)));
+  __m256d re;
   two_sum4(vv, kh, hi, re);
   lo = _mm256_add_pd(re, kl);
   err = 0x1p-97 * l1;
+  return true;
+}
+// The same value in arrays (tests check its bound exactly).
+__attribute__((target("avx2,fma"))) inline bool rotate_fma_value(const Quat<double>& q, const Vec3<double>& v,
+                                                                double (&hi)[4], double (&lo)[4], double& err) {
+  __m256d h, l;
+  if (!rotate_fma_value(q, v, h, l, err)) return false;
+  _mm256_storeu_pd(hi, h), _mm256_storeu_pd(lo, l);
   return true;
 }
 __attribute__((target("avx2,fma"))) inline bool rotate_fma(const Quat<double>& q, const Vec3<double>& v,
@@ -520,7 +550,10 @@ __attribute__((target("avx2,fma"))) inline bool rotate_fma(const Quat<double>& q
 // (ziv_tried), then decide_normwise_dd on that value (err = 2^-97 |v|_1
 // absolute, so the same argument) -- for qc::rotate and the batch kernels'
 // open lanes alike (detail::Rotation::apply), which therefore still agree
-// bit for bit.
+// bit for bit. The value is renormalised first (TwoSum, exact): the
+// normwise decision takes hi itself, and rotate_fma_value's low part holds
+// s g's unnormalised one (up to 31u |v|_1), so for a component that
+// cancels to zero hi alone is too far from it to decide.
 __attribute__((target("avx2,fma"))) inline bool rotate_fma_normwise(const Quat<double>& q, const Vec3<double>& v,
                                                                    Vec3<double>& out, bool ziv_tried = true) {
   __m256d h, l;
@@ -531,7 +564,9 @@ __attribute__((target("avx2,fma"))) inline bool rotate_fma_normwise(const Quat<d
     out = {o[0], o[1], o[2]};
     return true;
   }
-  return decide_normwise_dd4(h, l, err, out);
+  __m256d nh, nl;
+  two_sum4(h, l, nh, nl);
+  return decide_normwise_dd4(nh, nl, err, out);
 }
 
 // from_matrix<double>'s fast path on a CPU with AVX2 and FMA. Its wide
@@ -741,6 +776,9 @@ inline bool from_matrix_avx2(const Mat3<float>&, double, double, Quat<float>&) {
 inline bool rotation_dd(const Quat<double>&, RotationDD&) { return false; }
 inline bool round_column_dd(const RotationDD&, int, Vec3<double>&) { return false; }
 inline bool rotate_fma(const Quat<double>&, const Vec3<double>&, Vec3<double>&) { return false; }
+inline bool rotate_fma_value(const Quat<double>&, const Vec3<double>&, double (&)[4], double (&)[4], double&) {
+  return false;
+}
 inline bool from_matrix_dd_value(const Mat3<double>&, double (&)[4], double (&)[4]) { return false; }
 inline bool from_matrix_dd(const Mat3<double>&, Quat<double>&) { return false; }
 template <int J>
