@@ -1078,7 +1078,7 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_dd8(const Quat<do
   const double* in = reinterpret_cast<const double*>(v);
   const double* qin = reinterpret_cast<const double*>(q);
   double* o = reinterpret_cast<double*>(out);
-  const __m512d zero = _mm512_setzero_pd(), two = _mm512_set1_pd(2.0);
+  const __m512d two = _mm512_set1_pd(2.0);
   // Stage by stage over the components, and block i + 8 loaded ahead, as
   // apply_dd8 and rotate_aos_dd8: 21.0 -> 19.7 us per 4096.
   __m512d nc[4], nv[3];
@@ -1104,7 +1104,7 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_dd8(const Quat<do
       ok &= cmp_pd_mask<_CMP_GE_OQ>(nh, _mm512_set1_pd(0x1p-400)) &
             cmp_pd_mask<_CMP_LE_OQ>(nh, _mm512_set1_pd(0x1p400));
       sh = _mm512_maskz_div_pd(0xFF, two, nh);
-      const __m512d rem = _mm512_maskz_fnmadd_pd(0xFF, sh, nl, add8(_mm512_maskz_fnmadd_pd(0xFF, sh, nh, two), zero));
+      const __m512d rem = _mm512_maskz_fnmadd_pd(0xFF, sh, nl, _mm512_maskz_fnmadd_pd(0xFF, sh, nh, two));
       sl = _mm512_maskz_div_pd(0xFF, rem, nh);
     }
     const __m512d w = c[3];
@@ -1368,7 +1368,7 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_dd4(const Quat<double
   const double* in = reinterpret_cast<const double*>(v);
   const double* qin = reinterpret_cast<const double*>(q);
   double* o = reinterpret_cast<double*>(out);
-  const __m256d zero = _mm256_setzero_pd(), two = _mm256_set1_pd(2.0);
+  const __m256d two = _mm256_set1_pd(2.0);
   for (std::size_t i = 0; i < n; i += 4) {
     __m256d c[4], vv[3];
     {  // four quaternions (one load each) as x, y, z, w lanes
@@ -1396,7 +1396,7 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_dd4(const Quat<double
       okv = _mm256_and_pd(okv, _mm256_and_pd(cmp_pd<_CMP_GE_OQ>(nh, _mm256_set1_pd(0x1p-400)),
                                              cmp_pd<_CMP_LE_OQ>(nh, _mm256_set1_pd(0x1p400))));
       sh = _mm256_div_pd(two, nh);
-      sl = _mm256_div_pd(_mm256_fnmadd_pd(sh, nl, _mm256_add_pd(_mm256_fnmadd_pd(sh, nh, two), zero)), nh);
+      sl = _mm256_div_pd(_mm256_fnmadd_pd(sh, nl, _mm256_fnmadd_pd(sh, nh, two)), nh);
     }
     const __m256d w = c[3];
     __m256d th[3], tl[3];

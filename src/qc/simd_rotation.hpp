@@ -456,17 +456,19 @@ __attribute__((target("avx2,fma"))) inline bool column_dd_decided(const Quat<dou
 //   of their hi parts, tl its error plus theirs (two roundings): within
 //   3u^2 P_k; |tl_k| <= 2u P_k, |th_k| <= P_k.
 //   g_k = w t_k + (u x t)_k: the hi products exact, TwoSummed into gh; gl
-//   their errors, the TwoSum errors and w tl + u x tl in nine roundings.
+//   their errors, the TwoSum errors and w tl + u x tl in eight roundings.
 //   With M = |w th_k| + |u_{k+1} th_{k+2}| + |u_{k+2} th_{k+1}| <= 2m^2 L
 //   and Lambda the same of tl (<= 4u m^2 L): within 8u^2 M + 5u Lambda,
 //   plus t's error 6u^2 m^2 L: 43u^2 m^2 L; |gl| <= 3uM + Lambda <= 10.1u
 //   m^2 L; |g_k| <= n L (g = n (R v - v)/2).
 //   s g: gh q1 exact (FMA), gh q2 + gl q1 (<= 8u L + 20.2u L) in three
-//   roundings, 80u^2 L (gl q2, <= u^3 L, dropped); g's error times s,
+//   roundings, 80u^2 L; gl q2 dropped, 81u^2 L (gl and q2 are not
+//   renormalised: 10.1u m^2 L times 4u (2/n)); g's error times s,
 //   86u^2 L; g times s's error, 57u^2 L.
 //   v + s g: TwoSum, and the low parts (|kl| <= 31u L) rounded once, 34u^2 L.
-// 257u^2 L in all; the Ziv test's rounding of lo -+ err adds u |lo| <=
-// 34u^2 L: err = 2^-97 L = 512u^2 L. Requires 2^-400 <= n <= 2^400 and
+// 338u^2 L in all; the Ziv test's rounding of lo -+ err adds u |lo| <=
+// 34u^2 L: 372u^2 L <= err = 2^-97 L = 512u^2 L (the test measures at most
+// 14u^2 L, a review's search 33u^2 L). Requires 2^-400 <= n <= 2^400 and
 // 2^-500 <= L <= 2^590 (false otherwise): the products stay below 2^1000,
 // and the errors of those that underflow (<= 2^-1075 each, times s <= 2/m^2)
 // below 2^-660, against u^2 L >= 2^-606. False also when a component is
@@ -486,7 +488,7 @@ __attribute__((target("avx2,fma"), always_inline)) inline bool rotate_fma_value(
     const double nl = n2.lo + ((a.lo + (ww.lo + xx.lo)) + (b.lo + (yy.lo + zz.lo)));
     if (!(std::isgreaterequal(n2.hi, 0x1p-400) && std::islessequal(n2.hi, 0x1p400))) return false;
     q1 = 2 / n2.hi;
-    q2 = __builtin_fma(-q1, nl, __builtin_fma(-q1, n2.hi, 2.0) + 0.0) / n2.hi;
+    q2 = __builtin_fma(-q1, nl, __builtin_fma(-q1, n2.hi, 2.0)) / n2.hi;
   }
   __m256d u;
   std::memcpy(&u, &q, sizeof u);

@@ -931,20 +931,22 @@ TEST(FmaKernel, RotateCrossProductFormAcceptsOnlyCorrectlyRounded) {
 }
 
 // rotate_fma_value's error bound itself, exactly: |hi + lo - R v| <= err =
-// 2^-97 |v|_1 (512u^2 |v|_1; the derivation in qc/simd_rotation.hpp gives
-// 257u^2 and its low parts are not renormalised), per component, on the
-// inputs where its unnormalised low parts are largest against the result:
-// t = u x v cancelling (v near the axis), g = n (R v - v)/2 cancelling
-// (small angles), v + s g cancelling (half turns, v rotated onto an axis),
-// w tiny or dominant, q and v at every scale in range. Prints the largest
-// error seen in units of u^2 |v|_1. Negative control: the value of q with x
-// one ulp off, checked against q's exact rotation, must be caught.
+// 2^-97 |v|_1 = 512u^2 |v|_1 per component, and the largest error within the
+// derivation's 338u^2 |v|_1 (qc/simd_rotation.hpp; its low parts are not
+// renormalised), on the inputs where those low parts are largest against
+// the result: t = u x v cancelling (v near the axis), g = n (R v - v)/2
+// cancelling (small angles), v + s g cancelling (half turns, v rotated onto
+// an axis), w tiny or dominant, q and v at every scale in range and at its
+// limits, subnormal components. Prints the largest error in units of u^2
+// |v|_1. Negative controls: the value moved by 2 err must be caught in every
+// component (the exact check resolves err), and so must most of the values
+// of q with x one ulp off, checked against q's exact rotation.
 TEST(FmaKernel, RotateValueWithinItsErrorBound) {
   using namespace qc::detail;
   if (!(qc::detail::have_rotation_kernel && qc::detail::cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
   std::mt19937_64 g(53);
   std::uniform_real_distribution<double> small(-1e-9, 1e-9);
-  int checked = 0, violations = 0, control_checked = 0, control_caught = 0;
+  int checked = 0, violations = 0, moved_caught = 0, control_checked = 0, control_caught = 0;
   exact_t worst = 0;
   const int n = 20000;
   for (int k = 0; k < n; ++k) {
@@ -952,11 +954,18 @@ TEST(FmaKernel, RotateValueWithinItsErrorBound) {
     const auto w = drifted<double>(g, -380, 480);
     qc::Vec3<double> v{w.x, w.y, w.z};
     const double sc = std::ldexp(1.0, int(g() % 20) - 10);
-    switch (k % 6) {
+    switch (k % 9) {
       case 1: v = {p.x * sc + small(g) * sc, p.y * sc, p.z * sc}; break;  // near the axis: t cancels
       case 2: p = {small(g) * sc, small(g) * sc, small(g) * sc, sc}; break;  // small angle: g cancels
       case 3: p.w = small(g) * sc * 1e-3; break;                            // near a half turn
       case 4: v = qc::rotate(qc::conjugate(p), qc::Vec3<double>{0.0, sc, 0.0}); break;  // R v near the y axis
+      case 5: {  // |q|^2 near 2^+-400, |v|_1 near 2^-500 or 2^590
+        p = drifted<double>(g, k % 2 ? 199 : -199, k % 2 ? 200 : -198);
+        const auto u = drifted<double>(g, k % 4 < 2 ? -499 : 588, k % 4 < 2 ? -498 : 589);
+        v = {u.x, u.y, u.z};
+        break;
+      }
+      case 6: p.y = std::copysign(0x1p-1060, p.y), v.z = std::copysign(0x1p-1070, v.z); break;  // subnormal
       default: break;
     }
     const qc::Quat<double> p_off{std::nextafter(p.x, HUGE_VAL), p.y, p.z, p.w};
@@ -974,16 +983,20 @@ TEST(FmaKernel, RotateValueWithinItsErrorBound) {
           continue;
         }
         ++checked, violations += out;
+        const auto moved = value + ex(2 * err);
+        moved_caught += sign(num - d * (moved + ex(err))) > 0 || sign(num - d * (moved - ex(err))) < 0;
         const auto r = num - d * value;
         if (r.n != 0) worst = std::max(worst, std::abs(r.t[r.n - 1] / d.t[d.n - 1]) / (exact_t(0x1p-106L) * l1));
       }
     }
   }
   std::printf("rotate_fma_value: %d components checked, %d beyond err = 512u^2 |v|_1; largest error %.3Lg u^2 |v|_1; "
-              "control (q one ulp off) caught %d of %d\n",
-              checked, violations, worst, control_caught, control_checked);
-  EXPECT_GT(checked, 3 * n * 9 / 10);
+              "controls: moved by 2 err caught %d, q one ulp off caught %d of %d\n",
+              checked, violations, worst, moved_caught, control_caught, control_checked);
+  EXPECT_GT(checked, 3 * n * 8 / 10);
   EXPECT_EQ(violations, 0);
+  EXPECT_LE(worst, 338);
+  EXPECT_EQ(moved_caught, checked) << "negative control";
   // (Not all: where x is tiny, as in the small angles, one ulp of it moves R v by less than err.)
   EXPECT_GT(control_caught, control_checked / 2) << "negative control";
 }
