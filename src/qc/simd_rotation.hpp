@@ -468,7 +468,7 @@ __attribute__((target("avx2,fma"))) inline bool column_dd_decided(const Quat<dou
 //   v + s g: TwoSum, and the low parts (|kl| <= 31u L) rounded once, 34u^2 L.
 // 338u^2 L in all; the Ziv test's rounding of lo -+ err adds u |lo| <=
 // 34u^2 L: 372u^2 L <= err = 2^-97 L = 512u^2 L (the test measures at most
-// 14u^2 L, a review's search 33u^2 L). Requires 2^-400 <= n <= 2^400 and
+// 16u^2 L, a review's search 33u^2 L). Requires 2^-400 <= n <= 2^400 and
 // 2^-500 <= L <= 2^590 (false otherwise): the products stay below 2^1000,
 // and the errors of those that underflow (<= 2^-1075 each, times s <= 2/m^2)
 // below 2^-660, against u^2 L >= 2^-606. False also when a component is

@@ -936,11 +936,12 @@ TEST(FmaKernel, RotateCrossProductFormAcceptsOnlyCorrectlyRounded) {
 // renormalised), on the inputs where those low parts are largest against
 // the result: t = u x v cancelling (v near the axis), g = n (R v - v)/2
 // cancelling (small angles), v + s g cancelling (half turns, v rotated onto
-// an axis), w tiny or dominant, q and v at every scale in range and at its
-// limits, subnormal components. Prints the largest error in units of u^2
-// |v|_1. Negative controls: the value moved by 2 err must be caught in every
-// component (the exact check resolves err), and so must most of the values
-// of q with x one ulp off, checked against q's exact rotation.
+// an axis), w tiny or dominant, q and v at every scale in range and within
+// 0.5% of its limits, subnormal components, products that underflow. Prints
+// the largest error in units of u^2 |v|_1. Negative controls: the value
+// moved by +-2 err must be caught in every component (the exact check
+// resolves err on both sides), and so must most of the values of q with x
+// one ulp off, checked against q's exact rotation.
 TEST(FmaKernel, RotateValueWithinItsErrorBound) {
   using namespace qc::detail;
   if (!(qc::detail::have_rotation_kernel && qc::detail::cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
@@ -959,13 +960,22 @@ TEST(FmaKernel, RotateValueWithinItsErrorBound) {
       case 2: p = {small(g) * sc, small(g) * sc, small(g) * sc, sc}; break;  // small angle: g cancels
       case 3: p.w = small(g) * sc * 1e-3; break;                            // near a half turn
       case 4: v = qc::rotate(qc::conjugate(p), qc::Vec3<double>{0.0, sc, 0.0}); break;  // R v near the y axis
-      case 5: {  // |q|^2 near 2^+-400, |v|_1 near 2^-500 or 2^590
-        p = drifted<double>(g, k % 2 ? 199 : -199, k % 2 ? 200 : -198);
-        const auto u = drifted<double>(g, k % 4 < 2 ? -499 : 588, k % 4 < 2 ? -498 : 589);
-        v = {u.x, u.y, u.z};
+      case 5: {  // |q|^2 within 0.5% of 2^+-400, |v|_1 within 0.2% of 2^-500 or 2^590 (|v|_1 <= sqrt 3 |v|_2)
+        const auto a = drifted<double>(g), b = drifted<double>(g);
+        const double sq = k % 2 ? std::ldexp(0.998, 200) : std::ldexp(1.002, -200);
+        const double sv = k % 4 < 2 ? std::ldexp(1.002, -500) : std::ldexp(0.9985 / std::sqrt(3.0), 590);
+        p = {a.x * sq, a.y * sq, a.z * sq, a.w * sq};
+        const double nv = std::sqrt(b.x * b.x + b.y * b.y + b.z * b.z);
+        v = {b.x / nv * sv, b.y / nv * sv, b.z / nv * sv};
         break;
       }
       case 6: p.y = std::copysign(0x1p-1060, p.y), v.z = std::copysign(0x1p-1070, v.z); break;  // subnormal
+      case 7: {  // |q|^2 near 2^-398, |v|_1 near 2^-499, one tiny component of each: products underflow
+        const auto a = drifted<double>(g), b = drifted<double>(g);
+        p = {a.x * 0x1p-199, std::copysign(0x1p-620, a.y), a.z * 0x1p-199, a.w * 0x1p-199};
+        v = {b.x * 0x1p-499, std::copysign(0x1p-560, b.y), b.z * 0x1p-499};
+        break;
+      }
       default: break;
     }
     const qc::Quat<double> p_off{std::nextafter(p.x, HUGE_VAL), p.y, p.z, p.w};
@@ -983,7 +993,7 @@ TEST(FmaKernel, RotateValueWithinItsErrorBound) {
           continue;
         }
         ++checked, violations += out;
-        const auto moved = value + ex(2 * err);
+        const auto moved = value + ex(k % 2 ? 2 * err : -2 * err);
         moved_caught += sign(num - d * (moved + ex(err))) > 0 || sign(num - d * (moved - ex(err))) < 0;
         const auto r = num - d * value;
         if (r.n != 0) worst = std::max(worst, std::abs(r.t[r.n - 1] / d.t[d.n - 1]) / (exact_t(0x1p-106L) * l1));
@@ -991,9 +1001,9 @@ TEST(FmaKernel, RotateValueWithinItsErrorBound) {
     }
   }
   std::printf("rotate_fma_value: %d components checked, %d beyond err = 512u^2 |v|_1; largest error %.3Lg u^2 |v|_1; "
-              "controls: moved by 2 err caught %d, q one ulp off caught %d of %d\n",
+              "controls: moved by +-2 err caught %d, q one ulp off caught %d of %d\n",
               checked, violations, worst, moved_caught, control_caught, control_checked);
-  EXPECT_GT(checked, 3 * n * 8 / 10);
+  EXPECT_GT(checked, 3 * n * 9 / 10);
   EXPECT_EQ(violations, 0);
   EXPECT_LE(worst, 338);
   EXPECT_EQ(moved_caught, checked) << "negative control";
