@@ -918,7 +918,7 @@ __attribute__((target("avx512f,avx2"), always_inline)) inline int apply_dd8(cons
   const __m512d l1 = add8(add8(_mm512_abs_pd(x), _mm512_abs_pd(y)), _mm512_abs_pd(z));
   int ok = cmp_pd_mask<_CMP_GE_OQ>(l1, _mm512_set1_pd(0x1p-900)) &
            cmp_pd_mask<_CMP_LT_OQ>(l1, _mm512_set1_pd(0x1p1000));
-  const __m512d err = mul8(_mm512_set1_pd(0x1p-98), l1);
+  const __m512d k98 = _mm512_set1_pd(0x1p-98);
   // Stage by stage over the three components, each stage's operations
   // independent of one another: GCC keeps x86 code near source order (no
   // scheduling before register allocation at -O2), and written component by
@@ -943,8 +943,13 @@ __attribute__((target("avx512f,avx2"), always_inline)) inline int apply_dd8(cons
   for (int i = 0; i < 3; ++i) t[i] = add8(t[i], c[i][2]);
 #pragma GCC unroll 3
   for (int i = 0; i < 3; ++i) t[i] = add8(t[i], q1[i]);  // (c0 + c1 + c2) + (q1 + q2)
+  // t -+ err as FMAs of err = 2^-98 l1: the product is exact (l1 >= 2^-900
+  // where the lane can be decided), so each rounds as t -+ err does, and
+  // two adds per component leave the add units: SoA 4.54 -> 4.18 us per
+  // 4096 (AoS 5.10 -> 5.06; N x N, the same for its Ziv test, 12.45 -> 12.26).
 #pragma GCC unroll 3
-  for (int i = 0; i < 3; ++i) lo[i] = sub8(t[i], err), up[i] = add8(t[i], err);
+  for (int i = 0; i < 3; ++i)
+    lo[i] = _mm512_maskz_fnmadd_pd(0xFF, k98, l1, t[i]), up[i] = fma8(k98, l1, t[i]);
 #pragma GCC unroll 3
   for (int i = 0; i < 3; ++i) o[i] = add8(s2[i], lo[i]), up[i] = add8(s2[i], up[i]);
 #pragma GCC unroll 3
@@ -1126,7 +1131,7 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_dd8(const Quat<do
     }
     __m512d res[3];
     int same = 0xFF;
-    const __m512d err = mul8(_mm512_set1_pd(0x1p-97), l1);
+    const __m512d k97 = _mm512_set1_pd(0x1p-97);
     {
       // g = w t + u x t, then s g, then v + s g.
       __m512d a[3], c1[3], nc2[3], errs[3], lows[3], s1[3], e1[3], e2[3], gh[3], gl[3];
@@ -1156,8 +1161,10 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_dd8(const Quat<do
       two_sum8n<3>(vv, kh, rh, re);
 #pragma GCC unroll 3
       for (int k = 0; k < 3; ++k) re[k] = add8(re[k], kl[k]);
+      // (lo -+ err as FMAs of err = 2^-97 l1, exact, as in apply_dd8.)
 #pragma GCC unroll 3
-      for (int k = 0; k < 3; ++k) res[k] = add8(rh[k], sub8(re[k], err)), e1[k] = add8(rh[k], add8(re[k], err));
+      for (int k = 0; k < 3; ++k)
+        res[k] = add8(rh[k], _mm512_maskz_fnmadd_pd(0xFF, k97, l1, re[k])), e1[k] = add8(rh[k], fma8(k97, l1, re[k]));
 #pragma GCC unroll 3
       for (int k = 0; k < 3; ++k)
         same &= _mm512_cmp_epi64_mask(_mm512_castpd_si512(res[k]), _mm512_castpd_si512(e1[k]), _MM_CMPINT_EQ);

@@ -920,6 +920,86 @@ TEST(BatchKernels, dd_1xn_comparison_negative_control) {
             25);
 }
 
+// The double 1 x N kernels' Ziv test where it decides at the edge of its
+// bound: v = a x row_i + 2^-k row_i (row i of q's matrix, k = 8..64), so
+// component i cancels to ~2^-k |v|_1 and its ulp falls past the bound as k
+// grows (as FmaKernel.ApplyDdRoundsCancellingComponentsCorrectly does for
+// apply_dd), and the same for the N x N kernels with each element's own q.
+// Every kernel, AoS and SoA, each width this CPU runs, must still be
+// qc::rotate bit for bit, which is correctly rounded wherever its own
+// double-double forms decide. Fails with apply_dd8's upper bound t + err
+// shrunk to t + 2^-120 |v|_1, a lane decided on one side only (406
+// disagreements), and with rotate_nxn_dd8's lower one replaced by its upper
+// one (25309). The same shrinking in rotate_nxn_dd8 is not seen (0): its
+// value's error is far below its bound on these inputs too, which
+// FmaKernel.RotateValueWithinItsErrorBound (test_exact.cpp) checks exactly.
+TEST(BatchKernels, dd_kernels_decide_cancelling_components_as_rotate) {
+  if (!qc::detail::use_fma_kernels()) GTEST_SKIP() << "no AVX2 and FMA";
+  std::mt19937_64 g(73);
+  std::normal_distribution<double> nd;
+  // (N x N: k where rotate_fma's bound, 2^-97 |v|_1, meets the component's ulp.)
+  std::uniform_int_distribution<int> kd(8, 64), kn(38, 50), ed(-700, 800);
+  long bad = 0;
+  std::size_t open = 0, total = 0, open_nxn = 0, total_nxn = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const qc::Quat<double> q{nd(g), nd(g), nd(g), nd(g)};
+    const qc::detail::Rotation<double> r(q);
+    ASSERT_NE(r.dd_matrix(), nullptr);
+    const auto mat = qc::to_matrix(q);
+    const std::size_t n = 1024;
+    std::vector<qc::Vec3<double>> v(n), want(n);
+    std::vector<double> x(n), y(n), z(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      const int i = int(j % 3), k = kd(g), e = ed(g);
+      const double row[3] = {mat(i, 0), mat(i, 1), mat(i, 2)}, a[3] = {nd(g), nd(g), nd(g)};
+      const double c[3] = {a[1] * row[2] - a[2] * row[1], a[2] * row[0] - a[0] * row[2], a[0] * row[1] - a[1] * row[0]};
+      v[j] = {std::ldexp(c[0] + std::ldexp(row[0], -k), e), std::ldexp(c[1] + std::ldexp(row[1], -k), e),
+              std::ldexp(c[2] + std::ldexp(row[2], -k), e)};
+      want[j] = qc::rotate(q, v[j]);
+      x[j] = v[j].x, y[j] = v[j].y, z[j] = v[j].z;
+    }
+    for (const std::size_t lanes : {std::size_t(4), std::size_t(8)}) {
+      if (lanes == 8 && !qc::detail::cpu_has_avx512()) continue;
+      std::vector<qc::Vec3<double>> aos(n);
+      std::vector<double> ox(n), oy(n), oz(n);
+      aos_dd(lanes)(r, *r.dd_matrix(), v.data(), aos.data(), n, &open);
+      soa_dd(lanes)(r, *r.dd_matrix(), qc::Vec3SoaConst<double>{x.data(), y.data(), z.data(), n},
+                    qc::Vec3Soa<double>{ox.data(), oy.data(), oz.data(), n}, n);
+      total += n;
+      for (std::size_t j = 0; j < n; ++j)
+        bad += !identical(aos[j], want[j]) + !identical(qc::Vec3<double>{ox[j], oy[j], oz[j]}, want[j]);
+    }
+    // N x N: element j's own q (drifted from unit, at 2^+-40) and v cancelling against its row.
+    std::vector<qc::Quat<double>> qs(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      const double sq = std::ldexp(1 + 1e-3 * nd(g), int(j % 81) - 40);
+      qs[j] = {nd(g) * sq, nd(g) * sq, nd(g) * sq, nd(g) * sq};
+      const auto mj = qc::to_matrix(qs[j]);
+      const int i = int(j % 3), k = kn(g), e = ed(g) / 2;
+      const double row[3] = {mj(i, 0), mj(i, 1), mj(i, 2)}, a[3] = {nd(g), nd(g), nd(g)};
+      const double c[3] = {a[1] * row[2] - a[2] * row[1], a[2] * row[0] - a[0] * row[2], a[0] * row[1] - a[1] * row[0]};
+      v[j] = {std::ldexp(c[0] + std::ldexp(row[0], -k), e), std::ldexp(c[1] + std::ldexp(row[1], -k), e),
+              std::ldexp(c[2] + std::ldexp(row[2], -k), e)};
+      want[j] = qc::rotate(qs[j], v[j]);
+    }
+    for (const std::size_t lanes : {std::size_t(4), std::size_t(8)}) {
+      if (lanes == 8 && !qc::detail::cpu_has_avx512()) continue;
+      std::vector<qc::Vec3<double>> out(n);
+      nxn_dd(lanes)(qs.data(), v.data(), out.data(), n, &open_nxn);
+      total_nxn += n;
+      for (std::size_t j = 0; j < n; ++j) bad += !identical(out[j], want[j]);
+    }
+  }
+  std::printf("double kernels, cancelling components: 1 x N %zu of %zu AoS lanes open, N x N %zu of %zu; %ld "
+              "disagreements\n",
+              open, total, open_nxn, total_nxn, bad);
+  EXPECT_EQ(bad, 0);
+  EXPECT_GT(open, total / 10);  // deep cancellation is left open
+  EXPECT_LT(open, total - total / 10);  // and the rest decided by the kernel
+  EXPECT_GT(open_nxn, total_nxn / 10);
+  EXPECT_LT(open_nxn, total_nxn - total_nxn / 10);
+}
+
 // qc<double> rotate_batch(q[], v[]): the kernels (rotate_nxn_dd4 in AVX2
 // lanes, rotate_nxn_dd8 in AVX-512 ones where the CPU has it: the lanes of
 // rotate_fma) against qc::rotate element by element, bit for bit,
