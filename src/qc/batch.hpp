@@ -898,13 +898,6 @@ __attribute__((target("avx512f"), always_inline)) inline void two_sum8n(const __
 #pragma GCC unroll 4
   for (int i = 0; i < N; ++i) e[i] = add8(sub8(a[i], w[i]), sub8(b[i], v[i]));
 }
-// Double-double add lane by lane, as qc/fma.hpp's add.
-__attribute__((target("avx512f,avx2"), always_inline)) inline void add_dd8(__m512d xh, __m512d xl, __m512d yh,
-                                                                           __m512d yl, __m512d& h, __m512d& l) {
-  __m512d sh, sl;
-  two_sum8(xh, yh, sh, sl);
-  two_sum8(sh, add8(sl, add8(xl, yl)), h, l);
-}
 [[gnu::noinline]] inline void settle_lanes_dd(const Rotation<double>& r, const double* xs, const double* ys,
                                               const double* zs, int open, Vec3<double>* out) {
   for (int j = 0; open >> j; ++j)

@@ -951,10 +951,8 @@ TEST(BatchKernels, dd_kernels_decide_cancelling_components_as_rotate) {
     std::vector<double> x(n), y(n), z(n);
     for (std::size_t j = 0; j < n; ++j) {
       const int i = int(j % 3), k = kd(g), e = ed(g);
-      const double row[3] = {mat(i, 0), mat(i, 1), mat(i, 2)}, a[3] = {nd(g), nd(g), nd(g)};
-      const double c[3] = {a[1] * row[2] - a[2] * row[1], a[2] * row[0] - a[0] * row[2], a[0] * row[1] - a[1] * row[0]};
-      v[j] = {std::ldexp(c[0] + std::ldexp(row[0], -k), e), std::ldexp(c[1] + std::ldexp(row[1], -k), e),
-              std::ldexp(c[2] + std::ldexp(row[2], -k), e)};
+      const double a[3] = {nd(g), nd(g), nd(g)};
+      v[j] = qct::cancelling_vector(mat, i, a, k, e);
       want[j] = qc::rotate(q, v[j]);
       x[j] = v[j].x, y[j] = v[j].y, z[j] = v[j].z;
     }
@@ -976,10 +974,8 @@ TEST(BatchKernels, dd_kernels_decide_cancelling_components_as_rotate) {
       qs[j] = {nd(g) * sq, nd(g) * sq, nd(g) * sq, nd(g) * sq};
       const auto mj = qc::to_matrix(qs[j]);
       const int i = int(j % 3), k = kn(g), e = ed(g) / 2;
-      const double row[3] = {mj(i, 0), mj(i, 1), mj(i, 2)}, a[3] = {nd(g), nd(g), nd(g)};
-      const double c[3] = {a[1] * row[2] - a[2] * row[1], a[2] * row[0] - a[0] * row[2], a[0] * row[1] - a[1] * row[0]};
-      v[j] = {std::ldexp(c[0] + std::ldexp(row[0], -k), e), std::ldexp(c[1] + std::ldexp(row[1], -k), e),
-              std::ldexp(c[2] + std::ldexp(row[2], -k), e)};
+      const double a[3] = {nd(g), nd(g), nd(g)};
+      v[j] = qct::cancelling_vector(mj, i, a, k, e);
       want[j] = qc::rotate(qs[j], v[j]);
     }
     for (const std::size_t lanes : {std::size_t(4), std::size_t(8)}) {

@@ -215,4 +215,15 @@ std::vector<qc::Quat<T>> structured_quats(std::mt19937_64& g, int sparse) {
   return qs;
 }
 
+// Row i of m against a x row_i + 2^-k row_i, scaled by 2^e: orthogonal to
+// the row but for the 2^-k part, so (m v)_i cancels to ~2^-k |v|_1 (the
+// rounding of a x row_i keeps it near 2^-53 |v|_1 beyond k ~ 50). Drives a
+// component's ulp past a kernel's Ziv bound as k grows.
+inline qc::Vec3<double> cancelling_vector(const qc::Mat3<double>& m, int i, const double (&a)[3], int k, int e) {
+  const double row[3] = {m(i, 0), m(i, 1), m(i, 2)};
+  const double c[3] = {a[1] * row[2] - a[2] * row[1], a[2] * row[0] - a[0] * row[2], a[0] * row[1] - a[1] * row[0]};
+  return {std::ldexp(c[0] + std::ldexp(row[0], -k), e), std::ldexp(c[1] + std::ldexp(row[1], -k), e),
+          std::ldexp(c[2] + std::ldexp(row[2], -k), e)};
+}
+
 }  // namespace qct

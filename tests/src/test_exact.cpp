@@ -857,10 +857,8 @@ TEST(FmaKernel, ApplyDdRoundsCancellingComponentsCorrectly) {
     ASSERT_TRUE(rotation_dd(p, m));
     const auto mat = qc::to_matrix(p);
     const int i = t % 3, k = kd(g), e = ed(g);
-    const double row[3] = {mat(i, 0), mat(i, 1), mat(i, 2)}, a[3] = {nd(g), nd(g), nd(g)};
-    const double c[3] = {a[1] * row[2] - a[2] * row[1], a[2] * row[0] - a[0] * row[2], a[0] * row[1] - a[1] * row[0]};
-    const qc::Vec3<double> v{std::ldexp(c[0] + std::ldexp(row[0], -k), e), std::ldexp(c[1] + std::ldexp(row[1], -k), e),
-                             std::ldexp(c[2] + std::ldexp(row[2], -k), e)};
+    const double a[3] = {nd(g), nd(g), nd(g)};
+    const qc::Vec3<double> v = qct::cancelling_vector(mat, i, a, k, e);
     qc::Vec3<double> r;
     if (!apply_dd(m, v.x, v.y, v.z, r)) {
       ++open;
