@@ -867,23 +867,13 @@ __attribute__((target("avx2,fma"))) inline void mul_n_avx2(const Quat<float>* p,
     }
   }
 }
-// qc<double> rotate_batch(q, v): apply_dd (qc/fma.hpp) for eight vectors at
-// a time, lane for lane its operations in its order -- per component its
-// compensated dot product (the three products split exactly by FMA, their
-// sum by two TwoSums, the low parts summed in double), then its range test
-// on |v|_1 and its Ziv test with err = 2^-98 |v|_1 (exact: a power of two
-// times l1 >= 2^-900) -- so decided lanes are apply_dd's results bit for
-// bit; the rest (a declined range, an undecided component, NaN/Inf) go to
-// Rotation::apply, element by element. (apply_dd puts the three components
-// in the lanes of one vector; here each lane is an element.) Bound by its
-// adds: about 60 vector operations per component of eight elements as a
-// double-double sum, about 30 as the dot product.
+// TwoSum on eight lanes (the N x N kernel's double-double sums).
 __attribute__((target("avx512f"))) inline void two_sum8(__m512d a, __m512d b, __m512d& s, __m512d& e) {
   s = add8(a, b);
   const __m512d v = sub8(s, a);
   e = add8(sub8(a, sub8(s, v)), sub8(b, v));
 }
-// N TwoSums, their operations interleaved (see apply_dd8). s must not be
+// N TwoSums, their operations interleaved (as apply_dd8's stages). s must not be
 // a: s[i] is written before a[i] is read again.
 template <int N>
 __attribute__((target("avx512f"), always_inline)) inline void two_sum8n(const __m512d (&a)[N], const __m512d (&b)[N],
@@ -903,10 +893,34 @@ __attribute__((target("avx512f"), always_inline)) inline void two_sum8n(const __
   for (int j = 0; open >> j; ++j)
     if (open >> j & 1) out[j] = r.apply(xs[j], ys[j], zs[j]);
 }
+// qc<double> rotate_batch(q, v): apply_dd (qc/fma.hpp) for eight vectors at
+// a time, lane for lane its operations in its order -- per component its
+// error-free extraction against sigma (three products rounded into sigma
+// by FMA, the exact remainders and the low matrix's products summed in
+// double, the high parts' exact sum), then its range test on |v|_1 and its
+// Ziv test with err = 2^-98 |v|_1 (exact: a power of two times l1 >=
+// 2^-900) -- so decided lanes are apply_dd's results bit for bit; the rest
+// (a declined range, an undecided component, NaN/Inf) go to
+// Rotation::apply, element by element. (apply_dd puts the three components
+// in the lanes of one vector; here each lane is an element.) sigma is
+// extraction_sigma per lane, by the same bits: the exponent fields' integer
+// maximum (no compare of doubles: a quiet NaN lane raises nothing) plus 2.
+// The loops compute it with block i + 8's loads, a block ahead: taken in
+// apply_dd8 it put four integer operations at the head of every chain, and
+// SoA ran 4.53 us per 4096 (the kernel before, a compensated dot product
+// with TwoSums, 4.15); ahead, 3.38.
+__attribute__((target("avx512f,avx2"), always_inline)) inline __m512d sigma8(__m512d x, __m512d y, __m512d z) {
+  const __m512i em = _mm512_set1_epi64(0x7FF0000000000000);
+  const __m512i ex = _mm512_and_si512(_mm512_castpd_si512(x), em), ey = _mm512_and_si512(_mm512_castpd_si512(y), em),
+                ez = _mm512_and_si512(_mm512_castpd_si512(z), em);
+  return _mm512_castsi512_pd(
+      _mm512_add_epi64(_mm512_maskz_max_epu64(0xFF, _mm512_maskz_max_epu64(0xFF, ex, ey), ez),
+                       _mm512_set1_epi64(std::int64_t(2) << 52)));
+}
 // Eight elements (x, y, z lanes) into (ox, oy, oz); returns the open lanes.
 __attribute__((target("avx512f,avx2"), always_inline)) inline int apply_dd8(const RotationDD& r, __m512d x, __m512d y,
-                                                                             __m512d z, __m512d& ox, __m512d& oy,
-                                                                             __m512d& oz) {
+                                                                             __m512d z, __m512d sg, __m512d& ox,
+                                                                             __m512d& oy, __m512d& oz) {
   const __m512d v[3] = {x, y, z};
   const __m512d l1 = add8(add8(_mm512_abs_pd(x), _mm512_abs_pd(y)), _mm512_abs_pd(z));
   int ok = cmp_pd_mask<_CMP_GE_OQ>(l1, _mm512_set1_pd(0x1p-900)) &
@@ -918,24 +932,24 @@ __attribute__((target("avx512f,avx2"), always_inline)) inline int apply_dd8(cons
   // component the chains reach Zen 5's schedulers one after another.
   // rotate_batch AoS 5.74 -> 5.32 us per 4096 (with rotate_aos_dd8's loads
   // one block ahead, 5.07).
-  __m512d p[3][3], c[3][3], s1[3], q1[3], s2[3], q2[3], t[3], lo[3], up[3], o[3];
+  __m512d h[3][3], c[3][3], s[3], t[3], lo[3], up[3], o[3];
 #pragma GCC unroll 3
   for (int i = 0; i < 3; ++i)
 #pragma GCC unroll 3
-    for (int j = 0; j < 3; ++j) p[i][j] = mul8(_mm512_set1_pd(r.hi[j][i]), v[j]);
+    for (int j = 0; j < 3; ++j) h[i][j] = fma8(_mm512_set1_pd(r.hi[j][i]), v[j], sg);
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i)
+#pragma GCC unroll 3
+    for (int j = 0; j < 3; ++j) h[i][j] = sub8(h[i][j], sg);
 #pragma GCC unroll 3
   for (int i = 0; i < 3; ++i)
 #pragma GCC unroll 3
     for (int j = 0; j < 3; ++j)
-      c[i][j] = fma8(_mm512_set1_pd(r.lo[j][i]), v[j], fms8(_mm512_set1_pd(r.hi[j][i]), v[j], p[i][j]));
-  two_sum8n<3>({p[0][0], p[1][0], p[2][0]}, {p[0][1], p[1][1], p[2][1]}, s1, q1);
-  two_sum8n<3>(s1, {p[0][2], p[1][2], p[2][2]}, s2, q2);
+      c[i][j] = fma8(_mm512_set1_pd(r.lo[j][i]), v[j], fms8(_mm512_set1_pd(r.hi[j][i]), v[j], h[i][j]));
 #pragma GCC unroll 3
-  for (int i = 0; i < 3; ++i) t[i] = add8(c[i][0], c[i][1]), q1[i] = add8(q1[i], q2[i]);
+  for (int i = 0; i < 3; ++i) s[i] = add8(h[i][0], h[i][1]), t[i] = add8(c[i][0], c[i][1]);
 #pragma GCC unroll 3
-  for (int i = 0; i < 3; ++i) t[i] = add8(t[i], c[i][2]);
-#pragma GCC unroll 3
-  for (int i = 0; i < 3; ++i) t[i] = add8(t[i], q1[i]);  // (c0 + c1 + c2) + (q1 + q2)
+  for (int i = 0; i < 3; ++i) s[i] = add8(s[i], h[i][2]), t[i] = add8(t[i], c[i][2]);
   // t -+ err as FMAs of err = 2^-98 l1: the product is exact (l1 >= 2^-900
   // where the lane can be decided), so each rounds as t -+ err does, and
   // two adds per component leave the add units: SoA 4.54 -> 4.18 us per
@@ -944,7 +958,7 @@ __attribute__((target("avx512f,avx2"), always_inline)) inline int apply_dd8(cons
   for (int i = 0; i < 3; ++i)
     lo[i] = _mm512_maskz_fnmadd_pd(0xFF, k98, l1, t[i]), up[i] = fma8(k98, l1, t[i]);
 #pragma GCC unroll 3
-  for (int i = 0; i < 3; ++i) o[i] = add8(s2[i], lo[i]), up[i] = add8(s2[i], up[i]);
+  for (int i = 0; i < 3; ++i) o[i] = add8(s[i], lo[i]), up[i] = add8(s[i], up[i]);
 #pragma GCC unroll 3
   for (int i = 0; i < 3; ++i)
     ok &= _mm512_cmp_epi64_mask(_mm512_castpd_si512(o[i]), _mm512_castpd_si512(up[i]), _MM_CMPINT_EQ);
@@ -955,10 +969,16 @@ __attribute__((target("avx512f,avx2"), always_inline)) inline int apply_dd8(cons
 __attribute__((target("avx512f,avx2"))) inline void rotate_soa_dd8(const Rotation<double>& r, const RotationDD& m,
                                                                    Vec3SoaConst<double> v, Vec3Soa<double> out,
                                                                    std::size_t n) {
+  __m512d nx, ny, nz, ns;
+  if (n != 0)
+    nx = _mm512_loadu_pd(v.x), ny = _mm512_loadu_pd(v.y), nz = _mm512_loadu_pd(v.z), ns = sigma8(nx, ny, nz);
   for (std::size_t i = 0; i < n; i += 8) {
-    const __m512d x = _mm512_loadu_pd(v.x + i), y = _mm512_loadu_pd(v.y + i), z = _mm512_loadu_pd(v.z + i);
+    const __m512d x = nx, y = ny, z = nz, sg = ns;
+    if (i + 8 < n)
+      nx = _mm512_loadu_pd(v.x + i + 8), ny = _mm512_loadu_pd(v.y + i + 8), nz = _mm512_loadu_pd(v.z + i + 8),
+      ns = sigma8(nx, ny, nz);
     __m512d ox, oy, oz;
-    const int open = apply_dd8(m, x, y, z, ox, oy, oz);
+    const int open = apply_dd8(m, x, y, z, sg, ox, oy, oz);
     _mm512_storeu_pd(out.x + i, ox), _mm512_storeu_pd(out.y + i, oy), _mm512_storeu_pd(out.z + i, oz);
     if (open != 0) [[unlikely]] {
       double xs[8], ys[8], zs[8];
@@ -1017,13 +1037,13 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_aos_dd8(const Rotatio
   // Block i + 8 is loaded and transposed before block i's arithmetic, which
   // then need not wait for its permutes (blocks are disjoint, so out may
   // still be v): 5.32 -> 5.07 us per 4096.
-  __m512d nx, ny, nz;
-  if (n != 0) load_vec8_d(in, nx, ny, nz);
+  __m512d nx, ny, nz, ns;
+  if (n != 0) load_vec8_d(in, nx, ny, nz), ns = sigma8(nx, ny, nz);
   for (std::size_t i = 0; i < n; i += 8) {
-    const __m512d x = nx, y = ny, z = nz;
-    if (i + 8 < n) load_vec8_d(in + 3 * (i + 8), nx, ny, nz);
+    const __m512d x = nx, y = ny, z = nz, sg = ns;
+    if (i + 8 < n) load_vec8_d(in + 3 * (i + 8), nx, ny, nz), ns = sigma8(nx, ny, nz);
     __m512d ox, oy, oz;
-    const int open = apply_dd8(m, x, y, z, ox, oy, oz);
+    const int open = apply_dd8(m, x, y, z, sg, ox, oy, oz);
     store_vec8_d(o + 3 * i, ox, oy, oz);
     if (open != 0) [[unlikely]] {
       if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));
@@ -1289,9 +1309,19 @@ __attribute__((target("avx2,fma"), always_inline)) inline int same_bits_d4(__m25
   return _mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_castpd_si256(a), _mm256_castpd_si256(b))));
 }
 // Four elements (x, y, z lanes) into (ox, oy, oz); returns the open lanes.
+// apply_dd's sigma (extraction_sigma, qc/fma.hpp) for four lanes: the
+// exponent fields masked, their largest by unsigned 32-bit max (the fields
+// are in the high halves, the low halves masked to 0), plus 2.
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d sigma4(__m256d x, __m256d y, __m256d z) {
+  const __m256i em = _mm256_set1_epi64x(0x7FF0000000000000);
+  const __m256i ex = _mm256_and_si256(_mm256_castpd_si256(x), em), ey = _mm256_and_si256(_mm256_castpd_si256(y), em),
+                ez = _mm256_and_si256(_mm256_castpd_si256(z), em);
+  return _mm256_castsi256_pd(
+      _mm256_add_epi64(_mm256_max_epu32(_mm256_max_epu32(ex, ey), ez), _mm256_set1_epi64x(std::int64_t(2) << 52)));
+}
 __attribute__((target("avx2,fma"), always_inline)) inline int apply_dd4x(const RotationDD& r, __m256d x, __m256d y,
-                                                                         __m256d z, __m256d& ox, __m256d& oy,
-                                                                         __m256d& oz) {
+                                                                         __m256d z, __m256d sg, __m256d& ox,
+                                                                         __m256d& oy, __m256d& oz) {
   const __m256d v[3] = {x, y, z};
   const __m256d l1 = _mm256_add_pd(_mm256_add_pd(abs_d4(x), abs_d4(y)), abs_d4(z));
   int ok = _mm256_movemask_pd(_mm256_and_pd(cmp_pd<_CMP_GE_OQ>(l1, _mm256_set1_pd(0x1p-900)),
@@ -1300,19 +1330,17 @@ __attribute__((target("avx2,fma"), always_inline)) inline int apply_dd4x(const R
   __m256d o[3];
 #pragma GCC unroll 3
   for (int i = 0; i < 3; ++i) {
-    __m256d p[3], c[3];
+    __m256d H[3], c[3];
 #pragma GCC unroll 3
     for (int j = 0; j < 3; ++j) {
       const __m256d h = _mm256_set1_pd(r.hi[j][i]);
-      p[j] = _mm256_mul_pd(h, v[j]);
-      c[j] = _mm256_fmadd_pd(_mm256_set1_pd(r.lo[j][i]), v[j], _mm256_fmsub_pd(h, v[j], p[j]));
+      H[j] = _mm256_sub_pd(_mm256_fmadd_pd(h, v[j], sg), sg);
+      c[j] = _mm256_fmadd_pd(_mm256_set1_pd(r.lo[j][i]), v[j], _mm256_fmsub_pd(h, v[j], H[j]));
     }
-    __m256d s1, q1, s2, q2;
-    two_sum4(p[0], p[1], s1, q1);
-    two_sum4(s1, p[2], s2, q2);
-    const __m256d t = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(c[0], c[1]), c[2]), _mm256_add_pd(q1, q2));
-    o[i] = _mm256_add_pd(s2, _mm256_sub_pd(t, err));
-    ok &= same_bits_d4(o[i], _mm256_add_pd(s2, _mm256_add_pd(t, err)));
+    const __m256d S = _mm256_add_pd(_mm256_add_pd(H[0], H[1]), H[2]);
+    const __m256d t = _mm256_add_pd(_mm256_add_pd(c[0], c[1]), c[2]);
+    o[i] = _mm256_add_pd(S, _mm256_sub_pd(t, err));
+    ok &= same_bits_d4(o[i], _mm256_add_pd(S, _mm256_add_pd(t, err)));
   }
   ox = o[0], oy = o[1], oz = o[2];
   return ~ok & 0xF;
@@ -1321,10 +1349,16 @@ __attribute__((target("avx2,fma"), always_inline)) inline int apply_dd4x(const R
 __attribute__((target("avx2,fma"))) inline void rotate_soa_dd4(const Rotation<double>& r, const RotationDD& m,
                                                                Vec3SoaConst<double> v, Vec3Soa<double> out,
                                                                std::size_t n) {
+  __m256d nx, ny, nz, ns;  // block i + 4 and its sigma ahead, as rotate_soa_dd8
+  if (n != 0)
+    nx = _mm256_loadu_pd(v.x), ny = _mm256_loadu_pd(v.y), nz = _mm256_loadu_pd(v.z), ns = sigma4(nx, ny, nz);
   for (std::size_t i = 0; i < n; i += 4) {
-    const __m256d x = _mm256_loadu_pd(v.x + i), y = _mm256_loadu_pd(v.y + i), z = _mm256_loadu_pd(v.z + i);
+    const __m256d x = nx, y = ny, z = nz, sg = ns;
+    if (i + 4 < n)
+      nx = _mm256_loadu_pd(v.x + i + 4), ny = _mm256_loadu_pd(v.y + i + 4), nz = _mm256_loadu_pd(v.z + i + 4),
+      ns = sigma4(nx, ny, nz);
     __m256d ox, oy, oz;
-    const int open = apply_dd4x(m, x, y, z, ox, oy, oz);
+    const int open = apply_dd4x(m, x, y, z, sg, ox, oy, oz);
     _mm256_storeu_pd(out.x + i, ox), _mm256_storeu_pd(out.y + i, oy), _mm256_storeu_pd(out.z + i, oz);
     if (open != 0) [[unlikely]] {
       double xs[4], ys[4], zs[4];
@@ -1342,13 +1376,15 @@ __attribute__((target("avx2,fma"))) inline void rotate_aos_dd4(const Rotation<do
   static_assert(sizeof(Vec3<double>) == 3 * sizeof(double), "Vec3<double> must be three packed doubles");
   const double* in = reinterpret_cast<const double*>(v);
   double* o = reinterpret_cast<double*>(out);
-  __m256d nx, ny, nz;  // block i + 4, loaded ahead (rotate_aos_dd8): 10.45 -> 10.18 us per 4096
-  if (n != 0) load_vec4_d(in, nx, ny, nz);
+  // Block i + 4 loaded ahead (rotate_aos_dd8): 10.45 -> 10.18 us per 4096;
+  // and its sigma.
+  __m256d nx, ny, nz, ns;
+  if (n != 0) load_vec4_d(in, nx, ny, nz), ns = sigma4(nx, ny, nz);
   for (std::size_t i = 0; i < n; i += 4) {
-    const __m256d x = nx, y = ny, z = nz;
-    if (i + 4 < n) load_vec4_d(in + 3 * (i + 4), nx, ny, nz);
+    const __m256d x = nx, y = ny, z = nz, sg = ns;
+    if (i + 4 < n) load_vec4_d(in + 3 * (i + 4), nx, ny, nz), ns = sigma4(nx, ny, nz);
     __m256d ox, oy, oz;
-    const int open = apply_dd4x(m, x, y, z, ox, oy, oz);
+    const int open = apply_dd4x(m, x, y, z, sg, ox, oy, oz);
     store_vec4_d(o + 3 * i, ox, oy, oz);
     if (open != 0) [[unlikely]] {
       if (open_lanes) *open_lanes += std::size_t(__builtin_popcount(unsigned(open)));

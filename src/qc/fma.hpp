@@ -9,6 +9,7 @@
 // and the op takes its certified long-double path.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -366,47 +367,89 @@ __attribute__((target("avx2,fma"))) inline bool dot_fma(const Quat<double>& p, c
 struct RotationDD {
   alignas(32) double hi[3][4], lo[3][4];
 };
+// 4 * 2^floor(log2 max |v_j|) for apply_dd's extraction, by bits: the
+// largest exponent field of the three (integer max of the masked fields,
+// no compare of doubles, so a quiet NaN raises nothing) plus 2. Only for
+// the range apply_dd accepts (max normal, the sum finite); a NaN or Inf
+// gives a garbage finite or negative value there, which its range test
+// then declines.
+inline double extraction_sigma(double x, double y, double z) {
+  const auto field = [](double a) {
+    std::uint64_t b;
+    std::memcpy(&b, &a, sizeof b);
+    return b & 0x7FF0000000000000u;
+  };
+  const std::uint64_t e = std::max(std::max(field(x), field(y)), field(z)) + (std::uint64_t(2) << 52);
+  double s;
+  std::memcpy(&s, &e, sizeof s);
+  return s;
+}
 // M v with M from rotation_dd, correctly rounded where decided; the three
 // components in the lanes of one vector. X_i = sum_j R_ij v_j (R the exact
-// matrix of q/|q|; M = hi + lo within 96u^2 of it entrywise, |lo| <= u |hi|,
-// |hi| <= 1 + 2u) is evaluated as one compensated dot product (Ogita, Rump
-// and Oishi's Dot2, "Accurate sum and dot product", SIAM J. Sci. Comput. 26,
-// 2005), not as a double-double sum: each hi_j v_j = p_j + e_j exactly (FMA),
-// p_0 + p_1 = s_1 + q_1 and s_1 + p_2 = s_2 + q_2 exactly (TwoSum), so
-// M v = s_2 + T exactly with T = sum_j (lo_j v_j + e_j) + q_1 + q_2. T is
-// summed in plain double as t = ((c_0 + c_1) + c_2) + (q_1 + q_2), c_j =
-// fma(lo_j, v_j, e_j): every term rounded at most 4 times, and with
-// V = sum_j |hi_j v_j| <= (1 + 2u) |v|_1 the terms sum to at most
-// |lo_j v_j + e_j| <= 2u |hi_j v_j| (1 + u), |q_1| + |q_2| <= 2u V (1 + 4u):
-// <= 4u V (1 + 4u), so |t - T| <= gamma_4 4u V < 16.1u^2 |v|_1. With the
-// matrix's 96u^2 |v|_1, |s_2 + t - X_i| < 113u^2 |v|_1; the rounding of
-// t -+ err adds <= u (|t| + err) < 4.1u^2 |v|_1, well inside err =
-// 256u^2 |v|_1 (computed: a power of two times l1 >= (1 - 2u) |v|_1). Then
-// s_2 + (t -+ err), two correctly rounded additions, bracket X_i (rounding
-// is monotone): equal bits -> X_i correctly rounded. About half the adds of
-// the double-double sum it replaced (TwoSum per product and two dd adds),
-// which bound the batch kernels of qc/batch.hpp that run it lane for lane.
-// Requires 2^-900 <= |v|_1 < 2^1000 (false otherwise, NaN and Inf included):
-// no overflow (TwoSum stays exact), and underflowing products and FMAs (off
-// by <= 2^-1075 each, six of them) far below u^2 |v|_1 >= 2^-1006. False
-// also when a component is undecided (an exact zero, for one).
-__attribute__((target("avx2,fma"))) inline bool apply_dd(const RotationDD& r, double x, double y, double z,
-                                                        Vec3<double>& out) {
+// matrix of q/|q|; M = hi + lo within 96u^2 of it entrywise, |lo| <= u
+// |hi|; so |hi| <= (1 + 96u^2)/(1 - u) < 1 + 2u, and hi, a double, is at
+// most 1; a row of hi has 2-norm <= 1 + 1.01u) by error-free extraction
+// against one power of two (Rump, Ogita and Oishi, "Accurate floating-point
+// summation part I", SIAM J. Sci. Comput. 31, 2008, ExtractScalar; the FMA
+// puts the product in unrounded), not by TwoSums. With m = max |v_j| and
+// sigma = 4 * 2^floor(log2 m) (extraction_sigma; 2m < sigma <= 4m), each
+// p_j = hi_j v_j has |p_j| <= m < sigma/2, so T_j = fma(hi_j, v_j, sigma)
+// lies in [sigma/2, 3 sigma/2] and H_j = T_j - sigma is exact (Sterbenz),
+// a multiple of 2^-53 sigma within u sigma of p_j. The three H_j and their
+// partial sums are multiples of 2^-53 sigma below sigma in magnitude (V =
+// sum |p_j| <= |row|_2 |v|_2 <= sqrt 3 (1 + 1.01u) m < 0.87 sigma, plus
+// 3u sigma), so S = (H_0 + H_1) + H_2 is exact, and M v = S + T exactly
+// with T = sum_j (p_j - H_j + lo_j v_j). T is summed in plain double: r_j
+// = fms(hi_j, v_j, H_j) (|p_j - H_j| <= u sigma, rounded to u^2 sigma),
+// c_j = fma(lo_j, v_j, r_j) (rounded to u^2 (sigma + |p_j|)), t = (c_0 +
+// c_1) + c_2 (sum |c_j| <= u (3 sigma + V); two roundings, at most 2u^2
+// (3 sigma + V)): |t - T| <= (12 sigma + 3V) u^2 (1 + O(u)) <= 51.1u^2
+// |v|_1 (sigma <= 4 |v|_1, V <= (1 + 2u) |v|_1). With the matrix's 96u^2
+// |v|_1, |S + t - X_i| < 148u^2 |v|_1; the rounding of t -+ err adds <= u
+// (|t| + err) < 13.1u^2 |v|_1: 161u^2 |v|_1, inside err = 256u^2 |v|_1
+// (computed: a power of two times l1 >= (1 - 2u) |v|_1). Then S + (t -+
+// err), two correctly rounded additions, bracket X_i (rounding is
+// monotone): equal bits -> X_i correctly rounded. Per component 16
+// operations before the test, against 25 for the compensated dot product
+// (Ogita, Rump and Oishi's Dot2: TwoProducts and two TwoSums) it replaced,
+// on shorter chains: the batch kernels of qc/batch.hpp run it lane for
+// lane (rotate_batch 1 x N double, Zen 5: SoA 4.15 -> 3.38 us per 4096,
+// AoS 5.20 -> 4.38). Requires 2^-900 <= |v|_1 < 2^1000 (false otherwise,
+// NaN and Inf included): m >= 2^-902 is normal, sigma <= 2^1001 finite,
+// and underflowing r_j and c_j (off by <= 2^-1075 each, six of them) far
+// below u^2 |v|_1 >= 2^-1006. False also when a component is undecided (an
+// exact zero, for one).
+__attribute__((target("avx2,fma"), always_inline)) inline bool apply_dd_value(const RotationDD& r, double x, double y,
+                                                                             double z, __m256d& hi, __m256d& lo,
+                                                                             double& err) {
   const double l1 = (__builtin_fabs(x) + __builtin_fabs(y)) + __builtin_fabs(z);
   if (!(std::isgreaterequal(l1, 0x1p-900) && std::isless(l1, 0x1p1000))) return false;
   const double v[3] = {x, y, z};
-  __m256d p[3], c[3];
+  const __m256d sg = _mm256_set1_pd(extraction_sigma(x, y, z));
+  __m256d H[3], c[3];
   for (int j = 0; j < 3; ++j) {
     const __m256d h = _mm256_load_pd(r.hi[j]), vj = _mm256_set1_pd(v[j]);
-    p[j] = _mm256_mul_pd(h, vj);
-    c[j] = _mm256_fmadd_pd(_mm256_load_pd(r.lo[j]), vj, _mm256_fmsub_pd(h, vj, p[j]));
+    H[j] = _mm256_sub_pd(_mm256_fmadd_pd(h, vj, sg), sg);
+    c[j] = _mm256_fmadd_pd(_mm256_load_pd(r.lo[j]), vj, _mm256_fmsub_pd(h, vj, H[j]));
   }
-  __m256d s1, q1, s2, q2;
-  two_sum4(p[0], p[1], s1, q1);
-  two_sum4(s1, p[2], s2, q2);
-  const __m256d t = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(c[0], c[1]), c[2]), _mm256_add_pd(q1, q2));
-  double o[4];
-  if (!round_dd4(s2, t, _mm256_set1_pd(0x1p-98 * l1), 0x7, o)) return false;
+  hi = _mm256_add_pd(_mm256_add_pd(H[0], H[1]), H[2]);
+  lo = _mm256_add_pd(_mm256_add_pd(c[0], c[1]), c[2]);
+  err = 0x1p-98 * l1;
+  return true;
+}
+// The same value in arrays (tests check its bound exactly).
+__attribute__((target("avx2,fma"))) inline bool apply_dd_value(const RotationDD& r, double x, double y, double z,
+                                                              double (&hi)[4], double (&lo)[4], double& err) {
+  __m256d h, l;
+  if (!apply_dd_value(r, x, y, z, h, l, err)) return false;
+  _mm256_storeu_pd(hi, h), _mm256_storeu_pd(lo, l);
+  return true;
+}
+__attribute__((target("avx2,fma"))) inline bool apply_dd(const RotationDD& r, double x, double y, double z,
+                                                        Vec3<double>& out) {
+  __m256d h, l;
+  double err, o[4];
+  if (!apply_dd_value(r, x, y, z, h, l, err) || !round_dd4(h, l, _mm256_set1_pd(err), 0x7, o)) return false;
   out = {o[0], o[1], o[2]};
   return true;
 }
@@ -504,6 +547,9 @@ struct RotationDD {
   double hi[3][4], lo[3][4];
 };
 inline bool apply_dd(const RotationDD&, double, double, double, Vec3<double>&) { return false; }
+inline bool apply_dd_value(const RotationDD&, double, double, double, double (&)[4], double (&)[4], double&) {
+  return false;
+}
 #endif
 
 }  // namespace qc::detail

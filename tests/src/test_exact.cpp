@@ -839,10 +839,11 @@ TEST(FmaKernel, RotateAcceptsOnlyCorrectlyRounded) {
 // unit or scaled. Up to k ~ 40 the component's ulp is above the bound and
 // most are decided; beyond, most are left open. Every decided component
 // must be the exact value correctly rounded. A bound below the actual error
-// (at most ~10u^2 |v|_1 observed, against the derived 117u^2) fails here --
-// err = 2^-106 |v|_1 = u^2 |v|_1 decides 3 components wrongly -- as does
-// dropping q_2, q_1 or lo (thousands); a bound between the two is held by
-// the derivation in qc/fma.hpp alone, as no test can tell it apart.
+// (at most ~10u^2 |v|_1 observed, against the derived 161u^2) fails here --
+// err = 2^-106 |v|_1 = u^2 |v|_1 decides 1957 components wrongly -- as does
+// dropping the remainders r_j or lo (thousands) or extracting against
+// sigma/2 (457); a bound between the two is held by the derivation in
+// qc/fma.hpp alone, as no test can tell it apart.
 TEST(FmaKernel, ApplyDdRoundsCancellingComponentsCorrectly) {
   using namespace qc::detail;
   if (!(qc::detail::have_fma_kernel && qc::detail::cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
@@ -875,6 +876,74 @@ TEST(FmaKernel, ApplyDdRoundsCancellingComponentsCorrectly) {
   EXPECT_GT(open, n / 10);          // and deep cancellation is left open
 }
 
+
+// apply_dd's value S + t against its derived bound, exactly: |S + t - M v|
+// <= 51.1u^2 |v|_1 per component, M = hi + lo the matrix it is given (the
+// matrix's own 96u^2 is rotation_dd's, checked with the rounding above).
+// Inputs: unit and scaled q; v random over apply_dd's range (|v|_1 within
+// 0.5% of 2^-900 and of 2^1000), one component dominant with the others
+// tiny or subnormal, the largest component just below and exactly at a
+// power of two (sigma = 2m and 4m, its two ends), and components that
+// cancel (qct::cancelling_vector). Control: the value moved by +-2 bound
+// is caught in every component.
+TEST(FmaKernel, ApplyDdValueWithinItsErrorBound) {
+  using namespace qc::detail;
+  if (!(qc::detail::have_fma_kernel && qc::detail::cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
+  std::mt19937_64 g(99);
+  std::normal_distribution<double> nd;
+  std::uniform_int_distribution<int> kd(8, 64), ed(-800, 900);
+  int checked = 0, violations = 0, moved_caught = 0;
+  exact_t worst = 0;
+  const int n = 30000;
+  for (int k = 0; k < n; ++k) {
+    const auto p = k % 2 ? drifted<double>(g) : drifted<double>(g, -300, 300);
+    qc::detail::RotationDD m;
+    ASSERT_TRUE(rotation_dd(p, m));
+    const auto w = drifted<double>(g, -600, 600);
+    qc::Vec3<double> v{w.x, w.y, w.z};
+    switch (k % 8) {
+      case 1: {  // |v|_1 within 0.5% of either end of the range
+        const double sv = k % 16 < 8 ? std::ldexp(1.004, -900) : std::ldexp(0.995, 1000);
+        const double l = std::abs(w.x) + std::abs(w.y) + std::abs(w.z);
+        v = {w.x / l * sv, w.y / l * sv, w.z / l * sv};
+        break;
+      }
+      case 2: v = {w.x, std::ldexp(w.y, -60), std::copysign(0x1p-1070, w.z)}; break;  // x dominant, tiny, subnormal
+      case 3:    // m = |v.x| just below a power of two: sigma = 2m; |v.y|, |v.z| < m
+      case 4: {  // m a power of two: sigma = 4m
+        const double x0 = std::ldexp(k % 8 == 3 ? 1 - 0x1p-53 : 1.0, int(g() % 40) - 20);
+        v = {k % 16 < 8 ? x0 : -x0, x0 * std::tanh(nd(g)), x0 * std::tanh(nd(g))};
+        break;
+      }
+      case 5: {
+        const double a[3] = {nd(g), nd(g), nd(g)};
+        v = qct::cancelling_vector(qc::to_matrix(p), k % 3, a, kd(g), ed(g));
+        break;
+      }
+      default: break;
+    }
+    double h[4], l[4], err;
+    if (!apply_dd_value(m, v.x, v.y, v.z, h, l, err)) continue;
+    const double l1 = (std::abs(v.x) + std::abs(v.y)) + std::abs(v.z);
+    const exact_t bound = exact_t(51.1L) * exact_t(0x1p-106L) * exact_t(l1);  // exact in long double
+    for (int i = 0; i < 3; ++i) {
+      const auto mv = (ex(m.hi[0][i]) + ex(m.lo[0][i])) * ex(v.x) + (ex(m.hi[1][i]) + ex(m.lo[1][i])) * ex(v.y) +
+                      (ex(m.hi[2][i]) + ex(m.lo[2][i])) * ex(v.z);
+      const auto r = ex(h[i]) + ex(l[i]) - mv;
+      ++checked;
+      violations += sign(r - ex(bound)) > 0 || sign(r + ex(bound)) < 0;
+      const auto moved = r + ex(k % 2 ? 2 * bound : -2 * bound);
+      moved_caught += sign(moved - ex(bound)) > 0 || sign(moved + ex(bound)) < 0;
+      if (r.n != 0) worst = std::max(worst, std::abs(r.t[r.n - 1]) / (exact_t(0x1p-106L) * l1));
+    }
+  }
+  std::printf("apply_dd_value: %d components checked, %d beyond 51.1u^2 |v|_1; largest error %.3Lg u^2 |v|_1; "
+              "control: moved by +-2 bound caught %d\n",
+              checked, violations, worst, moved_caught);
+  EXPECT_GT(checked, 3 * n * 9 / 10);
+  EXPECT_EQ(violations, 0);
+  EXPECT_EQ(moved_caught, checked) << "negative control";
+}
 
 // rotate<double>'s cross-product kernel (rotate_fma, no matrix): every
 // component it accepts correctly rounded, against the exact numerators --
