@@ -904,25 +904,39 @@ __attribute__((target("avx512f"), always_inline)) inline void two_sum8n(const __
 // Rotation::apply, element by element. (apply_dd puts the three components
 // in the lanes of one vector; here each lane is an element.) sigma is
 // extraction_sigma per lane, by the same bits: the exponent fields' integer
-// maximum (no compare of doubles: a quiet NaN lane raises nothing) plus 2.
-// The loops compute it with block i + 8's loads, a block ahead: taken in
-// apply_dd8 it put four integer operations at the head of every chain, and
-// SoA ran 4.53 us per 4096 (the kernel before, a compensated dot product
-// with TwoSums, 4.15); ahead, 3.38.
+// maximum (no compare of doubles: a quiet NaN lane raises nothing) plus 2,
+// and a quiet NaN where a component is 2^1000 or more (Inf and NaN
+// included), so that a lane apply_dd declines computes NaNs, quietly: plus
+// 2 would make sigma Inf for a component in [2^1022, 2^1023) and
+// fma(hi, v, sigma) - sigma Inf - Inf (FE_INVALID, the review of e86baf3).
+// |v|_1 sums the absolute values clamped to 2^1000 (integer min, as
+// abs_clamped), the same sum where apply_dd accepts, and one that cannot
+// overflow where it does not (two components near DBL_MAX beside a NaN
+// raised FE_OVERFLOW before). The loops compute sigma with block i + 8's
+// loads, a block ahead: taken in apply_dd8 it put four integer operations
+// at the head of every chain, and SoA ran 4.53 us per 4096 (the kernel
+// before, a compensated dot product with TwoSums, 4.15); ahead, 3.38 (3.60
+// with the clamp and the NaN).
 __attribute__((target("avx512f,avx2"), always_inline)) inline __m512d sigma8(__m512d x, __m512d y, __m512d z) {
   const __m512i em = _mm512_set1_epi64(0x7FF0000000000000);
   const __m512i ex = _mm512_and_si512(_mm512_castpd_si512(x), em), ey = _mm512_and_si512(_mm512_castpd_si512(y), em),
                 ez = _mm512_and_si512(_mm512_castpd_si512(z), em);
-  return _mm512_castsi512_pd(
-      _mm512_add_epi64(_mm512_maskz_max_epu64(0xFF, _mm512_maskz_max_epu64(0xFF, ex, ey), ez),
-                       _mm512_set1_epi64(std::int64_t(2) << 52)));
+  const __m512i f = _mm512_maskz_max_epu64(0xFF, _mm512_maskz_max_epu64(0xFF, ex, ey), ez);
+  return _mm512_castsi512_pd(_mm512_mask_blend_epi64(
+      _mm512_cmp_epu64_mask(f, _mm512_set1_epi64(0x7E70000000000000), _MM_CMPINT_NLT),
+      _mm512_add_epi64(f, _mm512_set1_epi64(std::int64_t(2) << 52)), _mm512_set1_epi64(0x7FF8000000000000)));
 }
 // Eight elements (x, y, z lanes) into (ox, oy, oz); returns the open lanes.
 __attribute__((target("avx512f,avx2"), always_inline)) inline int apply_dd8(const RotationDD& r, __m512d x, __m512d y,
                                                                              __m512d z, __m512d sg, __m512d& ox,
                                                                              __m512d& oy, __m512d& oz) {
   const __m512d v[3] = {x, y, z};
-  const __m512d l1 = add8(add8(_mm512_abs_pd(x), _mm512_abs_pd(y)), _mm512_abs_pd(z));
+  const __m512i abs = _mm512_set1_epi64(INT64_MAX), lim = _mm512_set1_epi64(0x7E70000000000000);
+  __m512d a[3];
+#pragma GCC unroll 3
+  for (int j = 0; j < 3; ++j)
+    a[j] = _mm512_castsi512_pd(_mm512_maskz_min_epu64(0xFF, _mm512_and_si512(_mm512_castpd_si512(v[j]), abs), lim));
+  const __m512d l1 = add8(add8(a[0], a[1]), a[2]);
   int ok = cmp_pd_mask<_CMP_GE_OQ>(l1, _mm512_set1_pd(0x1p-900)) &
            cmp_pd_mask<_CMP_LT_OQ>(l1, _mm512_set1_pd(0x1p1000));
   const __m512d k98 = _mm512_set1_pd(0x1p-98);
@@ -1084,6 +1098,26 @@ __attribute__((target("avx512f,avx2"), always_inline)) inline void load_quat8_d(
   c[0] = _mm512_permutex2var_pd(t0, lo, t2), c[1] = _mm512_permutex2var_pd(t0, hi, t2);
   c[2] = _mm512_permutex2var_pd(t1, lo, t3), c[3] = _mm512_permutex2var_pd(t1, hi, t3);
 }
+// Lanes whose q has a component of 2^201 or more, or v one of 2^591 or more
+// (NaN and Inf included: exponent fields compared as integers, no flag),
+// which rotate_fma's ranges decline (|q|^2 <= 2^400, |v|_1 <= 2^590): a
+// block holding one goes to qc::rotate element by element, so that no
+// kernel arithmetic meets a value whose products or sums overflow, or a
+// NaN beside them (a quiet NaN element raises no flag).
+__attribute__((target("avx512f,avx2"), always_inline)) inline __mmask8 nxn_beyond_range8(const __m512d (&c)[4],
+                                                                                        const __m512d (&vv)[3]) {
+  const __m512i em = _mm512_set1_epi64(0x7FF0000000000000);
+  __m512i f[7];
+#pragma GCC unroll 4
+  for (int k = 0; k < 4; ++k) f[k] = _mm512_and_si512(_mm512_castpd_si512(c[k]), em);
+#pragma GCC unroll 3
+  for (int k = 0; k < 3; ++k) f[4 + k] = _mm512_and_si512(_mm512_castpd_si512(vv[k]), em);
+  const __m512i fq = _mm512_maskz_max_epu64(0xFF, _mm512_maskz_max_epu64(0xFF, f[0], f[1]),
+                                            _mm512_maskz_max_epu64(0xFF, f[2], f[3]));
+  const __m512i fv = _mm512_maskz_max_epu64(0xFF, _mm512_maskz_max_epu64(0xFF, f[4], f[5]), f[6]);
+  return _mm512_cmp_epu64_mask(fq, _mm512_set1_epi64(0x4C80000000000000), _MM_CMPINT_NLT) |
+         _mm512_cmp_epu64_mask(fv, _mm512_set1_epi64(0x64E0000000000000), _MM_CMPINT_NLT);
+}
 [[gnu::noinline]] inline void settle_lanes_nxn_d(const Quat<double>* q, const double* xs, const double* ys,
                                                  const double* zs, int open, Vec3<double>* out) {
   for (int j = 0; open >> j; ++j)
@@ -1104,6 +1138,13 @@ __attribute__((target("avx512f,avx2"))) inline void rotate_nxn_dd8(const Quat<do
   for (std::size_t i = 0; i < n; i += 8) {
     const __m512d c[4] = {nc[0], nc[1], nc[2], nc[3]}, vv[3] = {nv[0], nv[1], nv[2]};
     if (i + 8 < n) load_quat8_d(qin + 4 * (i + 8), nc), load_vec8_d(in + 3 * (i + 8), nv[0], nv[1], nv[2]);
+    if (nxn_beyond_range8(c, vv) != 0) [[unlikely]] {
+      double xs[8], ys[8], zs[8];  // v's lanes: out may be v
+      _mm512_storeu_pd(xs, vv[0]), _mm512_storeu_pd(ys, vv[1]), _mm512_storeu_pd(zs, vv[2]);
+      if (open_lanes) *open_lanes += 8;
+      settle_lanes_nxn_d(q + i, xs, ys, zs, 0xFF, out + i);
+      continue;
+    }
     const __m512d l1 = add8(add8(_mm512_abs_pd(vv[0]), _mm512_abs_pd(vv[1])), _mm512_abs_pd(vv[2]));
     int ok = cmp_pd_mask<_CMP_GE_OQ>(l1, _mm512_set1_pd(0x1p-500)) &
              cmp_pd_mask<_CMP_LE_OQ>(l1, _mm512_set1_pd(0x1p590));
@@ -1309,21 +1350,29 @@ __attribute__((target("avx2,fma"), always_inline)) inline int same_bits_d4(__m25
   return _mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_castpd_si256(a), _mm256_castpd_si256(b))));
 }
 // Four elements (x, y, z lanes) into (ox, oy, oz); returns the open lanes.
-// apply_dd's sigma (extraction_sigma, qc/fma.hpp) for four lanes: the
-// exponent fields masked, their largest by unsigned 32-bit max (the fields
-// are in the high halves, the low halves masked to 0), plus 2.
+// apply_dd's sigma for four lanes, as sigma8: the exponent fields masked,
+// their largest by unsigned 32-bit max (the fields are in the high halves,
+// the low halves masked to 0), plus 2; a quiet NaN from 2^1000 up.
 __attribute__((target("avx2,fma"), always_inline)) inline __m256d sigma4(__m256d x, __m256d y, __m256d z) {
   const __m256i em = _mm256_set1_epi64x(0x7FF0000000000000);
   const __m256i ex = _mm256_and_si256(_mm256_castpd_si256(x), em), ey = _mm256_and_si256(_mm256_castpd_si256(y), em),
                 ez = _mm256_and_si256(_mm256_castpd_si256(z), em);
-  return _mm256_castsi256_pd(
-      _mm256_add_epi64(_mm256_max_epu32(_mm256_max_epu32(ex, ey), ez), _mm256_set1_epi64x(std::int64_t(2) << 52)));
+  const __m256i f = _mm256_max_epu32(_mm256_max_epu32(ex, ey), ez);
+  return _mm256_blendv_pd(_mm256_castsi256_pd(_mm256_add_epi64(f, _mm256_set1_epi64x(std::int64_t(2) << 52))),
+                          _mm256_castsi256_pd(_mm256_set1_epi64x(0x7FF8000000000000)),
+                          _mm256_castsi256_pd(_mm256_cmpgt_epi64(f, _mm256_set1_epi64x(0x7E6FFFFFFFFFFFFF))));
+}
+// |a| with its bits clamped to 2^1000's (integer compare: no flag on NaN).
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d abs_clamped_d4(__m256d a) {
+  const __m256i b = _mm256_and_si256(_mm256_castpd_si256(a), _mm256_set1_epi64x(INT64_MAX)),
+                lim = _mm256_set1_epi64x(0x7E70000000000000);
+  return _mm256_castsi256_pd(_mm256_blendv_epi8(b, lim, _mm256_cmpgt_epi64(b, lim)));
 }
 __attribute__((target("avx2,fma"), always_inline)) inline int apply_dd4x(const RotationDD& r, __m256d x, __m256d y,
                                                                          __m256d z, __m256d sg, __m256d& ox,
                                                                          __m256d& oy, __m256d& oz) {
   const __m256d v[3] = {x, y, z};
-  const __m256d l1 = _mm256_add_pd(_mm256_add_pd(abs_d4(x), abs_d4(y)), abs_d4(z));
+  const __m256d l1 = _mm256_add_pd(_mm256_add_pd(abs_clamped_d4(x), abs_clamped_d4(y)), abs_clamped_d4(z));
   int ok = _mm256_movemask_pd(_mm256_and_pd(cmp_pd<_CMP_GE_OQ>(l1, _mm256_set1_pd(0x1p-900)),
                                             cmp_pd<_CMP_LT_OQ>(l1, _mm256_set1_pd(0x1p1000))));
   const __m256d err = _mm256_mul_pd(_mm256_set1_pd(0x1p-98), l1);
@@ -1397,6 +1446,21 @@ __attribute__((target("avx2,fma"))) inline void rotate_aos_dd4(const Rotation<do
 __attribute__((target("avx2,fma"), always_inline)) inline __m256d neg_d4(__m256d a) {
   return _mm256_xor_pd(a, _mm256_set1_pd(-0.0));
 }
+// nxn_beyond_range8 on four lanes (64-bit fields by signed compare: the
+// masked fields are non-negative).
+__attribute__((target("avx2,fma"), always_inline)) inline int nxn_beyond_range4(const __m256d (&c)[4],
+                                                                               const __m256d (&vv)[3]) {
+  const __m256i em = _mm256_set1_epi64x(0x7FF0000000000000);
+  __m256i f[7];
+#pragma GCC unroll 4
+  for (int k = 0; k < 4; ++k) f[k] = _mm256_and_si256(_mm256_castpd_si256(c[k]), em);
+#pragma GCC unroll 3
+  for (int k = 0; k < 3; ++k) f[4 + k] = _mm256_and_si256(_mm256_castpd_si256(vv[k]), em);
+  const __m256i fq = _mm256_max_epu32(_mm256_max_epu32(f[0], f[1]), _mm256_max_epu32(f[2], f[3]));
+  const __m256i fv = _mm256_max_epu32(_mm256_max_epu32(f[4], f[5]), f[6]);
+  return _mm256_movemask_pd(_mm256_castsi256_pd(_mm256_or_si256(
+      _mm256_cmpgt_epi64(fq, _mm256_set1_epi64x(0x4C7FFFFFFFFFFFFF)), _mm256_cmpgt_epi64(fv, _mm256_set1_epi64x(0x64DFFFFFFFFFFFFF)))));
+}
 __attribute__((target("avx2,fma"))) inline void rotate_nxn_dd4(const Quat<double>* q, const Vec3<double>* v,
                                                                Vec3<double>* out, std::size_t n,
                                                                std::size_t* open_lanes = nullptr) {
@@ -1416,6 +1480,13 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_dd4(const Quat<double
       c[1] = _mm256_permute2f128_pd(t1, t3, 0x20), c[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
     }
     load_vec4_d(in + 3 * i, vv[0], vv[1], vv[2]);
+    if (nxn_beyond_range4(c, vv) != 0) [[unlikely]] {
+      double xs[4], ys[4], zs[4];  // v's lanes: out may be v
+      _mm256_storeu_pd(xs, vv[0]), _mm256_storeu_pd(ys, vv[1]), _mm256_storeu_pd(zs, vv[2]);
+      if (open_lanes) *open_lanes += 4;
+      settle_lanes_nxn_d(q + i, xs, ys, zs, 0xF, out + i);
+      continue;
+    }
     const __m256d l1 = _mm256_add_pd(_mm256_add_pd(abs_d4(vv[0]), abs_d4(vv[1])), abs_d4(vv[2]));
     __m256d okv = _mm256_and_pd(cmp_pd<_CMP_GE_OQ>(l1, _mm256_set1_pd(0x1p-500)),
                                 cmp_pd<_CMP_LE_OQ>(l1, _mm256_set1_pd(0x1p590)));

@@ -384,6 +384,16 @@ inline double extraction_sigma(double x, double y, double z) {
   std::memcpy(&s, &e, sizeof s);
   return s;
 }
+// |a|, or 2^1000 where |a| is larger or NaN: by bits (an integer min), so
+// that a range test's |v|_1 neither overflows nor meets a NaN (no flag
+// from an element apply_dd declines), and is the same sum where it accepts.
+inline double abs_clamped(double a) {
+  std::uint64_t b;
+  std::memcpy(&b, &a, sizeof b);
+  b = std::min(b & 0x7FFFFFFFFFFFFFFFu, std::uint64_t(0x7E70000000000000u));
+  std::memcpy(&a, &b, sizeof a);
+  return a;
+}
 // M v with M from rotation_dd, correctly rounded where decided; the three
 // components in the lanes of one vector. X_i = sum_j R_ij v_j (R the exact
 // matrix of q/|q|; M = hi + lo within 96u^2 of it entrywise, |lo| <= u
@@ -422,7 +432,7 @@ inline double extraction_sigma(double x, double y, double z) {
 __attribute__((target("avx2,fma"), always_inline)) inline bool apply_dd_value(const RotationDD& r, double x, double y,
                                                                              double z, __m256d& hi, __m256d& lo,
                                                                              double& err) {
-  const double l1 = (__builtin_fabs(x) + __builtin_fabs(y)) + __builtin_fabs(z);
+  const double l1 = (abs_clamped(x) + abs_clamped(y)) + abs_clamped(z);
   if (!(std::isgreaterequal(l1, 0x1p-900) && std::isless(l1, 0x1p1000))) return false;
   const double v[3] = {x, y, z};
   const __m256d sg = _mm256_set1_pd(extraction_sigma(x, y, z));

@@ -479,7 +479,7 @@ __attribute__((target("avx2,fma"))) inline bool column_dd_decided(const Quat<dou
 __attribute__((target("avx2,fma"), always_inline)) inline bool rotate_fma_value(const Quat<double>& q,
                                                                                const Vec3<double>& v, __m256d& hi,
                                                                                __m256d& lo, double& err) {
-  const double l1 = (__builtin_fabs(v.x) + __builtin_fabs(v.y)) + __builtin_fabs(v.z);
+  const double l1 = (abs_clamped(v.x) + abs_clamped(v.y)) + abs_clamped(v.z);  // (no flag where declined)
   if (!(std::isgreaterequal(l1, 0x1p-500) && std::islessequal(l1, 0x1p590))) return false;
   double q1, q2;
   {

@@ -1383,6 +1383,71 @@ long batch_nan_lane_failures(const std::function<void(std::vector<qc::Vec3<T>>&)
 
 TYPED_TEST(Batch, quiet_nan_lane_raises_no_flag) { EXPECT_EQ(batch_nan_lane_failures<TypeParam>(), 0); }
 
+// Elements at the top of the double range (a component of 2^1000 or more,
+// up to DBL_MAX) and quiet NaNs with such companions, one per batch among
+// ordinary elements: the batch forms give qc::rotate's results bit for bit
+// and raise no flag (FE_INVALID, FE_OVERFLOW, FE_DIVBYZERO) that the loop
+// of qc::rotate over the same elements does not, and none at all where the
+// element holds a quiet NaN (README's contract) -- with the kernels as the
+// CPU allows, AVX-512 off, and every kernel off. Defects it guards (found
+// by review): apply_dd's sigma, 2^1024 for a component in [2^1022,
+// 2^1023), made fma(hi, v, sigma) - sigma Inf - Inf; and |v|_1 of a NaN
+// element with two components near DBL_MAX overflowed. Returns the
+// failing cases; `edit` may alter the batch's output first (negative
+// control).
+long huge_lane_failures(const std::function<void(std::vector<qc::Vec3<double>>&)>& edit = {}) {
+  std::mt19937_64 g(1022);
+  const double big = std::numeric_limits<double>::max(), nan = std::numeric_limits<double>::quiet_NaN();
+  const qc::Vec3<double> cases[] = {
+      {0x1p1022, 0, 0},      {0x1.8p1022, 1, 1},    {-0x1p1023, 0.5, -2},  {big, 0, 0},
+      {big, -big, 1},        {0x1p1000, 1, 1},      {1, 0x1.fp1023, -3},   {big, big, nan},
+      {nan, -big, 0x1p1023}, {0x1p1021, nan, big},  {0x1p1000, 0x1p1000, nan}};
+  const int flags_of_interest = FE_INVALID | FE_OVERFLOW | FE_DIVBYZERO;
+  bool& fma = qc::detail::fma_kernels_switch();
+  bool& avx512 = qc::detail::avx512_kernels_switch();
+  const bool fma_was = fma, avx512_was = avx512;
+  long bad = 0;
+  for (const auto& [f, a] : {std::pair{true, true}, std::pair{true, false}, std::pair{false, false}}) {
+    fma = f, avx512 = a;
+    for (const auto& c : cases)
+      for (const std::size_t n : {std::size_t(8), std::size_t(16), std::size_t(19)})
+        for (std::size_t k : {std::size_t(0), std::size_t(5), n - 1}) {
+          auto v = random_vecs<double>(g, n);
+          std::vector<qc::Quat<double>> qs(n);
+          for (auto& e : qs) e = random_quat<double>(g);
+          v[k] = c;
+          const auto q = random_quat<double>(g);
+          std::vector<qc::Vec3<double>> want(n), want_nxn(n), out(n), soa(n), nxn(n);
+          std::feclearexcept(FE_ALL_EXCEPT);
+          for (std::size_t i = 0; i < n; ++i) want[i] = qc::rotate(q, v[i]), want_nxn[i] = qc::rotate(qs[i], v[i]);
+          const int loop = std::fetestexcept(flags_of_interest);
+          std::feclearexcept(FE_ALL_EXCEPT);
+          qc::rotate_batch(q, std::span<const qc::Vec3<double>>(v), std::span<qc::Vec3<double>>(out));
+          Soa::run(q, v, soa);
+          qc::rotate_batch(std::span<const qc::Quat<double>>(qs), std::span<const qc::Vec3<double>>(v),
+                           std::span<qc::Vec3<double>>(nxn));
+          const int batch = std::fetestexcept(flags_of_interest);
+          if (edit) edit(out);
+          const bool has_nan = std::isnan(c.x) || std::isnan(c.y) || std::isnan(c.z);
+          bool ok = (batch & ~loop) == 0 && !(has_nan && (batch | loop) != 0);
+          for (std::size_t i = 0; i < n; ++i)
+            ok = ok && same_bits(out[i], want[i]) && same_bits(soa[i], want[i]) && same_bits(nxn[i], want_nxn[i]);
+          bad += !ok;
+        }
+  }
+  fma = fma_was, avx512 = avx512_was;
+  return bad;
+}
+TEST(BatchKernels, huge_lanes_raise_no_flag_the_loop_does_not) {
+  EXPECT_EQ(huge_lane_failures(), 0);
+  // Negative control: one output component changed in one case in 20.
+  int n = 0;
+  EXPECT_GT(huge_lane_failures([&n](std::vector<qc::Vec3<double>>& out) {
+              if (++n % 20 == 0) out[0].y = std::nextafter(out[0].y, 0.0);
+            }),
+            0);
+}
+
 TYPED_TEST(Batch, quiet_nan_lane_negative_control) {
   using T = TypeParam;
   // The NaN element's output made finite in one case in 50: caught.

@@ -884,15 +884,16 @@ TEST(FmaKernel, ApplyDdRoundsCancellingComponentsCorrectly) {
 // 0.5% of 2^-900 and of 2^1000), one component dominant with the others
 // tiny or subnormal, the largest component just below and exactly at a
 // power of two (sigma = 2m and 4m, its two ends), and components that
-// cancel (qct::cancelling_vector). Control: the value moved by +-2 bound
-// is caught in every component.
+// cancel (qct::cancelling_vector). Controls: the value moved by +-2 bound
+// is caught in every component (the comparison works), and a bound of
+// 2u^2 |v|_1 is exceeded (the inputs reach the roundings).
 TEST(FmaKernel, ApplyDdValueWithinItsErrorBound) {
   using namespace qc::detail;
   if (!(qc::detail::have_fma_kernel && qc::detail::cpu_has_fma())) GTEST_SKIP() << "no FMA on this CPU";
   std::mt19937_64 g(99);
   std::normal_distribution<double> nd;
   std::uniform_int_distribution<int> kd(8, 64), ed(-800, 900);
-  int checked = 0, violations = 0, moved_caught = 0;
+  int checked = 0, violations = 0, moved_caught = 0, beyond_small = 0;
   exact_t worst = 0;
   const int n = 30000;
   for (int k = 0; k < n; ++k) {
@@ -925,7 +926,7 @@ TEST(FmaKernel, ApplyDdValueWithinItsErrorBound) {
     double h[4], l[4], err;
     if (!apply_dd_value(m, v.x, v.y, v.z, h, l, err)) continue;
     const double l1 = (std::abs(v.x) + std::abs(v.y)) + std::abs(v.z);
-    const exact_t bound = exact_t(51.1L) * exact_t(0x1p-106L) * exact_t(l1);  // exact in long double
+    const exact_t bound = exact_t(51.1L) * exact_t(0x1p-106L) * exact_t(l1);  // (rounded: 51.1 is no bound to the ulp)
     for (int i = 0; i < 3; ++i) {
       const auto mv = (ex(m.hi[0][i]) + ex(m.lo[0][i])) * ex(v.x) + (ex(m.hi[1][i]) + ex(m.lo[1][i])) * ex(v.y) +
                       (ex(m.hi[2][i]) + ex(m.lo[2][i])) * ex(v.z);
@@ -934,15 +935,20 @@ TEST(FmaKernel, ApplyDdValueWithinItsErrorBound) {
       violations += sign(r - ex(bound)) > 0 || sign(r + ex(bound)) < 0;
       const auto moved = r + ex(k % 2 ? 2 * bound : -2 * bound);
       moved_caught += sign(moved - ex(bound)) > 0 || sign(moved + ex(bound)) < 0;
+      const exact_t small = exact_t(2) * exact_t(0x1p-106L) * exact_t(l1);
+      beyond_small += sign(r - ex(small)) > 0 || sign(r + ex(small)) < 0;
       if (r.n != 0) worst = std::max(worst, std::abs(r.t[r.n - 1]) / (exact_t(0x1p-106L) * l1));
     }
   }
   std::printf("apply_dd_value: %d components checked, %d beyond 51.1u^2 |v|_1; largest error %.3Lg u^2 |v|_1; "
-              "control: moved by +-2 bound caught %d\n",
-              checked, violations, worst, moved_caught);
+              "controls: moved by +-2 bound caught %d, %d beyond 2u^2 |v|_1\n",
+              checked, violations, worst, moved_caught, beyond_small);
   EXPECT_GT(checked, 3 * n * 9 / 10);
   EXPECT_EQ(violations, 0);
   EXPECT_EQ(moved_caught, checked) << "negative control";
+  // The inputs reach errors of a few u^2 |v|_1 (the same check with a bound
+  // of 2u^2 fails on them), so the extraction's roundings are exercised.
+  EXPECT_GT(beyond_small, checked / 1000) << "negative control";
 }
 
 // rotate<double>'s cross-product kernel (rotate_fma, no matrix): every
