@@ -867,7 +867,7 @@ __attribute__((target("avx2,fma"))) inline void mul_n_avx2(const Quat<float>* p,
     }
   }
 }
-// TwoSum on eight lanes (the N x N kernel's double-double sums).
+// TwoSum on eight lanes (the N x N and mul_n kernels' sums).
 __attribute__((target("avx512f"))) inline void two_sum8(__m512d a, __m512d b, __m512d& s, __m512d& e) {
   s = add8(a, b);
   const __m512d v = sub8(s, a);

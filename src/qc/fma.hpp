@@ -369,10 +369,10 @@ struct RotationDD {
 };
 // 4 * 2^floor(log2 max |v_j|) for apply_dd's extraction, by bits: the
 // largest exponent field of the three (integer max of the masked fields,
-// no compare of doubles, so a quiet NaN raises nothing) plus 2. Only for
-// the range apply_dd accepts (max normal, the sum finite); a NaN or Inf
-// gives a garbage finite or negative value there, which its range test
-// then declines.
+// no compare of doubles, so a quiet NaN raises nothing) plus 2. apply_dd
+// calls it only where its range test accepts (m normal and below 2^1000,
+// so sigma <= 2^1001); the batch kernels' sigma8/sigma4 make it a quiet
+// NaN in the lanes that test declines.
 inline double extraction_sigma(double x, double y, double z) {
   const auto field = [](double a) {
     std::uint64_t b;
@@ -424,7 +424,9 @@ inline double abs_clamped(double a) {
 // (Ogita, Rump and Oishi's Dot2: TwoProducts and two TwoSums) it replaced,
 // on shorter chains: the batch kernels of qc/batch.hpp run it lane for
 // lane (rotate_batch 1 x N double, Zen 5: SoA 4.15 -> 3.38 us per 4096,
-// AoS 5.20 -> 4.38). Requires 2^-900 <= |v|_1 < 2^1000 (false otherwise,
+// AoS 5.20 -> 4.38; 3.60 and 4.68 with their guards against flags on
+// lanes out of range, qc/batch.hpp). |v|_1 is summed from abs_clamped, the
+// same sum where the range test accepts. Requires 2^-900 <= |v|_1 < 2^1000 (false otherwise,
 // NaN and Inf included): m >= 2^-902 is normal, sigma <= 2^1001 finite,
 // and underflowing r_j and c_j (off by <= 2^-1075 each, six of them) far
 // below u^2 |v|_1 >= 2^-1006. False also when a component is undecided (an
