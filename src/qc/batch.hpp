@@ -1098,12 +1098,15 @@ __attribute__((target("avx512f,avx2"), always_inline)) inline void load_quat8_d(
   c[0] = _mm512_permutex2var_pd(t0, lo, t2), c[1] = _mm512_permutex2var_pd(t0, hi, t2);
   c[2] = _mm512_permutex2var_pd(t1, lo, t3), c[3] = _mm512_permutex2var_pd(t1, hi, t3);
 }
-// Lanes whose q has a component of 2^201 or more, or v one of 2^591 or more
-// (NaN and Inf included: exponent fields compared as integers, no flag),
-// which rotate_fma's ranges decline (|q|^2 <= 2^400, |v|_1 <= 2^590): a
-// block holding one goes to qc::rotate element by element, so that no
-// kernel arithmetic meets a value whose products or sums overflow, or a
-// NaN beside them (a quiet NaN element raises no flag).
+// Lanes whose q has a component of 2^201 or more or none of 2^-202 or more
+// (a zero q included), or whose v has one of 2^591 or more (NaN and Inf
+// included: exponent fields compared as integers, no flag), which
+// rotate_fma's ranges decline (2^-400 <= |q|^2 <= 2^400, |v|_1 <= 2^590):
+// a block holding one goes to qc::rotate element by element, so that no
+// kernel arithmetic meets a value whose products or sums overflow, a
+// division 2/|q|^2 that overflows or divides by zero (the review of
+// 8f4a980: a zero q raised FE_DIVBYZERO and FE_INVALID), or a NaN beside
+// them (a quiet NaN element raises no flag).
 __attribute__((target("avx512f,avx2"), always_inline)) inline __mmask8 nxn_beyond_range8(const __m512d (&c)[4],
                                                                                         const __m512d (&vv)[3]) {
   const __m512i em = _mm512_set1_epi64(0x7FF0000000000000);
@@ -1116,6 +1119,7 @@ __attribute__((target("avx512f,avx2"), always_inline)) inline __mmask8 nxn_beyon
                                             _mm512_maskz_max_epu64(0xFF, f[2], f[3]));
   const __m512i fv = _mm512_maskz_max_epu64(0xFF, _mm512_maskz_max_epu64(0xFF, f[4], f[5]), f[6]);
   return _mm512_cmp_epu64_mask(fq, _mm512_set1_epi64(0x4C80000000000000), _MM_CMPINT_NLT) |
+         _mm512_cmp_epu64_mask(fq, _mm512_set1_epi64(0x3350000000000000), _MM_CMPINT_LT) |
          _mm512_cmp_epu64_mask(fv, _mm512_set1_epi64(0x64E0000000000000), _MM_CMPINT_NLT);
 }
 [[gnu::noinline]] inline void settle_lanes_nxn_d(const Quat<double>* q, const double* xs, const double* ys,
@@ -1458,8 +1462,10 @@ __attribute__((target("avx2,fma"), always_inline)) inline int nxn_beyond_range4(
   for (int k = 0; k < 3; ++k) f[4 + k] = _mm256_and_si256(_mm256_castpd_si256(vv[k]), em);
   const __m256i fq = _mm256_max_epu32(_mm256_max_epu32(f[0], f[1]), _mm256_max_epu32(f[2], f[3]));
   const __m256i fv = _mm256_max_epu32(_mm256_max_epu32(f[4], f[5]), f[6]);
-  return _mm256_movemask_pd(_mm256_castsi256_pd(_mm256_or_si256(
-      _mm256_cmpgt_epi64(fq, _mm256_set1_epi64x(0x4C7FFFFFFFFFFFFF)), _mm256_cmpgt_epi64(fv, _mm256_set1_epi64x(0x64DFFFFFFFFFFFFF)))));
+  const __m256i out = _mm256_or_si256(_mm256_cmpgt_epi64(fq, _mm256_set1_epi64x(0x4C7FFFFFFFFFFFFF)),
+                                      _mm256_cmpgt_epi64(_mm256_set1_epi64x(0x3350000000000000), fq));
+  return _mm256_movemask_pd(
+      _mm256_castsi256_pd(_mm256_or_si256(out, _mm256_cmpgt_epi64(fv, _mm256_set1_epi64x(0x64DFFFFFFFFFFFFF)))));
 }
 __attribute__((target("avx2,fma"))) inline void rotate_nxn_dd4(const Quat<double>* q, const Vec3<double>* v,
                                                                Vec3<double>* out, std::size_t n,

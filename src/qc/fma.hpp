@@ -423,8 +423,8 @@ inline double abs_clamped(double a) {
 // operations before the test, against 25 for the compensated dot product
 // (Ogita, Rump and Oishi's Dot2: TwoProducts and two TwoSums) it replaced,
 // on shorter chains: the batch kernels of qc/batch.hpp run it lane for
-// lane (rotate_batch 1 x N double, Zen 5: SoA 4.15 -> 3.38 us per 4096,
-// AoS 5.20 -> 4.38; 3.60 and 4.68 with their guards against flags on
+// lane (rotate_batch 1 x N double, Zen 5: SoA 4.15 -> 3.37 us per 4096,
+// AoS 5.19 -> 4.37; 3.60 and 4.68 with their guards against flags on
 // lanes out of range, qc/batch.hpp). |v|_1 is summed from abs_clamped, the
 // same sum where the range test accepts. Requires 2^-900 <= |v|_1 < 2^1000 (false otherwise,
 // NaN and Inf included): m >= 2^-902 is normal, sigma <= 2^1001 finite,

@@ -1395,13 +1395,21 @@ TYPED_TEST(Batch, quiet_nan_lane_raises_no_flag) { EXPECT_EQ(batch_nan_lane_fail
 // element with two components near DBL_MAX overflowed. Returns the
 // failing cases; `edit` may alter the batch's output first (negative
 // control).
-long huge_lane_failures(const std::function<void(std::vector<qc::Vec3<double>>&)>& edit = {}) {
+long huge_lane_failures(const std::function<void(std::vector<qc::Vec3<double>>&)>& edit = {}, int edit_form = 0) {
   std::mt19937_64 g(1022);
   const double big = std::numeric_limits<double>::max(), nan = std::numeric_limits<double>::quiet_NaN();
   const qc::Vec3<double> cases[] = {
       {0x1p1022, 0, 0},      {0x1.8p1022, 1, 1},    {-0x1p1023, 0.5, -2},  {big, 0, 0},
       {big, -big, 1},        {0x1p1000, 1, 1},      {1, 0x1.fp1023, -3},   {big, big, nan},
-      {nan, -big, 0x1p1023}, {0x1p1021, nan, big},  {0x1p1000, 0x1p1000, nan}};
+      {nan, -big, 0x1p1023}, {0x1p1021, nan, big},  {0x1p1000, 0x1p1000, nan}, {0x1p600, 1, -1},
+      {0x1.fp590, 0x1p590, 2}, {0, 0, 0}};
+  // N x N: q out of rotate_fma's range at both ends (a zero q: the
+  // identity), each with an ordinary v and with the cases above.
+  const qc::Quat<double> qcases[] = {{0, 0, 0, 0},       {0, 0, 0, 0x1p-515},  {0x1p-600, 0, 0, 0x1p-600},
+                                     {0x1p-1074, 0, 0, 0}, {0, 0x1.fp-203, 0, 0}, {0x1p201, 0, 0, 1},
+                                     {1, 0x1p300, -2, 0},  {0x1p200, 0x1p200, 0x1p200, 0x1p200},
+                                     {0x1p600, 0, 1, 0},   {0x1p1000, 0, 0, -0x1p1000},
+                                     {0x1p600, nan, 0, 1}, {nan, 0, 0, 0}};
   const int flags_of_interest = FE_INVALID | FE_OVERFLOW | FE_DIVBYZERO;
   bool& fma = qc::detail::fma_kernels_switch();
   bool& avx512 = qc::detail::avx512_kernels_switch();
@@ -1409,13 +1417,16 @@ long huge_lane_failures(const std::function<void(std::vector<qc::Vec3<double>>&)
   long bad = 0;
   for (const auto& [f, a] : {std::pair{true, true}, std::pair{true, false}, std::pair{false, false}}) {
     fma = f, avx512 = a;
-    for (const auto& c : cases)
+    const std::size_t nc = std::size(cases), nq = std::size(qcases);
+    for (std::size_t ci = 0; ci < nc * (nq + 1); ++ci)
       for (const std::size_t n : {std::size_t(8), std::size_t(16), std::size_t(19)})
         for (std::size_t k : {std::size_t(0), std::size_t(5), n - 1}) {
           auto v = random_vecs<double>(g, n);
           std::vector<qc::Quat<double>> qs(n);
           for (auto& e : qs) e = random_quat<double>(g);
-          v[k] = c;
+          const auto& c = cases[ci % nc];
+          if (ci >= nc) qs[k] = qcases[ci / nc - 1];
+          if (ci < nc || ci % 2) v[k] = c;
           const auto q = random_quat<double>(g);
           std::vector<qc::Vec3<double>> want(n), want_nxn(n), out(n), soa(n), nxn(n);
           std::feclearexcept(FE_ALL_EXCEPT);
@@ -1426,9 +1437,10 @@ long huge_lane_failures(const std::function<void(std::vector<qc::Vec3<double>>&)
           Soa::run(q, v, soa);
           qc::rotate_batch(std::span<const qc::Quat<double>>(qs), std::span<const qc::Vec3<double>>(v),
                            std::span<qc::Vec3<double>>(nxn));
+          if (edit) edit(edit_form == 0 ? out : edit_form == 1 ? soa : nxn);  // (a control may raise a flag)
           const int batch = std::fetestexcept(flags_of_interest);
-          if (edit) edit(out);
-          const bool has_nan = std::isnan(c.x) || std::isnan(c.y) || std::isnan(c.z);
+          const bool has_nan = std::isnan(v[k].x) || std::isnan(v[k].y) || std::isnan(v[k].z) ||
+                               std::isnan(qs[k].x + qs[k].y + qs[k].z + qs[k].w);
           bool ok = (batch & ~loop) == 0 && !(has_nan && (batch | loop) != 0);
           for (std::size_t i = 0; i < n; ++i)
             ok = ok && same_bits(out[i], want[i]) && same_bits(soa[i], want[i]) && same_bits(nxn[i], want_nxn[i]);
@@ -1440,10 +1452,21 @@ long huge_lane_failures(const std::function<void(std::vector<qc::Vec3<double>>&)
 }
 TEST(BatchKernels, huge_lanes_raise_no_flag_the_loop_does_not) {
   EXPECT_EQ(huge_lane_failures(), 0);
-  // Negative control: one output component changed in one case in 20.
-  int n = 0;
-  EXPECT_GT(huge_lane_failures([&n](std::vector<qc::Vec3<double>>& out) {
-              if (++n % 20 == 0) out[0].y = std::nextafter(out[0].y, 0.0);
+  // Negative controls: one output component of each form changed in one
+  // case in 20, and a flag raised in the batch section, are caught.
+  for (int form = 0; form < 3; ++form) {
+    int n = 0;
+    EXPECT_GT(huge_lane_failures(
+                  [&n](std::vector<qc::Vec3<double>>& out) {
+                    if (++n % 20 == 0) out[0].y = std::nextafter(out[0].y, 0.0);
+                  },
+                  form),
+              0)
+        << "form " << form;
+  }
+  int m = 0;
+  EXPECT_GT(huge_lane_failures([&m](std::vector<qc::Vec3<double>>&) {
+              if (++m % 20 == 0) std::feraiseexcept(FE_INVALID);
             }),
             0);
 }
