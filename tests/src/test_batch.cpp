@@ -1314,6 +1314,20 @@ TYPED_TEST(Batch, n_forms_equal_per_element_ops) {
   EXPECT_TRUE(same_bits(out2[4].w, qc::mul(p[4], q[4]).w));
 }
 
+// f() with the kernels as the CPU allows, with AVX-512 off, and with every
+// kernel off; the switches restored after.
+template <class F>
+void for_each_kernel_config(const F& f) {
+  bool& fma = qc::detail::fma_kernels_switch();
+  bool& avx512 = qc::detail::avx512_kernels_switch();
+  const bool fma_was = fma, avx512_was = avx512;
+  for (const auto& [fm, a] : {std::pair{true, true}, std::pair{true, false}, std::pair{false, false}}) {
+    fma = fm, avx512 = a;
+    f();
+  }
+  fma = fma_was, avx512 = avx512_was;
+}
+
 // A quiet NaN (either sign) in one component of one element, among finite
 // elements, in every position of a kernel block and of the scalar tail
 // (lengths 1-19), for every batch form: that element all NaN, the others
@@ -1328,11 +1342,7 @@ long batch_nan_lane_failures(const std::function<void(std::vector<qc::Vec3<T>>&)
   std::mt19937_64 g(23);
   long bad = 0;
   const int flags_of_interest = FE_INVALID | FE_OVERFLOW | FE_DIVBYZERO;
-  bool& fma = qc::detail::fma_kernels_switch();
-  bool& avx512 = qc::detail::avx512_kernels_switch();
-  const bool fma_was = fma, avx512_was = avx512;
-  for (const auto& [f, a] : {std::pair{true, true}, std::pair{true, false}, std::pair{false, false}}) {
-    fma = f, avx512 = a;
+  for_each_kernel_config([&] {
     for (std::size_t n = 1; n <= 19; ++n)
       for (std::size_t k = 0; k < n; ++k) {
         const T nan = (n + k) % 2 ? std::numeric_limits<T>::quiet_NaN() : -std::numeric_limits<T>::quiet_NaN();
@@ -1376,8 +1386,7 @@ long batch_nan_lane_failures(const std::function<void(std::vector<qc::Vec3<T>>&)
         }
         bad += !ok;
       }
-  }
-  fma = fma_was, avx512 = avx512_was;
+  });
   return bad;
 }
 
@@ -1411,12 +1420,8 @@ long huge_lane_failures(const std::function<void(std::vector<qc::Vec3<double>>&)
                                      {0x1p600, 0, 1, 0},   {0x1p1000, 0, 0, -0x1p1000},
                                      {0x1p600, nan, 0, 1}, {nan, 0, 0, 0}};
   const int flags_of_interest = FE_INVALID | FE_OVERFLOW | FE_DIVBYZERO;
-  bool& fma = qc::detail::fma_kernels_switch();
-  bool& avx512 = qc::detail::avx512_kernels_switch();
-  const bool fma_was = fma, avx512_was = avx512;
   long bad = 0;
-  for (const auto& [f, a] : {std::pair{true, true}, std::pair{true, false}, std::pair{false, false}}) {
-    fma = f, avx512 = a;
+  for_each_kernel_config([&] {
     const std::size_t nc = std::size(cases), nq = std::size(qcases);
     for (std::size_t ci = 0; ci < nc * (nq + 1); ++ci)
       for (const std::size_t n : {std::size_t(8), std::size_t(16), std::size_t(19)})
@@ -1440,14 +1445,14 @@ long huge_lane_failures(const std::function<void(std::vector<qc::Vec3<double>>&)
           if (edit) edit(edit_form == 0 ? out : edit_form == 1 ? soa : nxn);  // (a control may raise a flag)
           const int batch = std::fetestexcept(flags_of_interest);
           const bool has_nan = std::isnan(v[k].x) || std::isnan(v[k].y) || std::isnan(v[k].z) ||
-                               std::isnan(qs[k].x + qs[k].y + qs[k].z + qs[k].w);
+                               std::isnan(qs[k].x) || std::isnan(qs[k].y) || std::isnan(qs[k].z) ||
+                               std::isnan(qs[k].w);
           bool ok = (batch & ~loop) == 0 && !(has_nan && (batch | loop) != 0);
           for (std::size_t i = 0; i < n; ++i)
             ok = ok && same_bits(out[i], want[i]) && same_bits(soa[i], want[i]) && same_bits(nxn[i], want_nxn[i]);
           bad += !ok;
         }
-  }
-  fma = fma_was, avx512 = avx512_was;
+  });
   return bad;
 }
 TEST(BatchKernels, huge_lanes_raise_no_flag_the_loop_does_not) {
