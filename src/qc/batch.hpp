@@ -332,7 +332,11 @@ __attribute__((target("avx2,fma"))) inline void rotate_nxn_avx2(const Quat<float
     const __m256d dxx = _mm256_fmadd_pd(Y, Y, zz), dyy = _mm256_fmadd_pd(X, X, zz), dzz = _mm256_fmadd_pd(X, X, yy);
     const __m256d n2 = _mm256_fmadd_pd(W, W, _mm256_fmadd_pd(Z, Z, dzz));
     const int bad_q = _mm256_movemask_pd(cmp_pd<_CMP_NLT_UQ>(n2, inf));
-    const __m256d s = _mm256_and_pd(cmp_pd<_CMP_NEQ_UQ>(n2, zero), _mm256_div_pd(c2, n2));
+    // (s = 0 where n2 is, as rotate_nxn_avx512's masked division gives,
+    // with 2/2 divided there: 2/0 raised FE_DIVBYZERO on a zero q, where
+    // qc::rotate raises nothing: subjects.Flags.)
+    const __m256d nonzero = cmp_pd<_CMP_NEQ_UQ>(n2, zero);
+    const __m256d s = _mm256_and_pd(nonzero, _mm256_div_pd(c2, _mm256_blendv_pd(c2, n2, nonzero)));
     const __m256d pxy = _mm256_fmsub_pd(X, Y, zw), pxz = _mm256_fmadd_pd(X, Z, yw), pyx = _mm256_fmadd_pd(X, Y, zw),
                   pyz = _mm256_fmsub_pd(Y, Z, xw), pzx = _mm256_fmsub_pd(X, Z, yw), pzy = _mm256_fmadd_pd(Y, Z, xw);
     const __m256d x = _mm256_cvtps_pd(fx), y = _mm256_cvtps_pd(fy), z = _mm256_cvtps_pd(fz);
@@ -1269,7 +1273,7 @@ __attribute__((target("avx512f,avx2"))) inline void mul_n_dd8(const Quat<double>
   const double* pin = reinterpret_cast<const double*>(p);
   const double* qin = reinterpret_cast<const double*>(q);
   double* o = reinterpret_cast<double*>(out);
-  const __m512d k = _mm512_set1_pd(0x1p-101), lo_range = _mm512_set1_pd(0x1p-960), hi_range = _mm512_set1_pd(0x1p1020);
+  const __m512d k = _mm512_set1_pd(0x1p-101), lo_range = _mm512_set1_pd(0x1p-960);
   // Block i + 8 loaded ahead, as mul_n_avx512: 11.8 -> 10.3 us per 4096.
   // (A form also written stage by stage over the components, as apply_dd8,
   // measured 12.1 and was not kept.)
@@ -1279,6 +1283,14 @@ __attribute__((target("avx512f,avx2"))) inline void mul_n_dd8(const Quat<double>
     // p's and q's x, y, z, w lanes
     const __m512d a[4] = {na[0], na[1], na[2], na[3]}, b[4] = {nb[0], nb[1], nb[2], nb[3]};
     if (i + 8 < n) load_quat8_d(pin + 4 * (i + 8), na), load_quat8_d(qin + 4 * (i + 8), nb);
+    // mul_fma's input test (below4<509>), for the block: one beyond it (NaN
+    // and Inf included) sends the block to qc::mul before any product here
+    // can overflow beside it.
+    if (!below8<509>(a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3])) [[unlikely]] {
+      if (open_lanes) *open_lanes += 8;
+      settle_lanes_mul(p + i, q + i, 0xFF, out + i);
+      continue;
+    }
     const __m512d px = a[0], py = a[1], pz = a[2], pw = a[3], qx = b[0], qy = b[1], qz = b[2], qw = b[3];
     const __m512d npx = neg8(px), npy = neg8(py), npz = neg8(pz);
     // Component c's terms j = 0..3 as (p factor, q factor), mul_fma's lanes:
@@ -1301,7 +1313,7 @@ __attribute__((target("avx512f,avx2"))) inline void mul_n_dd8(const Quat<double>
       two_sum8(s2, P[3], s3, e3);
       const __m512d l = add8(add8(add8(E[0], E[1]), add8(E[2], E[3])), add8(add8(e1, e2), e3));
       const __m512d S = add8(add8(_mm512_abs_pd(P[0]), _mm512_abs_pd(P[1])), add8(_mm512_abs_pd(P[2]), _mm512_abs_pd(P[3])));
-      ok &= cmp_pd_mask<_CMP_LT_OQ>(S, hi_range) & cmp_pd_mask<_CMP_GE_OQ>(S, lo_range);
+      ok &= cmp_pd_mask<_CMP_GE_OQ>(S, lo_range);
       res[c] = add8(s3, fnma8(k, S, l));
       ok &= _mm512_cmp_epi64_mask(_mm512_castpd_si512(res[c]), _mm512_castpd_si512(add8(s3, fma8(k, S, l))),
                                   _MM_CMPINT_EQ);
@@ -1605,6 +1617,14 @@ __attribute__((target("avx2,fma"))) inline void from_matrix_n_dd4(const Mat3<dou
     transpose4_pd(m00, m01, m02, m10);
     transpose4_pd(m11, m12, m20, m21);
     const __m256d m22 = _mm256_setr_pd(b[8], b[17], b[26], b[35]);
+    // near_orthonormal_avx2's input test (entries below 2), for the block:
+    // one beyond it (NaN and Inf included) sends the block to qc::from_matrix
+    // before any product here can overflow beside it.
+    if (!below4<1>(m00, m01, m02, m10, m11, m12, m20, m21, m22)) [[unlikely]] {
+      if (open_lanes) *open_lanes += 4;
+      settle_lanes_from_matrix_d(m + i, 0xF, out + i);
+      continue;
+    }
     // near_orthonormal_avx2's sums (lane i there is column i here), then det.
     __m256d near = near_orthonormal4(m00, m01, m02, m10, m11, m12, m20, m21, m22, gap);
     {

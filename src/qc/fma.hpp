@@ -73,6 +73,49 @@ __attribute__((target("avx512f"), always_inline)) inline __mmask8 cmp_pd_mask(__
   return _mm512_cmp_pd_mask(a, b, P);
 #endif
 }
+// Whether every lane of each argument is finite and below 2^E in
+// magnitude: |x| < 2^E by a quiet compare (_CMP_NLT_UQ marks NaN lanes
+// beyond, and raises nothing on a quiet NaN). The kernels test their inputs so before forming a
+// product: one that overflows (FE_OVERFLOW), and the Inf - Inf of the
+// TwoSum after it (FE_INVALID), would raise flags on an input the kernel
+// then declines by its range test, where the scalar path it falls back to
+// scales and raises nothing (q = (2^600, 0, 0, 0) has a finite inverse; a
+// quiet NaN beside a component at DBL_MAX: subjects.Flags). (Not the OR of
+// the inputs' bits, tested once: 0.75 | 3 has the exponent field of 2^1023.
+// Nor integer compares of the bits: GCC builds their 64-bit constants in
+// general registers: mul<double> ran 5.10 -> 6.28 ns, against 5.67 in this
+// form, Zen 5.)
+template <int E>
+__attribute__((target("avx2"), always_inline)) inline __m256i beyond_lanes4(__m256d x) {
+  static_assert(-1022 <= E && E <= 1023);
+  const __m256d a = _mm256_and_pd(x, _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL)));
+  return _mm256_castpd_si256(cmp_pd<_CMP_NLT_UQ>(a, _mm256_set1_pd(__builtin_ldexp(1.0, E))));
+}
+template <int E, class... V>
+__attribute__((target("avx2"), always_inline)) inline bool below4(__m256d x, V... more) {
+  if constexpr (E == 1) {
+    // |x| < 2 exactly when the exponent field's top bit (bit 62) is clear,
+    // so here the OR of the inputs, tested once, is exact.
+    __m256d any = x;
+    ((any = _mm256_or_pd(any, more)), ...);
+    return _mm256_testz_si256(_mm256_castpd_si256(any), _mm256_set1_epi64x(std::int64_t(1) << 62));
+  } else {
+    __m256i beyond = beyond_lanes4<E>(x);
+    ((beyond = _mm256_or_si256(beyond, beyond_lanes4<E>(more))), ...);
+    return _mm256_testz_si256(beyond, beyond);
+  }
+}
+// below4 for eight lanes (AVX-512): the largest |x| bits of the arguments
+// (an integer max; the masked form, as sigma8: GCC 12 warns the plain one
+// reads an uninitialised operand), against 2^E's.
+template <int E, class... V>
+__attribute__((target("avx512f"), always_inline)) inline bool below8(__m512d x, V... more) {
+  static_assert(-1022 <= E && E <= 1023);
+  const __m512i abs = _mm512_set1_epi64(0x7fffffffffffffffLL);
+  __m512i m = _mm512_and_si512(_mm512_castpd_si512(x), abs);
+  ((m = _mm512_maskz_max_epu64(0xFF, m, _mm512_and_si512(_mm512_castpd_si512(more), abs))), ...);
+  return _mm512_cmp_epu64_mask(m, _mm512_set1_epi64(std::int64_t(1023 + E) << 52), _MM_CMPINT_LT) == 0xFF;
+}
 #endif
 
 #if defined(__GNUC__) && defined(__x86_64__)
@@ -177,8 +220,9 @@ __attribute__((target("avx2,fma"), always_inline)) inline bool exact_inputs4(con
 // < 5 u^2 S), so l - err <= L <= l + err after rounding. Then s + (l -+ err),
 // each one correctly rounded addition, bracket X (rounding is monotone):
 // equal bits -> that is X correctly rounded. The kernel returns false unless
-// 2^-960 <= S_c < 2^1020 in every lane: above, overflow could break TwoSum
-// (NaN and Inf fail too); below, E_j of products whose exponent is under
+// every input is below 2^509 in magnitude (NaN and Inf fail), so that S_c <=
+// 2^1020 (above, overflow could break TwoSum), and unless 2^-960 <= S_c in
+// every lane: below, E_j of products whose exponent is under
 // about -969 (where the error term would need subnormal bits) are off by up
 // to 2^-1075 each, which err = 2^-101 S_c >= 2^-1061 then covers
 // (and no constant term is needed: a subnormal operand would cost a
@@ -186,8 +230,13 @@ __attribute__((target("avx2,fma"), always_inline)) inline bool exact_inputs4(con
 // leaves open (e.g. an exact zero, whose sign the slow path decides).
 __attribute__((target("avx2,fma"))) inline bool mul_fma(const Quat<double>& p, const Quat<double>& q,
                                                        Quat<double>& r) {
-  __m256d qv;
+  __m256d pv, qv;
+  std::memcpy(&pv, &p, sizeof pv);
   std::memcpy(&qv, &q, sizeof qv);
+  // Inputs below 2^509: products below 2^1018 and S_c <= 2^1020 (the range
+  // above), tested before any product (no flag from one that overflows).
+  if (!below4<509>(pv, qv)) [[unlikely]]
+    return false;
   // _mm256_set_pd lists lanes 3..0 (w, z, y, x).
   const __m256d a0 = _mm256_set1_pd(p.w), a1 = _mm256_xor_pd(_mm256_set1_pd(p.x), _mm256_set_pd(-0.0, 0.0, -0.0, 0.0)),
                 a2 = _mm256_xor_pd(_mm256_set1_pd(p.y), _mm256_set_pd(-0.0, -0.0, 0.0, 0.0)),
@@ -207,9 +256,7 @@ __attribute__((target("avx2,fma"))) inline bool mul_fma(const Quat<double>& p, c
   const __m256d abs = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
   const __m256d S = _mm256_add_pd(_mm256_add_pd(_mm256_and_pd(P0, abs), _mm256_and_pd(P1, abs)),
                                   _mm256_add_pd(_mm256_and_pd(P2, abs), _mm256_and_pd(P3, abs)));
-  const __m256d in_range = _mm256_and_pd(cmp_pd<_CMP_LT_OQ>(S, _mm256_set1_pd(0x1p1020)),
-                                         cmp_pd<_CMP_GE_OQ>(S, _mm256_set1_pd(0x1p-960)));
-  const int range = _mm256_movemask_pd(in_range);
+  const int range = _mm256_movemask_pd(cmp_pd<_CMP_GE_OQ>(S, _mm256_set1_pd(0x1p-960)));
   // Structured inputs (zeros, axis rotations, the identity) give components
   // that are exact sums, often exact zeros, which the test below cannot
   // decide: r -+ err straddle them, and a component whose four products are
@@ -334,13 +381,16 @@ __attribute__((target("fma"))) inline bool round_dd(DD x, double k, double base,
 // seven terms of L sum to <= 3u S (1 + u) and their depth-3 sum l is within
 // 3u (1 + 3u) 3u S < 10 u^2 S of L. err = 32 u^2 S_c (S_c the rounded S)
 // covers that and the rounding of l -+ err, as in mul_fma; so do its range
-// (2^-960 <= S_c < 2^1020; NaN and Inf fail it) and its Ziv test (equal
+// (inputs below 2^509, NaN and Inf failing, so S_c <= 2^1020; 2^-960 <=
+// S_c) and its Ziv test (equal
 // bits -> X correctly rounded). What those leave open (S = 0 among them),
 // dot_fma_exact (above) decides where the sums are exact, else false.
 __attribute__((target("avx2,fma"))) inline bool dot_fma(const Quat<double>& p, const Quat<double>& q, double& r) {
   __m256d a, b;
   std::memcpy(&a, &p, sizeof a);
   std::memcpy(&b, &q, sizeof b);
+  if (!below4<509>(a, b)) [[unlikely]]  // (as mul_fma: S_c <= 2^1020)
+    return false;
   const __m256d P = _mm256_mul_pd(a, b), E = _mm256_fmsub_pd(a, b, P);
   const __m128d p01 = _mm256_castpd256_pd128(P), p23 = _mm256_extractf128_pd(P, 1);
   // (P0, P2) + (P1, P3) by TwoSum in two lanes, then the two sums by TwoSum.
@@ -356,7 +406,7 @@ __attribute__((target("avx2,fma"))) inline bool dot_fma(const Quat<double>& p, c
   const __m256d ap = _mm256_and_pd(P, abs);
   const __m128d sp = _mm_add_pd(_mm256_castpd256_pd128(ap), _mm256_extractf128_pd(ap, 1));
   const double S = _mm_cvtsd_f64(sp) + _mm_cvtsd_f64(_mm_unpackhi_pd(sp, sp));
-  if (std::isgreaterequal(S, 0x1p-960) && std::isless(S, 0x1p1020) && round_dd(DD{s.hi, l}, 0x1p-101, S, r))
+  if (std::isgreaterequal(S, 0x1p-960) && round_dd(DD{s.hi, l}, 0x1p-101, S, r))
     [[likely]]
     return true;
   return dot_fma_exact(p, q, E, e2, s, l, S, r);
@@ -466,6 +516,7 @@ __attribute__((target("avx2,fma"))) inline bool apply_dd(const RotationDD& r, do
   return true;
 }
 // |q|^2 in double-double, within 8u^2 |q|^2 (exact squares, three adds).
+// (Callers test q first: below4<510>, so the squares stay below 2^1020.)
 __attribute__((target("fma"))) inline DD norm2_dd(const Quat<double>& q) {
   return add(add(two_prod(q.w, q.w), two_prod(q.x, q.x)), add(two_prod(q.y, q.y), two_prod(q.z, q.z)));
 }
@@ -515,10 +566,12 @@ __attribute__((target("avx2,fma"))) inline bool quotients_dd(__m256d x, DD d, Qu
 // |q|^2 outside [2^-900, 2^900] (no overflow or underflow in the squares
 // that matter; zero and NaN included).
 __attribute__((target("avx2,fma"))) inline bool inverse_fma(const Quat<double>& q, Quat<double>& r) {
-  const DD n2 = norm2_dd(q);
-  if (!(std::isgreaterequal(n2.hi, 0x1p-900) && std::islessequal(n2.hi, 0x1p900))) return false;
   __m256d x;
   std::memcpy(&x, &q, sizeof x);
+  if (!below4<510>(x)) [[unlikely]]
+    return false;
+  const DD n2 = norm2_dd(q);
+  if (!(std::isgreaterequal(n2.hi, 0x1p-900) && std::islessequal(n2.hi, 0x1p900))) return false;
   return quotients_dd(_mm256_xor_pd(x, _mm256_set_pd(0.0, -0.0, -0.0, -0.0)), n2, r);
 }
 
@@ -533,10 +586,12 @@ __attribute__((target("fma"))) inline DD sqrt_dd(DD n) {
 // q / |q|: |q| = sqrt_dd(|q|^2), within 5u^2, and |q|^2's 8u^2 adds 4u^2:
 // k = 9. Same range as inverse.
 __attribute__((target("avx2,fma"))) inline bool normalize_fma(const Quat<double>& q, Quat<double>& r) {
-  const DD n2 = norm2_dd(q);
-  if (!(std::isgreaterequal(n2.hi, 0x1p-900) && std::islessequal(n2.hi, 0x1p900))) return false;
   __m256d x;
   std::memcpy(&x, &q, sizeof x);
+  if (!below4<510>(x)) [[unlikely]]
+    return false;
+  const DD n2 = norm2_dd(q);
+  if (!(std::isgreaterequal(n2.hi, 0x1p-900) && std::islessequal(n2.hi, 0x1p900))) return false;
   return quotients_dd(x, sqrt_dd(n2), r);
 }
 #else

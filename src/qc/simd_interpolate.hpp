@@ -139,6 +139,10 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
   __m256d a, b;
   std::memcpy(&a, &q0, sizeof a);
   std::memcpy(&b, &q1, sizeof b);
+  // The products below 2^1000 (the range test on C below, and no flag
+  // before it); t as well, in every lane.
+  if (!below4<500>(a, b, _mm256_set1_pd(t))) [[unlikely]]
+    return false;
   const __m256d p = _mm256_mul_pd(a, b);
   double s_dot = pairwise_sum(p);
   const double s_abs = pairwise_sum(_mm256_and_pd(p, mag)), e_dot = 0x1p-50 * s_abs + 0x1p-1000;
@@ -301,13 +305,15 @@ __attribute__((target("avx2,fma"))) inline bool slerp_dd4(const Quat<double>& q0
   // t = -0 is declined too: the x87 path's c1 = sin(-0 ang)/sin ang is -0,
   // which flips the sign of an exact zero component (found by review).
   if (!(std::isgreaterequal(t, 0.0) && std::islessequal(t, 1.0)) || __builtin_signbit(t)) return false;
+  __m256d x0, x1;
+  std::memcpy(&x0, &q0, sizeof x0);
+  std::memcpy(&x1, &q1, sizeof x1);
+  if (!below4<451>(x0, x1)) return false;  // (no flag from the squares: the range below)
   const DD n0 = norm2_dd(q0), n1 = norm2_dd(q1);
   if (!(std::isgreaterequal(n0.hi, 0x1p-900) && std::islessequal(n0.hi, 0x1p900) &&
         std::isgreaterequal(n1.hi, 0x1p-900) && std::islessequal(n1.hi, 0x1p900)))
     return false;
-  __m256d x0, x1, ah, al, bh, bl, dh, dl, sh, sl;
-  std::memcpy(&x0, &q0, sizeof x0);
-  std::memcpy(&x1, &q1, sizeof x1);
+  __m256d ah, al, bh, bl, dh, dl, sh, sl;
   quotients_dd4(x0, sqrt_dd(n0), ah, al);
   quotients_dd4(x1, sqrt_dd(n1), bh, bl);
   // Components and quotients 0 or >= 2^-960 (s1).

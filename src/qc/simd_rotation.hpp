@@ -197,26 +197,34 @@ __attribute__((target("avx2"))) inline bool column_avx2_decided(const Quat<float
 
 // rotate(q, v) (q, v finite): RotationW::apply with the matrix of the
 // columns above, r = ((M0 x + M1 y) + M2 z) + 0 (the scalar path adds the
-// finiteness term s = +0, which turns -0 into +0) and err = k |v|_1.
+// finiteness term s = +0, which turns -0 into +0) and err = k |v|_1. Lane 3
+// (the columns' spare lane: 2/|q|^2 times sums of two products of q's
+// components, so up to 4 |v|_1) is cleared before Ziv's test converts it:
+// beside v near FLT_MAX it overflowed float, FE_OVERFLOW on a finite result
+// (subjects.Flags).
 __attribute__((target("avx2"))) inline bool rotate_avx2(const Quat<float>& q, const Vec3<float>& v, double k,
                                                        Vec3<float>& out) {
   __m256d s;
   const __m256d qd = quat_pd(q, s);
   const __m256d m0 = column_avx2<0>(qd, s), m1 = column_avx2<1>(qd, s), m2 = column_avx2<2>(qd, s);
   const double x = v.x, y = v.y, z = v.z;
-  const __m256d r = _mm256_add_pd(
+  __m256d r = _mm256_add_pd(
       _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(m0, _mm256_set1_pd(x)), _mm256_mul_pd(m1, _mm256_set1_pd(y))),
                     _mm256_mul_pd(m2, _mm256_set1_pd(z))),
       _mm256_setzero_pd());
+  r = _mm256_blend_pd(r, _mm256_setzero_pd(), 8);
   const double l1 = (__builtin_fabs(x) + __builtin_fabs(y)) + __builtin_fabs(z);
   return ziv3_avx2(r, _mm256_set1_pd(k * l1), out);
 }
 
 // from_matrix_w's orthonormality gap test on the rows of m: every entry of
 // m^T m - I within gap (false for NaN and Inf). Lane i: column i's squared
-// norm - 1, and column i . column i+1.
+// norm - 1, and column i . column i+1. Entries of 2 or more (gap < 3 then
+// fails) are declined before the products, which could overflow.
 __attribute__((target("avx2"), always_inline)) inline bool near_orthonormal_avx2(__m256d r0, __m256d r1, __m256d r2,
                                                                                 double gap) {
+  if (!below4<1>(r0, r1, r2)) [[unlikely]]
+    return false;
   const __m256d d = _mm256_sub_pd(
       _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r0, r0), _mm256_mul_pd(r1, r1)), _mm256_mul_pd(r2, r2)),
       _mm256_set1_pd(1.0));
@@ -336,6 +344,10 @@ __attribute__((target("avx2,fma"), always_inline)) inline void column_dd4(__m256
 }
 // s = 2/|q|^2 in double-double; false outside 2^-800 <= |q|^2 <= 2^800.
 __attribute__((target("avx2,fma"), always_inline)) inline bool two_over_norm2_dd(const Quat<double>& q, DD& s) {
+  __m256d x;
+  std::memcpy(&x, &q, sizeof x);
+  if (!below4<401>(x)) [[unlikely]]  // (no flag from the squares: the range below)
+    return false;
   const DD n2 = add(add(two_prod(q.w, q.w), two_prod(q.x, q.x)), add(two_prod(q.y, q.y), two_prod(q.z, q.z)));
   if (!(std::isgreaterequal(n2.hi, 0x1p-800) && std::islessequal(n2.hi, 0x1p800))) return false;
   s = div(DD{2, 0}, n2);
@@ -481,6 +493,10 @@ __attribute__((target("avx2,fma"), always_inline)) inline bool rotate_fma_value(
                                                                                __m256d& lo, double& err) {
   const double l1 = (abs_clamped(v.x) + abs_clamped(v.y)) + abs_clamped(v.z);  // (no flag where declined)
   if (!(std::isgreaterequal(l1, 0x1p-500) && std::islessequal(l1, 0x1p590))) return false;
+  __m256d u;
+  std::memcpy(&u, &q, sizeof u);
+  if (!below4<201>(u)) [[unlikely]]  // (no flag from the squares: n's range below)
+    return false;
   double q1, q2;
   {
     const DD ww = two_prod(q.w, q.w), xx = two_prod(q.x, q.x), yy = two_prod(q.y, q.y), zz = two_prod(q.z, q.z);
@@ -490,8 +506,6 @@ __attribute__((target("avx2,fma"), always_inline)) inline bool rotate_fma_value(
     q1 = 2 / n2.hi;
     q2 = __builtin_fma(-q1, nl, __builtin_fma(-q1, n2.hi, 2.0)) / n2.hi;
   }
-  __m256d u;
-  std::memcpy(&u, &q, sizeof u);
   const __m256d w = _mm256_permute4x64_pd(u, 0xFF);
   u = _mm256_blend_pd(u, _mm256_setzero_pd(), 8);
   const __m256d vv = _mm256_setr_pd(v.x, v.y, v.z, 0.0);

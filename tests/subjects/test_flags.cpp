@@ -8,13 +8,23 @@
 // which a kernel's range test must not apply to an unfiltered input (an
 // application that traps FE_INVALID would stop there, and the scalar path
 // raises nothing). Found by this test: nlerp's, inverse's and normalize's
-// kernels, dot<double> and rotate_batch<double>.
+// kernels, dot<double> and rotate_batch<double>; with the other inputs at
+// +-max, ten qc<double> kernels that formed products before declining.
+// And, differentially, the kernels raise no flag that the scalar path (all
+// kernels off) does not raise on the same input, over every input class
+// scaled across the precision's range: found 18 entries' kernels raising
+// FE_OVERFLOW/FE_INVALID on finite inputs they then declined (q at 2^600),
+// rotate<float>'s spare lane overflowing float, and the AVX2 N x N float
+// kernel dividing by a zero |q|^2 (FE_DIVBYZERO).
 #include <gtest/gtest.h>
 
 #include <cfenv>
 #include <cmath>
+#include <cstdio>
 #include <functional>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "harness/generators.hpp"
 #include "harness/subject.hpp"
@@ -49,8 +59,15 @@ FlagCount quiet_nan_flags(const Subject& s, const Entry& e, int draws,
     const int order = (7 * d) % qc::euler_order_count;
     const Call call = qc::harness::generate(e.op, qc::harness::InputClass::uniform, s.precision, g,
                                             e.supports(qc::euler_order(order)) ? order : 0);
+    // Odd draws put every other slot at +-max of the precision: a kernel
+    // that multiplies before it declines the NaN overflows there (the
+    // scalar path declines first and raises nothing).
+    const double max = s.precision == Precision::f32 ? double(std::numeric_limits<float>::max())
+                                                     : std::numeric_limits<double>::max();
     for (int slot = 0; slot < call.in.n; ++slot) {
       Call bad = call;
+      if (d % 2 == 1)
+        for (int k = 0; k < bad.in.n; ++k) bad.in[k] = (k % 2 ? -1 : 1) * max;
       bad.in[slot] = std::numeric_limits<double>::quiet_NaN();
       std::feclearexcept(FE_ALL_EXCEPT);
       const Values out = fn ? fn(bad) : e.fn(bad);
@@ -98,6 +115,93 @@ TEST(Flags, QuietNaNRaisesNoFlagInAnyQcEntry) {
     fma = fma_was, avx512 = avx512_was;
   }
   EXPECT_EQ(subjects, 6);  // qc<float> and qc<double>, three configurations
+}
+
+// The flags (kFlags) an entry's call raises, and whether it gave `out`.
+int flags_of(const Entry& e, const Call& c, Values& out) {
+  std::feclearexcept(FE_ALL_EXCEPT);
+  out = e.fn(c);
+  return std::fetestexcept(kFlags);
+}
+std::string hex_list(const Values& v) {
+  std::string s;
+  char b[40];
+  for (int i = 0; i < v.n; ++i) std::snprintf(b, sizeof b, " %a", v[i]), s += b;
+  return s;
+}
+
+// Calls of every entry where the kernels as configured raise a flag that
+// the scalar path (every kernel off) does not, over every input class of
+// the op and each draw scaled by powers of two up to the precision's range
+// and set to +-max: a kernel must decline an input whose products or sums
+// would overflow before it forms them (q = (2^600, 0, 0, 0) has a finite
+// inverse and normalize; the scalar path scales and raises nothing).
+struct KernelFlagCount {
+  long calls = 0, extra = 0;
+  std::string first;
+};
+KernelFlagCount kernel_flags(const Subject& s, const Entry& e, const Kernels& config, int draws,
+                             const std::function<int(const Call&, Values&)>& on = {}) {
+  const bool f32 = s.precision == Precision::f32;
+  const double max = f32 ? double(std::numeric_limits<float>::max()) : std::numeric_limits<double>::max();
+  const std::vector<int> scales = f32 ? std::vector<int>{-140, -120, -60, 60, 120, 127}
+                                      : std::vector<int>{-1070, -1020, -900, -600, -300, 300, 600, 900, 1020};
+  bool& fma = qc::detail::fma_kernels_switch();
+  bool& avx512 = qc::detail::avx512_kernels_switch();
+  const bool fma_was = fma, avx512_was = avx512;
+  KernelFlagCount c;
+  for (const auto cls : qc::harness::classes_for(e.op)) {
+    qc::harness::Rng g(29 + int(cls));
+    for (int d = 0; d < draws; ++d) {
+      const int order = (5 * d) % qc::euler_order_count;
+      const Call call = qc::harness::generate(e.op, cls, s.precision, g, e.supports(qc::euler_order(order)) ? order : 0);
+      for (int v = -1; v <= int(scales.size()); ++v) {
+        Call x = call;
+        for (int k = 0; k < x.in.n; ++k)
+          x.in[k] = v < 0 ? x.in[k]
+                    : v == int(scales.size()) ? (k % 2 ? -1 : 1) * max
+                                              : std::ldexp(x.in[k], scales[v]);
+        if (f32)  // (exact floats, as the generators give: no rounding of ours in the call)
+          for (int k = 0; k < x.in.n; ++k) x.in[k] = double(float(x.in[k]));
+        Values off, kern;
+        fma = false, avx512 = false;
+        const int flags_off = flags_of(e, x, off);
+        fma = config.fma, avx512 = config.avx512;
+        const int flags_on = on ? on(x, kern) : flags_of(e, x, kern);
+        fma = fma_was, avx512 = avx512_was;
+        ++c.calls;
+        // (An +-Inf input may raise FE_INVALID, on either path: README's
+        // contract, Inf times 0 in some kernels and x - x in the scalar
+        // paths' finiteness tests.)
+        bool inf = false;
+        for (int k = 0; k < x.in.n; ++k) inf |= std::isinf(x.in[k]);
+        const int extra = flags_on & ~flags_off & (inf ? ~FE_INVALID : ~0);
+        c.extra += extra != 0;
+        if (extra != 0 && c.first.empty())
+          c.first = s.name() + " " + e.id() + " " + std::string(qc::harness::class_names[int(cls)]) +
+                    (v < 0 ? "" : v == int(scales.size()) ? " at +-max" : " scaled 2^" + std::to_string(scales[v])) +
+                    (extra & FE_INVALID ? " FE_INVALID" : "") + (extra & FE_OVERFLOW ? " FE_OVERFLOW" : "") +
+                    (extra & FE_DIVBYZERO ? " FE_DIVBYZERO" : "") + ", inputs" + hex_list(x.in);
+      }
+    }
+  }
+  return c;
+}
+
+TEST(Flags, KernelsRaiseNoFlagTheScalarPathDoesNot) {
+  long calls = 0;
+  for (const auto& config : kConfigs) {
+    if (!config.fma) continue;  // (the scalar path itself)
+    for (const Subject& s : qc::harness::all_subjects()) {
+      if (s.library != "qc") continue;
+      for (const Entry& e : s.entries) {
+        const KernelFlagCount c = kernel_flags(s, e, config, 60);
+        EXPECT_EQ(c.extra, 0) << config.name << ": " << c.extra << " of " << c.calls << " calls, first " << c.first;
+        calls += c.calls;
+      }
+    }
+  }
+  std::printf("kernel flags: %ld calls compared with the scalar path\n", calls);
 }
 
 // Negative control: the same loop sees a flag raised during the call when
