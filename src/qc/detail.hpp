@@ -3,8 +3,10 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <cstddef>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <type_traits>
 
@@ -85,14 +87,34 @@ inline C tree_sum(const C (&d)[N]) {
     return tree_sum<C, N, B, M>(d) + tree_sum<C, N, M, E>(d);
   }
 }
+// The largest of d[B, E), the same tree.
+template <std::size_t N, std::size_t B = 0, std::size_t E = N>
+inline std::uint64_t tree_max(const std::uint64_t (&d)[N]) {
+  if constexpr (E - B == 1) {
+    return d[B];
+  } else {
+    constexpr std::size_t M = B + (E - B) / 2;
+    return std::max(tree_max<N, B, M>(d), tree_max<N, M, E>(d));
+  }
+}
 // The sum is a tree, so its latency is ~log2(n) adds, not n (a serial chain of
-// 16 dependent float ops sat on the critical path of every op).
+// 16 dependent float ops sat on the critical path of every op). For double,
+// the largest |x| by its bits (integers) below Inf's: clang-14 vectorises
+// the tree of x - x with the unsubtracted inputs in a spare lane (addpd of
+// a raw x and x - x), which overflowed beside inputs at +-DBL_MAX and
+// raised FE_OVERFLOW on a quiet NaN matrix (subjects.Flags under clang);
+// integer operations raise no flag whatever the compiler does with them.
 template <class... T>
 inline bool finite(T... xs) {
   using C = std::common_type_t<T...>;
-  const C d[] = {(xs - xs)...};
-  const C s = tree_sum(d);
-  return s == s;
+  if constexpr (std::is_same_v<C, double>) {
+    const std::uint64_t b[] = {(std::bit_cast<std::uint64_t>(C(xs)) & 0x7FFFFFFFFFFFFFFFu)...};
+    return tree_max(b) < 0x7FF0000000000000u;
+  } else {
+    const C d[] = {(xs - xs)...};
+    const C s = tree_sum(d);
+    return s == s;
+  }
 }
 template <class T>
 inline bool finite(const Quat<T>& q) {

@@ -2,6 +2,8 @@
 #include "test_common.hpp"
 
 #include <cfenv>
+#include <cmath>
+#include <limits>
 
 using namespace qct;
 
@@ -112,6 +114,37 @@ TYPED_TEST(Contract, ExtremeMagnitudesStayFinite) {
 // form raised FE_INVALID); the ops that do nothing else with a non-finite
 // input -- conjugate, norm, normalize, inverse, dot -- raise nothing either.
 // (Others may still: column_ps's products meet Inf times 0.)
+// detail::finite on doubles (the double ops' and the scalar paths' one
+// check): true exactly when every argument is finite, and no flag on any
+// argument -- +-Inf, quiet NaN, +-DBL_MAX beside them (its integer form:
+// x - x raised FE_INVALID on Inf, and clang's vectorised tree of x - x
+// FE_OVERFLOW beside DBL_MAX).
+TEST(Contract, DoubleFinitenessCheckIsExactAndRaisesNoFlag) {
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN(),
+               big = std::numeric_limits<double>::max(), tiny = std::numeric_limits<double>::denorm_min();
+  const double values[] = {0.0, -0.0, tiny, -tiny, 1.0, -0x1.fffffffffffffp-1, big, -big, inf, -inf, nan, -nan};
+  long wrong = 0, raised = 0, checks = 0;
+  for (const double a : values)
+    for (const double b : values)
+      for (const double c : values) {
+        std::feclearexcept(FE_ALL_EXCEPT);
+        // (Nine arguments, as finite(Mat3): b and c beside a, and +-DBL_MAX.)
+        const bool f = qc::detail::finite(a, big, b, -big, c, big, -big, a, big);
+        raised += std::fetestexcept(FE_INVALID | FE_OVERFLOW | FE_DIVBYZERO) != 0;
+        wrong += f != (std::isfinite(a) && std::isfinite(b) && std::isfinite(c));
+        ++checks;
+      }
+  EXPECT_EQ(checks, 12 * 12 * 12);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(raised, 0);
+  // Negative control: the same loop's flag test sees x - x on an Inf.
+  volatile double v = inf;
+  std::feclearexcept(FE_ALL_EXCEPT);
+  const double d = v - v;
+  EXPECT_TRUE(std::isnan(d));
+  EXPECT_NE(std::fetestexcept(FE_INVALID), 0);
+}
+
 TEST(Contract, FloatFinitenessCheckRaisesNoFlagOnInf) {
 #if defined(__SSE2__)
   const float inf = std::numeric_limits<float>::infinity();
