@@ -207,7 +207,8 @@ __attribute__((target("avx"))) inline void rotate_aos_avx(const RotationW<float>
 // err > 0 of both signs.
 // (Near float's overflow t + 3 err can overflow where the scalar loop's
 // r + err does not: FE_OVERFLOW is raised there with the same results, as
-// in the N x N kernel; the batch API makes no promise about flags.)
+// in the N x N kernel -- README's exception to the flag contract: results
+// within a Ziv bound of FLT_MAX + ulp/2.)
 // Twelve fewer operations per 4 elements than rotate4_avx: rotate_batch of
 // 4096 elements 8.5 -> 7.0 us SoA, 10.6 -> 9.3 us AoS (bench, min of 5, Zen 3).
 __attribute__((target("avx2,fma"), always_inline)) inline int rotate4_fma(const __m256d (&m)[9], __m128 fx,

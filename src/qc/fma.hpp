@@ -516,7 +516,8 @@ __attribute__((target("avx2,fma"))) inline bool apply_dd(const RotationDD& r, do
   return true;
 }
 // |q|^2 in double-double, within 8u^2 |q|^2 (exact squares, three adds).
-// (Callers test q first: below4<510>, so the squares stay below 2^1020.)
+// (Callers test q first, below4<510> or stricter: the squares stay below
+// 2^1020.)
 __attribute__((target("fma"))) inline DD norm2_dd(const Quat<double>& q) {
   return add(add(two_prod(q.w, q.w), two_prod(q.x, q.x)), add(two_prod(q.y, q.y), two_prod(q.z, q.z)));
 }

@@ -147,9 +147,8 @@ __attribute__((target("avx2,fma"))) inline bool nlerp_fma(const Quat<double>& q0
   double s_dot = pairwise_sum(p);
   const double s_abs = pairwise_sum(_mm256_and_pd(p, mag)), e_dot = 0x1p-50 * s_abs + 0x1p-1000;
   if (!(std::isgreater(s_dot, e_dot) || std::isless(s_dot, -e_dot))) [[unlikely]] {
-    // (Products that overflow, or NaN: declined before dot_fma's TwoSums,
-    // which would raise FE_INVALID on Inf - Inf; it declines them anyway.)
-    if (!std::isless(s_abs, 0x1p1020) || !dot_fma(q0, q1, s_dot)) return false;
+    // (No product here overflows or is NaN: the input gate above.)
+    if (!dot_fma(q0, q1, s_dot)) return false;
     if (s_dot == 0) s_dot = 0.0;  // (-0 where every product is -0: no flip)
   }
   // The shorter arc's flip as the sign of s_dot on t b (no branch); where the

@@ -687,7 +687,8 @@ TEST(BatchKernels, mul_n_comparison_negative_control) {
 // and pairs scaled so the bound S of every component sits where mul_fma's
 // err = 2^-101 S is subnormal (S in [2^-960, 2^-921], so its fused
 // l -+ err must be the kernel's too), around its lower range bound 2^-960
-// and its upper one 2^1020 (declined there, for qc::mul's slow path).
+// and its input gate |p_i|, |q_i| < 2^509 (a block holding an input beyond
+// it goes to qc::mul whole): family 3 has both kinds of block.
 void mul_dd8(const qc::Quat<double>* p, const qc::Quat<double>* q, qc::Quat<double>* o, std::size_t n,
              std::size_t* open) {
   qc::detail::mul_n_dd8(p, q, o, n, open);
@@ -700,7 +701,7 @@ TEST(BatchKernels, mul_n_dd_kernel_equals_mul_bitwise) {
   EXPECT_GT(open, 0u);  // the fallback ran too
   std::mt19937 g(83);
   std::normal_distribution<double> nd;
-  std::uniform_int_distribution<int> half(-477, -462), low(-482, -478), high(508, 511);
+  std::uniform_int_distribution<int> half(-477, -462), low(-482, -478), high(504, 508);
   const std::size_t n = 40000;
   for (int family = 0; family < 4; ++family) {
     std::vector<qc::Quat<double>> p(n), q(n), out(n);
@@ -720,6 +721,7 @@ TEST(BatchKernels, mul_n_dd_kernel_equals_mul_bitwise) {
       EXPECT_LE(open_f, n / 1000) << "family " << family;  // decided, subnormal err included
     } else {
       EXPECT_GT(open_f, 0u) << "family " << family;  // range bounds reached
+      EXPECT_LT(open_f, n / 2) << "family " << family;  // and lanes decided beside them
     }
   }
   // Pairs with err subnormal (S ~ 2^-937) and w's Ziv bound on a rounding

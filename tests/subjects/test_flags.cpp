@@ -144,8 +144,24 @@ KernelFlagCount kernel_flags(const Subject& s, const Entry& e, const Kernels& co
                              const std::function<int(const Call&, Values&)>& on = {}) {
   const bool f32 = s.precision == Precision::f32;
   const double max = f32 ? double(std::numeric_limits<float>::max()) : std::numeric_limits<double>::max();
-  const std::vector<int> scales = f32 ? std::vector<int>{-140, -120, -60, 60, 120, 127}
-                                      : std::vector<int>{-1070, -1020, -900, -600, -300, 300, 600, 900, 1020};
+  // Across the range, and dense at the kernels' input gates (2^201, 2^401,
+  // 2^451, 2^500, 2^509; a gate loosened by a few binades lets products
+  // overflow there).
+  const std::vector<int> scales =
+      f32 ? std::vector<int>{-140, -120, -60, 60, 100, 120, 125, 126, 127}
+          : std::vector<int>{-1070, -1020, -900, -600, -300, 200, 201, 202, 203, 300, 400, 401, 402, 403, 450,
+                             451, 452, 453, 500, 501, 502, 503, 505, 508, 509, 510, 511, 512, 513, 600, 900, 1020};
+  // Which slots a scale applies to: all, the first half (q0, q, p, m's
+  // first rows), the second half (q1 and t, v), the last slot alone (t,
+  // v.z, an angle).
+  const std::vector<double> flats =
+      f32 ? std::vector<double>{max, 0x1.8p126, 0x1.8p100, 0x1.8p63}
+          : std::vector<double>{max, 0x1.8p511, 0x1.8p510, 0x1.8p508, 0x1.8p500, 0x1.8p450, 0x1.8p400, 0x1.8p200};
+  constexpr int masks = 4;
+  constexpr const char* mask_names[masks] = {"all slots", "first half", "second half", "last slot"};
+  const auto scaled_slot = [](int mask, int k, int n) {
+    return mask == 0 || (mask == 1 && k < n / 2) || (mask == 2 && k >= n / 2) || (mask == 3 && k == n - 1);
+  };
   bool& fma = qc::detail::fma_kernels_switch();
   bool& avx512 = qc::detail::avx512_kernels_switch();
   const bool fma_was = fma, avx512_was = avx512;
@@ -155,12 +171,17 @@ KernelFlagCount kernel_flags(const Subject& s, const Entry& e, const Kernels& co
     for (int d = 0; d < draws; ++d) {
       const int order = (5 * d) % qc::euler_order_count;
       const Call call = qc::harness::generate(e.op, cls, s.precision, g, e.supports(qc::euler_order(order)) ? order : 0);
-      for (int v = -1; v <= int(scales.size()); ++v) {
+      // Variants: as drawn (v = -1); scaled (v < scaled); set flat (each
+      // chosen slot at one magnitude, signs all + or alternating: the
+      // pattern whose products add up, (a, a, a, a) (a, -a, a, -a)).
+      const int scaled = int(scales.size()) * masks, variants = scaled + int(flats.size()) * masks * 2;
+      for (int v = -1; v < variants; ++v) {
         Call x = call;
+        const int mask = (v < scaled ? v : v - scaled) % masks;
         for (int k = 0; k < x.in.n; ++k)
-          x.in[k] = v < 0 ? x.in[k]
-                    : v == int(scales.size()) ? (k % 2 ? -1 : 1) * max
-                                              : std::ldexp(x.in[k], scales[v]);
+          if (v >= 0 && scaled_slot(mask, k, x.in.n))
+            x.in[k] = v < scaled ? std::ldexp(x.in[k], scales[v / masks])
+                                 : ((v - scaled) / masks % 2 && k % 2 ? -1 : 1) * flats[(v - scaled) / masks / 2];
         if (f32)  // (exact floats, as the generators give: no rounding of ours in the call)
           for (int k = 0; k < x.in.n; ++k) x.in[k] = double(float(x.in[k]));
         Values off, kern;
@@ -179,7 +200,8 @@ KernelFlagCount kernel_flags(const Subject& s, const Entry& e, const Kernels& co
         c.extra += extra != 0;
         if (extra != 0 && c.first.empty())
           c.first = s.name() + " " + e.id() + " " + std::string(qc::harness::class_names[int(cls)]) +
-                    (v < 0 ? "" : v == int(scales.size()) ? " at +-max" : " scaled 2^" + std::to_string(scales[v])) +
+                    (v < 0 ? "" : v < scaled ? " scaled 2^" + std::to_string(scales[v / masks]) : " set flat") +
+                    (v < 0 ? "" : std::string(" (") + mask_names[mask] + ")") +
                     (extra & FE_INVALID ? " FE_INVALID" : "") + (extra & FE_OVERFLOW ? " FE_OVERFLOW" : "") +
                     (extra & FE_DIVBYZERO ? " FE_DIVBYZERO" : "") + ", inputs" + hex_list(x.in);
       }
@@ -195,7 +217,7 @@ TEST(Flags, KernelsRaiseNoFlagTheScalarPathDoesNot) {
     for (const Subject& s : qc::harness::all_subjects()) {
       if (s.library != "qc") continue;
       for (const Entry& e : s.entries) {
-        const KernelFlagCount c = kernel_flags(s, e, config, 60);
+        const KernelFlagCount c = kernel_flags(s, e, config, 20);
         EXPECT_EQ(c.extra, 0) << config.name << ": " << c.extra << " of " << c.calls << " calls, first " << c.first;
         calls += c.calls;
       }
