@@ -133,9 +133,11 @@ std::string hex_list(const Values& v) {
 // Calls of every entry where the kernels as configured raise a flag that
 // the scalar path (every kernel off) does not, over every input class of
 // the op and each draw scaled by powers of two up to the precision's range
-// and set to +-max: a kernel must decline an input whose products or sums
-// would overflow before it forms them (q = (2^600, 0, 0, 0) has a finite
-// inverse and normalize; the scalar path scales and raises nothing).
+// and set flat (at the kernels' gate magnitudes and +-max): a kernel must
+// decline an input whose products or sums would overflow before it forms
+// them (q = (2^600, 0, 0, 0) has a finite inverse and normalize; the
+// scalar path scales and raises nothing). `on` replaces the kernels' call
+// when given (negative control).
 struct KernelFlagCount {
   long calls = 0, extra = 0;
   std::string first;
@@ -151,12 +153,12 @@ KernelFlagCount kernel_flags(const Subject& s, const Entry& e, const Kernels& co
       f32 ? std::vector<int>{-140, -120, -60, 60, 100, 120, 125, 126, 127}
           : std::vector<int>{-1070, -1020, -900, -600, -300, 200, 201, 202, 203, 300, 400, 401, 402, 403, 450,
                              451, 452, 453, 500, 501, 502, 503, 505, 508, 509, 510, 511, 512, 513, 600, 900, 1020};
-  // Which slots a scale applies to: all, the first half (q0, q, p, m's
-  // first rows), the second half (q1 and t, v), the last slot alone (t,
-  // v.z, an angle).
   const std::vector<double> flats =
       f32 ? std::vector<double>{max, 0x1.8p126, 0x1.8p100, 0x1.8p63}
           : std::vector<double>{max, 0x1.8p511, 0x1.8p510, 0x1.8p508, 0x1.8p500, 0x1.8p450, 0x1.8p400, 0x1.8p200};
+  // Which slots a scale or a flat value applies to: all, the first half
+  // (q0, q, p, m's first rows), the second half (q1 and t, v), the last
+  // slot alone (t, v.z, an angle).
   constexpr int masks = 4;
   constexpr const char* mask_names[masks] = {"all slots", "first half", "second half", "last slot"};
   const auto scaled_slot = [](int mask, int k, int n) {
@@ -192,8 +194,8 @@ KernelFlagCount kernel_flags(const Subject& s, const Entry& e, const Kernels& co
         fma = fma_was, avx512 = avx512_was;
         ++c.calls;
         // (An +-Inf input may raise FE_INVALID, on either path: README's
-        // contract, Inf times 0 in some kernels and x - x in the scalar
-        // paths' finiteness tests.)
+        // contract, Inf times 0 in some kernels and x - x in the float
+        // scalar paths' finiteness tests.)
         bool inf = false;
         for (int k = 0; k < x.in.n; ++k) inf |= std::isinf(x.in[k]);
         const int extra = flags_on & ~flags_off & (inf ? ~FE_INVALID : ~0);
@@ -249,6 +251,22 @@ TEST(Flags, NegativeControl) {
     return v;
   };
   EXPECT_GT(quiet_nan_flags(*s, *e, 4, finite_out).not_nan, 0);
+  // kernel_flags sees a flag that only the kernels' call raises: here an
+  // overflow wherever an input is 2^600 or more, as the kernels' products
+  // did before their input gates; and none where that call is the scalar
+  // path's own.
+  const auto overflowing = [&](const Call& c, Values& out) {
+    std::feclearexcept(FE_ALL_EXCEPT);
+    out = e->fn(c);
+    bool huge = false;
+    for (int k = 0; k < c.in.n; ++k) huge |= std::fabs(c.in[k]) >= 0x1p600;
+    volatile double big = std::numeric_limits<double>::max();
+    if (huge) big = big * 2;  // FE_OVERFLOW
+    return std::fetestexcept(kFlags);
+  };
+  const auto scalar = [&](const Call& c, Values& out) { return flags_of(*e, c, out); };
+  EXPECT_GT(kernel_flags(*s, *e, kConfigs[0], 2, overflowing).extra, 0);
+  EXPECT_EQ(kernel_flags(*s, *e, kConfigs[2], 2, scalar).extra, 0);
 }
 
 }  // namespace
