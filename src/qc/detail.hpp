@@ -74,9 +74,10 @@ inline Quat<T> canonical_sign(Quat<T> q) {
   return {s * q.x + T(0), s * q.y + T(0), s * q.z + T(0), s * q.w + T(0)};  // -0 -> +0
 }
 
-// One branch for "is every input finite?": x - x is 0 for finite x and NaN for
-// +-Inf and NaN, and a sum containing a NaN is NaN. (Requires IEEE semantics:
-// do not compile with -ffinite-math-only / -ffast-math.)
+// One branch for "is every input finite?": for double, the largest |x| by
+// its bits below Inf's (finite() below); otherwise x - x is 0 for finite x
+// and NaN for +-Inf and NaN, and a sum containing a NaN is NaN. (Requires
+// IEEE semantics: do not compile with -ffinite-math-only / -ffast-math.)
 // Pairwise (tree) sum of d[B, E), unrolled at compile time.
 template <class C, std::size_t N, std::size_t B = 0, std::size_t E = N>
 inline C tree_sum(const C (&d)[N]) {
@@ -100,8 +101,8 @@ inline std::uint64_t tree_max(const std::uint64_t (&d)[N]) {
 // The sum is a tree, so its latency is ~log2(n) adds, not n (a serial chain of
 // 16 dependent float ops sat on the critical path of every op). For double,
 // the largest |x| by its bits (integers) below Inf's: clang-14 vectorises
-// the tree of x - x with the unsubtracted inputs in a spare lane (addpd of
-// a raw x and x - x), which overflowed beside inputs at +-DBL_MAX and
+// the tree of x - x with unsubtracted inputs in a lane (an addpd of a raw
+// entry with itself, 2 DBL_MAX for finite(Mat3)), which overflowed and
 // raised FE_OVERFLOW on a quiet NaN matrix (subjects.Flags under clang);
 // integer operations raise no flag whatever the compiler does with them.
 template <class... T>

@@ -2,6 +2,7 @@
 #include "test_common.hpp"
 
 #include <cfenv>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 
@@ -109,42 +110,58 @@ TYPED_TEST(Contract, ExtremeMagnitudesStayFinite) {
   }
 }
 
+// detail::finite on doubles (the check of the double ops' scalar paths
+// and of finite(Quat/Vec3/Mat3)): true exactly when every argument is
+// finite, and no flag on any argument -- +-Inf, quiet NaN, +-DBL_MAX
+// beside them. Called out of line on inputs the compiler cannot see
+// through, so that no part of it moves across the flag tests. The x - x
+// form fails it, by FE_INVALID on an Inf (18 of 108 calls, GCC and
+// clang-14 builds). Its clang-14 FE_OVERFLOW beside DBL_MAX (a vectorised
+// tree adding a raw entry to itself, inlined into from_matrix) does not
+// show here, where clang vectorises the calls differently (0 of 108): that
+// one fails subjects.Flags.QuietNaNRaisesNoFlagInAnyQcEntry, in a clang
+// build (CI builds the tests with GCC).
+// Bit 0: finite(m) of x[0..8]; bit 1: finite(q, p) of x[0..7]; bit 2:
+// finite(q) of x[0..3].
+[[gnu::noinline]] int finite_of(const double* x) {
+  qc::Mat3<double> m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m(r, c) = x[3 * r + c];
+  const qc::Quat<double> q{x[0], x[1], x[2], x[3]}, p{x[4], x[5], x[6], x[7]};
+  return int(qc::detail::finite(m)) | int(qc::detail::finite(q, p)) << 1 | int(qc::detail::finite(q)) << 2;
+}
+TEST(Contract, DoubleFinitenessCheckIsExactAndRaisesNoFlag) {
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN(),
+               big = std::numeric_limits<double>::max(), tiny = std::numeric_limits<double>::denorm_min();
+  const double values[] = {0.0, -0.0, tiny, -tiny, 1.0, -0x1.fffffffffffffp-1, big, -big, inf, -inf, nan, -nan};
+  long wrong = 0, raised = 0, overflowed = 0, checks = 0;
+  for (const double a : values)
+    for (int slot = 0; slot < 9; ++slot) {
+      // a in one slot of nine, +-DBL_MAX in the others (alternating).
+      volatile double x[9];
+      for (int k = 0; k < 9; ++k) x[k] = k == slot ? a : (k % 2 ? -big : big);
+      double y[9];
+      for (int k = 0; k < 9; ++k) y[k] = x[k];
+      std::feclearexcept(FE_ALL_EXCEPT);
+      const int f = finite_of(y);
+      raised += std::fetestexcept(FE_INVALID | FE_OVERFLOW | FE_DIVBYZERO) != 0;
+      overflowed += std::fetestexcept(FE_OVERFLOW) != 0;
+      const bool fin = std::isfinite(a);
+      wrong += f != (int(fin) | int(fin || slot == 8) << 1 | int(fin || slot >= 4) << 2);
+      ++checks;
+    }
+  std::printf("finite on doubles: %ld calls, %ld wrong, %ld raised a flag (%ld FE_OVERFLOW)\n", checks, wrong, raised,
+              overflowed);
+  EXPECT_EQ(checks, 12 * 9);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(raised, 0);
+}
+
 // The float ops' finiteness check (qc/simd.hpp finite_ps) compares the
 // magnitude's bits as integers, so it raises no flag on an Inf (the x - x
 // form raised FE_INVALID); the ops that do nothing else with a non-finite
 // input -- conjugate, norm, normalize, inverse, dot -- raise nothing either.
 // (Others may still: column_ps's products meet Inf times 0.)
-// detail::finite on doubles (the double ops' and the scalar paths' one
-// check): true exactly when every argument is finite, and no flag on any
-// argument -- +-Inf, quiet NaN, +-DBL_MAX beside them (its integer form:
-// x - x raised FE_INVALID on Inf, and clang's vectorised tree of x - x
-// FE_OVERFLOW beside DBL_MAX).
-TEST(Contract, DoubleFinitenessCheckIsExactAndRaisesNoFlag) {
-  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN(),
-               big = std::numeric_limits<double>::max(), tiny = std::numeric_limits<double>::denorm_min();
-  const double values[] = {0.0, -0.0, tiny, -tiny, 1.0, -0x1.fffffffffffffp-1, big, -big, inf, -inf, nan, -nan};
-  long wrong = 0, raised = 0, checks = 0;
-  for (const double a : values)
-    for (const double b : values)
-      for (const double c : values) {
-        std::feclearexcept(FE_ALL_EXCEPT);
-        // (Nine arguments, as finite(Mat3): b and c beside a, and +-DBL_MAX.)
-        const bool f = qc::detail::finite(a, big, b, -big, c, big, -big, a, big);
-        raised += std::fetestexcept(FE_INVALID | FE_OVERFLOW | FE_DIVBYZERO) != 0;
-        wrong += f != (std::isfinite(a) && std::isfinite(b) && std::isfinite(c));
-        ++checks;
-      }
-  EXPECT_EQ(checks, 12 * 12 * 12);
-  EXPECT_EQ(wrong, 0);
-  EXPECT_EQ(raised, 0);
-  // Negative control: the same loop's flag test sees x - x on an Inf.
-  volatile double v = inf;
-  std::feclearexcept(FE_ALL_EXCEPT);
-  const double d = v - v;
-  EXPECT_TRUE(std::isnan(d));
-  EXPECT_NE(std::fetestexcept(FE_INVALID), 0);
-}
-
 TEST(Contract, FloatFinitenessCheckRaisesNoFlagOnInf) {
 #if defined(__SSE2__)
   const float inf = std::numeric_limits<float>::infinity();

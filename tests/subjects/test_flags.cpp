@@ -143,32 +143,38 @@ struct KernelFlagCount {
   std::string first;
 };
 KernelFlagCount kernel_flags(const Subject& s, const Entry& e, const Kernels& config, int draws,
-                             const std::function<int(const Call&, Values&)>& on = {}) {
+                             const std::function<int(const Call&, Values&)>& on = {},
+                             const std::vector<qc::harness::InputClass>& only = {}) {
   const bool f32 = s.precision == Precision::f32;
   const double max = f32 ? double(std::numeric_limits<float>::max()) : std::numeric_limits<double>::max();
-  // Across the range, and dense at the kernels' input gates (2^201, 2^401,
-  // 2^451, 2^500, 2^509; a gate loosened by a few binades lets products
-  // overflow there).
+  // Across the range, at the kernels' input gates (2^201, 2^401, 2^451,
+  // 2^500, 2^509), and dense from 2^508 to 2^513, where squares and
+  // products of four begin to overflow: a gate loosened to there (2^512,
+  // 2^513) lets them. (One loosened by a few binades from 2^201 or 2^401
+  // overflows nothing: the range tests after it decline.)
   const std::vector<int> scales =
       f32 ? std::vector<int>{-140, -120, -60, 60, 100, 120, 125, 126, 127}
-          : std::vector<int>{-1070, -1020, -900, -600, -300, 200, 201, 202, 203, 300, 400, 401, 402, 403, 450,
-                             451, 452, 453, 500, 501, 502, 503, 505, 508, 509, 510, 511, 512, 513, 600, 900, 1020};
+          : std::vector<int>{-1070, -1020, -900, -600, -300, 201, 300, 401, 451, 500,
+                             505, 508, 509, 510, 511, 512, 513, 600, 900, 1020};
   const std::vector<double> flats =
       f32 ? std::vector<double>{max, 0x1.8p126, 0x1.8p100, 0x1.8p63}
           : std::vector<double>{max, 0x1.8p511, 0x1.8p510, 0x1.8p508, 0x1.8p500, 0x1.8p450, 0x1.8p400, 0x1.8p200};
   // Which slots a scale or a flat value applies to: all, the first half
-  // (q0, q, p, m's first rows), the second half (q1 and t, v), the last
-  // slot alone (t, v.z, an angle).
-  constexpr int masks = 4;
-  constexpr const char* mask_names[masks] = {"all slots", "first half", "second half", "last slot"};
+  // (q0, p, m's first rows), the second half (q1 and t), the last slot
+  // alone (t, v.z, an angle), the first four (a quaternion q alone, before
+  // v) and the rest (v alone).
+  constexpr int masks = 6;
+  constexpr const char* mask_names[masks] = {"all slots", "first half", "second half",
+                                             "last slot", "first four", "after four"};
   const auto scaled_slot = [](int mask, int k, int n) {
-    return mask == 0 || (mask == 1 && k < n / 2) || (mask == 2 && k >= n / 2) || (mask == 3 && k == n - 1);
+    return mask == 0 || (mask == 1 && k < n / 2) || (mask == 2 && k >= n / 2) || (mask == 3 && k == n - 1) ||
+           (mask == 4 && k < 4) || (mask == 5 && k >= 4);
   };
   bool& fma = qc::detail::fma_kernels_switch();
   bool& avx512 = qc::detail::avx512_kernels_switch();
   const bool fma_was = fma, avx512_was = avx512;
   KernelFlagCount c;
-  for (const auto cls : qc::harness::classes_for(e.op)) {
+  for (const auto cls : only.empty() ? qc::harness::classes_for(e.op) : only) {
     qc::harness::Rng g(29 + int(cls));
     for (int d = 0; d < draws; ++d) {
       const int order = (5 * d) % qc::euler_order_count;
@@ -267,6 +273,50 @@ TEST(Flags, NegativeControl) {
   const auto scalar = [&](const Call& c, Values& out) { return flags_of(*e, c, out); };
   EXPECT_GT(kernel_flags(*s, *e, kConfigs[0], 2, overflowing).extra, 0);
   EXPECT_EQ(kernel_flags(*s, *e, kConfigs[2], 2, scalar).extra, 0);
+  // And its variants run: an overflow injected only where the largest input
+  // lies in [2^512, 2^514) (dot's unit quaternions scaled by 2^512, 2^513),
+  // only where the last slot alone is huge, and only where rotate's first
+  // four alone (all of q, not v) are, on uniform draws (inputs below 2^10 as
+  // drawn), is counted.
+  const auto injecting = [&](auto&& when) {
+    return [&, when](const Call& c, Values& out) {
+      std::feclearexcept(FE_ALL_EXCEPT);
+      out = e->fn(c);
+      volatile double big = std::numeric_limits<double>::max();
+      if (when(c)) big = big * 2;  // FE_OVERFLOW
+      return std::fetestexcept(kFlags);
+    };
+  };
+  const auto largest = [](const Call& c, int from, int to) {
+    double m = 0;
+    for (int k = from; k < to; ++k) m = std::fmax(m, std::fabs(c.in[k]));
+    return m;
+  };
+  const std::vector<qc::harness::InputClass> uniform = {qc::harness::InputClass::uniform};
+  const auto at_gate = [&](const Call& c) {
+    const double m = largest(c, 0, c.in.n);
+    return m >= 0x1p512 && m < 0x1p514;
+  };
+  const auto last_alone = [&](const Call& c) {
+    return largest(c, c.in.n - 1, c.in.n) >= 0x1p600 && largest(c, 0, c.in.n - 1) < 0x1p10;
+  };
+  const auto first_four_alone = [&](const Call& c) {
+    bool huge = true;
+    for (int k = 0; k < 4; ++k) huge &= std::fabs(c.in[k]) >= 0x1p600;
+    return huge && largest(c, 4, c.in.n) < 0x1p10;
+  };
+  EXPECT_GT(kernel_flags(*s, *e, kConfigs[0], 2, injecting(at_gate), uniform).extra, 0);
+  EXPECT_GT(kernel_flags(*s, *e, kConfigs[0], 2, injecting(last_alone), uniform).extra, 0);
+  const Entry* r = s->find("rotate");
+  ASSERT_NE(r, nullptr);
+  const auto injecting_rotate = [&](const Call& c, Values& out) {
+    std::feclearexcept(FE_ALL_EXCEPT);
+    out = r->fn(c);
+    volatile double big = std::numeric_limits<double>::max();
+    if (first_four_alone(c)) big = big * 2;  // FE_OVERFLOW
+    return std::fetestexcept(kFlags);
+  };
+  EXPECT_GT(kernel_flags(*s, *r, kConfigs[0], 2, injecting_rotate, uniform).extra, 0);
 }
 
 }  // namespace
