@@ -73,13 +73,18 @@ template <class X, class T>
   return true;
 }
 
-// round_by_sign's guess for c_i / sqrt(d) from the expansions' leading
-// components, norm = sqrt(approx(d)) formed once per blend; none (NaN)
-// where d is 0 (an exact blend that cancels to zero though the wide one did
-// not): no division of zeros, so no flag.
-template <class T, std::size_t N>
-inline T nlerp_guess(const Expansion<N>& c, exact_t norm) {
-  return norm > 0 ? T(approx(c) / norm) : std::numeric_limits<T>::quiet_NaN();
+// Decides g's open components as c_i / |c| exactly, c the exact blend
+// (both exact stages below). round_by_sign's guess for each is taken from
+// the expansions' leading components, the norm sqrt(approx(d)) formed once
+// per blend; none (NaN) where d is 0 (an exact blend that cancels to zero
+// though the wide one did not): no division of zeros, so no flag.
+template <class T, class C>
+inline void settle_normalized(Rounded<T, 4>& g, const C& c) {
+  const auto d = c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3];
+  const exact_t norm = std::sqrt(approx(d));
+  settle(
+      g, [&](std::size_t i, exact_t m) { return sign_sqrt_quotient_minus(c[i], d, m); },
+      [&](std::size_t i) { return norm > 0 ? T(approx(c[i]) / norm) : std::numeric_limits<T>::quiet_NaN(); });
 }
 
 // Slow path of nlerp, in two stages. First the same evaluation in the wider
@@ -103,11 +108,7 @@ template <class T>
     if (g.open == 0) return;
   }
   const auto c = nlerp_exact_blend(q0, q1, t);
-  const auto d = c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3];
-  const exact_t norm = std::sqrt(approx(d));
-  settle(
-      g, [&](std::size_t i, exact_t m) { return sign_sqrt_quotient_minus(c[i], d, m); },
-      [&](std::size_t i) { return nlerp_guess<T>(c[i], norm); });
+  settle_normalized(g, c);
 }
 }  // namespace detail
 
@@ -124,11 +125,7 @@ template <class T>
   g.v = {T(-1), T(-1), T(-1), T(-1)};
   g.hi = {T(1), T(1), T(1), T(1)};
   g.open = 0xF;
-  const auto d = c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3];
-  const exact_t norm = std::sqrt(approx(d));
-  settle(
-      g, [&](std::size_t i, exact_t m) { return sign_sqrt_quotient_minus(c[i], d, m); },
-      [&](std::size_t i) { return nlerp_guess<T>(c[i], norm); });
+  settle_normalized(g, c);
   return {g.v[0], g.v[1], g.v[2], g.v[3]};
 }
 }  // namespace detail

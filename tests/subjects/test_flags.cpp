@@ -258,30 +258,13 @@ TEST(Flags, NegativeControl) {
   };
   EXPECT_GT(quiet_nan_flags(*s, *e, 4, finite_out).not_nan, 0);
   // kernel_flags sees a flag that only the kernels' call raises: here an
-  // overflow wherever an input is 2^600 or more, as the kernels' products
-  // did before their input gates; and none where that call is the scalar
-  // path's own.
-  const auto overflowing = [&](const Call& c, Values& out) {
-    std::feclearexcept(FE_ALL_EXCEPT);
-    out = e->fn(c);
-    bool huge = false;
-    for (int k = 0; k < c.in.n; ++k) huge |= std::fabs(c.in[k]) >= 0x1p600;
-    volatile double big = std::numeric_limits<double>::max();
-    if (huge) big = big * 2;  // FE_OVERFLOW
-    return std::fetestexcept(kFlags);
-  };
-  const auto scalar = [&](const Call& c, Values& out) { return flags_of(*e, c, out); };
-  EXPECT_GT(kernel_flags(*s, *e, kConfigs[0], 2, overflowing).extra, 0);
-  EXPECT_EQ(kernel_flags(*s, *e, kConfigs[2], 2, scalar).extra, 0);
-  // And its variants run: an overflow injected only where the largest input
-  // lies in [2^512, 2^514) (dot's unit quaternions scaled by 2^512, 2^513),
-  // only where the last slot alone is huge, and only where rotate's first
-  // four alone (all of q, not v) are, on uniform draws (inputs below 2^10 as
-  // drawn), is counted.
-  const auto injecting = [&](auto&& when) {
-    return [&, when](const Call& c, Values& out) {
+  // overflow (injected when `when` holds for the call) wherever an input is
+  // 2^600 or more, as the kernels' products did before their input gates;
+  // and none where that call is the scalar path's own.
+  const auto injecting = [&](const Entry* entry, auto&& when) {
+    return [&, entry, when](const Call& c, Values& out) {
       std::feclearexcept(FE_ALL_EXCEPT);
-      out = e->fn(c);
+      out = entry->fn(c);
       volatile double big = std::numeric_limits<double>::max();
       if (when(c)) big = big * 2;  // FE_OVERFLOW
       return std::fetestexcept(kFlags);
@@ -292,6 +275,15 @@ TEST(Flags, NegativeControl) {
     for (int k = from; k < to; ++k) m = std::fmax(m, std::fabs(c.in[k]));
     return m;
   };
+  const auto any_huge = [&](const Call& c) { return largest(c, 0, c.in.n) >= 0x1p600; };
+  const auto scalar = [&](const Call& c, Values& out) { return flags_of(*e, c, out); };
+  EXPECT_GT(kernel_flags(*s, *e, kConfigs[0], 2, injecting(e, any_huge)).extra, 0);
+  EXPECT_EQ(kernel_flags(*s, *e, kConfigs[2], 2, scalar).extra, 0);
+  // And its variants run: an overflow injected only where the largest input
+  // lies in [2^512, 2^514) (dot's unit quaternions scaled by 2^512, 2^513),
+  // only where the last slot alone is huge, and only where rotate's first
+  // four alone (all of q, not v) are, on uniform draws (inputs below 2^10 as
+  // drawn), is counted.
   const std::vector<qc::harness::InputClass> uniform = {qc::harness::InputClass::uniform};
   const auto at_gate = [&](const Call& c) {
     const double m = largest(c, 0, c.in.n);
@@ -305,18 +297,11 @@ TEST(Flags, NegativeControl) {
     for (int k = 0; k < 4; ++k) huge &= std::fabs(c.in[k]) >= 0x1p600;
     return huge && largest(c, 4, c.in.n) < 0x1p10;
   };
-  EXPECT_GT(kernel_flags(*s, *e, kConfigs[0], 2, injecting(at_gate), uniform).extra, 0);
-  EXPECT_GT(kernel_flags(*s, *e, kConfigs[0], 2, injecting(last_alone), uniform).extra, 0);
+  EXPECT_GT(kernel_flags(*s, *e, kConfigs[0], 2, injecting(e, at_gate), uniform).extra, 0);
+  EXPECT_GT(kernel_flags(*s, *e, kConfigs[0], 2, injecting(e, last_alone), uniform).extra, 0);
   const Entry* r = s->find("rotate");
   ASSERT_NE(r, nullptr);
-  const auto injecting_rotate = [&](const Call& c, Values& out) {
-    std::feclearexcept(FE_ALL_EXCEPT);
-    out = r->fn(c);
-    volatile double big = std::numeric_limits<double>::max();
-    if (first_four_alone(c)) big = big * 2;  // FE_OVERFLOW
-    return std::fetestexcept(kFlags);
-  };
-  EXPECT_GT(kernel_flags(*s, *r, kConfigs[0], 2, injecting_rotate, uniform).extra, 0);
+  EXPECT_GT(kernel_flags(*s, *r, kConfigs[0], 2, injecting(r, first_four_alone), uniform).extra, 0);
 }
 
 }  // namespace
